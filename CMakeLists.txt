@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(fragkit VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Impact fragmentation: scan analysis, bonded-particle DEM, power-law fits")
+
+# A module that is switched off is neither found nor built: a lab that only fits
+# needs neither CGAL nor OpenCV.
+option(FRAGKIT_WITH_FIT "Build the fit module (fragfit; needs GSL)" ON)
+option(FRAGKIT_WITH_IMAGING "Build the imaging module (fragscan; needs OpenCV)" ON)
+option(FRAGKIT_WITH_SIM "Build the simulation module (fragsim; needs CGAL, Eigen, OpenMP)" ON)
+option(FRAGKIT_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(FRAGKIT_BUILD_BENCH "Build the benchmarks in tests/bench" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_compile_options(-Wall -Wextra)
+
+# The fragment table (HDF5 + CSV + text, no GSL) and the error type are the meeting
+# point of all modules; they live in fit/ but form their own target, fragkit::table.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(fit)   # always adds fragkit::table; fragkit::fit only with FRAGKIT_WITH_FIT
+if(FRAGKIT_WITH_IMAGING)
+  add_subdirectory(imaging)
+endif()
+if(FRAGKIT_WITH_SIM)
+  add_subdirectory(sim)
+endif()
+
+if(FRAGKIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

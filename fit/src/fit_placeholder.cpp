@@ -1,0 +1,1 @@
+// Placeholder translation unit until the fit library lands (issue 2).

@@ -1,0 +1,1 @@
+# fragkit::imaging and fragscan (issue 3).

@@ -1,0 +1,11 @@
+# fragkit::sim and fragsim (issue 4). Source lists live in engine.cmake (state, forces,
+# integrators, breaking, healing, fragments, run loop) and sample.cmake (packing,
+# Delaunay bonds, scene files, run files, the program).
+find_package(CGAL REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+set(FRAGKIT_SIM_ENGINE_SOURCES "")
+set(FRAGKIT_SIM_SAMPLE_SOURCES "")
+include(engine.cmake OPTIONAL)
+include(sample.cmake OPTIONAL)

@@ -1,0 +1,107 @@
+// A scene: everything one impact simulation needs, in SI units. Filled from a TOML file
+// (sections mirror the sub-structs: [sample], [beam], [breaking], [healing], [contact],
+// [wall], [impact], [integration], [output]) or from the embedded default, then validated.
+// What a scene does not name is not built: no healing bookkeeping without healing_time,
+// no tangential contact history without friction, no snapshot buffers without snapshots.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace fragkit::sim {
+
+/// How the sample is made.
+struct SampleParams {
+  double sphere_diameter = 4e-3;        ///< diameter D of the sphere [m]
+  std::int64_t target_particles = 24000;  ///< approximate particle count N in the sphere
+  double size_spread = 0.05;            ///< radii uniform in r_mean*(1 +- size_spread) [1]
+  double density = 900.0;               ///< particle material density [kg/m^3]
+  std::uint64_t seed = 1;               ///< packing seed (positions, radii)
+  std::string packing_file;             ///< if set: read positions/radii (+bonds) from here
+  std::string cache_dir;                ///< if set: cache packings here, keyed by parameters
+  double bond_length_factor = 1.5;      ///< drop Delaunay edges longer than this x touching distance [1]
+};
+
+/// Elastic beams along Delaunay edges (DESIGN §3).
+struct BeamParams {
+  double youngs_modulus = 1.3e9;        ///< beam Young's modulus E_b [Pa]
+  double shear_modulus = 0.5e9;         ///< beam shear modulus G_b [Pa]
+  double diameter_ratio = 1.0;          ///< beam diameter / mean diameter of its two particles [1]
+};
+
+/// Breaking rule, paper Eq. (1), with optional Weibull disorder of the thresholds.
+struct BreakingParams {
+  double threshold_strain = 0.02;       ///< eps_th [1]
+  double threshold_bending_deg = 1.0;   ///< Theta_th [degrees] (scene files use degrees)
+  double weibull_shape = 0.0;           ///< Weibull shape k of the thresholds; 0 = no disorder
+  std::uint64_t disorder_seed = 1;      ///< seed of the threshold disorder
+};
+
+/// Healing of broken contacts under compression (plasticity).
+struct HealingParams {
+  std::optional<double> healing_time;   ///< t_h [s]; absent = brittle (no healing at all)
+  bool any_touching_pair = false;       ///< false: only pairs whose beam broke may heal
+};
+
+/// Hertz contacts between overlapping particles (bonded or not) and with the wall.
+struct ContactParams {
+  double youngs_modulus = 1.3e9;        ///< particle Young's modulus for Hertz [Pa]
+  double poisson_ratio = 0.35;          ///< particle Poisson ratio [1]
+  double normal_damping = 0.0;          ///< normal damping rate gamma_n [1/s] (F = -gamma_n m_eff v_n)
+  double friction_coefficient = 0.0;    ///< Coulomb mu; 0 = no friction, no tangential history
+};
+
+/// The rigid, fixed, frictionless wall (plane z = 0, normal +z).
+struct WallParams {
+  double youngs_modulus = 70e9;         ///< wall Young's modulus [Pa]
+  double poisson_ratio = 0.22;          ///< wall Poisson ratio [1]
+};
+
+/// Loading: the sphere starts just above the wall moving towards it.
+struct ImpactParams {
+  double velocity = 75.0;               ///< impact speed v0 [m/s] along -z
+};
+
+enum class Integrator { velocity_verlet, gear5 };
+
+/// Time stepping and stopping.
+struct IntegrationParams {
+  Integrator integrator = Integrator::velocity_verlet;
+  std::optional<double> time_step;      ///< dt [s]; absent = automatic; above the stable bound = refused
+  double safety = 0.2;                  ///< automatic dt = safety x stable bound [1]
+  double max_time = 2e-4;               ///< stop at this simulated time [s]
+  std::int64_t quiet_steps = 1000;      ///< stop after this many steps without breaking, after first contact
+  std::int32_t threads = 0;             ///< OpenMP threads; 0 = all cores
+};
+
+/// What the run writes. Nothing else is computed for output.
+struct OutputParams {
+  bool time_series = true;              ///< energies, broken/healed counts, wall force vs time
+  double time_series_interval = 1e-7;   ///< sampling interval of the time series [s]
+  bool bond_log = true;                 ///< every break and heal (time, position, mode)
+  bool final_state = true;              ///< final particle and beam states
+  bool snapshots = false;               ///< snapshots + XDMF for ParaView
+  double snapshot_interval = 1e-6;      ///< [s]
+  bool progress = true;                 ///< status line on stderr
+};
+
+/// The whole scene.
+struct Scene {
+  std::string name = "default";
+  SampleParams sample;
+  BeamParams beam;
+  BreakingParams breaking;
+  HealingParams healing;
+  ContactParams contact;
+  WallParams wall;
+  ImpactParams impact;
+  IntegrationParams integration;
+  OutputParams output;
+
+  /// Throws fragkit::Error (parameter) naming the key (e.g. "breaking.threshold_bending_deg"),
+  /// its value and the allowed range.
+  void validate() const;
+};
+
+}  // namespace fragkit::sim

@@ -1,0 +1,11 @@
+# Benchmarks: built, never run by ctest. See README.md "Benchmarks".
+find_package(benchmark REQUIRED)
+if(FRAGKIT_WITH_FIT)
+  include(fit.cmake OPTIONAL)
+endif()
+if(FRAGKIT_WITH_IMAGING)
+  include(imaging.cmake OPTIONAL)
+endif()
+if(FRAGKIT_WITH_SIM)
+  include(sim.cmake OPTIONAL)
+endif()

@@ -1,0 +1,2 @@
+include(engine.cmake OPTIONAL)
+include(sample.cmake OPTIONAL)
