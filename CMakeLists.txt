@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(fragkit VERSION 0.1.0 LANGUAGES CXX
+project(fragkit VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Impact fragmentation: scan analysis, bonded-particle DEM, power-law fits")
 
 # A module that is switched off is neither found nor built: a lab that only fits
