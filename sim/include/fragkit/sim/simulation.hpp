@@ -1,0 +1,134 @@
+// The run API: one impact of a bonded-particle sphere on the wall, from a Scene and a
+// Packing to fragments, time series, bond log and final state. All results are plain
+// structure-of-arrays (std::vector columns, SI units) so a run file writer needs no
+// knowledge of the engine's internals.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/sim/packing.hpp"
+#include "fragkit/sim/scene.hpp"
+
+namespace fragkit::sim {
+
+/// Energies, counts and wall force sampled every OutputParams::time_series_interval.
+/// One entry per sample in every column.
+struct TimeSeries {
+  std::vector<std::int64_t> step;            ///< step number
+  std::vector<double> time;                  ///< simulated time [s]
+  std::vector<double> kinetic_translational; ///< sum m v^2 / 2 [J]
+  std::vector<double> kinetic_rotational;    ///< sum J w^2 / 2 [J]
+  std::vector<double> beam_elastic;          ///< elastic energy of intact beams [J]
+  std::vector<double> contact_elastic;       ///< Hertz energy of particle and wall contacts [J]
+  std::vector<double> dissipated;            ///< cumulative work of damping and friction [J]
+  std::vector<double> broken_beam_energy;    ///< cumulative elastic energy carried off by broken beams [J]
+  std::vector<std::int64_t> broken;          ///< cumulative number of beams broken
+  std::vector<std::int64_t> healed;          ///< cumulative number of beams inserted by healing
+  std::vector<double> wall_force;            ///< total normal force of the wall on the sample [N]
+
+  std::size_t size() const { return time.size(); }
+};
+
+/// What happened to a beam.
+enum class BondEventKind : std::int8_t {
+  broken_stretching = 0,  ///< broke with the strain term eps|eps|/eps_th^2 the larger one
+  broken_bending = 1,     ///< broke with the bending/shear term max|Theta|/Theta_th the larger one
+  healed = 2,             ///< a new undeformed beam was inserted (healing)
+};
+
+/// Every break and heal, in the order they happened (within a step: by beam index).
+struct BondLog {
+  std::vector<double> time;              ///< simulated time [s]
+  std::vector<std::int64_t> step;        ///< step number
+  std::vector<std::int32_t> i, j;        ///< particle indices of the pair (i < j)
+  std::vector<double> x, y, z;           ///< midpoint of the pair [m]
+  std::vector<std::int8_t> kind;         ///< BondEventKind as integer (0 stretch, 1 bend, 2 heal)
+
+  std::size_t size() const { return time.size(); }
+};
+
+/// Final particle and beam states (only filled when OutputParams::final_state).
+struct FinalState {
+  // particles, one entry each
+  std::vector<double> x, y, z;           ///< position [m]
+  std::vector<double> vx, vy, vz;        ///< velocity [m/s]
+  std::vector<double> qw, qx, qy, qz;    ///< orientation quaternion (body to world) [1]
+  std::vector<double> wx, wy, wz;        ///< angular velocity, world frame [rad/s]
+  std::vector<double> radius;            ///< [m]
+  std::vector<double> mass;              ///< [kg]
+  std::vector<std::int64_t> fragment;    ///< fragment id (row in RunResult::fragments)
+  // beams, one entry each (initial beams first, then beams created for healing)
+  std::vector<std::int32_t> beam_i, beam_j;  ///< particle indices (i < j)
+  std::vector<std::uint8_t> beam_intact;     ///< 1 intact, 0 broken
+  std::vector<double> beam_rest_length;      ///< current rest length l0 [m]
+  std::vector<std::int32_t> beam_heal_count; ///< how often this pair healed
+};
+
+/// Why the run stopped.
+enum class StopReason : std::int8_t {
+  quiet = 0,     ///< quiet_steps steps without breaking (or healing) after first wall contact
+  max_time = 1,  ///< reached IntegrationParams::max_time
+};
+const char* to_string(StopReason r);
+
+/// Run summary a person reads (and the run file stores as attributes).
+struct RunSummary {
+  std::int64_t steps = 0;               ///< steps taken
+  double simulated_time = 0.0;          ///< [s]
+  double wall_time = 0.0;               ///< wall-clock time of the step loop [s]
+  double time_step = 0.0;               ///< dt used [s]
+  double stable_time_step = 0.0;        ///< stable bound dt_max derived from the stiffest beam/contact [s]
+  StopReason stop_reason = StopReason::max_time;
+  double first_contact_time = -1.0;     ///< first wall contact [s]; < 0 if never
+  double energy_input = 0.0;            ///< kinetic + elastic energy at t = 0 [J]
+  double energy_error = 0.0;            ///< (E_now + dissipated + broken - E_input) / E_input at the end [1]
+  std::int64_t beams_initial = 0;       ///< beams at t = 0
+  std::int64_t broken = 0;              ///< beams broken
+  std::int64_t broken_stretching = 0;   ///< of which by the strain term
+  std::int64_t healed = 0;              ///< beams inserted by healing
+  std::int64_t particles = 0;           ///< N
+  double particle_steps_per_second = 0.0;  ///< N * steps / wall_time
+  int threads = 1;                      ///< OpenMP threads used
+  std::string integrator;               ///< "velocity_verlet" or "gear5"
+};
+
+/// Everything a run produces.
+struct RunResult {
+  fit::FragmentTable fragments;  ///< source simulation, m0 = sphere mass, detection_limit = one particle
+  TimeSeries series;             ///< empty unless OutputParams::time_series
+  BondLog bond_log;              ///< empty unless OutputParams::bond_log
+  FinalState final_state;        ///< empty unless OutputParams::final_state
+  RunSummary summary;
+};
+
+/// A status report for the stderr status line, given every ~0.5 s of wall time.
+struct RunStatus {
+  std::int64_t step = 0;
+  double time = 0.0;                     ///< simulated time [s]
+  double max_time = 0.0;                 ///< IntegrationParams::max_time [s]
+  double particle_steps_per_second = 0.0;
+  double estimated_seconds_left = 0.0;   ///< wall time to max_time at the current rate [s] (upper bound)
+  std::int64_t broken = 0;
+  std::int64_t healed = 0;
+  double energy_error = 0.0;             ///< as RunSummary::energy_error [1]
+};
+
+/// Receives status reports during a run (called on the calling thread, between steps).
+struct RunObserver {
+  std::function<void(const RunStatus&)> on_status;
+  double interval_seconds = 0.5;         ///< wall time between reports [s]
+};
+
+/// Runs one impact: the packing is placed just above the wall z = 0 (lowest particle
+/// touching it) moving at -impact.velocity along z, integrated until StopReason. Throws
+/// fragkit::Error (parameter) for a time step above the stable bound (naming the bound),
+/// and (numerical) when the blow-up guard fires (NaN, or energy above what went in),
+/// naming the step, particle and quantity. The scene is validated by the caller.
+RunResult run_impact(const Scene& scene, const Packing& packing,
+                     const RunObserver* observer = nullptr);
+
+}  // namespace fragkit::sim
