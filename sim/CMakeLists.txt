@@ -9,3 +9,8 @@ set(FRAGKIT_SIM_ENGINE_SOURCES "")
 set(FRAGKIT_SIM_SAMPLE_SOURCES "")
 include(engine.cmake OPTIONAL)
 include(sample.cmake OPTIONAL)
+
+# Impact series: largest fragments and the critical velocity (issue 5).
+if(TARGET fragkit_sim)
+  target_sources(fragkit_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/largest_fragments.cpp)
+endif()
