@@ -7,10 +7,14 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 set(FRAGKIT_SIM_ENGINE_SOURCES "")
 set(FRAGKIT_SIM_SAMPLE_SOURCES "")
+set(FRAGKIT_SIM_SERIES_SOURCES "")
 include(engine.cmake OPTIONAL)
 include(sample.cmake OPTIONAL)
 
-# Impact series: largest fragments and the critical velocity (issue 5).
+include(series.cmake OPTIONAL)
+
+# Impact series (issue 5): largest fragments, critical velocity, sweeps (series.cmake).
 if(TARGET fragkit_sim)
-  target_sources(fragkit_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/largest_fragments.cpp)
+  target_sources(fragkit_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/largest_fragments.cpp
+                                     ${FRAGKIT_SIM_SERIES_SOURCES})
 endif()
