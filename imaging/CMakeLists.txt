@@ -1,1 +1,30 @@
 # fragkit::imaging and fragscan (issue 3).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Threads REQUIRED)
+
+add_library(fragkit_imaging
+  src/batch.cpp
+  src/image_io.cpp
+  src/moments.cpp
+  src/overlay.cpp
+  src/scan_analysis.cpp
+  src/shape_check.cpp
+  src/split.cpp
+  src/synthetic_scan.cpp
+  src/threshold.cpp)
+add_library(fragkit::imaging ALIAS fragkit_imaging)
+target_include_directories(fragkit_imaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                           PRIVATE ${OpenCV_INCLUDE_DIRS})
+# OpenCV stays out of the public headers, so it is linked PRIVATE.
+target_link_libraries(fragkit_imaging PUBLIC fragkit::table
+                                      PRIVATE ${OpenCV_LIBS} fmt::fmt Threads::Threads)
+target_compile_definitions(fragkit_imaging PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
+
+# fragscan: scans -> fragment table, overlays, shape check.
+add_executable(fragscan app/fragscan.cpp)
+target_link_libraries(fragscan PRIVATE fragkit::imaging fragkit::table CLI11::CLI11 fmt::fmt)
+target_compile_definitions(fragscan PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
+
+# fragscan-synth: synthetic scans with ground truth (data-samples/scans, tests, benchmarks).
+add_executable(fragscan-synth app/fragscan_synth.cpp)
+target_link_libraries(fragscan-synth PRIVATE fragkit::imaging CLI11::CLI11 fmt::fmt)

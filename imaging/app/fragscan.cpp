@@ -1,0 +1,97 @@
+// fragscan: scanner images of fragments -> fragment table (HDF5 and/or CSV), overlays,
+// shape check. Parses the command line, fills the parameter structs, calls the library.
+#include "fragkit/error.hpp"
+#include "fragkit/imaging/batch.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <thread>
+
+namespace {
+
+std::string command_line(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace im = fragkit::imaging;
+  CLI::App app{"fragscan: scans of fragments (white on black) -> fragment table, overlays, shape check"};
+  std::vector<std::string> images;
+  std::string out_h5, out_csv, overlay_dir, threshold = "auto", shape_csv, shape_png;
+  im::ScanParams p;
+  im::MassCalibration cal;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool quiet = false;
+  app.add_option("IMAGE", images, "scan images (PNG, TIFF, JPEG; 8/16-bit, grey or colour)")->required();
+  app.add_option("--dpi", p.dpi, "resolution [dots per inch]; default: the file's resolution tag");
+  app.add_option("--out", out_h5, "fragment table, HDF5");
+  app.add_option("--csv", out_csv, "fragment table, CSV (one row per fragment)");
+  app.add_option("--overlay", overlay_dir, "folder for <scan>_overlay.png (outlines, numbers, B = border)");
+  app.add_option("--threshold", threshold, "auto (background-flattened, default) or a fixed grey LEVEL");
+  app.add_option("--connectivity", p.connectivity, "4 or 8 (default 8: thin fragments stay whole)");
+  app.add_option("--min-area", p.min_area_px, "detection limit [px]: smaller components are specks (default 5)");
+  app.add_option("--sample-mass", cal.sample_mass_kg, "weighed mass of all fragments of the batch [kg]");
+  app.add_option("--density", cal.density_kg_m3, "density [kg/m^3], with --shape-factor");
+  app.add_option("--shape-factor", cal.shape_factor, "m / (density A^1.5); sphere 0.7523");
+  app.add_option("--m0", cal.m0_kg, "reference mass m0 [kg] (default: sample mass, else total fragment mass)");
+  app.add_flag("--split", p.split_touching, "split touching fragments (distance transform + watershed)");
+  app.add_option("--split-tolerance", p.split_tolerance_px, "min dynamic of a watershed marker [px] (default 1)");
+  app.add_flag("--fill-holes", p.fill_holes, "fill holes inside fragments");
+  app.add_option("--threads", threads, "scans analysed in parallel (default: all cores)");
+  app.add_option("--shape-table", shape_csv, "shape check CSV: sqrt(I1/I2) binned in m/m0");
+  app.add_option("--shape-plot", shape_png, "shape check plot (PNG, needs gnuplot)");
+  app.add_flag("--quiet", quiet, "no progress on stderr");
+  app.set_version_flag("--version", std::string("fragscan ") + FRAGKIT_VERSION);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (threshold != "auto") {
+      p.threshold_mode = im::ThresholdMode::fixed;
+      std::size_t used = 0;
+      try {
+        p.fixed_level = std::stod(threshold, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != threshold.size())
+        throw fragkit::Error::parameter("fragscan", "threshold", threshold, "'auto' or a grey level >= 0");
+    }
+    if (out_h5.empty() && out_csv.empty())
+      throw fragkit::Error::parameter("fragscan", "out", "(none)", "give --out TABLE.h5 and/or --csv TABLE.csv");
+    p.validate();
+    cal.validate();
+    std::vector<std::filesystem::path> paths(images.begin(), images.end());
+    const auto progress = [&](std::size_t done, std::size_t total, const im::ScanResult& r) {
+      if (quiet) return;
+      std::fprintf(stderr, "%s\n",
+                   fmt::format("fragscan: [{}/{}] {}: {} fragments ({} at border, {} specks), {} dpi ({}), "
+                               "threshold {:.1f}{}, {:.2f} s",
+                               done, total, r.path.string(), r.fragments.size(), r.n_border, r.n_specks,
+                               r.dpi, r.dpi_source, r.threshold_level,
+                               r.threshold_mode == im::ThresholdMode::automatic ? " above background" : "",
+                               r.seconds_decode + r.seconds_analysis).c_str());
+    };
+    const auto results = im::analyze_batch(paths, p, threads, overlay_dir, progress);
+    im::BatchSummary summary;
+    const auto table = im::build_table(results, cal, command_line(argc, argv), &summary);
+    if (!out_h5.empty()) fragkit::fit::write_table_hdf5(table, out_h5);
+    if (!out_csv.empty()) fragkit::fit::write_table_csv(table, out_csv);
+    const auto bins = im::shape_check(table);
+    if (!shape_csv.empty()) im::write_shape_check_csv(bins, shape_csv);
+    if (!shape_png.empty()) im::plot_shape_check(table, bins, shape_png);
+    if (!quiet) std::fprintf(stderr, "%s", summary.report().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+}

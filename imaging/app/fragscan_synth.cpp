@@ -1,0 +1,49 @@
+// fragscan-synth: writes a synthetic scan (PNG, TIFF or JPEG by extension) and its
+// ground truth CSV, reproducible from a seed.
+#include "fragkit/error.hpp"
+#include "fragkit/imaging/image_io.hpp"
+#include "fragkit/imaging/synthetic_scan.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+int main(int argc, char** argv) {
+  namespace im = fragkit::imaging;
+  CLI::App app{"fragscan-synth: synthetic scan with exact ground truth"};
+  im::SyntheticScanParams p;
+  std::string out, truth;
+  double dpi = 600;
+  app.add_option("OUT", out, "image file (.png, .tif, .jpg)")->required();
+  app.add_option("--truth", truth, "ground truth CSV");
+  app.add_option("--width", p.width_px);
+  app.add_option("--height", p.height_px);
+  app.add_option("--bits", p.bit_depth, "8 or 16");
+  app.add_option("--seed", p.seed);
+  app.add_option("--fragments", p.n_fragments);
+  app.add_option("--min-radius", p.min_radius_px, "[px]");
+  app.add_option("--max-radius", p.max_radius_px, "[px]");
+  app.add_option("--touching", p.n_touching_pairs);
+  app.add_option("--border", p.n_border);
+  app.add_option("--dust", p.n_dust);
+  app.add_option("--blur", p.blur_sigma_px, "[px]");
+  app.add_option("--noise", p.noise_sigma, "[fraction of full scale]");
+  app.add_option("--gradient", p.gradient, "[fraction of full scale]");
+  app.add_option("--dpi", dpi, "resolution tag written (0 = none)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const im::SyntheticScan s = im::generate_scan(p);
+    const std::filesystem::path path(out);
+    const std::string ext = path.extension().string();
+    if (ext == ".png") im::write_png(s.image, path, dpi);
+    else if (ext == ".tif" || ext == ".tiff") im::write_tiff(s.image, path, dpi);
+    else if (ext == ".jpg" || ext == ".jpeg") im::write_jpeg(s.image, path, dpi);
+    else throw fragkit::Error::parameter("fragscan-synth", "OUT", out, "extension .png, .tif or .jpg");
+    if (!truth.empty()) im::write_truth_csv(s.truth, truth);
+    std::fprintf(stderr, "fragscan-synth: %s: %zu true components\n", out.c_str(), s.truth.size());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+}
