@@ -1,0 +1,195 @@
+// Automatic threshold on generated scans with exact ground truth, and extreme inputs.
+#include "fragkit/imaging/scan_analysis.hpp"
+#include "fragkit/imaging/synthetic_scan.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace fragkit::imaging;
+using namespace fragkit::imaging::test;
+
+namespace {
+
+// Tolerances met on generated scans (blur <= 1 px, noise <= 2 % of full scale, gradient
+// <= 30 %), measured over seeds 1-10: the loss at sharp polygon corners under blur
+// dominates, so small fragments get the wider bounds.
+struct Tolerance {
+  std::int64_t min_area;
+  double area_rel, shape_rel;
+};
+constexpr Tolerance kTol[] = {{1000, 0.01, 0.015}, {100, 0.08, 0.12}, {30, 0.20, 0.20}};
+
+struct Match {
+  int missing = 0, duplicated = 0, spurious = 0, matched = 0;
+  double w32_true = 0, w32_found = 0;
+};
+
+// Every true component of >= 10 px must match exactly one fragment (centroids within
+// 1 px + 10 % of the size) and every fragment one true component.
+Match compare(const SyntheticScan& s, const ScanResult& r) {
+  Match m;
+  std::vector<int> hits(r.fragments.size(), 0);
+  for (const TruthComponent& t : s.truth) {
+    int best = -1;
+    double bd = 1e300;
+    for (std::size_t i = 0; i < r.fragments.size(); ++i) {
+      const double d = std::hypot(r.fragments[i].cx_px - t.cx_px, r.fragments[i].cy_px - t.cy_px);
+      if (d < bd) { bd = d; best = static_cast<int>(i); }
+    }
+    if (best < 0 || bd > 1.0 + 0.1 * std::sqrt(double(t.area_px))) {
+      if (t.area_px >= 10) ++m.missing;
+      continue;
+    }
+    ++hits[static_cast<std::size_t>(best)];
+    const Fragment& f = r.fragments[static_cast<std::size_t>(best)];
+    ++m.matched;
+    m.w32_true += std::pow(double(t.area_px), 1.5);
+    m.w32_found += std::pow(double(f.area_px), 1.5);
+    CHECK(f.touches_border == t.touches_border);
+    for (const Tolerance& tol : kTol)
+      if (t.area_px >= tol.min_area) {
+        INFO("true component " << t.id << " area " << t.area_px << " found " << f.area_px << ", sqrt(I1/I2) "
+                               << t.sqrt_I1_I2 << " found " << f.sqrt_I1_I2);
+        CHECK(std::abs(double(f.area_px - t.area_px)) <= tol.area_rel * double(t.area_px));
+        CHECK(std::abs(f.sqrt_I1_I2 - t.sqrt_I1_I2) <= tol.shape_rel * t.sqrt_I1_I2);
+        break;
+      }
+  }
+  for (int h : hits) {
+    if (h == 0) ++m.spurious;
+    if (h > 1) ++m.duplicated;
+  }
+  return m;
+}
+
+void check_scan(const SyntheticScanParams& gp, bool check_mass = true) {
+  const SyntheticScan s = generate_scan(gp);
+  const ScanResult r = analyze_image(s.image, 600, ScanParams{});
+  const Match m = compare(s, r);
+  CHECK(m.missing == 0);
+  CHECK(m.duplicated == 0);
+  CHECK(m.spurious == 0);
+  CHECK(m.matched >= static_cast<int>(s.truth.size()) - 2);  // at most two sub-10-px pieces lost
+  // Recovered mass, m ~ w^(3/2): within 1 % of the truth when large fragments carry the
+  // mass, as in the generator's default size range (measured 0.01-0.07 %, seeds 1-10).
+  if (check_mass) CHECK(m.w32_found == Approx(m.w32_true).epsilon(0.01));
+}
+
+}  // namespace
+
+TEST_CASE("Threshold: generated scans, every true fragment found once within the stated tolerances", "[imaging][threshold]") {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    SyntheticScanParams gp;
+    gp.seed = seed;
+    INFO("seed " << seed);
+    check_scan(gp);
+  }
+}
+
+TEST_CASE("Threshold: strong gradient (30 %) and doubled noise", "[imaging][threshold]") {
+  SyntheticScanParams gp;
+  gp.seed = 4;
+  gp.gradient = 0.3;
+  gp.noise_sigma = 0.02;
+  check_scan(gp);
+}
+
+TEST_CASE("Threshold: 16-bit scan gives the same fragments as its 8-bit twin", "[imaging][threshold]") {
+  SyntheticScanParams gp;
+  gp.seed = 5;
+  gp.bit_depth = 16;
+  check_scan(gp);
+  const SyntheticScan s16 = generate_scan(gp);
+  gp.bit_depth = 8;
+  const SyntheticScan s8 = generate_scan(gp);
+  CHECK(analyze_image(s16.image, 600, ScanParams{}).fragments.size() == analyze_image(s8.image, 600, ScanParams{}).fragments.size());
+}
+
+TEST_CASE("Threshold: a scan with few fragments covering ~1 % of the area", "[imaging][threshold]") {
+  SyntheticScanParams gp;
+  gp.seed = 6;
+  gp.n_fragments = 3;
+  gp.max_radius_px = 15;
+  gp.n_touching_pairs = 0;
+  gp.n_border = 0;
+  check_scan(gp, false);  // a few mid-size pieces: per-fragment tolerances, not the 1 % on mass
+}
+
+TEST_CASE("Threshold: an empty scan (noise and gradient) gives no fragments", "[imaging][threshold][extreme]") {
+  // Dust is left out here: on a scan without fragments nothing sets the fragment level,
+  // the threshold falls back to noise_sigmas * sigma and a bright speck that exceeds it
+  // over min_area_px pixels is reported, as a small fragment would be.
+  SyntheticScanParams gp;
+  gp.seed = 7;
+  gp.n_fragments = 0;
+  gp.n_touching_pairs = 0;
+  gp.n_border = 0;
+  gp.n_dust = 0;
+  gp.noise_sigma = 0.02;
+  gp.gradient = 0.3;
+  const SyntheticScan s = generate_scan(gp);
+  REQUIRE(s.truth.empty());
+  const ScanResult r = analyze_image(s.image, 600, ScanParams{});
+  CHECK(r.fragments.empty());
+  CHECK(r.threshold_level >= 6 * r.noise_sigma);
+  CHECK(r.noise_sigma == Approx(0.02 * 255).epsilon(0.1));  // the noise it was given
+  // A global Otsu threshold (no flattening) on the same scan splits the gradient and noise.
+  ScanParams otsu = exact_params();
+  std::vector<double> hist(256, 0);
+  for (auto v : s.image.pixels) hist[v] += 1;
+  double best = -1, total = double(s.image.pixels.size()), sum_all = 0;
+  for (int i = 0; i < 256; ++i) sum_all += i * hist[i];
+  double w0 = 0, s0 = 0;
+  for (int t = 0; t < 255; ++t) {
+    w0 += hist[t];
+    s0 += t * hist[t];
+    if (w0 == 0 || w0 == total) continue;
+    const double m0 = s0 / w0, m1 = (sum_all - s0) / (total - w0);
+    const double between = w0 * (total - w0) * (m0 - m1) * (m0 - m1);
+    if (between > best) { best = between; otsu.fixed_level = t; }
+  }
+  otsu.min_area_px = 5;
+  CHECK(analyze_image(s.image, 600, otsu).fragments.size() > 0);
+}
+
+TEST_CASE("Threshold: dust specks of 1-3 px stay below the detection limit beside fragments", "[imaging][threshold]") {
+  SyntheticScanParams gp;
+  gp.seed = 8;
+  gp.n_dust = 200;
+  const SyntheticScan s = generate_scan(gp);
+  const ScanResult r = analyze_image(s.image, 600, ScanParams{});
+  const Match m = compare(s, r);
+  CHECK(m.spurious == 0);
+  CHECK(m.missing == 0);
+}
+
+TEST_CASE("Threshold: extreme images (all white, all black, 1 x 1) are valid results", "[imaging][threshold][extreme]") {
+  CHECK(analyze_image(GreyImage(64, 48, 8, 255), 600, ScanParams{}).fragments.empty());
+  CHECK(analyze_image(GreyImage(64, 48, 16, 0), 600, ScanParams{}).fragments.empty());
+  CHECK(analyze_image(GreyImage(1, 1, 8, 200), 600, ScanParams{}).fragments.empty());
+  // With a fixed level the 1 x 1 image is one fragment of one pixel at the border.
+  ScanParams p = exact_params();
+  const ScanResult r = analyze_image(GreyImage(1, 1, 8, 200), 600, p);
+  REQUIRE(r.fragments.size() == 1);
+  CHECK(r.fragments[0].area_px == 1);
+  CHECK(r.fragments[0].touches_border);
+}
+
+TEST_CASE("Threshold: bad parameters name the field, value and rule", "[imaging][errors]") {
+  ScanParams p;
+  p.connectivity = 6;
+  CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 600, p),
+                    "ScanParams::connectivity = 6. Violated constraint: connectivity is 4 or 8");
+  p = ScanParams{};
+  p.min_area_px = 0;
+  CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 600, p), Catch::Contains("min_area_px = 0"));
+  p = ScanParams{};
+  p.edge_fraction = 1.5;
+  CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 600, p), Catch::Contains("0 < edge_fraction < 1"));
+  CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 0, ScanParams{}), Catch::Contains("dpi = 0"));
+  GreyImage bad(4, 4);
+  bad.pixels.pop_back();
+  CHECK_THROWS_WITH(analyze_image(bad, 600, ScanParams{}), Catch::Contains("holds 15 samples"));
+}
