@@ -60,32 +60,32 @@ double robust_sigma(const std::vector<double>& v) {
 
 struct Blocks {
   int gw = 1, gh = 1;
-  std::vector<double> mean, xc, yc;
+  std::vector<double> level, xc, yc;  // block median level and centre [px]
   std::vector<int> x0, x1, y0, y1;
 };
 
+// Per block, the median of an 8 x 8 grid of samples: robust to fragments covering
+// less than half of the block, and cheap (64 reads per block).
 template <class T>
-Blocks block_means(const cv::Mat& g, int block) {
+Blocks block_medians(const cv::Mat& g, int block) {
   Blocks b;
   b.gw = std::max(1, g.cols / block);
   b.gh = std::max(1, g.rows / block);
   std::vector<int> xs(b.gw + 1), ys(b.gh + 1);
   for (int i = 0; i <= b.gw; ++i) xs[i] = i == b.gw ? g.cols : i * block;  // last block takes the rest
   for (int j = 0; j <= b.gh; ++j) ys[j] = j == b.gh ? g.rows : j * block;
-  std::vector<std::uint64_t> sum(static_cast<std::size_t>(b.gw) * b.gh, 0);
-  for (int j = 0; j < b.gh; ++j)
-    for (int y = ys[j]; y < ys[j + 1]; ++y) {
-      const T* row = g.ptr<T>(y);
-      for (int i = 0; i < b.gw; ++i) {
-        std::uint64_t s = 0;
-        for (int x = xs[i]; x < xs[i + 1]; ++x) s += row[x];
-        sum[static_cast<std::size_t>(j) * b.gw + i] += s;
-      }
-    }
+  constexpr int kGrid = 8;
+  std::vector<double> v;
   for (int j = 0; j < b.gh; ++j)
     for (int i = 0; i < b.gw; ++i) {
-      const double n = double(xs[i + 1] - xs[i]) * (ys[j + 1] - ys[j]);
-      b.mean.push_back(sum[static_cast<std::size_t>(j) * b.gw + i] / n);
+      v.clear();
+      const int w = xs[i + 1] - xs[i], h = ys[j + 1] - ys[j];
+      const int nx = std::min(kGrid, w), ny = std::min(kGrid, h);
+      for (int q = 0; q < ny; ++q) {
+        const T* row = g.ptr<T>(ys[j] + (2 * q + 1) * h / (2 * ny));
+        for (int k = 0; k < nx; ++k) v.push_back(row[xs[i] + (2 * k + 1) * w / (2 * nx)]);
+      }
+      b.level.push_back(median(v));
       b.xc.push_back(0.5 * (xs[i] + xs[i + 1] - 1));
       b.yc.push_back(0.5 * (ys[j] + ys[j + 1] - 1));
       b.x0.push_back(xs[i]);
@@ -101,11 +101,11 @@ void fit(Background& bg, const Blocks& b, const std::vector<char>& active) {
   const int k = bg.n_terms();
   cv::Mat A(0, k, CV_64F), rhs(0, 1, CV_64F);
   double t[6];
-  for (std::size_t i = 0; i < b.mean.size(); ++i) {
+  for (std::size_t i = 0; i < b.level.size(); ++i) {
     if (!active[i]) continue;
     bg.terms(b.xc[i], b.yc[i], t);
     A.push_back(cv::Mat(1, k, CV_64F, t).clone());
-    rhs.push_back(b.mean[i]);
+    rhs.push_back(b.level[i]);
   }
   cv::Mat sol;
   cv::solve(A, rhs, sol, cv::DECOMP_SVD);
@@ -120,16 +120,16 @@ Background fit_background(const Blocks& b, int width, int height, std::vector<ch
   bg.x_scale = std::max(1.0, 0.5 * width);
   bg.y_scale = std::max(1.0, 0.5 * height);
   bg.degree = (b.gw >= 3 && b.gh >= 3) ? 2 : (b.gw >= 2 || b.gh >= 2) ? 1 : 0;
-  active.assign(b.mean.size(), 1);
+  active.assign(b.level.size(), 1);
   // Start from the median level so the first rejection is not pulled by bright blocks.
-  bg.c[0] = median(b.mean);
+  bg.c[0] = median(b.level);
   for (int it = 0; it < 12; ++it) {
-    std::vector<double> r(b.mean.size()), ra;
+    std::vector<double> r(b.level.size()), ra;
     for (std::size_t i = 0; i < r.size(); ++i) {
-      r[i] = b.mean[i] - bg.eval(b.xc[i], b.yc[i]);
+      r[i] = b.level[i] - bg.eval(b.xc[i], b.yc[i]);
       if (active[i]) ra.push_back(r[i]);
     }
-    const double s = std::max(robust_sigma(ra), 0.25);  // floor: block means are near-exact
+    const double s = std::max(robust_sigma(ra), 0.5);  // floor: about the level quantisation
     std::vector<char> next(r.size());
     std::size_t n_active = 0;
     for (std::size_t i = 0; i < r.size(); ++i) {
@@ -165,7 +165,7 @@ double pixel_noise(const cv::Mat& g, const Blocks& b, const std::vector<char>& a
 
 template <class T>
 cv::Mat automatic(const cv::Mat& g, int max_level, const ScanParams& p, ThresholdInfo& info) {
-  const Blocks b = block_means<T>(g, p.block_px);
+  const Blocks b = block_medians<T>(g, p.block_px);
   std::vector<char> active;
   const Background bg = fit_background(b, g.cols, g.rows, active);
   // Floor: quantisation noise of integer levels (1/sqrt(12)) on a noise-free image.

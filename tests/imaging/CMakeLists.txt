@@ -1,7 +1,7 @@
 # Imaging tests: exact moments, thresholds on generated scans, file input, batches.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 fragkit_add_catch_test(test_imaging
-  SOURCES test_moments.cpp test_threshold.cpp test_io.cpp test_batch.cpp
+  SOURCES test_moments.cpp test_threshold.cpp test_io.cpp test_batch.cpp test_samples.cpp
   LIBS fragkit::imaging fragkit::table ${OpenCV_LIBS})
 target_include_directories(test_imaging PRIVATE ${OpenCV_INCLUDE_DIRS})
 

@@ -81,7 +81,7 @@ struct ShapeBin {
 };
 
 /// sqrt(I1/I2) binned logarithmically in mass_rel (paper Fig. 1 inset), empty bins left out.
-std::vector<ShapeBin> shape_check(const fit::FragmentTable& table, int bins_per_decade = 4);
+std::vector<ShapeBin> shape_check(const fit::FragmentTable& table, int bins_per_decade = 2);
 /// Writes the shape check as CSV (mass_rel_lo,mass_rel_hi,count,mean,sd), atomically.
 void write_shape_check_csv(const std::vector<ShapeBin>& bins, const std::filesystem::path& path);
 /// Plots sqrt(I1/I2) of every fragment against mass_rel with the bin means (gnuplot,
