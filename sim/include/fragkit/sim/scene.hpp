@@ -50,6 +50,7 @@ struct ContactParams {
   double poisson_ratio = 0.35;          ///< particle Poisson ratio [1]
   double normal_damping = 0.0;          ///< normal damping rate gamma_n [1/s] (F = -gamma_n m_eff v_n)
   double friction_coefficient = 0.0;    ///< Coulomb mu; 0 = no friction, no tangential history
+  double tangential_damping = 1e6;      ///< gamma_t [1/s]: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^ (only with mu > 0)
 };
 
 /// The rigid, fixed, frictionless wall (plane z = 0, normal +z).

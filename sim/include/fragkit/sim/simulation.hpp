@@ -131,4 +131,15 @@ struct RunObserver {
 RunResult run_impact(const Scene& scene, const Packing& packing,
                      const RunObserver* observer = nullptr);
 
+class Engine;
+
+/// The packing moved so that its centre of mass lies on the z axis and its lowest
+/// particle just touches the wall z = 0 (same radii and bonds).
+Packing place_on_wall(const Packing& packing);
+
+/// The run loop on a prepared engine (run_impact = place_on_wall, Engine, initial velocity
+/// -v0 z, run_engine). Energy guard: E_kin + E_elastic + dissipated + broken-beam energy
+/// above 1.05 x the energy at the start throws fragkit::Error (numerical).
+RunResult run_engine(Engine& engine, const RunObserver* observer = nullptr);
+
 }  // namespace fragkit::sim

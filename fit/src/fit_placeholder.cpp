@@ -1,1 +1,0 @@
-// Placeholder translation unit until the fit library lands (issue 2).

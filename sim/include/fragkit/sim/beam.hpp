@@ -1,0 +1,163 @@
+// Elastic beams between bonded particles: the corotational Euler-Bernoulli element of
+// DESIGN §3 (stretching, shear and bending in two planes, torsion) written as the exact
+// gradient of a rotation-invariant potential, and the breaking rule of paper Eq. (1).
+//
+// Per beam we store the rest length l0, the bond direction at insertion in each body
+// frame (d_i, d_j) and a transverse reference in each body frame (u_i, u_j) for twist.
+// With t_k = R_k d_k, r^ = (x_j - x_i)/l and theta_k = r^ x t_k (|theta_k| = sin Theta_k):
+//   U = EA/(2 l0) dl^2 + (EI/l0)(2 theta_i^2 + 2 theta_j^2 + 2 theta_i.theta_j) + (GJ/l0)(1 - cos phi)
+// For small rotations the loads are exactly those of DESIGN §3:
+//   F_j = -(EA dl/l0) r^ + (6EI/l^2)(theta_i + theta_j) x r^,  M_i = -(EI/l)(4theta_i + 2theta_j) + ...
+// (the moments use l0, the shear 1/(l l0); they differ from DESIGN's l only at second order).
+// Large rotations soften as sin Theta, which keeps a potential and exact momentum balance.
+// Twist phi is the signed angle about r^ between the projected references; its torque is a
+// pure couple (exact balance), its coupling to bending is neglected (third order).
+#pragma once
+
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "fragkit/sim/scene.hpp"
+#include "fragkit/sim/state.hpp"
+#include "fragkit/sim/vector3.hpp"
+
+namespace fragkit::sim {
+
+/// Beams in structure-of-arrays form. Columns marked (healing) are empty unless healing is on;
+/// per-beam thresholds are empty unless Weibull disorder is on.
+struct BeamSet {
+  std::vector<std::int32_t> i, j;       ///< particle indices (i < j)
+  std::vector<double> rest_length;      ///< l0 [m]
+  std::vector<V3> dir_i, dir_j;         ///< bond direction i->j at insertion, in body frames of i and j [1]
+  std::vector<V3> ref_i, ref_j;         ///< transverse twist reference in body frames of i and j [1]
+  std::vector<std::uint8_t> intact;     ///< 1 carries load, 0 broken
+  std::vector<double> threshold_strain;   ///< per-beam eps_th [1] (disorder only)
+  std::vector<double> threshold_bending;  ///< per-beam Theta_th [rad] (disorder only)
+  std::vector<std::int64_t> broken_step;  ///< step of the last break, -1 never (healing)
+  std::vector<double> pressed_time;       ///< time the pair has been pressed without a beam [s] (healing)
+  std::vector<std::int32_t> heal_count;   ///< heals of this pair (healing)
+
+  std::size_t size() const { return i.size(); }
+  /// Appends an intact, undeformed beam between particles a and b for their current
+  /// positions and orientations (rest length = distance, rest directions = current axis).
+  void add(const ParticleState& s, std::int32_t a, std::int32_t b, bool healing_columns);
+  /// Resets beam k to intact and undeformed at the current geometry (healing).
+  void reset_undeformed(const ParticleState& s, std::size_t k);
+};
+
+/// Material of the beams: moduli and the beam diameter rule.
+struct BeamMaterial {
+  double youngs_modulus = 1.3e9;   ///< E_b [Pa]
+  double shear_modulus = 0.5e9;    ///< G_b [Pa]
+  double diameter_ratio = 1.0;     ///< beam diameter / mean particle diameter [1]
+};
+
+/// Stiffnesses of one beam: EA/l0 [N/m], EI/l0 [N m], GJ/l0 [N m].
+struct BeamStiffness {
+  double axial, bending, twist;
+};
+/// Section properties of a circular beam of diameter d = ratio (r_i + r_j): A = pi d^2/4,
+/// I = pi d^4/64, J = pi d^4/32 (DESIGN §3), divided by the rest length l0 [m].
+inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double r_j, double l0) {
+  const double d = mat.diameter_ratio * (r_i + r_j);
+  const double d2 = d * d;
+  const double area = std::numbers::pi * d2 / 4.0;
+  const double second_moment = std::numbers::pi * d2 * d2 / 64.0;
+  return {mat.youngs_modulus * area / l0, mat.youngs_modulus * second_moment / l0,
+          mat.shear_modulus * 2.0 * second_moment / l0};
+}
+
+/// Loads and deformation of one beam.
+struct BeamLoads {
+  V3 f_j;            ///< force on particle j [N] (particle i gets -f_j)
+  V3 m_i, m_j;       ///< torques on i and j, world frame [N m]
+  double strain;     ///< eps = (l - l0)/l0, signed [1]
+  double sin_i, cos_i, sin_j, cos_j;  ///< of the bending angles Theta_i, Theta_j [1]
+  double energy;     ///< elastic energy U [J] (only when asked for)
+};
+
+/// Evaluates beam k at the current state (see the file comment for the formulas).
+template <bool kEnergy>
+inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s,
+                            const BeamMaterial& mat) {
+  const std::int32_t i = b.i[k], j = b.j[k];
+  const double l0 = b.rest_length[k];
+  const BeamStiffness st = beam_stiffness(mat, s.radius[i], s.radius[j], l0);
+  const V3 r = s.x[j] - s.x[i];
+  const double l = norm(r);
+  const double inv_l = 1.0 / l;
+  const V3 rh = inv_l * r;
+  const M33& ri = s.rot[i];
+  const M33& rj = s.rot[j];
+  const V3 ti = mul(ri, b.dir_i[k]);
+  const V3 tj = mul(rj, b.dir_j[k]);
+  const V3 th_i = cross(rh, ti);
+  const V3 th_j = cross(rh, tj);
+  // g_k = dU/dtheta_k
+  const V3 gi = st.bending * (4.0 * th_i + 2.0 * th_j);
+  const V3 gj = st.bending * (2.0 * th_i + 4.0 * th_j);
+  BeamLoads out;
+  // M_k = -t_k x (g_k x r^) from dU/dt_k = g_k x r^
+  out.m_i = -cross(ti, cross(gi, rh));
+  out.m_j = -cross(tj, cross(gj, rh));
+  // dU/dr^ = sum t_k x g_k, projected normal to r^, divided by l
+  const V3 h = cross(ti, gi) + cross(tj, gj);
+  const V3 ph = h - dot(h, rh) * rh;
+  const double dl = l - l0;
+  out.f_j = (-st.axial * dl) * rh - inv_l * ph;
+  // twist: signed angle about r^ between the projected transverse references
+  const V3 ai = mul(ri, b.ref_i[k]);
+  const V3 aj = mul(rj, b.ref_j[k]);
+  const V3 pi = ai - dot(ai, rh) * rh;
+  const V3 pj = aj - dot(aj, rh) * rh;
+  const double npp = std::sqrt(norm2(pi) * norm2(pj));
+  double cos_phi = 1.0;
+  if (npp > 1e-12) {
+    const double sin_phi = dot(rh, cross(pi, pj)) / npp;
+    cos_phi = dot(pi, pj) / npp;
+    const V3 mt = (st.twist * sin_phi) * rh;
+    out.m_i += mt;
+    out.m_j -= mt;
+  }
+  out.strain = dl / l0;
+  out.sin_i = norm(th_i);
+  out.cos_i = dot(rh, ti);
+  out.sin_j = norm(th_j);
+  out.cos_j = dot(rh, tj);
+  if constexpr (kEnergy) {
+    out.energy = 0.5 * st.axial * dl * dl +
+                 st.bending * (2.0 * norm2(th_i) + 2.0 * norm2(th_j) + 2.0 * dot(th_i, th_j)) +
+                 st.twist * (1.0 - cos_phi);
+  } else {
+    out.energy = 0.0;
+  }
+  return out;
+}
+
+/// Outcome of the breaking test.
+enum class BreakMode : std::int8_t { none = -1, stretching = 0, bending = 1 };
+
+/// Breaking rule, paper Eq. (1): eps|eps|/eps_th^2 + max(Theta_i, Theta_j)/Theta_th >= 1,
+/// Theta = atan2(sin, cos) in [0, pi]. Mode is the larger of the two terms. atan2 is only
+/// evaluated when the cheap bound Theta <= (pi/2) sin Theta (cos > 0) cannot rule a break out.
+inline BreakMode breaking_test(const BeamLoads& L, double eps_th, double theta_th_rad) {
+  const double strain_term = L.strain * std::abs(L.strain) / (eps_th * eps_th);
+  const double theta_crit = theta_th_rad * (1.0 - strain_term);  // break iff Theta >= theta_crit
+  if (theta_crit > std::numbers::pi) return BreakMode::none;
+  const double smax = L.sin_i > L.sin_j ? L.sin_i : L.sin_j;
+  const double cmin = L.cos_i < L.cos_j ? L.cos_i : L.cos_j;
+  if (theta_crit > 0.0 && cmin > 0.0 && 0.5 * std::numbers::pi * smax < theta_crit)
+    return BreakMode::none;
+  const double theta = std::max(std::atan2(L.sin_i, L.cos_i), std::atan2(L.sin_j, L.cos_j));
+  const double bend_term = theta / theta_th_rad;
+  if (strain_term + bend_term < 1.0) return BreakMode::none;
+  return strain_term >= bend_term ? BreakMode::stretching : BreakMode::bending;
+}
+
+/// Draws per-beam thresholds from Weibull distributions with shape k and scales eps_th,
+/// Theta_th (x = x0 (-ln(1-u))^(1/k)), from a seeded mt19937_64 (portable across libraries).
+void draw_weibull_thresholds(BeamSet& beams, double eps_th, double theta_th_rad, double shape,
+                             std::uint64_t seed);
+
+}  // namespace fragkit::sim

@@ -1,0 +1,79 @@
+// Hertz contacts between overlapping particles (bonded or not, as in Carmona et al. 2008)
+// and between a particle and the wall z = 0, with small normal damping and optional
+// Coulomb friction; and the neighbour list that finds the candidate pairs.
+//
+// Effective modulus convention (textbook Hertz, Johnson "Contact Mechanics" §4):
+//   1/E* = (1 - nu_1^2)/E_1 + (1 - nu_2^2)/E_2, 1/R = 1/R_1 + 1/R_2 (wall: R = R_i),
+//   F_n = (4/3) E* sqrt(R) xi^(3/2), U = (8/15) E* sqrt(R) xi^(5/2), xi = overlap [m].
+// For two identical particles E* = E/(2(1 - nu^2)) (half of Carmona's printed prefactor).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "fragkit/sim/scene.hpp"
+#include "fragkit/sim/state.hpp"
+#include "fragkit/sim/vector3.hpp"
+
+namespace fragkit::sim {
+
+/// Contact law parameters derived from a scene.
+struct ContactLaw {
+  double e_star_pair = 0.0;     ///< E* particle-particle [Pa]
+  double e_star_wall = 0.0;     ///< E* particle-wall [Pa]
+  double normal_damping = 0.0;  ///< gamma_n [1/s]: F_d = -gamma_n m_eff v_n
+  double friction = 0.0;        ///< Coulomb mu [1]; 0 = no friction
+  double tangential_damping = 0.0;  ///< gamma_t [1/s]: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^
+
+  static ContactLaw from_scene(const ContactParams& c, const WallParams& w);
+};
+
+/// Hertz normal force magnitude (4/3) E* sqrt(R) xi^(3/2) [N] for overlap xi > 0 [m].
+inline double hertz_force(double e_star, double r_eff, double xi) {
+  return (4.0 / 3.0) * e_star * std::sqrt(r_eff * xi) * xi;
+}
+/// Hertz elastic energy (8/15) E* sqrt(R) xi^(5/2) [J].
+inline double hertz_energy(double e_star, double r_eff, double xi) {
+  return (8.0 / 15.0) * e_star * std::sqrt(r_eff * xi) * xi * xi;
+}
+/// Hertz contact stiffness dF/dxi = 2 E* sqrt(R xi) [N/m].
+inline double hertz_stiffness(double e_star, double r_eff, double xi) {
+  return 2.0 * e_star * std::sqrt(r_eff * xi);
+}
+/// Maximum overlap of a Hertz impact at relative speed v [m/s] with reduced mass m [kg]:
+/// (15 m v^2 / (16 sqrt(R) E*))^(2/5) [m] (Johnson §11.4).
+inline double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v) {
+  return std::pow(15.0 * m_eff * v * v / (16.0 * std::sqrt(r_eff) * e_star), 0.4);
+}
+
+/// Verlet list of particle pairs closer than r_i + r_j + skin, built with a cell grid.
+/// It stays valid while every particle moved less than skin/2 relative to the mean
+/// displacement (a common translation changes no pair distance), so a sphere flying at
+/// v0 does not trigger rebuilds.
+class NeighbourList {
+ public:
+  /// skin [m]: extra search distance beyond touching.
+  explicit NeighbourList(double skin = 0.0) : skin_(skin) {}
+  void set_skin(double skin) { skin_ = skin; }
+  double skin() const { return skin_; }
+
+  /// Builds the list for the current positions (reuses its buffers).
+  void build(const ParticleState& s);
+  /// True when some particle moved more than skin/2 relative to the mean displacement.
+  bool needs_rebuild(const ParticleState& s) const;
+
+  const std::vector<std::int32_t>& first() const { return pi_; }
+  const std::vector<std::int32_t>& second() const { return pj_; }
+  std::size_t size() const { return pi_.size(); }
+  std::int64_t builds() const { return builds_; }
+
+ private:
+  double skin_;
+  std::vector<std::int32_t> pi_, pj_;
+  std::vector<V3> x_ref_;
+  std::vector<std::int32_t> cell_of_, cell_start_, sorted_;
+  std::int64_t builds_ = 0;
+};
+
+}  // namespace fragkit::sim

@@ -1,0 +1,137 @@
+// The DEM engine: particle state, beams, contacts and the integrators, advanced one step
+// at a time. run_impact (simulation.hpp) drives it; tests use it directly on hand-built
+// chains and pairs. One step = (predict/drift) -> healing -> forces (with breaking) ->
+// (correct/kick). Forces use OpenMP over beams and contacts with one force buffer per
+// thread, summed per particle in thread order: no atomics, results deterministic for a
+// fixed thread count. The step loop allocates nothing (except when healing creates beams
+// for never-bonded pairs, healing.any_touching_pair).
+#pragma once
+
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "fragkit/sim/beam.hpp"
+#include "fragkit/sim/contact.hpp"
+#include "fragkit/sim/packing.hpp"
+#include "fragkit/sim/scene.hpp"
+#include "fragkit/sim/state.hpp"
+#include "fragkit/sim/time_step.hpp"
+
+namespace fragkit::sim {
+
+/// Mechanical energies at one instant [J].
+struct Energies {
+  double kinetic_translational = 0.0;  ///< sum m v^2/2
+  double kinetic_rotational = 0.0;     ///< sum J w^2/2
+  double beam_elastic = 0.0;           ///< intact beams
+  double contact_elastic = 0.0;        ///< Hertz, particle pairs and wall
+  double total() const { return kinetic_translational + kinetic_rotational + beam_elastic + contact_elastic; }
+};
+
+/// A beam that broke in the last step.
+struct BreakRecord {
+  std::int32_t beam = 0;
+  BreakMode mode = BreakMode::none;
+  double energy = 0.0;  ///< its elastic energy when it broke [J]
+};
+
+class Engine {
+ public:
+  /// Particles of the packing where they are (at rest), beams along its bonds, undeformed.
+  /// dt: scene.integration.time_step if set (refused with fragkit::Error (parameter) naming
+  /// the stable bound when above it and check_time_step), else safety x bound.
+  Engine(const Scene& scene, const Packing& packing, bool check_time_step = true);
+
+  /// Advances one step of time_step(). Throws fragkit::Error (numerical) naming the step,
+  /// particle and quantity when a position, velocity or angular velocity becomes non-finite.
+  void step();
+
+  /// Current energies (one parallel pass; deterministic).
+  Energies energies() const;
+
+  /// After changing the state from outside (positions, velocities, orientations): refresh
+  /// rotation matrices, neighbour list and forces, and restart the integrator history.
+  void refresh();
+  /// Sets dt [s] without the stability check (tests of the blow-up guard).
+  void set_time_step(double dt);
+
+  const ParticleState& state() const { return s_; }
+  ParticleState& mutable_state() { return s_; }  ///< call refresh() after changing it
+  const BeamSet& beams() const { return b_; }
+  const BeamMaterial& material() const { return mat_; }
+  const ContactLaw& contact_law() const { return law_; }
+  const Scene& scene() const { return scene_; }
+
+  double time_step() const { return dt_; }            ///< [s]
+  const StableStep& stable_step() const { return bound_; }
+  std::int64_t step_count() const { return step_; }
+  double time() const { return time_; }               ///< simulated time [s]
+  int threads() const { return threads_; }
+
+  double dissipated() const { return dissipated_; }   ///< cumulative damping + friction work [J]
+  double broken_energy() const { return broken_energy_; }  ///< elastic energy of beams at breaking [J]
+  std::int64_t broken() const { return broken_; }
+  std::int64_t broken_stretching() const { return broken_stretching_; }
+  std::int64_t healed() const { return healed_; }
+  double wall_force() const { return wall_force_; }   ///< wall normal force, last evaluation [N]
+  bool touching_wall() const { return touching_wall_; }  ///< some particle overlaps the wall
+  std::size_t contact_pairs() const { return nl_.size(); }
+  std::int64_t neighbour_builds() const { return nl_.builds(); }
+
+  /// Breaks (by beam index) and heals (beam indices) of the last step.
+  const std::vector<BreakRecord>& last_breaks() const { return last_breaks_; }
+  const std::vector<std::int32_t>& last_heals() const { return last_heals_; }
+
+  /// Evaluates all loads into state().f and state().m and breaks beams that fail; a beam
+  /// that breaks still contributes its loads of this instant (the step removes them after
+  /// the velocity update, so the break happens exactly at this time).
+  void compute_forces();
+
+ private:
+  void heal();
+  void remove_broken_loads();
+  void discover_touching_pairs();
+  void step_verlet();
+  void step_gear();
+  void gear_init();
+  void check_finite(bool bad) const;
+
+  Scene scene_;
+  ParticleState s_;
+  BeamSet b_;
+  BeamMaterial mat_;
+  ContactLaw law_;
+  NeighbourList nl_;
+  StableStep bound_;
+  double dt_ = 0.0;
+  std::int64_t step_ = 0;
+  double time_ = 0.0;
+  int threads_ = 1;
+
+  bool healing_ = false;
+  double healing_time_ = 0.0;
+  bool any_touching_ = false;
+  bool disorder_ = false;
+  double eps_th_ = 0.02;
+  double theta_th_ = 0.0;  // [rad]
+  bool gear_ = false;
+  bool friction_ = false;
+
+  std::vector<std::vector<V3>> buf_f_, buf_m_;           // per thread, per particle
+  std::vector<std::vector<BreakRecord>> breaks_tl_;      // per thread
+  mutable std::vector<double> partial_;                  // per thread sums, padded
+  std::vector<BreakRecord> last_breaks_;
+  std::vector<std::int32_t> last_heals_;
+  std::vector<std::int32_t> broken_list_;                // healing candidates
+  std::unordered_map<std::uint64_t, std::int32_t> pair_beam_;  // any_touching_pair only
+  std::vector<V3> g_[5], h_[5];  // Gear scaled derivatives 1..5: translation, rotation
+
+  double dissipated_ = 0.0;
+  double broken_energy_ = 0.0;
+  std::int64_t broken_ = 0, broken_stretching_ = 0, healed_ = 0;
+  double wall_force_ = 0.0;
+  bool touching_wall_ = false;
+};
+
+}  // namespace fragkit::sim

@@ -1,0 +1,26 @@
+// Fragments: connected components of the particles over intact beams (union-find), and
+// the fragment table the fit reads (DESIGN §2, §3).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/sim/beam.hpp"
+#include "fragkit/sim/state.hpp"
+
+namespace fragkit::sim {
+
+/// Fragment id of every particle; fragments numbered by decreasing mass (ties: lowest
+/// particle index first). Returns the number of fragments in *count.
+std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams, std::size_t* count);
+
+/// The fragment table: per fragment mass [kg] (sum of particle masses), mass_rel = mass/m0,
+/// sample 0, n_particles, centre-of-mass velocity [m/s] and phi = angle of that velocity to
+/// impact_direction [rad] (0 when the velocity is zero). source = simulation, m0 = total
+/// mass, detection_limit = the smallest particle mass. Rows in the order of label_fragments;
+/// particle_fragment (if not null) receives the per-particle ids.
+fit::FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
+                                  std::vector<std::int64_t>* particle_fragment = nullptr);
+
+}  // namespace fragkit::sim

@@ -1,0 +1,25 @@
+// Stable explicit time step from the stiffest beam and contact (dem-physics notes §3).
+#pragma once
+
+#include "fragkit/sim/beam.hpp"
+#include "fragkit/sim/contact.hpp"
+#include "fragkit/sim/state.hpp"
+
+namespace fragkit::sim {
+
+/// Stable step bounds [s]: dt_max = 2/omega_max, omega_max^2 bounded by the Gershgorin row
+/// sums of the mass-normalised stiffness matrix (beams: axial EA/l0, shear 12EI/l0^3,
+/// bending 4EI/l0 and 2EI/l0, torsion GJ/l0, coupling 6EI/l0^2; contacts: Hertz stiffness
+/// at the overlap of a Hertz impact at v_est, up to 12 neighbours, plus the wall).
+/// For a bonded pair or chain the bound is exact (2/sqrt(2k/m), 2/sqrt(4k/m)).
+struct StableStep {
+  double bound = 0.0;          ///< min of the two [s]
+  double translational = 0.0;  ///< from the translational rows [s]
+  double rotational = 0.0;     ///< from the rotational rows [s]
+};
+
+/// v_est: the largest relative speed expected at a contact [m/s].
+StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
+                            const ContactLaw& law, double v_est);
+
+}  // namespace fragkit::sim

@@ -1,0 +1,82 @@
+// Small fixed-size vector, quaternion and 3x3 matrix types for the engine's inner loops
+// (inline, no allocation). Units are those of the quantities stored in them.
+#pragma once
+
+#include <cmath>
+
+namespace fragkit::sim {
+
+/// A 3-vector (position [m], velocity [m/s], force [N], ...).
+struct V3 {
+  double x = 0.0, y = 0.0, z = 0.0;
+};
+
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator-(V3 a) { return {-a.x, -a.y, -a.z}; }
+inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline V3 operator*(V3 a, double s) { return {s * a.x, s * a.y, s * a.z}; }
+inline V3& operator+=(V3& a, V3 b) { a.x += b.x; a.y += b.y; a.z += b.z; return a; }
+inline V3& operator-=(V3& a, V3 b) { a.x -= b.x; a.y -= b.y; a.z -= b.z; return a; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm2(V3 a) { return dot(a, a); }
+inline double norm(V3 a) { return std::sqrt(dot(a, a)); }
+
+/// Rotation matrix, row-major; maps body-frame vectors to the world frame.
+struct M33 {
+  double a[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+};
+/// R v (body to world).
+inline V3 mul(const M33& r, V3 v) {
+  return {r.a[0] * v.x + r.a[1] * v.y + r.a[2] * v.z, r.a[3] * v.x + r.a[4] * v.y + r.a[5] * v.z,
+          r.a[6] * v.x + r.a[7] * v.y + r.a[8] * v.z};
+}
+/// R^T v (world to body).
+inline V3 mul_t(const M33& r, V3 v) {
+  return {r.a[0] * v.x + r.a[3] * v.y + r.a[6] * v.z, r.a[1] * v.x + r.a[4] * v.y + r.a[7] * v.z,
+          r.a[2] * v.x + r.a[5] * v.y + r.a[8] * v.z};
+}
+
+/// Unit quaternion w + (x, y, z); orientation body -> world.
+struct Quat {
+  double w = 1.0, x = 0.0, y = 0.0, z = 0.0;
+};
+
+/// Hamilton product a b (apply b first, then a).
+inline Quat mul(Quat a, Quat b) {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+inline Quat normalized(Quat q) {
+  const double s = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  return {q.w * s, q.x * s, q.y * s, q.z * s};
+}
+/// Rotation by the rotation vector phi [rad] (axis phi/|phi|, angle |phi|). Uses a Taylor
+/// series for small angles (error < 1e-16 for |phi| < 0.05) to avoid sin/cos in the step.
+inline Quat quat_from_rotation_vector(V3 phi) {
+  const double a2 = norm2(phi);
+  double c, s;  // cos(a/2), sin(a/2)/a
+  if (a2 < 2.5e-3) {
+    c = 1.0 - a2 / 8.0 + a2 * a2 / 384.0 - a2 * a2 * a2 / 46080.0;
+    s = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0 - a2 * a2 * a2 / 645120.0;
+  } else {
+    const double a = std::sqrt(a2);
+    c = std::cos(0.5 * a);
+    s = std::sin(0.5 * a) / a;
+  }
+  return {c, s * phi.x, s * phi.y, s * phi.z};
+}
+/// The rotation matrix of a unit quaternion.
+inline M33 rotation_matrix(Quat q) {
+  const double w = q.w, x = q.x, y = q.y, z = q.z;
+  M33 r;
+  r.a[0] = 1 - 2 * (y * y + z * z); r.a[1] = 2 * (x * y - w * z);     r.a[2] = 2 * (x * z + w * y);
+  r.a[3] = 2 * (x * y + w * z);     r.a[4] = 1 - 2 * (x * x + z * z); r.a[5] = 2 * (y * z - w * x);
+  r.a[6] = 2 * (x * z - w * y);     r.a[7] = 2 * (y * z + w * x);     r.a[8] = 1 - 2 * (x * x + y * y);
+  return r;
+}
+
+}  // namespace fragkit::sim

@@ -1,0 +1,65 @@
+#include "fragkit/sim/beam.hpp"
+
+#include <cmath>
+#include <random>
+
+namespace fragkit::sim {
+namespace {
+
+// A unit vector normal to n, deterministic: built from the axis least aligned with n.
+V3 any_normal(V3 n) {
+  const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+  V3 e = ax <= ay && ax <= az ? V3{1, 0, 0} : (ay <= az ? V3{0, 1, 0} : V3{0, 0, 1});
+  V3 u = e - dot(e, n) * n;
+  return (1.0 / norm(u)) * u;
+}
+
+}  // namespace
+
+void BeamSet::reset_undeformed(const ParticleState& s, std::size_t k) {
+  const V3 r = s.x[j[k]] - s.x[i[k]];
+  const double l = norm(r);
+  const V3 rh = (1.0 / l) * r;
+  const V3 u = any_normal(rh);
+  rest_length[k] = l;
+  dir_i[k] = mul_t(s.rot[i[k]], rh);
+  dir_j[k] = mul_t(s.rot[j[k]], rh);
+  ref_i[k] = mul_t(s.rot[i[k]], u);
+  ref_j[k] = mul_t(s.rot[j[k]], u);
+  intact[k] = 1;
+}
+
+void BeamSet::add(const ParticleState& s, std::int32_t a, std::int32_t b, bool healing_columns) {
+  if (a > b) std::swap(a, b);
+  i.push_back(a);
+  j.push_back(b);
+  rest_length.push_back(0.0);
+  dir_i.push_back({});
+  dir_j.push_back({});
+  ref_i.push_back({});
+  ref_j.push_back({});
+  intact.push_back(1);
+  if (healing_columns) {
+    broken_step.push_back(-1);
+    pressed_time.push_back(0.0);
+    heal_count.push_back(0);
+  }
+  reset_undeformed(s, size() - 1);
+}
+
+void draw_weibull_thresholds(BeamSet& beams, double eps_th, double theta_th_rad, double shape,
+                             std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  // u in (0, 1) from the top 53 bits, so results do not depend on the standard library
+  auto uniform = [&rng] { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; };
+  const std::size_t n = beams.size();
+  beams.threshold_strain.resize(n);
+  beams.threshold_bending.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    // Weibull disorder of the thresholds (Carmona et al. 2008, Sec. II)
+    beams.threshold_strain[k] = eps_th * std::pow(-std::log(1.0 - uniform()), 1.0 / shape);
+    beams.threshold_bending[k] = theta_th_rad * std::pow(-std::log(1.0 - uniform()), 1.0 / shape);
+  }
+}
+
+}  // namespace fragkit::sim

@@ -1,0 +1,109 @@
+#include "fragkit/sim/contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fragkit::sim {
+
+ContactLaw ContactLaw::from_scene(const ContactParams& c, const WallParams& w) {
+  ContactLaw law;
+  const double a = (1.0 - c.poisson_ratio * c.poisson_ratio) / c.youngs_modulus;
+  const double b = (1.0 - w.poisson_ratio * w.poisson_ratio) / w.youngs_modulus;
+  law.e_star_pair = 1.0 / (2.0 * a);
+  law.e_star_wall = 1.0 / (a + b);
+  law.normal_damping = c.normal_damping;
+  law.friction = c.friction_coefficient;
+  law.tangential_damping = c.tangential_damping;
+  return law;
+}
+
+void NeighbourList::build(const ParticleState& s) {
+  const std::size_t n = s.size();
+  ++builds_;
+  x_ref_.assign(s.x.begin(), s.x.end());
+  pi_.clear();
+  pj_.clear();
+  if (n < 2) return;
+  double rmax = 0.0;
+  V3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+        std::numeric_limits<double>::max()};
+  V3 hi{-lo.x, -lo.y, -lo.z};
+  for (std::size_t i = 0; i < n; ++i) {
+    rmax = std::max(rmax, s.radius[i]);
+    lo = {std::min(lo.x, s.x[i].x), std::min(lo.y, s.x[i].y), std::min(lo.z, s.x[i].z)};
+    hi = {std::max(hi.x, s.x[i].x), std::max(hi.y, s.x[i].y), std::max(hi.z, s.x[i].z)};
+  }
+  // Cell edge >= the largest search distance; grown when fragments spread so the grid
+  // never exceeds ~8 cells per particle.
+  double h = 2.0 * rmax + skin_;
+  const V3 ext = hi - lo;
+  auto cells_for = [&](double hh) {
+    return (std::floor(ext.x / hh) + 1) * (std::floor(ext.y / hh) + 1) * (std::floor(ext.z / hh) + 1);
+  };
+  while (cells_for(h) > 8.0 * static_cast<double>(n) + 64.0) h *= 1.25;
+  const std::int64_t nx = static_cast<std::int64_t>(std::floor(ext.x / h)) + 1;
+  const std::int64_t ny = static_cast<std::int64_t>(std::floor(ext.y / h)) + 1;
+  const std::int64_t nz = static_cast<std::int64_t>(std::floor(ext.z / h)) + 1;
+  const std::int64_t ncell = nx * ny * nz;
+  cell_of_.resize(n);
+  cell_start_.assign(static_cast<std::size_t>(ncell + 1), 0);
+  auto coord = [&](double v, double l, std::int64_t nmax) {
+    return std::min<std::int64_t>(static_cast<std::int64_t>((v - l) / h), nmax - 1);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t c = (coord(s.x[i].z, lo.z, nz) * ny + coord(s.x[i].y, lo.y, ny)) * nx +
+                           coord(s.x[i].x, lo.x, nx);
+    cell_of_[i] = static_cast<std::int32_t>(c);
+    ++cell_start_[static_cast<std::size_t>(c) + 1];
+  }
+  for (std::int64_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  sorted_.resize(n);
+  {
+    std::vector<std::int32_t>& fill = pi_;  // reuse as a cursor buffer
+    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::int32_t>(i);
+    fill.clear();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t c = cell_of_[i];
+    const std::int64_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    for (std::int64_t dz = -1; dz <= 1; ++dz) {
+      const std::int64_t z = cz + dz;
+      if (z < 0 || z >= nz) continue;
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const std::int64_t y = cy + dy;
+        if (y < 0 || y >= ny) continue;
+        for (std::int64_t dx = -1; dx <= 1; ++dx) {
+          const std::int64_t x = cx + dx;
+          if (x < 0 || x >= nx) continue;
+          const std::int64_t cc = (z * ny + y) * nx + x;
+          for (std::int32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+            const std::int32_t j = sorted_[k];
+            if (j <= static_cast<std::int32_t>(i)) continue;
+            const double cut = s.radius[i] + s.radius[j] + skin_;
+            if (norm2(s.x[j] - s.x[i]) < cut * cut) {
+              pi_.push_back(static_cast<std::int32_t>(i));
+              pj_.push_back(j);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+bool NeighbourList::needs_rebuild(const ParticleState& s) const {
+  const std::size_t n = s.size();
+  if (x_ref_.size() != n) return true;
+  if (n < 2) return false;
+  V3 mean{};
+  for (std::size_t i = 0; i < n; ++i) mean += s.x[i] - x_ref_[i];
+  mean = (1.0 / static_cast<double>(n)) * mean;
+  const double lim2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < n; ++i)
+    if (norm2(s.x[i] - x_ref_[i] - mean) > lim2) return true;
+  return false;
+}
+
+}  // namespace fragkit::sim

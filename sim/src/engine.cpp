@@ -1,0 +1,387 @@
+// Engine set-up, healing and the force evaluation (beams with breaking, contacts, wall).
+#include "fragkit/sim/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "fragkit/error.hpp"
+
+namespace fragkit::sim {
+namespace {
+
+constexpr int kPad = 8;  // doubles per thread in the partial-sum arrays (one cache line)
+
+std::string format_g(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+}  // namespace
+
+Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step) : scene_(scene) {
+  const std::size_t n = packing.size();
+  if (n == 0) throw Error::data("fragsim", "the packing has no particles");
+  if (packing.radius.size() != n)
+    throw Error::data("fragsim", "the packing has " + std::to_string(n) + " positions but " +
+                                     std::to_string(packing.radius.size()) + " radii");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(packing.radius[i] > 0.0) || !std::isfinite(packing.radius[i]))
+      throw Error::data("fragsim", "packing radius[" + std::to_string(i) + "] = " +
+                                       format_g(packing.radius[i]) + ", expected a finite value > 0");
+  s_ = make_state(packing, scene.sample.density);
+  s_.update_rotations();
+  mat_ = {scene.beam.youngs_modulus, scene.beam.shear_modulus, scene.beam.diameter_ratio};
+  law_ = ContactLaw::from_scene(scene.contact, scene.wall);
+  healing_ = scene.healing.healing_time.has_value();
+  healing_time_ = scene.healing.healing_time.value_or(0.0);
+  any_touching_ = healing_ && scene.healing.any_touching_pair;
+  eps_th_ = scene.breaking.threshold_strain;
+  theta_th_ = scene.breaking.threshold_bending_deg * std::numbers::pi / 180.0;
+  disorder_ = scene.breaking.weibull_shape > 0.0;
+  friction_ = law_.friction > 0.0;
+  gear_ = scene.integration.integrator == Integrator::gear5;
+  threads_ = scene.integration.threads > 0 ? scene.integration.threads : omp_get_max_threads();
+
+  const std::size_t nb = packing.bonds.size();
+  b_.i.reserve(nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    const auto [a, c] = packing.bonds[k];
+    if (a < 0 || c < 0 || static_cast<std::size_t>(a) >= n || static_cast<std::size_t>(c) >= n || a == c)
+      throw Error::data("fragsim", "packing bond " + std::to_string(k) + " = (" + std::to_string(a) + ", " +
+                                       std::to_string(c) + "): expected two different indices in [0, " +
+                                       std::to_string(n) + ")");
+    if (norm2(s_.x[c] - s_.x[a]) <= 0.0)
+      throw Error::data("fragsim", "packing bond " + std::to_string(k) + ": particles " + std::to_string(a) +
+                                       " and " + std::to_string(c) + " are at the same position");
+    b_.add(s_, a, c, healing_);
+  }
+  if (disorder_)
+    draw_weibull_thresholds(b_, eps_th_, theta_th_, scene.breaking.weibull_shape, scene.breaking.disorder_seed);
+  if (any_touching_)
+    for (std::size_t k = 0; k < b_.size(); ++k) pair_beam_[pair_key(b_.i[k], b_.j[k])] = static_cast<std::int32_t>(k);
+  if (healing_) broken_list_.reserve(b_.size());
+
+  double rsum = 0.0;
+  for (double r : s_.radius) rsum += r;
+  nl_.set_skin(0.2 * rsum / static_cast<double>(n));
+
+  buf_f_.assign(threads_, std::vector<V3>(n));
+  buf_m_.assign(threads_, std::vector<V3>(n));
+  breaks_tl_.resize(threads_);
+  for (auto& v : breaks_tl_) v.reserve(1024);
+  partial_.assign(static_cast<std::size_t>(threads_) * kPad, 0.0);
+  last_breaks_.reserve(4096);
+  last_heals_.reserve(4096);
+
+  bound_ = stable_time_step(s_, b_, mat_, law_, 2.0 * scene.impact.velocity);
+  if (scene.integration.time_step) {
+    const double dt = *scene.integration.time_step;
+    if (check_time_step && dt > bound_.bound)
+      throw Error::parameter("IntegrationParams", "time_step", dt,
+                             "time_step <= " + format_g(bound_.bound) +
+                                 " s, the stable bound from the stiffest beam and contact (translational " +
+                                 format_g(bound_.translational) + " s, rotational " +
+                                 format_g(bound_.rotational) + " s); omit time_step for automatic");
+    dt_ = dt;
+  } else {
+    dt_ = scene.integration.safety * bound_.bound;
+  }
+  refresh();
+}
+
+void Engine::refresh() {
+  s_.update_rotations();
+  nl_.build(s_);
+  last_breaks_.clear();
+  compute_forces();
+  remove_broken_loads();
+  if (gear_) gear_init();
+}
+
+void Engine::remove_broken_loads() {
+  const double c2 = 0.5 * dt_ * dt_;
+  const bool gear_history = gear_ && !g_[1].empty();
+  for (const BreakRecord& r : last_breaks_) {
+    const BeamLoads L = beam_loads<false>(b_, r.beam, s_, mat_);
+    const std::int32_t i = b_.i[r.beam], j = b_.j[r.beam];
+    s_.f[i] += L.f_j;
+    s_.f[j] -= L.f_j;
+    s_.m[i] -= L.m_i;
+    s_.m[j] -= L.m_j;
+    if (gear_history) {  // the scaled acceleration carries the load too
+      g_[1][i] += (c2 * s_.inv_mass[i]) * L.f_j;
+      g_[1][j] -= (c2 * s_.inv_mass[j]) * L.f_j;
+      h_[1][i] -= (c2 * s_.inv_inertia[i]) * L.m_i;
+      h_[1][j] -= (c2 * s_.inv_inertia[j]) * L.m_j;
+    }
+  }
+}
+
+void Engine::set_time_step(double dt) {
+  if (gear_) {
+    double scale = 1.0;
+    for (int k = 0; k < 5; ++k) {
+      scale *= dt / dt_;
+      for (auto& v : g_[k]) v = scale * v;
+      for (auto& v : h_[k]) v = scale * v;
+    }
+  }
+  dt_ = dt;
+}
+
+void Engine::check_finite(bool bad) const {
+  if (!bad) return;
+  // positions first: a NaN spreads to the neighbours' velocities through the forces
+  const std::vector<V3>* cols[3] = {&s_.x, &s_.v, &s_.w};
+  const char* names[3] = {"position [m]", "velocity [m/s]", "angular velocity [rad/s]"};
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < s_.size(); ++i) {
+      const V3 val = (*cols[c])[i];
+      if (std::isfinite(val.x + val.y + val.z)) continue;
+      throw Error::numerical(
+          "fragsim", "blow-up at step " + std::to_string(step_) + " (t = " + format_g(time_) + " s): particle " +
+                         std::to_string(i) + " has a non-finite " + names[c] + " (" + format_g(val.x) + ", " +
+                         format_g(val.y) + ", " + format_g(val.z) + "); time step " + format_g(dt_) +
+                         " s, stable bound " + format_g(bound_.bound) + " s");
+    }
+}
+
+void Engine::heal() {
+  last_heals_.clear();
+  if (!healing_) return;
+  for (std::size_t idx = 0; idx < broken_list_.size();) {
+    const std::int32_t k = broken_list_[idx];
+    if (b_.broken_step[k] >= step_) {  // never heal in the step a beam broke
+      ++idx;
+      continue;
+    }
+    const std::int32_t i = b_.i[k], j = b_.j[k];
+    const double overlap = s_.radius[i] + s_.radius[j] - norm(s_.x[j] - s_.x[i]);
+    if (overlap > 0.0) {
+      b_.pressed_time[k] += dt_;
+      // Healing, paper: pressed longer than t_h -> new undeformed beam (zero force)
+      if (b_.pressed_time[k] >= healing_time_) {
+        b_.reset_undeformed(s_, k);
+        b_.pressed_time[k] = 0.0;
+        ++b_.heal_count[k];
+        ++healed_;
+        last_heals_.push_back(k);
+        broken_list_[idx] = broken_list_.back();
+        broken_list_.pop_back();
+        continue;
+      }
+    } else {
+      b_.pressed_time[k] = 0.0;
+    }
+    ++idx;
+  }
+}
+
+void Engine::discover_touching_pairs() {
+  const auto& pi = nl_.first();
+  const auto& pj = nl_.second();
+  for (std::size_t p = 0; p < pi.size(); ++p) {
+    const std::int32_t i = pi[p], j = pj[p];
+    const double rr = s_.radius[i] + s_.radius[j];
+    if (norm2(s_.x[j] - s_.x[i]) >= rr * rr) continue;
+    const auto [it, inserted] = pair_beam_.try_emplace(pair_key(i, j), static_cast<std::int32_t>(b_.size()));
+    if (!inserted) continue;
+    b_.add(s_, i, j, true);
+    const std::size_t k = b_.size() - 1;
+    b_.intact[k] = 0;  // a candidate: it carries load only once it heals
+    b_.broken_step[k] = step_;
+    if (disorder_) {
+      b_.threshold_strain.push_back(eps_th_);
+      b_.threshold_bending.push_back(theta_th_);
+    }
+    broken_list_.push_back(static_cast<std::int32_t>(k));
+  }
+}
+
+void Engine::compute_forces() {
+  if (nl_.needs_rebuild(s_)) nl_.build(s_);
+  const std::int64_t n = static_cast<std::int64_t>(s_.size());
+  const std::int64_t nb = static_cast<std::int64_t>(b_.size());
+  const std::int64_t np = static_cast<std::int64_t>(nl_.size());
+  const std::int32_t* pi = nl_.first().data();
+  const std::int32_t* pj = nl_.second().data();
+  const double gamma_n = law_.normal_damping;
+  const double e_pair = law_.e_star_pair, e_wall = law_.e_star_wall;
+  for (auto& v : breaks_tl_) v.clear();
+
+#pragma omp parallel num_threads(threads_)
+  {
+    const int t = omp_get_thread_num();
+    V3* F = buf_f_[t].data();
+    V3* M = buf_m_[t].data();
+    std::fill(F, F + n, V3{});
+    std::fill(M, M + n, V3{});
+    auto& brk = breaks_tl_[t];
+    double p_diss = 0.0;  // dissipated power [W]
+
+#pragma omp for schedule(static) nowait
+    for (std::int64_t k = 0; k < nb; ++k) {
+      if (!b_.intact[k]) continue;
+      const BeamLoads L = beam_loads<false>(b_, k, s_, mat_);
+      const double et = disorder_ ? b_.threshold_strain[k] : eps_th_;
+      const double tt = disorder_ ? b_.threshold_bending[k] : theta_th_;
+      const BreakMode mode = breaking_test(L, et, tt);  // paper Eq. (1)
+      if (mode != BreakMode::none) {
+        brk.push_back({static_cast<std::int32_t>(k), mode, beam_loads<true>(b_, k, s_, mat_).energy});
+        b_.intact[k] = 0;
+        if (healing_) {
+          b_.broken_step[k] = step_;
+          b_.pressed_time[k] = 0.0;
+        }
+        // its loads still act up to this instant (removed by remove_broken_loads after the
+        // velocity update), so a break costs no O(dt) energy error
+      }
+      const std::int32_t i = b_.i[k], j = b_.j[k];
+      F[i] -= L.f_j;
+      F[j] += L.f_j;
+      M[i] += L.m_i;
+      M[j] += L.m_j;
+    }
+
+#pragma omp for schedule(static) nowait
+    for (std::int64_t p = 0; p < np; ++p) {
+      const std::int32_t i = pi[p], j = pj[p];
+      const V3 r = s_.x[j] - s_.x[i];
+      const double rsum = s_.radius[i] + s_.radius[j];
+      const double d2 = norm2(r);
+      if (d2 >= rsum * rsum) continue;
+      const double d = std::sqrt(d2);
+      const double xi = rsum - d;
+      const V3 nrm = (1.0 / d) * r;
+      const double r_eff = s_.radius[i] * s_.radius[j] / rsum;
+      const double m_eff = s_.mass[i] * s_.mass[j] / (s_.mass[i] + s_.mass[j]);
+      double fn = hertz_force(e_pair, r_eff, xi);  // Hertz, Johnson §4
+      const V3 vrel = s_.v[j] - s_.v[i];
+      const double vn = dot(vrel, nrm);
+      if (gamma_n > 0.0) {
+        fn -= gamma_n * m_eff * vn;
+        p_diss += gamma_n * m_eff * vn * vn;
+      }
+      V3 fj = fn * nrm;
+      if (friction_) {
+        // relative velocity of the contact point, tangential part
+        const V3 vc = vrel + cross(s_.w[j], (-s_.radius[j]) * nrm) - cross(s_.w[i], s_.radius[i] * nrm);
+        const V3 vt = vc - dot(vc, nrm) * nrm;
+        const double vt_abs = norm(vt);
+        if (vt_abs > 0.0) {
+          const double ft = std::min(law_.friction * std::abs(fn), law_.tangential_damping * m_eff * vt_abs);
+          const V3 ftj = (-ft / vt_abs) * vt;
+          fj += ftj;
+          M[j] += cross((-s_.radius[j]) * nrm, ftj);
+          M[i] += cross(s_.radius[i] * nrm, -ftj);
+          p_diss += ft * vt_abs;
+        }
+      }
+      F[j] += fj;
+      F[i] -= fj;
+    }
+
+#pragma omp barrier
+    double wall = 0.0;
+    double touch = 0.0;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      V3 f{}, m{};
+      for (int u = 0; u < threads_; ++u) {
+        f += buf_f_[u][i];
+        m += buf_m_[u][i];
+      }
+      const double xi = s_.radius[i] - s_.x[i].z;  // wall z = 0, normal +z
+      if (xi > 0.0) {
+        double fn = hertz_force(e_wall, s_.radius[i], xi);
+        if (gamma_n > 0.0) {
+          fn -= gamma_n * s_.mass[i] * s_.v[i].z;
+          p_diss += gamma_n * s_.mass[i] * s_.v[i].z * s_.v[i].z;
+        }
+        f.z += fn;
+        wall += fn;
+        touch = 1.0;
+      }
+      s_.f[i] = f;
+      s_.m[i] = m;
+    }
+    partial_[t * kPad + 0] = wall;
+    partial_[t * kPad + 1] = p_diss;
+    partial_[t * kPad + 2] = touch;
+  }
+
+  double wall = 0.0, p_diss = 0.0;
+  bool touch = false;
+  for (int t = 0; t < threads_; ++t) {
+    wall += partial_[t * kPad + 0];
+    p_diss += partial_[t * kPad + 1];
+    touch = touch || partial_[t * kPad + 2] > 0.0;
+  }
+  wall_force_ = wall;
+  touching_wall_ = touch;
+  dissipated_ += p_diss * dt_;
+  for (int t = 0; t < threads_; ++t)
+    for (const BreakRecord& r : breaks_tl_[t]) {
+      last_breaks_.push_back(r);
+      ++broken_;
+      if (r.mode == BreakMode::stretching) ++broken_stretching_;
+      broken_energy_ += r.energy;
+      if (healing_) broken_list_.push_back(r.beam);
+    }
+}
+
+Energies Engine::energies() const {
+  const std::int64_t n = static_cast<std::int64_t>(s_.size());
+  const std::int64_t nb = static_cast<std::int64_t>(b_.size());
+  const std::int64_t np = static_cast<std::int64_t>(nl_.size());
+  const std::int32_t* pi = nl_.first().data();
+  const std::int32_t* pj = nl_.second().data();
+  std::vector<double>& part = partial_;
+#pragma omp parallel num_threads(threads_)
+  {
+    const int t = omp_get_thread_num();
+    double et = 0.0, er = 0.0, eb = 0.0, ec = 0.0;
+#pragma omp for schedule(static) nowait
+    for (std::int64_t i = 0; i < n; ++i) {
+      et += 0.5 * s_.mass[i] * norm2(s_.v[i]);
+      er += 0.5 * s_.inertia[i] * norm2(s_.w[i]);
+      const double xi = s_.radius[i] - s_.x[i].z;
+      if (xi > 0.0) ec += hertz_energy(law_.e_star_wall, s_.radius[i], xi);
+    }
+#pragma omp for schedule(static) nowait
+    for (std::int64_t k = 0; k < nb; ++k)
+      if (b_.intact[k]) eb += beam_loads<true>(b_, k, s_, mat_).energy;
+#pragma omp for schedule(static) nowait
+    for (std::int64_t p = 0; p < np; ++p) {
+      const std::int32_t i = pi[p], j = pj[p];
+      const double rsum = s_.radius[i] + s_.radius[j];
+      const double d = norm(s_.x[j] - s_.x[i]);
+      if (d < rsum) ec += hertz_energy(law_.e_star_pair, s_.radius[i] * s_.radius[j] / rsum, rsum - d);
+    }
+    part[t * kPad + 3] = et;
+    part[t * kPad + 4] = er;
+    part[t * kPad + 5] = eb;
+    part[t * kPad + 6] = ec;
+  }
+  Energies e;
+  for (int t = 0; t < threads_; ++t) {
+    e.kinetic_translational += part[t * kPad + 3];
+    e.kinetic_rotational += part[t * kPad + 4];
+    e.beam_elastic += part[t * kPad + 5];
+    e.contact_elastic += part[t * kPad + 6];
+  }
+  return e;
+}
+
+}  // namespace fragkit::sim

@@ -1,0 +1,241 @@
+// The run loop: steps, stop rule, time series, bond log, status reports, energy guard,
+// fragments at the end.
+#include "fragkit/sim/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "fragkit/error.hpp"
+#include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/fragments.hpp"
+
+namespace fragkit::sim {
+namespace {
+
+constexpr double kEnergyTolerance = 0.05;  // allowed relative excess over the input energy
+
+std::string format_g(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+void record_sample(const Engine& e, const Energies& en, TimeSeries& ts) {
+  ts.step.push_back(e.step_count());
+  ts.time.push_back(e.time());
+  ts.kinetic_translational.push_back(en.kinetic_translational);
+  ts.kinetic_rotational.push_back(en.kinetic_rotational);
+  ts.beam_elastic.push_back(en.beam_elastic);
+  ts.contact_elastic.push_back(en.contact_elastic);
+  ts.dissipated.push_back(e.dissipated());
+  ts.broken_beam_energy.push_back(e.broken_energy());
+  ts.broken.push_back(e.broken());
+  ts.healed.push_back(e.healed());
+  ts.wall_force.push_back(e.wall_force());
+}
+
+void log_events(const Engine& e, BondLog& log) {
+  const ParticleState& s = e.state();
+  const BeamSet& b = e.beams();
+  auto add = [&](std::int32_t k, BondEventKind kind) {
+    const V3 mid = 0.5 * (s.x[b.i[k]] + s.x[b.j[k]]);
+    log.time.push_back(e.time());
+    log.step.push_back(e.step_count());
+    log.i.push_back(b.i[k]);
+    log.j.push_back(b.j[k]);
+    log.x.push_back(mid.x);
+    log.y.push_back(mid.y);
+    log.z.push_back(mid.z);
+    log.kind.push_back(static_cast<std::int8_t>(kind));
+  };
+  for (const BreakRecord& r : e.last_breaks())
+    add(r.beam, r.mode == BreakMode::stretching ? BondEventKind::broken_stretching : BondEventKind::broken_bending);
+  for (std::int32_t k : e.last_heals()) add(k, BondEventKind::healed);
+}
+
+double energy_error(const Engine& e, const Energies& en, double e0) {
+  const double now = en.total() + e.dissipated() + e.broken_energy();
+  return e0 > 0.0 ? (now - e0) / e0 : now;
+}
+
+// Blow-up guard: energy may only leave the system (damping, breaking).
+void energy_guard(const Engine& e, const Energies& en, double e0) {
+  const double now = en.total() + e.dissipated() + e.broken_energy();
+  if (std::isfinite(now) && now <= (1.0 + kEnergyTolerance) * e0 + 1e-30) return;
+  const ParticleState& s = e.state();
+  std::size_t worst = 0;
+  double worst_ke = -1.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double ke = 0.5 * s.mass[i] * norm2(s.v[i]) + 0.5 * s.inertia[i] * norm2(s.w[i]);
+    if (!(ke <= worst_ke)) {
+      worst_ke = ke;
+      worst = i;
+      if (!std::isfinite(ke)) break;
+    }
+  }
+  throw Error::numerical("fragsim", "blow-up at step " + std::to_string(e.step_count()) + " (t = " +
+                                        format_g(e.time()) + " s): total energy " + format_g(now) +
+                                        " J exceeds the input " + format_g(e0) + " J by more than " +
+                                        format_g(100 * kEnergyTolerance) + " %; particle " +
+                                        std::to_string(worst) + " has the largest kinetic energy " +
+                                        format_g(worst_ke) + " J (speed " + format_g(norm(s.v[worst])) +
+                                        " m/s); time step " + format_g(e.time_step()) + " s, stable bound " +
+                                        format_g(e.stable_step().bound) + " s");
+}
+
+}  // namespace
+
+const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::quiet: return "quiet";
+    case StopReason::max_time: return "max_time";
+  }
+  return "unknown";
+}
+
+Packing place_on_wall(const Packing& packing) {
+  Packing p = packing;
+  double w = 0.0, cx = 0.0, cy = 0.0, zmin = std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.radius[i], wi = r * r * r;
+    w += wi;
+    cx += wi * p.position[i][0];
+    cy += wi * p.position[i][1];
+    zmin = std::min(zmin, p.position[i][2] - r);
+  }
+  if (w > 0) {
+    cx /= w;
+    cy /= w;
+  }
+  for (auto& x : p.position) {
+    x[0] -= cx;
+    x[1] -= cy;
+    x[2] -= zmin;
+  }
+  return p;
+}
+
+RunResult run_impact(const Scene& scene, const Packing& packing, const RunObserver* observer) {
+  Engine engine(scene, place_on_wall(packing));
+  for (auto& v : engine.mutable_state().v) v = {0.0, 0.0, -scene.impact.velocity};
+  engine.refresh();
+  return run_engine(engine, observer);
+}
+
+RunResult run_engine(Engine& e, const RunObserver* observer) {
+  using Clock = std::chrono::steady_clock;
+  const Scene& sc = e.scene();
+  const OutputParams& out = sc.output;
+  const IntegrationParams& ip = sc.integration;
+  const double dt = e.time_step();
+  const double n = static_cast<double>(e.state().size());
+  RunResult res;
+  RunSummary& sum = res.summary;
+  sum.time_step = dt;
+  sum.stable_time_step = e.stable_step().bound;
+  sum.beams_initial = static_cast<std::int64_t>(e.beams().size());
+  sum.particles = static_cast<std::int64_t>(e.state().size());
+  sum.threads = e.threads();
+  sum.integrator = ip.integrator == Integrator::gear5 ? "gear5" : "velocity_verlet";
+
+  Energies en = e.energies();
+  const double e0 = en.total() + e.dissipated() + e.broken_energy();
+  sum.energy_input = e0;
+  const std::int64_t sample_every =
+      out.time_series ? std::max<std::int64_t>(1, std::llround(out.time_series_interval / dt)) : 0;
+  const std::int64_t check_every = sample_every > 0 ? std::min<std::int64_t>(sample_every, 100) : 100;
+  if (out.time_series) record_sample(e, en, res.series);
+
+  const auto t_start = Clock::now();
+  auto last_report = t_start;
+  bool contact = e.touching_wall();
+  if (contact) sum.first_contact_time = e.time();
+  std::int64_t quiet = 0;
+  std::int64_t steps = 0;
+  while (true) {
+    if (e.time() + 0.5 * dt > ip.max_time) {
+      sum.stop_reason = StopReason::max_time;
+      break;
+    }
+    e.step();
+    ++steps;
+    if (out.bond_log && (!e.last_breaks().empty() || !e.last_heals().empty())) log_events(e, res.bond_log);
+    if (!contact && e.touching_wall()) {
+      contact = true;
+      sum.first_contact_time = e.time();
+    }
+    // Stop rule, paper: quiet_steps steps without breaking (or healing) after first contact
+    if (contact) {
+      quiet = (e.last_breaks().empty() && e.last_heals().empty()) ? quiet + 1 : 0;
+      if (quiet >= ip.quiet_steps) {
+        sum.stop_reason = StopReason::quiet;
+        break;
+      }
+    }
+    const bool sample = sample_every > 0 && steps % sample_every == 0;
+    if (sample || steps % check_every == 0) {
+      en = e.energies();
+      energy_guard(e, en, e0);
+      if (sample) record_sample(e, en, res.series);
+    }
+    if (observer && observer->on_status && (steps & 31) == 0) {
+      const auto now = Clock::now();
+      if (std::chrono::duration<double>(now - last_report).count() >= observer->interval_seconds) {
+        last_report = now;
+        const double el = std::chrono::duration<double>(now - t_start).count();
+        RunStatus st;
+        st.step = e.step_count();
+        st.time = e.time();
+        st.max_time = ip.max_time;
+        st.particle_steps_per_second = el > 0 ? n * static_cast<double>(steps) / el : 0.0;
+        st.estimated_seconds_left = (ip.max_time - e.time()) / dt * el / static_cast<double>(steps);
+        st.broken = e.broken();
+        st.healed = e.healed();
+        st.energy_error = energy_error(e, e.energies(), e0);
+        observer->on_status(st);
+      }
+    }
+  }
+  sum.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  en = e.energies();
+  energy_guard(e, en, e0);
+  if (out.time_series && (res.series.step.empty() || res.series.step.back() != e.step_count()))
+    record_sample(e, en, res.series);
+  sum.steps = steps;
+  sum.simulated_time = e.time();
+  sum.energy_error = energy_error(e, en, e0);
+  sum.broken = e.broken();
+  sum.broken_stretching = e.broken_stretching();
+  sum.healed = e.healed();
+  sum.particle_steps_per_second = sum.wall_time > 0 ? n * static_cast<double>(steps) / sum.wall_time : 0.0;
+
+  std::vector<std::int64_t> frag;
+  res.fragments = fragment_table(e.state(), e.beams(), {0.0, 0.0, -1.0}, &frag);
+  res.fragments.sample_names = {sc.name};
+  if (out.final_state) {
+    const ParticleState& s = e.state();
+    FinalState& f = res.final_state;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      f.x.push_back(s.x[i].x); f.y.push_back(s.x[i].y); f.z.push_back(s.x[i].z);
+      f.vx.push_back(s.v[i].x); f.vy.push_back(s.v[i].y); f.vz.push_back(s.v[i].z);
+      f.qw.push_back(s.q[i].w); f.qx.push_back(s.q[i].x); f.qy.push_back(s.q[i].y); f.qz.push_back(s.q[i].z);
+      f.wx.push_back(s.w[i].x); f.wy.push_back(s.w[i].y); f.wz.push_back(s.w[i].z);
+      f.radius.push_back(s.radius[i]);
+      f.mass.push_back(s.mass[i]);
+    }
+    f.fragment = frag;
+    const BeamSet& b = e.beams();
+    f.beam_i = b.i;
+    f.beam_j = b.j;
+    f.beam_intact = b.intact;
+    f.beam_rest_length = b.rest_length;
+    f.beam_heal_count = b.heal_count.empty() ? std::vector<std::int32_t>(b.size(), 0) : b.heal_count;
+  }
+  return res;
+}
+
+}  // namespace fragkit::sim

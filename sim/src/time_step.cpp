@@ -1,0 +1,51 @@
+#include "fragkit/sim/time_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace fragkit::sim {
+
+StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
+                            const ContactLaw& law, double v_est) {
+  const std::size_t n = s.size();
+  std::vector<double> lt(n, 0.0), lr(n, 0.0);
+  for (std::size_t k = 0; k < beams.size(); ++k) {
+    if (!beams.intact[k]) continue;
+    const std::int32_t i = beams.i[k], j = beams.j[k];
+    const double l0 = beams.rest_length[k];
+    const BeamStiffness st = beam_stiffness(mat, s.radius[i], s.radius[j], l0);
+    const double ks = 12.0 * st.bending / (l0 * l0);  // 12 EI / l0^3
+    const double c = 6.0 * st.bending / l0;           // 6 EI / l0^2
+    auto row = [&](std::int32_t a, std::int32_t b) {
+      const double ma = s.mass[a], mb = s.mass[b], ja = s.inertia[a], jb = s.inertia[b];
+      lt[a] += (st.axial + ks) / ma + (st.axial + ks) / std::sqrt(ma * mb) + c / std::sqrt(ma * ja) +
+               c / std::sqrt(ma * jb);
+      lr[a] += (4.0 * st.bending + st.twist) / ja + (2.0 * st.bending + st.twist) / std::sqrt(ja * jb) +
+               c / std::sqrt(ja * ma) + c / std::sqrt(ja * mb);
+    };
+    row(i, j);
+    row(j, i);
+  }
+  const double v = std::max(v_est, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = s.radius[i], m = s.mass[i];
+    // wall: reduced mass m, radius r
+    const double kw = hertz_stiffness(law.e_star_wall, r, hertz_max_overlap(law.e_star_wall, r, m, v));
+    // a pair of equal particles: reduced mass m/2, radius r/2; up to 12 neighbours
+    const double kp =
+        hertz_stiffness(law.e_star_pair, 0.5 * r, hertz_max_overlap(law.e_star_pair, 0.5 * r, 0.5 * m, v));
+    lt[i] += kw / m + 12.0 * 2.0 * kp / m;
+  }
+  const double max_t = n ? *std::max_element(lt.begin(), lt.end()) : 0.0;
+  const double max_r = n ? *std::max_element(lr.begin(), lr.end()) : 0.0;
+  const double inf = std::numeric_limits<double>::infinity();
+  StableStep out;
+  out.translational = max_t > 0 ? 2.0 / std::sqrt(max_t) : inf;
+  out.rotational = max_r > 0 ? 2.0 / std::sqrt(max_r) : inf;
+  out.bound = std::min(out.translational, out.rotational);
+  return out;
+}
+
+}  // namespace fragkit::sim

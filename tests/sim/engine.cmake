@@ -1,0 +1,12 @@
+# Engine tests (beams, contacts, integrators, energy, healing, fragments): analytic checks
+# on hand-built chains, pairs and lattice balls; no packer needed.
+if(TARGET fragkit_sim)
+  fragkit_add_catch_test(test_sim_engine
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_beam.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_integrator.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_contact.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_energy.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_healing.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_fragments.cpp
+    LIBS fragkit::sim fragkit::table)
+endif()
