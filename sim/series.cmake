@@ -6,7 +6,8 @@ set(FRAGKIT_SIM_SERIES_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/sweep.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/sweep_mpi.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/sweep_file.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/series_analysis.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/series_analysis.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/snapshot_xdmf.cpp)
 set(FRAGKIT_SIM_SERIES_APP_SOURCES ${CMAKE_CURRENT_LIST_DIR}/app/series_commands.cpp)
 
 find_package(MPI COMPONENTS CXX)

@@ -25,6 +25,7 @@ struct SweepOptions {
   std::string vary = "packing";
   std::string out;
   std::string parts;
+  std::string final_states;
   int jobs = 0;
   int impact_threads = 1;
   int bootstrap = 200;
@@ -53,6 +54,7 @@ void run_sweep_command(const SweepOptions& o) {
   p.jobs = o.jobs;
   p.impact_threads = o.impact_threads;
   p.parts_dir = o.parts.empty() ? std::filesystem::path(o.out + ".parts") : std::filesystem::path(o.parts);
+  p.final_state_dir = o.final_states;
   p.validate(scene);
 
   ProgressFunction progress;
@@ -100,6 +102,8 @@ void add_series_commands(CLI::App& app) {
   sweep->add_option("--out,-o", so->out, "Sweep file to write (HDF5)")->required();
   sweep->add_option("--parts", so->parts,
                     "Folder of per-impact part files used to resume (default: OUT.parts); kept afterwards");
+  sweep->add_option("--final-states", so->final_states,
+                    "Folder for ParaView snapshots of each impact's final state (<name>.xdmf + .h5)");
   sweep->add_option("--jobs,-j", so->jobs, "Impacts run at once on this machine (default: cores / impact threads)");
   sweep->add_option("--impact-threads", so->impact_threads,
                     "OpenMP threads per impact (default 1; results depend on it, not on --jobs)");

@@ -16,6 +16,7 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/sim/packer.hpp"
+#include "fragkit/sim/snapshot_xdmf.hpp"
 #include "fragkit/sim/sweep_file.hpp"
 
 namespace fragkit::sim {
@@ -152,7 +153,7 @@ Scene impact_scene(const Scene& base, const SweepParams& p, const ImpactTask& t)
   s.output.time_series = false;
   s.output.bond_log = false;
   s.output.snapshots = false;
-  s.output.final_state = p.keep_final_state;
+  s.output.final_state = p.keep_final_state || !p.final_state_dir.empty();
   return s;
 }
 
@@ -307,10 +308,14 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
         ImpactRecord rec = make_record(plan[id], impact(s, *pk));
         pk.reset();
         cache.release(seed_of(id));
-        if (!params.parts_dir.empty()) {
+        {
           std::lock_guard h5(hdf5_mutex());
-          write_part_file(part_path(params.parts_dir, plan[id]), rec, params, scene_text);
+          if (!params.final_state_dir.empty())
+            write_final_state_xdmf(rec.final_state, params.final_state_dir / (rec.task.name + ".xdmf"));
+          if (!params.parts_dir.empty())
+            write_part_file(part_path(params.parts_dir, plan[id]), rec, params, scene_text);
         }
+        if (!params.keep_final_state) rec.final_state = FinalState{};
         std::lock_guard lock(result_mutex);
         prog.done++;
         prog.last = rec.task.name;
@@ -321,9 +326,17 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
         result.impacts[id] = std::move(rec);
         have[id] = 1;
         if (progress) progress(prog);
-      } catch (...) {
+      } catch (const std::exception& e) {
+        // name the impact; keep the kind of a fragkit::Error
+        const auto* fe = dynamic_cast<const Error*>(&e);
+        Error named(fe ? fe->kind() : Error::Kind::numerical,
+                    fmt::format("impact {} (v0 = {} m/s, seed {}): {}{}", plan[id].name, plan[id].velocity,
+                                plan[id].seed, e.what(),
+                                params.parts_dir.empty()
+                                    ? ""
+                                    : fmt::format(" [finished impacts are kept in {}]", params.parts_dir.string())));
         std::lock_guard lock(result_mutex);
-        if (!first_error) first_error = std::current_exception();
+        if (!first_error) first_error = std::make_exception_ptr(named);
         stop = true;
       }
     }

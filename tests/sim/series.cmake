@@ -2,6 +2,7 @@
 if(TARGET fragkit_sim)
   fragkit_add_catch_test(test_sim_series
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_series_sweep.cpp ${CMAKE_CURRENT_LIST_DIR}/test_series_analysis.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_series_snapshot.cpp
     LIBS fragkit::sim fragkit::table)
 
   find_package(MPI COMPONENTS CXX)

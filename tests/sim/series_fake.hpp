@@ -78,6 +78,31 @@ inline ImpactFunction impact_function(Counters& c, double fail_at = -1) {
     add(big, 0.0);
     if (second > 0) add(second, std::numbers::pi);
     for (int i = 0; i < 100 - big - second; ++i) add(1, std::fmod((i + 0.5) * 10.0, 180.0) * std::numbers::pi / 180);
+    if (s.output.final_state) {  // a chain of the 100 particles, bonds broken between fragments
+      auto& st = r.final_state;
+      std::int64_t frag = 0;
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        for (std::int64_t k = 0; k < f.n_particles[i]; ++k) {
+          const auto j = st.x.size();
+          st.x.push_back(p.position[j][0]);
+          st.y.push_back(0);
+          st.z.push_back(0);
+          st.vx.push_back(f.velocity[i][0]);
+          st.vy.push_back(0);
+          st.vz.push_back(f.velocity[i][2]);
+          st.radius.push_back(p.radius[j]);
+          st.mass.push_back(mp);
+          st.fragment.push_back(frag);
+          if (j > 0) {
+            st.beam_i.push_back(static_cast<std::int32_t>(j - 1));
+            st.beam_j.push_back(static_cast<std::int32_t>(j));
+            st.beam_intact.push_back(k > 0);
+            st.beam_heal_count.push_back(j == 1 ? 1 : 0);
+          }
+        }
+        ++frag;
+      }
+    }
     r.summary.steps = 1000 + static_cast<std::int64_t>(v) + static_cast<std::int64_t>(s.sample.seed);
     r.summary.stop_reason = StopReason::quiet;
     r.summary.energy_error = 1e-4 * v;

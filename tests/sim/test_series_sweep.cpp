@@ -188,7 +188,8 @@ TEST_CASE("Sweep: an impact error stops the sweep, finished impacts stay resumab
   p.parts_dir = dir / "parts";
   series_fake::Counters c;
   CHECK_THROWS_WITH(run_sweep(scene, "S", p, series_fake::impact_function(c, 60), series_fake::packing_function(c)),
-                    Catch::Contains("blow-up at v0 = 60"));
+                    Catch::Contains("impact v060_r00 (v0 = 60 m/s, seed 1): fake engine: blow-up at v0 = 60") &&
+                        Catch::Contains("finished impacts are kept in"));
   // realization-major order with one job: v40_r00 and v50_r00 finished before v60_r00 failed
   CHECK(fs::exists(p.parts_dir / "v040_r00.h5"));
   CHECK(fs::exists(p.parts_dir / "v050_r00.h5"));

@@ -43,6 +43,7 @@ struct SweepParams {
   int impact_threads = 1;                  ///< OpenMP threads per impact (results depend on it, not on jobs)
   bool keep_final_state = false;           ///< keep each impact's FinalState in memory (snapshots)
   std::filesystem::path parts_dir;         ///< per-impact part files (resume); empty = no resume files
+  std::filesystem::path final_state_dir;   ///< if set: ParaView snapshot <name>.xdmf + .h5 of each impact's final state
 
   /// Throws fragkit::Error (parameter) "SweepParams::<field> = <value>. Violated constraint: ..."
   /// for no velocities, unsorted or repeated or non-positive velocities, realizations < 1,
@@ -68,7 +69,7 @@ std::vector<ImpactTask> plan_sweep(const SweepParams& params);
 
 /// The scene of one impact: velocity and varied seed set, integration.threads =
 /// impact_threads, no progress line, no time series / bond log / snapshots, final state
-/// only with keep_final_state.
+/// only with keep_final_state or final_state_dir.
 Scene impact_scene(const Scene& base, const SweepParams& params, const ImpactTask& task);
 
 /// What is kept of one impact.
