@@ -17,3 +17,8 @@ if(NOT EXISTS ${CMAKE_CURRENT_LIST_DIR}/sample.cmake AND NOT TARGET fragkit_sim)
   target_include_directories(fragkit_sim PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
   target_link_libraries(fragkit_sim PUBLIC fragkit::table PRIVATE OpenMP::OpenMP_CXX)
 endif()
+
+# The inner loops need no errno from sqrt and no FP traps (NaN checks stay exact: no
+# -ffast-math).
+set_source_files_properties(${FRAGKIT_SIM_ENGINE_SOURCES} PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

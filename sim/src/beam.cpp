@@ -16,12 +16,16 @@ V3 any_normal(V3 n) {
 
 }  // namespace
 
-void BeamSet::reset_undeformed(const ParticleState& s, std::size_t k) {
+void BeamSet::reset_undeformed(const ParticleState& s, const BeamMaterial& mat, std::size_t k) {
   const V3 r = s.x[j[k]] - s.x[i[k]];
   const double l = norm(r);
   const V3 rh = (1.0 / l) * r;
   const V3 u = any_normal(rh);
   rest_length[k] = l;
+  const BeamStiffness st = beam_stiffness(mat, s.radius[i[k]], s.radius[j[k]], l);
+  k_axial[k] = st.axial;
+  k_bending[k] = st.bending;
+  k_twist[k] = st.twist;
   dir_i[k] = mul_t(s.rot[i[k]], rh);
   dir_j[k] = mul_t(s.rot[j[k]], rh);
   ref_i[k] = mul_t(s.rot[i[k]], u);
@@ -29,7 +33,8 @@ void BeamSet::reset_undeformed(const ParticleState& s, std::size_t k) {
   intact[k] = 1;
 }
 
-void BeamSet::add(const ParticleState& s, std::int32_t a, std::int32_t b, bool healing_columns) {
+void BeamSet::add(const ParticleState& s, const BeamMaterial& mat, std::int32_t a, std::int32_t b,
+                  bool healing_columns) {
   if (a > b) std::swap(a, b);
   i.push_back(a);
   j.push_back(b);
@@ -38,13 +43,16 @@ void BeamSet::add(const ParticleState& s, std::int32_t a, std::int32_t b, bool h
   dir_j.push_back({});
   ref_i.push_back({});
   ref_j.push_back({});
+  k_axial.push_back(0.0);
+  k_bending.push_back(0.0);
+  k_twist.push_back(0.0);
   intact.push_back(1);
   if (healing_columns) {
     broken_step.push_back(-1);
     pressed_time.push_back(0.0);
     heal_count.push_back(0);
   }
-  reset_undeformed(s, size() - 1);
+  reset_undeformed(s, mat, size() - 1);
 }
 
 void draw_weibull_thresholds(BeamSet& beams, double eps_th, double theta_th_rad, double shape,

@@ -64,7 +64,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
     if (norm2(s_.x[c] - s_.x[a]) <= 0.0)
       throw Error::data("fragsim", "packing bond " + std::to_string(k) + ": particles " + std::to_string(a) +
                                        " and " + std::to_string(c) + " are at the same position");
-    b_.add(s_, a, c, healing_);
+    b_.add(s_, mat_, a, c, healing_);
   }
   if (disorder_)
     draw_weibull_thresholds(b_, eps_th_, theta_th_, scene.breaking.weibull_shape, scene.breaking.disorder_seed);
@@ -113,7 +113,7 @@ void Engine::remove_broken_loads() {
   const double c2 = 0.5 * dt_ * dt_;
   const bool gear_history = gear_ && !g_[1].empty();
   for (const BreakRecord& r : last_breaks_) {
-    const BeamLoads L = beam_loads<false>(b_, r.beam, s_, mat_);
+    const BeamLoads L = beam_loads<false>(b_, r.beam, s_);
     const std::int32_t i = b_.i[r.beam], j = b_.j[r.beam];
     s_.f[i] += L.f_j;
     s_.f[j] -= L.f_j;
@@ -172,7 +172,7 @@ void Engine::heal() {
       b_.pressed_time[k] += dt_;
       // Healing, paper: pressed longer than t_h -> new undeformed beam (zero force)
       if (b_.pressed_time[k] >= healing_time_) {
-        b_.reset_undeformed(s_, k);
+        b_.reset_undeformed(s_, mat_, k);
         b_.pressed_time[k] = 0.0;
         ++b_.heal_count[k];
         ++healed_;
@@ -197,7 +197,7 @@ void Engine::discover_touching_pairs() {
     if (norm2(s_.x[j] - s_.x[i]) >= rr * rr) continue;
     const auto [it, inserted] = pair_beam_.try_emplace(pair_key(i, j), static_cast<std::int32_t>(b_.size()));
     if (!inserted) continue;
-    b_.add(s_, i, j, true);
+    b_.add(s_, mat_, i, j, true);
     const std::size_t k = b_.size() - 1;
     b_.intact[k] = 0;  // a candidate: it carries load only once it heals
     b_.broken_step[k] = step_;
@@ -233,12 +233,12 @@ void Engine::compute_forces() {
 #pragma omp for schedule(static) nowait
     for (std::int64_t k = 0; k < nb; ++k) {
       if (!b_.intact[k]) continue;
-      const BeamLoads L = beam_loads<false>(b_, k, s_, mat_);
+      const BeamLoads L = beam_loads<false>(b_, k, s_);
       const double et = disorder_ ? b_.threshold_strain[k] : eps_th_;
       const double tt = disorder_ ? b_.threshold_bending[k] : theta_th_;
       const BreakMode mode = breaking_test(L, et, tt);  // paper Eq. (1)
       if (mode != BreakMode::none) {
-        brk.push_back({static_cast<std::int32_t>(k), mode, beam_loads<true>(b_, k, s_, mat_).energy});
+        brk.push_back({static_cast<std::int32_t>(k), mode, beam_loads<true>(b_, k, s_).energy});
         b_.intact[k] = 0;
         if (healing_) {
           b_.broken_step[k] = step_;
@@ -361,7 +361,7 @@ Energies Engine::energies() const {
     }
 #pragma omp for schedule(static) nowait
     for (std::int64_t k = 0; k < nb; ++k)
-      if (b_.intact[k]) eb += beam_loads<true>(b_, k, s_, mat_).energy;
+      if (b_.intact[k]) eb += beam_loads<true>(b_, k, s_).energy;
 #pragma omp for schedule(static) nowait
     for (std::int64_t p = 0; p < np; ++p) {
       const std::int32_t i = pi[p], j = pj[p];

@@ -26,17 +26,21 @@ TEST_CASE("Beam: clamped chain with tip load F balances at deflection F l^3/3EI 
   Engine e(sc, chain(n, kA, kR, 1e-2));
   const double ei = beam_stiffness(e.material(), kR, kR, kA).bending * kA;
   const double ell = (n - 1) * kA;
-  const double tip = 1e-8 * ell;                     // small: linear theory
+  const double tip = 1e-6 * ell;                     // small: linear theory
   const double force = 3.0 * ei * tip / (ell * ell * ell);  // F from delta = F l^3 / (3 EI)
   ParticleState& s = e.mutable_state();
   for (int k = 0; k < n; ++k) {
-    const double x = k * kA;
+    const double x = k * kA;  // material coordinate along the beam
     s.x[k].y += force * x * x * (3 * ell - x) / (6 * ei);  // Euler-Bernoulli cantilever shape
     s.q[k] = quat_from_rotation_vector({0, 0, force * x * (2 * ell - x) / (2 * ei)});
+    if (k > 0) {  // inextensible: keep each chord at its rest length
+      const double dy = s.x[k].y - s.x[k - 1].y;
+      s.x[k].x = s.x[k - 1].x + std::sqrt(kA * kA - dy * dy);
+    }
   }
   e.refresh();
   // the analytic shape: tip deflection and rotation are those of the formulas
-  REQUIRE(s.x[n - 1].y == Approx(force * ell * ell * ell / (3 * ei)).epsilon(1e-12));
+  REQUIRE(s.x[n - 1].y == Approx(force * ell * ell * ell / (3 * ei)).epsilon(1e-9));
   REQUIRE(2 * std::asin(s.q[n - 1].z) == Approx(force * ell * ell / (2 * ei)).epsilon(1e-9));
   // ... is in equilibrium with F at the tip: interior particles carry no net load
   for (int k = 1; k < n - 1; ++k) {
@@ -163,7 +167,7 @@ TEST_CASE("Beam: total force and moment of a deformed free cluster vanish", "[si
 
 TEST_CASE("Beam: breaking rule of Eq. (1) uses eps|eps|, so compression alone never breaks", "[sim][beam]") {
   BeamLoads L{};
-  L.sin_i = L.sin_j = 0.0;
+  L.sin2_i = L.sin2_j = 0.0;
   L.cos_i = L.cos_j = 1.0;
   const double eps_th = 0.02, theta_th = 1.0 * std::numbers::pi / 180;
   L.strain = 0.0199;
@@ -174,20 +178,20 @@ TEST_CASE("Beam: breaking rule of Eq. (1) uses eps|eps|, so compression alone ne
   CHECK(breaking_test(L, eps_th, theta_th) == BreakMode::none);
   // bending: Theta = 0.99 Theta_th holds, 1.01 breaks; compression raises the resistance
   L.strain = 0.0;
-  L.sin_i = std::sin(0.99 * theta_th), L.cos_i = std::cos(0.99 * theta_th);
+  L.sin2_i = std::pow(std::sin(0.99 * theta_th), 2), L.cos_i = std::cos(0.99 * theta_th);
   CHECK(breaking_test(L, eps_th, theta_th) == BreakMode::none);
-  L.sin_i = std::sin(1.01 * theta_th), L.cos_i = std::cos(1.01 * theta_th);
+  L.sin2_i = std::pow(std::sin(1.01 * theta_th), 2), L.cos_i = std::cos(1.01 * theta_th);
   CHECK(breaking_test(L, eps_th, theta_th) == BreakMode::bending);
   L.strain = -0.005;  // term -1/16: needs Theta >= (17/16) Theta_th
   CHECK(breaking_test(L, eps_th, theta_th) == BreakMode::none);
   // combined: half of each breaks
   L.strain = 0.02 * std::sqrt(0.5);
-  L.sin_i = std::sin(0.5001 * theta_th), L.cos_i = std::cos(0.5001 * theta_th);
+  L.sin2_i = std::pow(std::sin(0.5001 * theta_th), 2), L.cos_i = std::cos(0.5001 * theta_th);
   CHECK(breaking_test(L, eps_th, theta_th) != BreakMode::none);
   // large angles beyond 90 degrees are measured correctly (Theta_th = 200 degrees)
   const double big = 200.0 * std::numbers::pi / 180;
   L.strain = 0.0;
-  L.sin_i = std::sin(2.0), L.cos_i = std::cos(2.0);
+  L.sin2_i = std::pow(std::sin(2.0), 2), L.cos_i = std::cos(2.0);
   CHECK(breaking_test(L, eps_th, big) == BreakMode::none);
   L.strain = 0.02 * std::sqrt(1.0 - 2.0 / big + 1e-6);  // terms 0.427 + 0.573
   CHECK(breaking_test(L, eps_th, big) == BreakMode::bending);

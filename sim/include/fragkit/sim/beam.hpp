@@ -24,28 +24,6 @@
 
 namespace fragkit::sim {
 
-/// Beams in structure-of-arrays form. Columns marked (healing) are empty unless healing is on;
-/// per-beam thresholds are empty unless Weibull disorder is on.
-struct BeamSet {
-  std::vector<std::int32_t> i, j;       ///< particle indices (i < j)
-  std::vector<double> rest_length;      ///< l0 [m]
-  std::vector<V3> dir_i, dir_j;         ///< bond direction i->j at insertion, in body frames of i and j [1]
-  std::vector<V3> ref_i, ref_j;         ///< transverse twist reference in body frames of i and j [1]
-  std::vector<std::uint8_t> intact;     ///< 1 carries load, 0 broken
-  std::vector<double> threshold_strain;   ///< per-beam eps_th [1] (disorder only)
-  std::vector<double> threshold_bending;  ///< per-beam Theta_th [rad] (disorder only)
-  std::vector<std::int64_t> broken_step;  ///< step of the last break, -1 never (healing)
-  std::vector<double> pressed_time;       ///< time the pair has been pressed without a beam [s] (healing)
-  std::vector<std::int32_t> heal_count;   ///< heals of this pair (healing)
-
-  std::size_t size() const { return i.size(); }
-  /// Appends an intact, undeformed beam between particles a and b for their current
-  /// positions and orientations (rest length = distance, rest directions = current axis).
-  void add(const ParticleState& s, std::int32_t a, std::int32_t b, bool healing_columns);
-  /// Resets beam k to intact and undeformed at the current geometry (healing).
-  void reset_undeformed(const ParticleState& s, std::size_t k);
-};
-
 /// Material of the beams: moduli and the beam diameter rule.
 struct BeamMaterial {
   double youngs_modulus = 1.3e9;   ///< E_b [Pa]
@@ -68,25 +46,51 @@ inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double 
           mat.shear_modulus * 2.0 * second_moment / l0};
 }
 
+/// Beams in structure-of-arrays form. Columns marked (healing) are empty unless healing is on;
+/// per-beam thresholds are empty unless Weibull disorder is on.
+struct BeamSet {
+  std::vector<std::int32_t> i, j;       ///< particle indices (i < j)
+  std::vector<double> rest_length;      ///< l0 [m]
+  std::vector<V3> dir_i, dir_j;         ///< bond direction i->j at insertion, in body frames of i and j [1]
+  std::vector<V3> ref_i, ref_j;         ///< transverse twist reference in body frames of i and j [1]
+  std::vector<double> k_axial;          ///< EA/l0 [N/m]
+  std::vector<double> k_bending;        ///< EI/l0 [N m]
+  std::vector<double> k_twist;          ///< GJ/l0 [N m]
+  std::vector<std::uint8_t> intact;     ///< 1 carries load, 0 broken
+  std::vector<double> threshold_strain;   ///< per-beam eps_th [1] (disorder only)
+  std::vector<double> threshold_bending;  ///< per-beam Theta_th [rad] (disorder only)
+  std::vector<std::int64_t> broken_step;  ///< step of the last break, -1 never (healing)
+  std::vector<double> pressed_time;       ///< time the pair has been pressed without a beam [s] (healing)
+  std::vector<std::int32_t> heal_count;   ///< heals of this pair (healing)
+
+  std::size_t size() const { return i.size(); }
+  /// Appends an intact, undeformed beam between particles a and b for their current
+  /// positions and orientations (rest length = distance, rest directions = current axis).
+  void add(const ParticleState& s, const BeamMaterial& mat, std::int32_t a, std::int32_t b,
+           bool healing_columns);
+  /// Resets beam k to intact and undeformed at the current geometry (healing).
+  void reset_undeformed(const ParticleState& s, const BeamMaterial& mat, std::size_t k);
+};
+
 /// Loads and deformation of one beam.
 struct BeamLoads {
   V3 f_j;            ///< force on particle j [N] (particle i gets -f_j)
   V3 m_i, m_j;       ///< torques on i and j, world frame [N m]
   double strain;     ///< eps = (l - l0)/l0, signed [1]
-  double sin_i, cos_i, sin_j, cos_j;  ///< of the bending angles Theta_i, Theta_j [1]
+  double sin2_i, cos_i, sin2_j, cos_j;  ///< sin^2 and cos of the bending angles Theta_i, Theta_j [1]
   double energy;     ///< elastic energy U [J] (only when asked for)
 };
 
 /// Evaluates beam k at the current state (see the file comment for the formulas).
 template <bool kEnergy>
-inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s,
-                            const BeamMaterial& mat) {
+inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s) {
   const std::int32_t i = b.i[k], j = b.j[k];
   const double l0 = b.rest_length[k];
-  const BeamStiffness st = beam_stiffness(mat, s.radius[i], s.radius[j], l0);
+  const BeamStiffness st{b.k_axial[k], b.k_bending[k], b.k_twist[k]};
   const V3 r = s.x[j] - s.x[i];
-  const double l = norm(r);
-  const double inv_l = 1.0 / l;
+  const double l2 = norm2(r);
+  const double inv_l = 1.0 / std::sqrt(l2);
+  const double l = l2 * inv_l;
   const V3 rh = inv_l * r;
   const M33& ri = s.rot[i];
   const M33& rj = s.rot[j];
@@ -98,9 +102,10 @@ inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState
   const V3 gi = st.bending * (4.0 * th_i + 2.0 * th_j);
   const V3 gj = st.bending * (2.0 * th_i + 4.0 * th_j);
   BeamLoads out;
-  // M_k = -t_k x (g_k x r^) from dU/dt_k = g_k x r^
-  out.m_i = -cross(ti, cross(gi, rh));
-  out.m_j = -cross(tj, cross(gj, rh));
+  // M_k = -t_k x (g_k x r^) = (t_k.g_k) r^ - (t_k.r^) g_k, from dU/dt_k = g_k x r^
+  const double ci = dot(ti, rh), cj = dot(tj, rh);
+  out.m_i = dot(ti, gi) * rh - ci * gi;
+  out.m_j = dot(tj, gj) * rh - cj * gj;
   // dU/dr^ = sum t_k x g_k, projected normal to r^, divided by l
   const V3 h = cross(ti, gi) + cross(tj, gj);
   const V3 ph = h - dot(h, rh) * rh;
@@ -111,20 +116,21 @@ inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState
   const V3 aj = mul(rj, b.ref_j[k]);
   const V3 pi = ai - dot(ai, rh) * rh;
   const V3 pj = aj - dot(aj, rh) * rh;
-  const double npp = std::sqrt(norm2(pi) * norm2(pj));
+  const double npp2 = norm2(pi) * norm2(pj);
   double cos_phi = 1.0;
-  if (npp > 1e-12) {
-    const double sin_phi = dot(rh, cross(pi, pj)) / npp;
-    cos_phi = dot(pi, pj) / npp;
+  if (npp2 > 1e-24) {
+    const double inv_npp = 1.0 / std::sqrt(npp2);
+    const double sin_phi = dot(rh, cross(pi, pj)) * inv_npp;
+    cos_phi = dot(pi, pj) * inv_npp;
     const V3 mt = (st.twist * sin_phi) * rh;
     out.m_i += mt;
     out.m_j -= mt;
   }
   out.strain = dl / l0;
-  out.sin_i = norm(th_i);
-  out.cos_i = dot(rh, ti);
-  out.sin_j = norm(th_j);
-  out.cos_j = dot(rh, tj);
+  out.sin2_i = norm2(th_i);
+  out.cos_i = ci;
+  out.sin2_j = norm2(th_j);
+  out.cos_j = cj;
   if constexpr (kEnergy) {
     out.energy = 0.5 * st.axial * dl * dl +
                  st.bending * (2.0 * norm2(th_i) + 2.0 * norm2(th_j) + 2.0 * dot(th_i, th_j)) +
@@ -145,11 +151,12 @@ inline BreakMode breaking_test(const BeamLoads& L, double eps_th, double theta_t
   const double strain_term = L.strain * std::abs(L.strain) / (eps_th * eps_th);
   const double theta_crit = theta_th_rad * (1.0 - strain_term);  // break iff Theta >= theta_crit
   if (theta_crit > std::numbers::pi) return BreakMode::none;
-  const double smax = L.sin_i > L.sin_j ? L.sin_i : L.sin_j;
+  const double s2max = L.sin2_i > L.sin2_j ? L.sin2_i : L.sin2_j;
   const double cmin = L.cos_i < L.cos_j ? L.cos_i : L.cos_j;
-  if (theta_crit > 0.0 && cmin > 0.0 && 0.5 * std::numbers::pi * smax < theta_crit)
-    return BreakMode::none;
-  const double theta = std::max(std::atan2(L.sin_i, L.cos_i), std::atan2(L.sin_j, L.cos_j));
+  const double lim = theta_crit * (2.0 / std::numbers::pi);
+  if (theta_crit > 0.0 && cmin > 0.0 && s2max < lim * lim) return BreakMode::none;
+  const double theta =
+      std::max(std::atan2(std::sqrt(L.sin2_i), L.cos_i), std::atan2(std::sqrt(L.sin2_j), L.cos_j));
   const double bend_term = theta / theta_th_rad;
   if (strain_term + bend_term < 1.0) return BreakMode::none;
   return strain_term >= bend_term ? BreakMode::stretching : BreakMode::bending;

@@ -1,0 +1,96 @@
+// Engine step throughput: particle-steps/s and beam updates/s for N = 1e3 ... 1e5 on 1
+// and 2 threads. The sample is an FCC lattice ball with 3 % jitter (12 neighbours, ~6
+// beams per particle, like a Delaunay-bonded dense packing), at rest with small random
+// velocities so contacts and the neighbour list do real work.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <random>
+
+#include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/packing.hpp"
+#include "fragkit/sim/scene.hpp"
+
+using namespace fragkit::sim;
+
+namespace {
+
+// FCC ball of about n particles, nearest-neighbour distance a, radius 0.5 a, bonds < 1.2 a.
+Packing lattice_ball(std::int64_t n_target, double a, std::uint64_t seed) {
+  const double c = a * std::sqrt(2.0);
+  const double diameter = std::cbrt(6.0 * n_target * c * c * c / (4.0 * M_PI));
+  const int m = static_cast<int>(diameter / c) + 2;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  Packing p;
+  std::map<std::tuple<int, int, int, int>, int> index;
+  for (int ix = -m; ix <= m; ++ix)
+    for (int iy = -m; iy <= m; ++iy)
+      for (int iz = -m; iz <= m; ++iz)
+        for (int b = 0; b < 4; ++b) {
+          const double x = (ix + basis[b][0]) * c, y = (iy + basis[b][1]) * c, z = (iz + basis[b][2]) * c;
+          if (x * x + y * y + z * z > 0.25 * diameter * diameter) continue;
+          index[{ix, iy, iz, b}] = static_cast<int>(p.size());
+          p.position.push_back({x + 0.03 * a * u(rng), y + 0.03 * a * u(rng), 0.01 + z + 0.03 * a * u(rng)});
+          p.radius.push_back(0.5 * a);
+        }
+  // neighbours: search the 27 surrounding cells' sites
+  for (const auto& [key, i] : index) {
+    const auto [ix, iy, iz, b] = key;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int bb = 0; bb < 4; ++bb) {
+            auto it = index.find({ix + dx, iy + dy, iz + dz, bb});
+            if (it == index.end() || it->second <= i) continue;
+            const int j = it->second;
+            const double ddx = p.position[j][0] - p.position[i][0], ddy = p.position[j][1] - p.position[i][1],
+                         ddz = p.position[j][2] - p.position[i][2];
+            if (ddx * ddx + ddy * ddy + ddz * ddz < 1.44 * a * a) p.bonds.push_back({i, j});
+          }
+  }
+  return p;
+}
+
+const Packing& cached_ball(std::int64_t n) {
+  static std::map<std::int64_t, Packing> cache;
+  auto it = cache.find(n);
+  if (it == cache.end()) it = cache.emplace(n, lattice_ball(n, 1.2e-4, 1)).first;
+  return it->second;
+}
+
+void BM_Step(benchmark::State& st) {
+  const std::int64_t n = st.range(0);
+  Scene sc;
+  sc.integration.threads = static_cast<int>(st.range(1));
+  sc.integration.integrator = st.range(2) ? Integrator::gear5 : Integrator::velocity_verlet;
+  Engine e(sc, cached_ball(n));
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> g(0.0, 0.05);
+  for (auto& v : e.mutable_state().v) v = {g(rng), g(rng), g(rng)};
+  e.refresh();
+  for (int k = 0; k < 5; ++k) e.step();  // warm-up
+  for (auto _ : st) e.step();
+  const double steps = static_cast<double>(st.iterations());
+  st.counters["particles"] = static_cast<double>(e.state().size());
+  st.counters["beams"] = static_cast<double>(e.beams().size());
+  st.counters["particle_steps/s"] =
+      benchmark::Counter(steps * e.state().size(), benchmark::Counter::kIsRate);
+  st.counters["beam_updates/s"] = benchmark::Counter(steps * e.beams().size(), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Step)
+    ->ArgNames({"N", "threads", "gear"})
+    ->ArgsProduct({{1000, 10000, 24000, 100000}, {1, 2}, {0}})
+    ->Args({24000, 2, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,5 @@
+# Simulation engine benchmark: particle-steps/s and beam updates/s (bench_sim_step).
+if(TARGET fragkit_sim)
+  add_executable(bench_sim_step ${CMAKE_CURRENT_LIST_DIR}/bench_sim_step.cpp)
+  target_link_libraries(bench_sim_step PRIVATE fragkit::sim benchmark::benchmark)
+endif()
