@@ -18,7 +18,8 @@ struct BondPair {
   std::int32_t j = 0;
 };
 
-/// Particle centres [m], radii [m] and bonds of a sample. Units are SI.
+/// Particle centres [m], radii [m] and bonds of a sample. Units are SI. Packings made by
+/// the packer are centred on the origin.
 struct Packing {
   std::vector<Vec3> position;     ///< particle centres [m]
   std::vector<double> radius;     ///< particle radii [m]
@@ -27,10 +28,21 @@ struct Packing {
   std::string origin;             ///< how it was made (packer parameters or file name)
 
   std::size_t size() const { return position.size(); }
-  /// Solid fraction of the spheres inside the bounding sphere of the sample [1].
+  /// Solid fraction of the spheres inside the bounding sphere of the sample [1]: total
+  /// sphere volume / (4/3 pi R^3), R = max |x_i - c| + r_i about the centroid c. The
+  /// surface layer makes this a few per cent lower than the bulk value of the packer.
   double solid_fraction() const;
   /// Mean number of bonds per particle, 2 * bonds / particles [1].
   double coordination_number() const;
+  /// Centroid of the particle centres (unweighted) [m].
+  Vec3 centroid() const;
+  /// Radius of the bounding sphere about the centroid, max |x_i - c| + r_i [m].
+  double bounding_radius() const;
+  /// Total mass for a material density [kg/m^3] -> [kg].
+  double mass(double density) const;
+  /// Throws fragkit::Error (data) naming `where` if sizes differ, a radius is not finite
+  /// and > 0, a coordinate is not finite, or a bond index is out of range or has i >= j.
+  void check(const std::string& where) const;
 };
 
 }  // namespace fragkit::sim

@@ -1,0 +1,208 @@
+// fragsim: one impact of a bonded-particle sphere on a hard wall (issue 4), plus the
+// packing on its own, run-file summaries and the scene documentation. Parses the command
+// line, fills the Scene, validates, calls the library, writes the outputs.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
+#include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/packer.hpp"
+#include "fragkit/sim/packing_file.hpp"
+#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/scene_file.hpp"
+#include "fragkit/sim/simulation.hpp"
+
+#ifdef FRAGKIT_SIM_SERIES_COMMANDS
+#include "series_commands.hpp"
+#endif
+
+namespace fs = std::filesystem;
+using namespace fragkit;
+using namespace fragkit::sim;
+
+namespace {
+
+struct SceneOptions {
+  std::string scene_file;
+  std::vector<std::string> sets;
+  std::string packing_unit = "m";
+  std::string bond_file;
+};
+
+// "m", "mm", "um", "cm" or a number of metres per file unit.
+double length_unit(const std::string& u) {
+  if (u == "m") return 1.0;
+  if (u == "cm") return 1e-2;
+  if (u == "mm") return 1e-3;
+  if (u == "um") return 1e-6;
+  char* end = nullptr;
+  const double v = std::strtod(u.c_str(), &end);
+  if (end == u.c_str() || *end != '\0' || !(v > 0) || !std::isfinite(v))
+    throw Error::parameter("fragsim", "--packing-unit", u, "m, cm, mm, um or a number of metres > 0");
+  return v;
+}
+
+Scene load_scene(const SceneOptions& o) {
+  Scene s = o.scene_file.empty() ? default_scene() : read_scene_file(o.scene_file);
+  for (const auto& a : o.sets) apply_override(s, a);
+  s.validate();
+  return s;
+}
+
+void add_scene_options(CLI::App* c, SceneOptions& o) {
+  c->add_option("scene", o.scene_file, "Scene TOML file (default: the embedded default scene)");
+  c->add_option("--set", o.sets, "Override a scene key: section.key=value (repeatable)");
+  c->add_option("--packing-unit", o.packing_unit,
+                "Length unit of a text sample.packing_file: m, cm, mm, um or metres per unit (default m)");
+  c->add_option("--bonds", o.bond_file, "Bond list 'i j [tag]' for sample.packing_file (ids as in that file)");
+}
+
+Packing make_packing(const Scene& s, const SceneOptions& o, bool quiet) {
+  PackReport rep;
+  Packing p = load_sample(s.sample, length_unit(o.packing_unit), o.bond_file, &rep, s.integration.threads);
+  if (!quiet) {
+    const std::string how = !s.sample.packing_file.empty() ? "read from " + s.sample.packing_file
+                            : rep.from_cache ? "from cache " + rep.cache_file
+                                             : fmt::format("packed in {:.2f} s + Delaunay {:.2f} s ({} spheres in the box, "
+                                                           "bulk solid fraction {:.4f})",
+                                                           rep.pack_seconds, rep.bond_seconds, rep.box_particles,
+                                                           rep.bulk_solid_fraction);
+    std::fprintf(stderr, "[pack] %zu particles, %zu beams, coordination %.3f, solid fraction %.4f; %s\n", p.size(),
+                 p.bonds.size(), p.coordination_number(), p.solid_fraction(), how.c_str());
+  }
+  return p;
+}
+
+void status_line(const RunStatus& s) {
+  std::fprintf(stderr,
+               "\rstep %lld  t = %.3e s (of %.3g)  %.3g particle-steps/s  ~%.0f s left  broken %lld  healed %lld  "
+               "energy error %+.2e   ",
+               static_cast<long long>(s.step), s.time, s.max_time, s.particle_steps_per_second,
+               s.estimated_seconds_left, static_cast<long long>(s.broken), static_cast<long long>(s.healed),
+               s.energy_error);
+  std::fflush(stderr);
+}
+
+void run_command(const SceneOptions& o, const std::string& out) {
+  const Scene scene = load_scene(o);
+  const Packing packing = make_packing(scene, o, !scene.output.progress);
+  RunObserver observer;
+  bool printed = false;
+  if (scene.output.progress)
+    observer.on_status = [&](const RunStatus& s) {
+      status_line(s);
+      printed = true;
+    };
+  RunResult result;
+  try {
+    result = run_impact(scene, packing, &observer);
+  } catch (...) {
+    if (printed) std::fputc('\n', stderr);
+    throw;
+  }
+  if (printed) std::fputc('\n', stderr);
+  write_run_file(out, scene, packing, result);
+  std::cout << run_file_report(out);
+}
+
+void pack_command(const SceneOptions& o, const std::string& out) {
+  const Scene scene = load_scene(o);
+  PackReport rep;
+  const Packing p = load_sample(scene.sample, length_unit(o.packing_unit), o.bond_file, &rep, scene.integration.threads);
+  AtomicOutput file(out);
+  {
+    H5Writer w(file.temp_path());
+    write_packing_group(p, w);
+    w.attribute(kPackingGroup, "bulk_solid_fraction", rep.bulk_solid_fraction);
+    w.attribute(kPackingGroup, "box_particles", static_cast<std::int64_t>(rep.box_particles));
+    w.write_string("scene", scene_to_toml(scene));
+    w.attribute("/", "program", std::string("fragsim pack"));
+    w.close();
+  }
+  file.commit();
+  std::cout << fmt::format(
+      "packing       {}\nparticles     {}\nbeams         {}\ncoordination  {:.4f}\nsolid fraction {:.4f} (sphere), "
+      "{:.4f} (bulk of the {} spheres packed)\ndiameter      {:.6g} m (bounding sphere)\ntime          {:.2f} s "
+      "packing, {:.2f} s Delaunay{}\n",
+      out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(), rep.bulk_solid_fraction,
+      rep.box_particles, 2 * p.bounding_radius(), rep.pack_seconds, rep.bond_seconds,
+      rep.from_cache ? " (from cache " + rep.cache_file + ")" : "");
+}
+
+void info_command(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error::missing_file("fragsim", path, "run or packing file");
+  if (!is_hdf5_file(path)) throw Error::bad_file("fragsim", path, "not an HDF5 file (expected a fragsim run or packing file)");
+  bool is_run = false;
+  {
+    const H5Reader in(path);
+    is_run = in.has("summary");
+  }
+  if (is_run) {
+    std::cout << run_file_report(path);
+    return;
+  }
+  const Packing p = read_packing_hdf5(path);
+  std::cout << fmt::format("packing file  {}\nparticles     {}\nbeams         {}\ncoordination  {:.4f}\nsolid fraction {:.4f}\n",
+                           path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fragsim: impact fragmentation of a bonded-particle sphere on a hard wall"};
+  app.require_subcommand(0, 1);
+  app.set_version_flag("--version", std::string(FRAGKIT_VERSION));
+
+  auto run_opt = std::make_shared<SceneOptions>();
+  auto run_out = std::make_shared<std::string>("run.h5");
+  auto* run = app.add_subcommand("run", "Run one impact and write the run file (the default command)");
+  add_scene_options(run, *run_opt);
+  run->add_option("--out,-o", *run_out, "Run file to write (HDF5; default run.h5)");
+
+  auto pack_opt = std::make_shared<SceneOptions>();
+  auto pack_out = std::make_shared<std::string>();
+  auto* pack = app.add_subcommand("pack", "Make (or read) the scene's packing only and write it (HDF5)");
+  add_scene_options(pack, *pack_opt);
+  pack->add_option("--out,-o", *pack_out, "Packing file to write (HDF5)")->required();
+
+  auto info_path = std::make_shared<std::string>();
+  auto* info = app.add_subcommand("info", "Summarise a run file (or a packing file)");
+  info->add_option("file", *info_path, "Run file written by fragsim run")->required();
+
+  auto scene_opt = std::make_shared<SceneOptions>();
+  auto scene_doc = std::make_shared<bool>(false);
+  auto* scene = app.add_subcommand("scene", "Print the effective scene as TOML (or, with --doc, every key)");
+  add_scene_options(scene, *scene_opt);
+  scene->add_flag("--doc", *scene_doc, "List every key with type, default, range, unit and meaning");
+
+#ifdef FRAGKIT_SIM_SERIES_COMMANDS
+  add_series_commands(app);
+#endif
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {  // subcommand callbacks (series commands)
+    std::fprintf(stderr, "fragsim: %s\n", e.what());
+    return 1;
+  }
+  try {
+    if (*pack) pack_command(*pack_opt, *pack_out);
+    else if (*info) info_command(*info_path);
+    else if (*scene) std::cout << (*scene_doc ? scene_documentation() : scene_to_toml(load_scene(*scene_opt)));
+    else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_out);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fragsim: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

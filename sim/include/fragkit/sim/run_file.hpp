@@ -1,0 +1,47 @@
+// The run file (HDF5): everything one impact produced, written through a temporary name
+// so that a failed run leaves nothing that looks complete. Layout (only what the scene's
+// [output] asks for):
+//   /scene                      effective scene as TOML text (scene_to_toml)
+//   /packing/{position n x 3 [m], radius [m], bonds m x 2}   initial sample
+//   /final/particles/{position, velocity n x 3 [m, m/s], orientation n x 4 (w x y z),
+//                     angular_velocity n x 3 [rad/s], radius [m], mass [kg], fragment}
+//   /final/beams/{pairs m x 2, intact, rest_length [m], heal_count}
+//   /fragments                  the fragment table (fit::write_table_group)
+//   /time_series/{step, time [s], kinetic_translational, kinetic_rotational, beam_elastic,
+//                 contact_elastic, dissipated, broken_beam_energy [J], broken, healed,
+//                 wall_force [N]}
+//   /bond_log/{time [s], step, pairs k x 2, position k x 3 [m], kind (0 stretch, 1 bend, 2 heal)}
+//   /summary                    attributes: every RunSummary field
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "fragkit/sim/packing.hpp"
+#include "fragkit/sim/scene.hpp"
+#include "fragkit/sim/simulation.hpp"
+
+namespace fragkit {
+class H5Writer;
+class H5Reader;
+}  // namespace fragkit
+
+namespace fragkit::sim {
+
+/// Writes the run file at `path` (temporary name, renamed when complete). Throws
+/// fragkit::Error (output) when the file cannot be written.
+void write_run_file(const std::filesystem::path& path, const Scene& scene, const Packing& packing,
+                    const RunResult& result);
+/// The same into an open file (for tests and for files holding more than one run).
+void write_run_groups(fragkit::H5Writer& out, const Scene& scene, const Packing& packing,
+                      const RunResult& result);
+
+/// Reads /summary back. Throws fragkit::Error (input_file) if the file is not a run file.
+RunSummary read_run_summary(const fragkit::H5Reader& in);
+
+/// What `fragsim info` prints: scene name, particles and beams, fragments, largest and
+/// second largest masses (absolute and relative), energies (input, final kinetic, broken,
+/// dissipated, energy error), broken/healed beams, steps, time step, run time.
+std::string run_file_report(const std::filesystem::path& path);
+
+}  // namespace fragkit::sim

@@ -1,0 +1,71 @@
+#include "fragkit/sim/delaunay_bonds.hpp"
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "fragkit/error.hpp"
+
+namespace fragkit::sim {
+
+namespace {
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::int32_t, Kernel>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb>;
+using Delaunay = CGAL::Delaunay_triangulation_3<Kernel, Tds>;
+}  // namespace
+
+std::vector<BondPair> delaunay_edges(std::span<const Vec3> centre) {
+  std::vector<BondPair> edges;
+  if (centre.size() < 2) return edges;
+  std::vector<std::pair<Kernel::Point_3, std::int32_t>> pts;
+  pts.reserve(centre.size());
+  for (std::size_t i = 0; i < centre.size(); ++i)
+    pts.emplace_back(Kernel::Point_3(centre[i][0], centre[i][1], centre[i][2]), static_cast<std::int32_t>(i));
+  const Delaunay dt(pts.begin(), pts.end());  // spatially sorted insertion inside CGAL
+  edges.reserve(dt.number_of_finite_edges());
+  for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
+    std::int32_t a = e->first->vertex(e->second)->info();
+    std::int32_t b = e->first->vertex(e->third)->info();
+    if (a > b) std::swap(a, b);
+    edges.push_back({a, b});
+  }
+  std::sort(edges.begin(), edges.end(),
+            [](const BondPair& x, const BondPair& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
+  return edges;
+}
+
+std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<const double> radius,
+                                     double bond_length_factor,
+                                     std::span<const std::int32_t> keep_index) {
+  if (!(bond_length_factor > 0))
+    throw Error::parameter("Scene", "sample.bond_length_factor", fmt::format("{}", bond_length_factor),
+                           "bond_length_factor > 0");
+  if (radius.size() != centre.size() || (!keep_index.empty() && keep_index.size() != centre.size()))
+    throw Error::data("delaunay_bonds", fmt::format("{} centres, {} radii, {} keep indices", centre.size(),
+                                                    radius.size(), keep_index.size()));
+  std::vector<BondPair> bonds;
+  for (const BondPair& e : delaunay_edges(centre)) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += (centre[e.j][k] - centre[e.i][k]) * (centre[e.j][k] - centre[e.i][k]);
+    const double touch = radius[e.i] + radius[e.j];
+    if (std::sqrt(d2) > bond_length_factor * touch) continue;
+    if (keep_index.empty()) {
+      bonds.push_back(e);
+      continue;
+    }
+    std::int32_t a = keep_index[e.i], b = keep_index[e.j];
+    if (a < 0 || b < 0) continue;
+    if (a > b) std::swap(a, b);
+    bonds.push_back({a, b});
+  }
+  std::sort(bonds.begin(), bonds.end(),
+            [](const BondPair& x, const BondPair& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
+  return bonds;
+}
+
+}  // namespace fragkit::sim
