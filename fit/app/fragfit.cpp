@@ -1,2 +1,131 @@
+// fragfit: power-law fits of fragment mass distributions (DESIGN.md §5).
+//   fragfit fit FILE... [--model auto|powerlaw|truncated|cutoff|all] [--xmin auto|VALUE]
+//                       [--xmax auto|none|VALUE] [--bootstrap N] [--seed S] [--csv OUT] [--plot OUT.png]
+//   fragfit compare A B ... --out DIR
+//   fragfit generate --kind powerlaw --n 5000 --tau 1.9 --out sample.csv
+#include "fragkit/error.hpp"
+#include "fragkit/fit/commands.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <gsl/gsl_errno.h>
+
 #include <cstdio>
-int main() { std::puts("fragfit: not built yet"); return 1; }
+#include <iostream>
+#include <thread>
+
+namespace {
+
+using namespace fragkit::fit;
+
+// Options shared by fit and compare, kept as strings until validated by the library.
+struct CommonArgs {
+  std::string model = "auto", xmin = "auto", xmax = "auto";
+  std::size_t bootstrap = 0;
+  long long gof = -1;
+  unsigned long long seed = 1;
+  unsigned threads = 2;
+  std::size_t min_tail = 50;
+  bool exclude_largest = false, continuous = false;
+};
+
+void add_common(CLI::App* app, CommonArgs& a) {
+  app->add_option("--model", a.model, "auto|powerlaw|truncated|cutoff|all (auto picks by likelihood-ratio tests)");
+  app->add_option("--xmin", a.xmin, "auto (KS scan, never below the table's detection limit) or a value of mass/m0");
+  app->add_option("--xmax", a.xmax, "upper end of the truncated model: auto (largest value), none, or a value");
+  app->add_option("--bootstrap", a.bootstrap, "resamples of the whole procedure for the confidence interval (0 = none)");
+  app->add_option("--gof", a.gof, "goodness-of-fit resamples (default: the --bootstrap count)");
+  app->add_option("--seed", a.seed, "seed of all random draws");
+  app->add_option("--threads", a.threads, "bootstrap threads");
+  app->add_option("--min-tail", a.min_tail, "minimum points above xmin");
+  app->add_flag("--exclude-largest", a.exclude_largest, "drop the largest fragment before fitting");
+  app->add_flag("--continuous", a.continuous, "use the continuous models even for integer data");
+}
+
+FitOptions to_options(const CommonArgs& a) {
+  FitOptions o;
+  o.model = parse_model_choice(a.model);
+  o.xmin = parse_xmin(a.xmin);
+  parse_xmax(a.xmax, o);
+  o.bootstrap = a.bootstrap;
+  if (a.gof >= 0) o.gof = static_cast<std::size_t>(a.gof);
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.scan.min_tail = a.min_tail;
+  o.exclude_largest = a.exclude_largest;
+  o.continuous = a.continuous;
+  o.validate();
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gsl_set_error_handler_off();  // every GSL status is checked by the library
+  CLI::App app{"fragfit: maximum-likelihood power-law fits of fragment mass distributions"};
+  app.set_version_flag("--version", FRAGKIT_VERSION);
+  app.require_subcommand(1);
+
+  CommonArgs fa;
+  std::vector<std::string> fit_files;
+  std::string csv, plot;
+  bool pool = false;
+  auto* fit = app.add_subcommand("fit", "fit each fragment table (HDF5, CSV or text) and print a table");
+  fit->add_option("files", fit_files, "fragment tables")->required();
+  add_common(fit, fa);
+  fit->add_option("--csv", csv, "write one row per dataset and model");
+  fit->add_option("--plot", plot, "log-log plot of F(m) with the fits (.png or .svg, through gnuplot)");
+  fit->add_flag("--pool", pool, "also fit one exponent shared by all tables");
+
+  CommonArgs ca;
+  std::vector<std::string> cmp_files;
+  std::string out_dir;
+  auto* cmp = app.add_subcommand("compare", "the identical pipeline on several tables, side by side");
+  cmp->add_option("files", cmp_files, "two or more fragment tables")->required();
+  add_common(cmp, ca);
+  cmp->add_option("--out", out_dir, "folder for compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg")->required();
+
+  GeneratorSpec g;
+  std::string gen_out;
+  auto* gen = app.add_subcommand("generate", "write a sample with known parameters as a fragment table");
+  gen->add_option("--kind", g.kind, "powerlaw|truncated|cutoff|lognormal|exponential");
+  gen->add_flag("--discrete", g.discrete, "integer values (powerlaw, truncated, cutoff)");
+  gen->add_option("--n", g.n, "number of values");
+  gen->add_option("--tau", g.tau, "exponent");
+  gen->add_option("--xmin", g.xmin, "lower end");
+  gen->add_option("--xmax", g.xmax, "upper end (truncated)");
+  gen->add_option("--lambda", g.lambda, "cutoff rate (cutoff) or rate (exponential)");
+  gen->add_option("--mu", g.mu, "lognormal: mean of ln x");
+  gen->add_option("--sigma", g.sigma, "lognormal: standard deviation of ln x");
+  gen->add_option("--seed", g.seed, "seed");
+  gen->add_option("--out", gen_out, "output file: .h5, .csv, or text (one value a line)")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (fit->parsed()) {
+      FitCommand c;
+      for (auto& f : fit_files) c.files.emplace_back(f);
+      c.options = to_options(fa);
+      c.csv = csv;
+      c.plot = plot;
+      c.pool = pool;
+      std::cout << run_fit(c);
+    } else if (cmp->parsed()) {
+      CompareCommand c;
+      for (auto& f : cmp_files) c.files.emplace_back(f);
+      c.options = to_options(ca);
+      c.out_dir = out_dir;
+      std::cout << run_compare(c);
+    } else if (gen->parsed()) {
+      run_generate(g, gen_out);
+      std::cout << "wrote " << gen_out << "\n";
+    }
+  } catch (const fragkit::Error& e) {
+    std::fprintf(stderr, "fragfit: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fragfit: unexpected error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

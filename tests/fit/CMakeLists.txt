@@ -1,3 +1,8 @@
 fragkit_add_catch_test(test_table
   SOURCES test_fragment_table.cpp test_atomic_output.cpp
   LIBS fragkit::table)
+if(FRAGKIT_WITH_FIT)
+  fragkit_add_catch_test(test_fit
+    SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp
+    LIBS fragkit::fit fragkit::table)
+endif()

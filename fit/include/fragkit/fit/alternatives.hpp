@@ -1,0 +1,56 @@
+// Alternatives to the power law on the same range, and the likelihood-ratio tests between
+// models: Vuong (1989) for non-nested pairs, the boundary-corrected chi-square for the
+// nested pure-vs-cutoff pair (Self & Liang 1987).
+#pragma once
+
+#include "fragkit/fit/model.hpp"
+#include "fragkit/fit/sample.hpp"
+
+#include <functional>
+#include <string>
+
+namespace fragkit::fit {
+
+/// Lognormal restricted to [xmin, xmax] (xmax may be inf), fitted by maximum likelihood.
+struct LognormalFit {
+  bool ok = false;
+  double mu = 0, sigma = 0;  ///< parameters of ln x [1]
+  double xmin = 0, xmax = 0; ///< range [unit of x]
+  double log_norm = 0;       ///< ln p(x) = -ln x - (ln x - mu)^2 / (2 sigma^2) - log_norm
+  double log_density(double x) const;
+};
+/// Exponential p(x) ∝ exp(-rate x), rate > 0, restricted to [xmin, xmax].
+struct ExponentialFit {
+  bool ok = false;
+  double rate = 0;           ///< [1/unit of x]
+  double xmin = 0, xmax = 0; ///< range [unit of x]
+  double log_norm = 0;       ///< ln p(x) = -rate x - log_norm
+  double log_density(double x) const;
+};
+
+LognormalFit fit_lognormal(const Sample& s, double xmin, double xmax);
+ExponentialFit fit_exponential(const Sample& s, double xmin, double xmax);
+
+/// Vuong's test on the points in [xmin, xmax]: R = Σ (ln p1 - ln p2), R > 0 favours model 1;
+/// p = erfc(|R| / sqrt(2 n s^2)) is the probability of |R| this large if both fit equally.
+struct VuongTest {
+  bool ok = false;
+  double R = 0;          ///< log-likelihood ratio
+  double p = 1;          ///< two-sided significance
+  double n = 0;          ///< points compared
+  std::string against;   ///< name of model 2
+};
+VuongTest vuong_test(const Sample& s, double xmin, double xmax,
+                     const std::function<double(double)>& log_p1,
+                     const std::function<double(double)>& log_p2, std::string against);
+
+/// Nested pure (lambda = 0) vs cutoff on the same tail: LR = 2 (lnL_cutoff - lnL_pure) and,
+/// since lambda = 0 is on the boundary, p = 1/2 P(chi^2_1 > LR).
+struct NestedTest {
+  bool ok = false;
+  double lr = 0;  ///< likelihood-ratio statistic
+  double p = 1;   ///< significance of the cutoff
+};
+NestedTest nested_cutoff_test(const ModelFit& pure, const ModelFit& cutoff);
+
+}  // namespace fragkit::fit

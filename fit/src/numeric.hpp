@@ -1,0 +1,60 @@
+// Private numerical helpers of the fit library (not installed).
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <functional>
+
+namespace fragkit::fit::detail {
+
+/// Wall-clock stopwatch [s].
+class Stopwatch {
+ public:
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+ private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+/// ln of the integral of e^(s u) over u in [0, L] (L > 0), stable for all s.
+double log_int_exp(double s, double L);
+/// Mean of u under the density ∝ e^(s u) on [0, L]: L/2 (1 + coth(s L/2)) - 1/s.
+double mean_u_bounded(double s, double L);
+/// Variance of u under the same density: 1/s^2 - L^2 / (4 sinh^2(s L / 2)), L^2/12 at s = 0.
+double var_u_bounded(double s, double L);
+/// CDF of u under the same density at u in [0, L].
+double cdf_u_bounded(double s, double u, double L);
+
+/// Upper incomplete gamma Γ(a, x) for any real a and x > 0; NaN on failure. GSL's
+/// gsl_sf_gamma_inc loses all accuracy for -1 < a < 0 at small x (e.g. Γ(-0.3, 1e-12)),
+/// so for x < 1 and a <= 0 the recurrence Γ(a, x) = (Γ(a+1, x) - x^a e^-x) / a is used
+/// from a + k in (0, 1], which is stable there; GSL for x >= 1 or a > 0.
+double gamma_upper(double a, double x);
+
+/// Brent root of f on [lo, hi] (f(lo), f(hi) of opposite sign) with GSL; returns false
+/// when GSL reports a failure.
+bool brent_root(const std::function<double(double)>& f, double lo, double hi, double& root);
+/// Brent minimum of f on [lo, hi] starting from a guess in between; false on failure.
+bool brent_min(const std::function<double(double)>& f, double lo, double guess, double hi,
+               double& xmin);
+/// Minimum of f on [lo, hi]: a grid of n + 1 points, then Brent around the best one.
+/// `edge` is set when the minimum is at an end of the interval (a bound was hit).
+/// Returns false when f is not finite anywhere on the grid.
+bool minimize_grid(const std::function<double(double)>& f, double lo, double hi, int n,
+                   double& x, bool& edge);
+/// Nelder-Mead minimum of f in 2D from (x0, y0) with initial steps (dx, dy); false when
+/// not converged. `iterations` returns the number of iterations used.
+bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, double& y,
+                    double dx, double dy, int& iterations);
+
+/// Sum over indices [lo, hi) of a sample's counts, counts*ln x, counts*x.
+struct RangeSums {
+  double n = 0;       ///< number of points
+  double sum_log = 0; ///< Σ ln x
+  double sum_log2 = 0;///< Σ (ln x)^2
+  double sum_x = 0;   ///< Σ x
+};
+
+}  // namespace fragkit::fit::detail

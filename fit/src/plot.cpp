@@ -1,0 +1,102 @@
+#include "fragkit/fit/plot.hpp"
+
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+namespace fragkit::fit {
+
+namespace {
+bool gnuplot_has(const std::string& terminal) {
+  std::string cmd = "gnuplot -e 'set terminal' 2>&1 | grep -qw " + terminal;
+  return std::system(cmd.c_str()) == 0;
+}
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+}  // namespace
+
+PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::filesystem::path& image) {
+  PlotResult r;
+  std::string ext = image.extension().string();
+  if (ext != ".png" && ext != ".svg")
+    throw Error::parameter("plot", "image", image.string(), "a file name ending in .png or .svg");
+  std::filesystem::path dat = image, gp = image;
+  dat.replace_extension(ext + ".dat");
+  gp.replace_extension(ext + ".gp");
+  {
+    AtomicOutput out(dat);
+    std::ofstream f(out.temp_path());
+    for (const auto& d : fits) {
+      f << "# " << d.dataset << ": binned F(m): m count F\n";
+      for (std::size_t k = 0; k < d.binned.center.size(); ++k)
+        if (d.binned.count[k] > 0) f << fmt::format("{:.10g} {} {:.10g}\n", d.binned.center[k], d.binned.count[k], d.binned.density[k]);
+      f << "\n\n# " << d.dataset << ": fitted model (n_tail/n) f(m): m F\n";
+      if (const ModelFit* c = d.chosen_fit()) {
+        double lo = c->xmin, hi = std::isfinite(c->xmax) ? c->xmax : d.binned.hi.empty() ? lo * 10 : d.binned.hi.back();
+        double scale = c->n_tail / d.n / (c->discrete ? d.lattice_unit : 1.0);
+        for (int i = 0; i <= 100; ++i) {
+          double x = lo * std::pow(hi / lo, i / 100.0);
+          f << fmt::format("{:.10g} {:.10g}\n", x, scale * std::exp(c->log_density(x)));
+        }
+      } else {
+        f << "nan nan\n";
+      }
+      f << "\n\n";
+    }
+    if (!f) throw Error::output("plot", dat, "write failed");
+    f.close();
+    out.commit();
+  }
+  std::string term = ext == ".svg" ? "svg size 800,600 dynamic" : gnuplot_has("pngcairo") ? "pngcairo size 1000,750" : "png size 1000,750";
+  AtomicOutput img(image);
+  {
+    AtomicOutput out(gp);
+    std::ofstream f(out.temp_path());
+    f << "# Made by fragfit: F(m) on log bins (points) and the chosen model (lines).\n";
+    f << "set terminal " << term << "\n";
+    f << "if (!exists('outfile')) outfile = " << shell_quote(image.filename().string()) << "\n";
+    f << "set output outfile\n";
+    f << "set logscale xy\nset format xy '10^{%T}'\nset xlabel 'm / m_0'\nset ylabel 'F(m)'\nset key top right\n";
+    f << "set grid\nplot ";
+    for (std::size_t i = 0; i < fits.size(); ++i) {
+      const auto& d = fits[i];
+      std::string label = d.dataset;
+      for (auto& ch : label) if (ch == '_') ch = ' ';
+      if (i) f << ", \\\n     ";
+      f << fmt::format("'{}' index {} using 1:3 with points pt {} lc {} title '{}'", dat.filename().string(), 2 * i, 7 + 2 * (i % 3), i + 1, label);
+      if (const ModelFit* c = d.chosen_fit())
+        f << fmt::format(", \\\n     '{}' index {} using 1:2 with lines lw 2 lc {} title '{} {}: tau = {:.3g}'", dat.filename().string(),
+                         2 * i + 1, i + 1, label, to_string(c->model), c->tau);
+    }
+    f << "\n";
+    f.close();
+    out.commit();
+  }
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+    r.message = fmt::format("gnuplot not found on PATH: {} not made; data in {}, script in {}", image.string(), dat.string(), gp.string());
+    return r;
+  }
+  std::filesystem::path dir = image.parent_path().empty() ? "." : image.parent_path();
+  std::string outfile = "outfile='" + std::filesystem::absolute(img.temp_path()).string() + "'";
+  std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " + shell_quote(outfile) + " " +
+                    shell_quote(gp.filename().string()) + " 2>&1";
+  std::string script_abs = std::filesystem::absolute(gp).string();
+  if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(img.temp_path())) {
+    r.message = fmt::format("gnuplot failed on {}: {} not made", script_abs, image.string());
+    return r;
+  }
+  img.commit();
+  r.ok = true;
+  r.message = fmt::format("wrote {} (data {}, script {})", image.string(), dat.string(), gp.string());
+  return r;
+}
+
+}  // namespace fragkit::fit

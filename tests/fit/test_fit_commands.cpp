@@ -1,0 +1,105 @@
+// fragfit's subcommands through their library entry points, on generated tables.
+#include "fragkit/error.hpp"
+#include "fragkit/fit/commands.hpp"
+#include "fragkit/fit/fragment_table.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+using namespace fragkit::fit;
+namespace fs = std::filesystem;
+
+namespace {
+struct GslOff { GslOff() { disable_gsl_abort(); } } gsl_off;
+fs::path tmp(const std::string& name) {
+  fs::path d = fs::path(FRAGKIT_TEST_TMP) / "fit";
+  fs::create_directories(d);
+  return d / name;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST_CASE("fragfit generate + fit: CSV has the documented columns, one row per model", "[fit][cli]") {
+  GeneratorSpec g;
+  g.n = 1500; g.tau = 1.9; g.seed = 2;
+  run_generate(g, tmp("pl19.h5"));
+  g.kind = "truncated"; g.tau = 1.0; g.xmax = 1e4;
+  run_generate(g, tmp("tr10.csv"));
+  g.kind = "powerlaw"; g.tau = 2.2;
+  run_generate(g, tmp("pl22.txt"));
+  FitCommand c;
+  c.files = {tmp("pl19.h5"), tmp("tr10.csv"), tmp("pl22.txt")};
+  c.csv = tmp("fit.csv");
+  c.pool = true;
+  std::vector<DatasetFit> fits;
+  std::string out = run_fit(c, &fits);
+  CHECK_THAT(out, Catch::Contains("pl19: n = 1500"));
+  CHECK_THAT(out, Catch::Contains("pooled powerlaw"));
+  REQUIRE(fits.size() == 3);
+  CHECK(fits[1].chosen_fit()->model == Model::truncated);
+  std::string csv = slurp(tmp("fit.csv"));
+  CHECK(csv.rfind("dataset,model,tau,tau_err,ci_low,ci_high,xmin,xmax,n_tail,ks,p_value,seconds,chosen,", 0) == 0);
+  std::size_t lines = 0, chosen = 0;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    ++lines;
+    if (line.rfind("\"tr10\",truncated,", 0) == 0) CHECK(line.find(",1,") != std::string::npos);
+  }
+  CHECK(lines == 1 + 3 * 4);  // header + (3 models + binned) per dataset
+  for (const auto& d : fits) chosen += d.chosen >= 0;
+  CHECK(chosen == 3);
+}
+
+TEST_CASE("fragfit compare: markdown, CSV, pairwise z-test and plots", "[fit][cli]") {
+  GeneratorSpec g;
+  g.n = 1500; g.tau = 1.9; g.seed = 3;
+  run_generate(g, tmp("a.csv"));
+  g.seed = 4;
+  run_generate(g, tmp("b.csv"));
+  g.tau = 2.6; g.seed = 5;
+  run_generate(g, tmp("c.csv"));
+  CompareCommand c;
+  c.files = {tmp("a.csv"), tmp("b.csv"), tmp("c.csv")};
+  c.out_dir = tmp("cmp");
+  c.options.model = ModelChoice::powerlaw;
+  std::vector<DatasetFit> fits;
+  run_compare(c, &fits);
+  REQUIRE(fits.size() == 3);
+  ExponentDifference same = exponent_difference(fits[0], fits[1]);
+  ExponentDifference differ = exponent_difference(fits[0], fits[2]);
+  CHECK(same.p > 0.01);
+  CHECK(differ.p < 1e-6);
+  CHECK_THAT(slurp(c.out_dir / "compare.md"), Catch::Contains("| a | c |"));
+  CHECK(slurp(c.out_dir / "compare.csv").rfind("dataset,n,model,tau,tau_err", 0) == 0);
+  CHECK(fs::exists(c.out_dir / "compare_pairs.csv"));
+  CHECK(fs::exists(c.out_dir / "compare.png.gp"));
+  if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
+    CHECK(fs::file_size(c.out_dir / "compare.png") > 1000);
+    CHECK(fs::file_size(c.out_dir / "compare.svg") > 1000);
+  }
+}
+
+TEST_CASE("fragfit: bad inputs are errors naming the file or option", "[fit][cli][errors]") {
+  FitCommand c;
+  c.files = {tmp("does-not-exist.csv")};
+  CHECK_THROWS_WITH(run_fit(c), Catch::Contains("does-not-exist.csv"));
+  CompareCommand one;
+  one.files = {tmp("a.csv")};
+  one.out_dir = tmp("x");
+  CHECK_THROWS_WITH(run_compare(one), Catch::Contains("at least two tables"));
+  FitCommand p;
+  GeneratorSpec g;
+  g.n = 100;
+  run_generate(g, tmp("small.csv"));
+  p.files = {tmp("small.csv")};
+  p.plot = tmp("plot.jpg");
+  CHECK_THROWS_WITH(run_fit(p), Catch::Contains(".png or .svg"));
+}

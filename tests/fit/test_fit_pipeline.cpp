@@ -1,0 +1,212 @@
+// The whole fit of a dataset: model choice, tests, bootstrap, goodness of fit, edge cases.
+#include "fragkit/error.hpp"
+#include "fragkit/fit/generate.hpp"
+#include "fragkit/fit/pipeline.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace fragkit::fit;
+
+namespace {
+struct GslOff { GslOff() { disable_gsl_abort(); } } gsl_off;
+
+std::vector<double> gen(const std::string& kind, std::size_t n, double tau, std::uint64_t seed, double lambda = 1e-2,
+                        bool discrete = false) {
+  GeneratorSpec g;
+  g.kind = kind; g.n = n; g.tau = tau; g.seed = seed; g.lambda = lambda; g.discrete = discrete; g.sigma = 0.5;
+  return generate(g);
+}
+const ModelFit& model(const DatasetFit& d, Model m) {
+  for (const auto& f : d.models) if (f.model == m) return f;
+  FAIL("model not reported");
+  return d.models.front();
+}
+}  // namespace
+
+TEST_CASE("Auto: a pure power-law sample gets the pure model with a reason", "[fit][pipeline]") {
+  DatasetFit d = fit_dataset(gen("powerlaw", 3000, 1.9, 1), "pl", FitOptions{});
+  REQUIRE(d.chosen_fit());
+  CHECK(d.chosen_fit()->model == Model::powerlaw);
+  CHECK(std::abs(d.chosen_fit()->tau - 1.9) < 3.5 * d.chosen_fit()->tau_err);
+  CHECK_THAT(d.reason, Catch::Contains("no significant cutoff"));
+  CHECK_FALSE(d.power_law_rejected);
+  CHECK(d.models.size() == 3);
+  CHECK(d.binned_fit.ok);
+  CHECK(std::abs(d.binned_fit.tau - 1.9) < 0.15);  // the literature number, for comparison
+}
+
+TEST_CASE("Auto: tau = 1.0 with a hard upper cutoff gets the truncated model; pure does not apply", "[fit][pipeline]") {
+  GeneratorSpec g;
+  g.kind = "truncated"; g.tau = 1.0; g.n = 3000; g.xmax = 1e4; g.seed = 3;
+  DatasetFit d = fit_dataset(generate(g), "tr", FitOptions{});
+  const ModelFit& pure = model(d, Model::powerlaw);
+  CHECK(pure.status == FitStatus::not_applicable);
+  CHECK_THAT(pure.message, Catch::Contains("upper cutoff"));
+  REQUIRE(d.chosen_fit());
+  CHECK(d.chosen_fit()->model == Model::truncated);
+  CHECK(std::abs(d.chosen_fit()->tau - 1.0) < 3.5 * d.chosen_fit()->tau_err);
+  CHECK_THAT(d.verdict, Catch::Contains("pure power law does not apply"));
+}
+
+TEST_CASE("Auto: tau = 0.8 bounded sample is fitted, pure model says it does not apply", "[fit][pipeline]") {
+  GeneratorSpec g;
+  g.kind = "truncated"; g.tau = 0.8; g.n = 2000; g.xmax = 1e3; g.seed = 8;
+  DatasetFit d = fit_dataset(generate(g), "tr08", FitOptions{});
+  CHECK(model(d, Model::powerlaw).status == FitStatus::not_applicable);
+  REQUIRE(d.chosen_fit());
+  CHECK(std::abs(d.chosen_fit()->tau - 0.8) < 3.5 * d.chosen_fit()->tau_err);
+}
+
+TEST_CASE("Auto: an exponential-cutoff sample gets the cutoff model by the nested test", "[fit][pipeline]") {
+  DatasetFit d = fit_dataset(gen("cutoff", 3000, 1.5, 4, 1e-2), "cut", FitOptions{});
+  REQUIRE(d.chosen_fit());
+  const ModelFit& c = *d.chosen_fit();
+  CHECK(c.model == Model::cutoff);
+  CHECK(std::abs(c.tau - 1.5) < 3.5 * c.tau_err);
+  CHECK(d.tests.pure_vs_cutoff.ok);
+  CHECK(d.tests.pure_vs_cutoff.p < 1e-6);
+  CHECK_THAT(d.reason, Catch::Contains("nested LR"));
+}
+
+TEST_CASE("A lognormal sample: the pure power law is rejected", "[fit][pipeline]") {
+  DatasetFit d = fit_dataset(gen("lognormal", 5000, 0, 3), "ln", FitOptions{});
+  REQUIRE(d.chosen_fit());
+  CHECK(d.chosen_fit()->model != Model::powerlaw);
+  CHECK(d.tests.pure_vs_cutoff.p < 1e-6);
+  CHECK_THAT(d.verdict, Catch::Contains("rejected"));
+}
+
+TEST_CASE("Integer data get the discrete models", "[fit][pipeline]") {
+  DatasetFit d = fit_dataset(gen("powerlaw", 2000, 2.5, 6, 0, true), "counts", FitOptions{});
+  CHECK(d.discrete);
+  REQUIRE(d.chosen_fit());
+  CHECK(d.chosen_fit()->discrete);
+  CHECK(std::abs(d.chosen_fit()->tau - 2.5) < 3.5 * d.chosen_fit()->tau_err);
+  FitOptions o;
+  o.continuous = true;
+  o.model = ModelChoice::powerlaw;
+  CHECK_FALSE(fit_dataset(gen("powerlaw", 2000, 2.5, 6, 0, true), "counts", o).discrete);
+}
+
+TEST_CASE("Unusable data: n < 10, all equal, two values - a result with a reason, no crash", "[fit][pipeline]") {
+  DatasetFit small = fit_dataset({1, 2, 3, 4, 5, 6, 7}, "small", FitOptions{});
+  CHECK(small.chosen < 0);
+  for (const auto& f : small.models) CHECK(f.status == FitStatus::unusable);
+  CHECK_THAT(small.verdict, Catch::Contains("n = 7 < 10"));
+  DatasetFit eq = fit_dataset(std::vector<double>(50, 3.0), "equal", FitOptions{});
+  CHECK(eq.chosen < 0);
+  CHECK_THAT(eq.verdict, Catch::Contains("all 50 values are equal"));
+  std::vector<double> two(40, 1.0);
+  for (int i = 0; i < 20; ++i) two[static_cast<std::size_t>(i)] = 2.0;
+  CHECK_THAT(fit_dataset(two, "two", FitOptions{}).verdict, Catch::Contains("only 2 distinct values"));
+}
+
+TEST_CASE("Heavy ties in continuous data are recognised and reported", "[fit][pipeline]") {
+  std::vector<double> v = gen("powerlaw", 3000, 2.0, 12);
+  for (double& x : v) x = std::round(x * 10) / 10 + 0.05;  // rounded to 0.1, off the integer lattice
+  DatasetFit d = fit_dataset(v, "ties", FitOptions{});
+  CHECK_FALSE(d.discrete);
+  bool warned = false;
+  for (const auto& w : d.warnings) warned |= w.find("heavy ties") != std::string::npos;
+  CHECK(warned);
+  CHECK(d.chosen_fit() != nullptr);
+}
+
+TEST_CASE("Bootstrap: interval covers the true tau, is reproducible and thread-count independent", "[fit][bootstrap]") {
+  std::vector<double> v = gen("powerlaw", 800, 2.0, 13);
+  FitOptions o;
+  o.model = ModelChoice::powerlaw;
+  o.bootstrap = 60;
+  o.gof = 0;
+  o.seed = 5;
+  o.threads = 2;
+  DatasetFit a = fit_dataset(v, "b", o);
+  REQUIRE(a.chosen_fit());
+  const ModelFit& f = *a.chosen_fit();
+  CHECK(f.n_boot >= 54);
+  CHECK(f.ci_low < 2.0);
+  CHECK(f.ci_high > 2.0);
+  CHECK(f.boot_err >= 0.6 * f.tau_err);  // includes the spread of the xmin choice
+  // At a fixed xmin the bootstrap error is the Fisher error (60 resamples: within ~25 %).
+  FitOptions fixed = o;
+  fixed.xmin = 1.0;
+  DatasetFit x = fit_dataset(v, "b", fixed);
+  CHECK(x.chosen_fit()->boot_err == Approx(x.chosen_fit()->tau_err).epsilon(0.3));
+  o.threads = 1;
+  DatasetFit b = fit_dataset(v, "b", o);
+  CHECK(b.chosen_fit()->ci_low == f.ci_low);
+  CHECK(b.chosen_fit()->ci_high == f.ci_high);
+  o.seed = 6;
+  CHECK(fit_dataset(v, "b", o).chosen_fit()->ci_low != f.ci_low);
+}
+
+TEST_CASE("Goodness of fit: a pure sample passes, a lognormal forced into a pure law fails", "[fit][bootstrap]") {
+  FitOptions o;
+  o.model = ModelChoice::powerlaw;
+  o.xmin = 1.0;
+  o.gof = 100;
+  o.seed = 3;
+  DatasetFit good = fit_dataset(gen("powerlaw", 1000, 2.0, 14), "good", o);
+  REQUIRE(good.chosen_fit());
+  CHECK(good.chosen_fit()->n_gof == 100);
+  CHECK(good.chosen_fit()->p_value > 0.1);
+  std::vector<double> ln = gen("lognormal", 1000, 0, 15);
+  for (double& x : ln) x *= 10;  // most mass above xmin = 1
+  DatasetFit guarded = fit_dataset(ln, "bad", o);
+  CHECK(guarded.chosen < 0);  // the upper-end guard already refuses the pure law
+  CHECK_THAT(guarded.verdict, Catch::Contains("upper cutoff"));
+  o.scan.upper_guard_p = 0;   // without it, the goodness-of-fit test must reject
+  DatasetFit bad = fit_dataset(ln, "bad", o);
+  REQUIRE(bad.chosen_fit());
+  CHECK(bad.chosen_fit()->p_value <= 0.1);
+  CHECK(bad.power_law_rejected);
+  CHECK_THAT(bad.verdict, Catch::Contains("goodness of fit"));
+}
+
+TEST_CASE("Exclude largest and detection limit options act on the data", "[fit][pipeline]") {
+  std::vector<double> v = gen("powerlaw", 500, 2.0, 16);
+  FitOptions o;
+  o.model = ModelChoice::powerlaw;
+  o.exclude_largest = true;
+  DatasetFit d = fit_dataset(v, "x", o);
+  CHECK(d.n == 499);
+  o.exclude_largest = false;
+  o.detection_limit = 2.0;
+  DatasetFit e = fit_dataset(v, "x", o);
+  CHECK(e.chosen_fit()->xmin >= 2.0);
+}
+
+TEST_CASE("Pooled fit: a shared tau from two samples of the same law", "[fit][pipeline]") {
+  std::vector<std::vector<double>> v = {gen("powerlaw", 1500, 1.8, 17), gen("powerlaw", 1500, 1.8, 18)};
+  FitOptions o;
+  o.model = ModelChoice::powerlaw;
+  std::vector<DatasetFit> fits = {fit_dataset(v[0], "a", o), fit_dataset(v[1], "b", o)};
+  ModelFit p = fit_pooled(fits, v, Model::powerlaw);
+  REQUIRE(p.usable());
+  CHECK(p.n_tail == fits[0].chosen_fit()->n_tail + fits[1].chosen_fit()->n_tail);
+  CHECK(std::abs(p.tau - 1.8) < 3.5 * p.tau_err);
+}
+
+TEST_CASE("Fit options: bad values are errors naming the field, value and rule", "[fit][errors]") {
+  CHECK_THROWS_WITH(parse_model_choice("banana"),
+                    "FitOptions::model = 'banana'. Violated constraint: one of auto, powerlaw, truncated, cutoff, all");
+  CHECK_THROWS_WITH(parse_xmin("-3"), Catch::Contains("FitOptions::xmin = '-3'") && Catch::Contains("'auto' or a finite number > 0"));
+  CHECK_THROWS_WITH(parse_xmin("abc"), Catch::Contains("FitOptions::xmin = 'abc'"));
+  FitOptions o;
+  CHECK_THROWS_WITH(parse_xmax("0", o), Catch::Contains("FitOptions::xmax = '0'"));
+  o.threads = 0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("FitOptions::threads = 0"));
+  FitOptions p;
+  p.detection_limit = 1e-3;
+  p.xmin = 1e-4;
+  CHECK_THROWS_WITH(fit_dataset(gen("powerlaw", 100, 2, 1), "t", p), Catch::Contains("detection limit"));
+  FitOptions q;
+  q.xmin = 1e9;
+  CHECK_THROWS_WITH(fit_dataset(gen("powerlaw", 100, 3, 1), "t", q), Catch::Contains("largest value"));
+  FitOptions r;
+  r.model = ModelChoice::truncated;
+  r.xmax_mode = XmaxMode::none;
+  CHECK_THROWS_WITH(r.validate(), Catch::Contains("FitOptions::xmax = none"));
+}
