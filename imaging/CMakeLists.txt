@@ -7,6 +7,7 @@ add_library(fragkit_imaging
   src/image_io.cpp
   src/moments.cpp
   src/overlay.cpp
+  src/run_labeller.cpp
   src/scan_analysis.cpp
   src/shape_check.cpp
   src/split.cpp

@@ -10,6 +10,11 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <system_error>
 
 namespace fragkit::imaging {
@@ -190,20 +195,38 @@ HeaderInfo parse_header(Bytes b, Format f, const std::filesystem::path& path) {
   }
 }
 
-std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec) || std::filesystem::is_directory(path, ec))
-    throw Error::missing_file(kComponent, path, "scan image");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error::missing_file(kComponent, path, "scan image");
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<std::size_t>(in.tellg());
-  in.seekg(0);
-  std::vector<std::uint8_t> bytes(size);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
-    throw Error::bad_file(kComponent, path, "read error");
-  return bytes;
-}
+// The file mapped read-only: header parsing and decoding read it in place (no copy of
+// a 35 MB scan before the decoder's own).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec) || std::filesystem::is_directory(path, ec))
+      throw Error::missing_file(kComponent, path, "scan image");
+    fd_ = ::open(path.c_str(), O_RDONLY);
+    if (fd_ < 0) throw Error::missing_file(kComponent, path, "scan image");
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) throw Error::bad_file(kComponent, path, "cannot stat the file");
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
+      if (p == MAP_FAILED) throw Error::bad_file(kComponent, path, "cannot map the file for reading");
+      data_ = static_cast<const std::uint8_t*>(p);
+    }
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<std::uint8_t*>(data_), size_);
+    if (fd_ >= 0) ::close(fd_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  Bytes bytes() const { return {data_, size_}; }
+
+ private:
+  int fd_ = -1;
+  const std::uint8_t* data_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 std::uint32_t crc32(const std::uint8_t* p, std::size_t n) {
   static const auto table = [] {
@@ -268,7 +291,8 @@ GreyImage to_grey_image(const cv::Mat& m) {
 }
 
 Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels) {
-  const std::vector<std::uint8_t> bytes = read_bytes(path);
+  const MappedFile file(path);
+  const Bytes bytes = file.bytes();
   if (bytes.empty()) throw Error::bad_file(kComponent, path, "empty file (0 bytes), expected a PNG, TIFF or JPEG scan");
   const Format f = sniff(bytes);
   if (f == Format::unknown)
@@ -282,7 +306,8 @@ Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels)
                                       h.width, h.height, h.width * h.height, max_pixels));
   cv::Mat m;
   try {
-    m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
+    m = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw Error::bad_file(kComponent, path, fmt::format("cannot be decoded: {}", e.what()));
   }

@@ -36,13 +36,19 @@ Shape shape_from_sums(const MomentSums& s, double x0, double y0) {
   if (s.n <= 0) return r;
   const long double n = static_cast<long double>(s.n);
   const long double mx = s.sx / n, my = s.sy / n;
+  // Central moments from exact integers: n^2 var = n sum(x^2) - (sum x)^2 (no cancellation).
+  using I = __int128;
+  const long double n2 = n * n;
+  const long double cxx = static_cast<long double>(I(s.n) * s.sxx - I(s.sx) * s.sx) / n2;
+  const long double cyy = static_cast<long double>(I(s.n) * s.syy - I(s.sy) * s.sy) / n2;
+  const long double cxy = static_cast<long double>(I(s.n) * s.sxy - I(s.sx) * s.sy) / n2;
   r.area_px = static_cast<double>(s.n);
   r.cx_px = static_cast<double>(x0 + mx);
   r.cy_px = static_cast<double>(y0 + my);
   // Unit-square pixels: the variance of a uniform square of side 1 adds 1/12 per axis.
-  const long double a = s.sxx / n - mx * mx + 1.0L / 12;
-  const long double c = s.syy / n - my * my + 1.0L / 12;
-  const long double b = s.sxy / n - mx * my;
+  const long double a = cxx + 1.0L / 12;
+  const long double c = cyy + 1.0L / 12;
+  const long double b = cxy;
   r.mu20_px2 = static_cast<double>(a);
   r.mu02_px2 = static_cast<double>(c);
   r.mu11_px2 = static_cast<double>(b);

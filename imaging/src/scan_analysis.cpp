@@ -4,6 +4,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/moments.hpp"
 #include "overlay.hpp"
+#include "run_labeller.hpp"
 #include "split.hpp"
 #include "threshold.hpp"
 
@@ -34,39 +35,55 @@ ScanResult analyze_mat(const cv::Mat& grey, int max_level, double dpi, const Sca
   res.min_area_px = p.min_area_px;
 
   detail::ThresholdInfo info;
-  cv::Mat mask = detail::foreground_mask(grey, max_level, p, info);
+  const detail::RowLevels levels = detail::foreground_levels(grey, max_level, p, info);
   res.threshold_level = info.threshold_level;
   res.background_level = info.background_level;
   res.noise_sigma = info.noise_sigma;
   res.fragment_contrast = info.fragment_contrast;
-  if (p.fill_holes) detail::fill_holes(mask, p.connectivity);
+  res.seconds_threshold = seconds_since(t0);
+  const auto t1 = Clock::now();
 
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, p.connectivity,
-                                                 CV_32S, cv::CCL_DEFAULT);
-  std::vector<detail::Component> comps(static_cast<std::size_t>(n));
-  for (int l = 1; l < n; ++l) {
-    auto& c = comps[static_cast<std::size_t>(l)];
-    c.label = l;
-    c.x0 = stats.at<int>(l, cv::CC_STAT_LEFT);
-    c.y0 = stats.at<int>(l, cv::CC_STAT_TOP);
-    c.x1 = c.x0 + stats.at<int>(l, cv::CC_STAT_WIDTH) - 1;
-    c.y1 = c.y0 + stats.at<int>(l, cv::CC_STAT_HEIGHT) - 1;
-  }
-  // OpenCV's labelling returns no second moments: one sweep of the label image adds
-  // each run of equal labels to its component's integer sums.
-  for (int y = 0; y < labels.rows; ++y) {
-    const int* r = labels.ptr<int>(y);
-    for (int x = 0; x < labels.cols;) {
-      const int l = r[x];
-      int e = x + 1;
-      while (e < labels.cols && r[e] == l) ++e;
-      if (l > 0) {
-        auto& c = comps[static_cast<std::size_t>(l)];
-        c.sums.add_run(y - c.y0, x - c.x0, e - c.x0);
-      }
-      x = e;
+  cv::Mat labels;
+  std::vector<detail::Component> comps;
+  const bool need_labels = p.split_touching || !p.overlay_path.empty();
+  if (p.labeller == Labeller::runs && !p.fill_holes) {
+    detail::RunLabelling rl = detail::label_runs(grey, levels, p.connectivity);
+    res.seconds_label = seconds_since(t1);
+    if (need_labels) labels = detail::paint_labels(rl, grey.rows, grey.cols);
+    comps = std::move(rl.comps);
+  } else {
+    cv::Mat mask = detail::foreground_mask(grey, levels);
+    if (p.fill_holes) detail::fill_holes(mask, p.connectivity);
+    cv::Mat stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, p.connectivity,
+                                                   CV_32S, cv::CCL_DEFAULT);
+    res.seconds_label = seconds_since(t1);
+    const auto t2 = Clock::now();
+    comps.resize(static_cast<std::size_t>(n));
+    for (int l = 1; l < n; ++l) {
+      auto& c = comps[static_cast<std::size_t>(l)];
+      c.label = l;
+      c.x0 = c.ox = stats.at<int>(l, cv::CC_STAT_LEFT);
+      c.y0 = c.oy = stats.at<int>(l, cv::CC_STAT_TOP);
+      c.x1 = c.x0 + stats.at<int>(l, cv::CC_STAT_WIDTH) - 1;
+      c.y1 = c.y0 + stats.at<int>(l, cv::CC_STAT_HEIGHT) - 1;
     }
+    // OpenCV's labelling returns no second moments: one sweep of the label image adds
+    // each run of equal labels to its component's integer sums.
+    for (int y = 0; y < labels.rows; ++y) {
+      const int* r = labels.ptr<int>(y);
+      for (int x = 0; x < labels.cols;) {
+        const int l = r[x];
+        int e = x + 1;
+        while (e < labels.cols && r[e] == l) ++e;
+        if (l > 0) {
+          auto& c = comps[static_cast<std::size_t>(l)];
+          c.sums.add_run(y - c.oy, x - c.ox, e - c.ox);
+        }
+        x = e;
+      }
+    }
+    res.seconds_moments = seconds_since(t2);
   }
   if (p.split_touching) comps = detail::split_touching(labels, std::move(comps), p);
 
@@ -81,7 +98,7 @@ ScanResult analyze_mat(const cv::Mat& grey, int max_level, double dpi, const Sca
       res.speck_w32_px += std::pow(double(c.sums.n), 1.5);
       continue;
     }
-    const Shape s = shape_from_sums(c.sums, c.x0, c.y0);
+    const Shape s = shape_from_sums(c.sums, c.ox, c.oy);
     Fragment f;
     f.label = static_cast<std::int64_t>(res.fragments.size()) + 1;
     f.area_px = c.sums.n;

@@ -101,8 +101,8 @@ std::vector<Component> split_one(cv::Mat& labels, const Component& c, int& next_
     t.syy = s.syy - 2 * oy * s.sy + oy * oy * s.n;
     t.sxy = s.sxy - ox * s.sy - oy * s.sx + ox * oy * s.n;
     pieces[i].sums = t;
-    pieces[i].x0 = bx0[i];
-    pieces[i].y0 = by0[i];
+    pieces[i].x0 = pieces[i].ox = bx0[i];
+    pieces[i].y0 = pieces[i].oy = by0[i];
     pieces[i].x1 = bx1[i];
     pieces[i].y1 = by1[i];
   }

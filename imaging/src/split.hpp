@@ -11,10 +11,11 @@
 namespace fragkit::imaging::detail {
 
 /// A labelled component: label in the label image, bounding box, moment sums relative
-/// to (x0, y0).
+/// to (ox, oy).
 struct Component {
   int label = 0;
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  ///< inclusive bounding box [px]
+  int ox = 0, oy = 0;                  ///< origin of the sums [px]
   MomentSums sums;
 };
 

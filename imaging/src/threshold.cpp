@@ -96,18 +96,27 @@ Blocks block_medians(const cv::Mat& g, int block) {
   return b;
 }
 
-// Least squares on the active blocks (SVD, so a degenerate grid still gives an answer).
+// Least squares on the active blocks through the k x k normal equations (coordinates
+// are normalised to [-1, 1], so they are well conditioned); SVD on the small system so a
+// degenerate grid still gives an answer.
 void fit(Background& bg, const Blocks& b, const std::vector<char>& active) {
   const int k = bg.n_terms();
-  cv::Mat A(0, k, CV_64F), rhs(0, 1, CV_64F);
+  cv::Matx66d ata = cv::Matx66d::zeros();
+  cv::Vec6d atb = cv::Vec6d::all(0);
   double t[6];
   for (std::size_t i = 0; i < b.level.size(); ++i) {
     if (!active[i]) continue;
     bg.terms(b.xc[i], b.yc[i], t);
-    A.push_back(cv::Mat(1, k, CV_64F, t).clone());
-    rhs.push_back(b.level[i]);
+    for (int r = 0; r < k; ++r) {
+      atb[r] += t[r] * b.level[i];
+      for (int c = 0; c < k; ++c) ata(r, c) += t[r] * t[c];
+    }
   }
-  cv::Mat sol;
+  cv::Mat A(k, k, CV_64F), rhs(k, 1, CV_64F), sol;
+  for (int r = 0; r < k; ++r) {
+    rhs.at<double>(r) = atb[r];
+    for (int c = 0; c < k; ++c) A.at<double>(r, c) = ata(r, c);
+  }
   cv::solve(A, rhs, sol, cv::DECOMP_SVD);
   for (int i = 0; i < 6; ++i) bg.c[i] = i < k ? sol.at<double>(i) : 0.0;
 }
@@ -164,7 +173,7 @@ double pixel_noise(const cv::Mat& g, const Blocks& b, const std::vector<char>& a
 }
 
 template <class T>
-cv::Mat automatic(const cv::Mat& g, int max_level, const ScanParams& p, ThresholdInfo& info) {
+RowLevels automatic(const cv::Mat& g, int max_level, const ScanParams& p, ThresholdInfo& info) {
   const Blocks b = block_medians<T>(g, p.block_px);
   std::vector<char> active;
   const Background bg = fit_background(b, g.cols, g.rows, active);
@@ -174,30 +183,35 @@ cv::Mat automatic(const cv::Mat& g, int max_level, const ScanParams& p, Threshol
   info.background_level = bg.eval(0.5 * (g.cols - 1), 0.5 * (g.rows - 1));
   info.noise_sigma = sigma;
 
-  // Histogram of the residual above t_min, one pass; its mode is the fragment level.
+  RowLevels rl;
+  rl.width = g.cols;
+  rl.max_level = max_level;
+  rl.degree = bg.degree;
+  std::copy(std::begin(bg.c), std::end(bg.c), rl.c);
+  rl.x_mid = bg.x_mid;
+  rl.y_mid = bg.y_mid;
+  rl.x_scale = bg.x_scale;
+  rl.y_scale = bg.y_scale;
+
+  // Histogram of the residual above t_min over every second row (plenty for its mode,
+  // the fragment level); residual = v - floor(b + 0.5).
   const int lo = static_cast<int>(std::floor(t_min)) + 1;
   std::vector<std::uint64_t> hist(static_cast<std::size_t>(std::max(0, max_level - lo + 1)), 0);
-  std::vector<float> level(static_cast<std::size_t>(g.cols));
+  std::vector<int> level(static_cast<std::size_t>(g.cols));
   std::uint64_t above = 0;
-  const auto fill_row = [&](int y, double offset) {
-    double r0, r1, r2;
-    bg.row(y, r0, r1, r2);
-    for (int x = 0; x < g.cols; ++x) {
-      const double u = (x - bg.x_mid) / bg.x_scale;
-      level[x] = static_cast<float>(r0 + (r1 + r2 * u) * u + offset);
-    }
-  };
-  for (int y = 0; y < g.rows; ++y) {
-    fill_row(y, 0.0);
+  rl.offset = 0.5;
+  for (int y = 0; y < g.rows; y += 2) {
+    rl.fill_int(y, level.data());
     const T* row = g.ptr<T>(y);
     for (int x = 0; x < g.cols; ++x) {
-      const int r = static_cast<int>(std::lround(row[x] - level[x]));
+      const int r = int(row[x]) - level[x];
       if (r >= lo && r <= max_level) {
         ++hist[static_cast<std::size_t>(r - lo)];
         ++above;
       }
     }
   }
+  above *= 2;  // every second row was counted
   double contrast = 0;
   if (above >= static_cast<std::uint64_t>(std::max<std::int64_t>(1, p.min_area_px))) {
     // Mode of the histogram smoothed over about one noise sigma.
@@ -217,38 +231,68 @@ cv::Mat automatic(const cv::Mat& g, int max_level, const ScanParams& p, Threshol
   info.fragment_contrast = contrast;
   const double t = std::max(t_min, p.edge_fraction * contrast);
   info.threshold_level = t;
-
-  cv::Mat mask(g.rows, g.cols, CV_8UC1);
-  for (int y = 0; y < g.rows; ++y) {
-    fill_row(y, t);
-    const T* row = g.ptr<T>(y);
-    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < g.cols; ++x) m[x] = static_cast<float>(row[x]) > level[x] ? 255 : 0;
-  }
-  return mask;
-}
-
-template <class T>
-cv::Mat fixed(const cv::Mat& g, double level) {
-  cv::Mat mask(g.rows, g.cols, CV_8UC1);
-  for (int y = 0; y < g.rows; ++y) {
-    const T* row = g.ptr<T>(y);
-    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < g.cols; ++x) m[x] = row[x] > level ? 255 : 0;
-  }
-  return mask;
+  rl.offset = t;
+  return rl;
 }
 
 }  // namespace
 
-cv::Mat foreground_mask(const cv::Mat& grey, int max_level, const ScanParams& p, ThresholdInfo& info) {
-  const bool is16 = grey.depth() == CV_16U;
+void RowLevels::fill_int(int y, int* level) const {
+  if (degree < 0) {  // fixed level: v > L exactly when v > floor(L)
+    const int l = static_cast<int>(std::floor(offset));
+    std::fill(level, level + width, l);
+    return;
+  }
+  const double v = (y - y_mid) / y_scale;
+  const double r0 = c[0] + (degree >= 1 ? c[2] * v : 0) + (degree == 2 ? c[5] * v * v : 0);
+  const double r1 = degree >= 1 ? c[1] + (degree == 2 ? c[4] * v : 0) : 0;
+  const double r2 = degree == 2 ? c[3] : 0;
+  // floor(b + offset) by truncation after a shift by 2^17: exact for every level a 16-bit
+  // image can have, and it vectorises (std::floor does not without SSE4.1).
+  for (int x = 0; x < width; ++x) {
+    const double u = (x - x_mid) / x_scale;
+    level[x] = static_cast<int>(r0 + (r1 + r2 * u) * u + offset + 131072.0) - 131072;
+  }
+}
+
+void RowLevels::fill(int y, std::uint16_t* level, int* scratch) const {
+  fill_int(y, scratch);
+  // Levels below 0 (background + threshold < 0, not met in practice) are clamped to 0.
+  for (int x = 0; x < width; ++x) level[x] = static_cast<std::uint16_t>(std::clamp(scratch[x], 0, max_level));
+}
+
+RowLevels foreground_levels(const cv::Mat& grey, int max_level, const ScanParams& p, ThresholdInfo& info) {
   if (p.threshold_mode == ThresholdMode::fixed) {
     info.threshold_level = p.fixed_level;
-    return is16 ? fixed<std::uint16_t>(grey, p.fixed_level) : fixed<std::uint8_t>(grey, p.fixed_level);
+    RowLevels rl;
+    rl.width = grey.cols;
+    rl.max_level = max_level;
+    rl.degree = -1;
+    rl.offset = std::min<double>(p.fixed_level, max_level);
+    return rl;
   }
-  return is16 ? automatic<std::uint16_t>(grey, max_level, p, info)
-              : automatic<std::uint8_t>(grey, max_level, p, info);
+  return grey.depth() == CV_16U ? automatic<std::uint16_t>(grey, max_level, p, info)
+                                : automatic<std::uint8_t>(grey, max_level, p, info);
+}
+
+namespace {
+template <class T>
+cv::Mat apply(const cv::Mat& g, const RowLevels& rl) {
+  cv::Mat mask(g.rows, g.cols, CV_8UC1);
+  std::vector<std::uint16_t> level(static_cast<std::size_t>(g.cols));
+  std::vector<int> scratch(static_cast<std::size_t>(g.cols));
+  for (int y = 0; y < g.rows; ++y) {
+    rl.fill(y, level.data(), scratch.data());
+    const T* row = g.ptr<T>(y);
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < g.cols; ++x) m[x] = row[x] > level[x] ? 255 : 0;
+  }
+  return mask;
+}
+}  // namespace
+
+cv::Mat foreground_mask(const cv::Mat& grey, const RowLevels& rl) {
+  return grey.depth() == CV_16U ? apply<std::uint16_t>(grey, rl) : apply<std::uint8_t>(grey, rl);
 }
 
 void fill_holes(cv::Mat& mask, int connectivity) {

@@ -5,7 +5,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 using namespace fragkit::imaging;
 using namespace fragkit::imaging::test;
@@ -192,4 +194,48 @@ TEST_CASE("Threshold: bad parameters name the field, value and rule", "[imaging]
   GreyImage bad(4, 4);
   bad.pixels.pop_back();
   CHECK_THROWS_WITH(analyze_image(bad, 600, ScanParams{}), Catch::Contains("holds 15 samples"));
+}
+
+TEST_CASE("Labelling: the one-pass run labeller and OpenCV's labelling give identical fragments", "[imaging][components]") {
+  for (int connectivity : {8, 4}) {
+    for (std::uint64_t seed : {1, 2}) {
+      SyntheticScanParams gp;
+      gp.seed = seed;
+      gp.n_dust = 100;
+      const SyntheticScan s = generate_scan(gp);
+      ScanParams a, b;
+      a.connectivity = b.connectivity = connectivity;
+      a.min_area_px = b.min_area_px = 1;
+      a.labeller = Labeller::runs;
+      b.labeller = Labeller::opencv;
+      ScanResult ra = analyze_image(s.image, 600, a), rb = analyze_image(s.image, 600, b);
+      INFO("connectivity " << connectivity << ", seed " << seed);
+      REQUIRE(ra.fragments.size() == rb.fragments.size());
+      // The run labeller numbers in raster order of the first pixel (so the top row,
+      // bbox_y, never decreases with the label); OpenCV's Spaghetti scans 2-row blocks
+      // and numbers differently, so both are compared in one geometric order.
+      for (std::size_t i = 1; i < ra.fragments.size(); ++i)
+        CHECK(ra.fragments[i - 1].bbox_y <= ra.fragments[i].bbox_y);
+      const auto order = [](ScanResult& r) {
+        std::sort(r.fragments.begin(), r.fragments.end(), [](const Fragment& p, const Fragment& q) {
+          return std::tie(p.bbox_y, p.bbox_x, p.area_px) < std::tie(q.bbox_y, q.bbox_x, q.area_px);
+        });
+      };
+      order(ra);
+      order(rb);
+      for (std::size_t i = 0; i < ra.fragments.size(); ++i) {
+        const Fragment &fa = ra.fragments[i], &fb = rb.fragments[i];
+        CHECK(fa.area_px == fb.area_px);
+        CHECK(fa.bbox_x == fb.bbox_x);
+        CHECK(fa.bbox_y == fb.bbox_y);
+        CHECK(fa.bbox_w == fb.bbox_w);
+        CHECK(fa.bbox_h == fb.bbox_h);
+        CHECK(fa.cx_px == Approx(fb.cx_px).epsilon(1e-13));
+        CHECK(fa.cy_px == Approx(fb.cy_px).epsilon(1e-13));
+        CHECK(fa.I1_px2 == Approx(fb.I1_px2).epsilon(1e-12));
+        CHECK(fa.I2_px2 == Approx(fb.I2_px2).epsilon(1e-12));
+        CHECK(fa.touches_border == fb.touches_border);
+      }
+    }
+  }
 }

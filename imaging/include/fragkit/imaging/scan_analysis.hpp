@@ -23,6 +23,19 @@ enum class ThresholdMode {
   fixed,
 };
 
+/// Connected-component labelling.
+enum class Labeller {
+  /// Default. One raster pass over the scan: threshold, run extraction, union-find and
+  /// the moment sums together, with no mask and no label image (one is painted from the
+  /// runs only for an overlay or a split). Gives the same components and sums as
+  /// `opencv` (tested; only the numbering order may differ) and is several times faster
+  /// on a 35 Mpx scan (bench_imaging).
+  runs,
+  /// cv::connectedComponentsWithStats (Spaghetti) on the binary mask, then one sweep of
+  /// the label image for the second moments (OpenCV returns none). Always used for fill_holes.
+  opencv,
+};
+
 /// Parameters of one scan's analysis; defaults are the documented ones.
 struct ScanParams {
   /// Resolution [dots per inch]; 0 = take it from the file's tag (TIFF XResolution /
@@ -36,8 +49,9 @@ struct ScanParams {
   /// 8 (default) or 4. 8-connectivity keeps thin or diagonal fragment outlines in one
   /// piece (4-connectivity breaks them into spurious small fragments, biasing F(m) at
   /// small masses) and is OpenCV's fastest algorithm (Spaghetti); its cost is that two
-  /// fragments touching only at a corner count as one.
+  /// fragments touching only at a corner count as one (use split_touching or 4).
   int connectivity = 8;
+  Labeller labeller = Labeller::runs;
   std::int64_t min_area_px = 5;  ///< components smaller than this are specks (dust, powder): dropped, counted; this is the detection limit [px]
   bool fill_holes = false;       ///< fill background enclosed by a fragment before labelling
   bool split_touching = false;   ///< split touching fragments (distance transform + watershed)
@@ -53,7 +67,7 @@ struct ScanParams {
 
 /// One fragment of a scan.
 struct Fragment {
-  std::int64_t label = 0;        ///< 1..n in raster order of the fragment's first pixel (overlay numbers)
+  std::int64_t label = 0;        ///< 1..n, the overlay numbers (runs labeller: raster order of the first pixel)
   std::int64_t area_px = 0;      ///< projected area w [px]
   double cx_px = 0, cy_px = 0;   ///< centroid [px], x right, y down, pixel centres at integers
   double I1_px2 = 0, I2_px2 = 0; ///< inertia eigenvalues per unit area, I1 >= I2 [px^2] (unit-square pixels, see Shape)
@@ -81,7 +95,8 @@ struct ScanResult {
   std::int64_t speck_area_px = 0;   ///< their total area [px]
   double speck_w32_px = 0;          ///< sum of w^(3/2) over specks [px^3] (mass left out, in area units)
   std::int64_t n_border = 0;        ///< kept fragments touching the border
-  double seconds_decode = 0, seconds_analysis = 0;  ///< wall time [s]
+  double seconds_decode = 0, seconds_analysis = 0;  ///< wall time [s]: reading + decoding, everything after
+  double seconds_threshold = 0, seconds_label = 0, seconds_moments = 0;  ///< parts of seconds_analysis [s]
 };
 
 /// Analyses an in-memory image at `dpi` (> 0, overrides params.dpi). Throws
