@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include <fcntl.h>
@@ -61,6 +62,11 @@ struct HeaderInfo {
   std::optional<ResolutionTag> tag;
   bool truncated = false;
   std::string truncation_detail;
+  // Uncompressed little-endian grey TIFF (the common scanner output): strips copied
+  // straight from the mapped file, skipping libtiff (4x faster on 35 Mpx).
+  bool raw_tiff = false;
+  int bits = 0;
+  std::vector<std::pair<std::size_t, std::size_t>> strips;  // offset, byte count
 };
 
 // Snap a dpi computed from a metric or rational tag to an integer when within 0.005:
@@ -160,6 +166,15 @@ HeaderInfo parse_tiff(Bytes b, bool le, const std::filesystem::path& path) {
   const std::size_t n = t.u16(ifd);
   double xres = 0, yres = 0;
   int unit = 2;  // TIFF 6.0 default: inch
+  int compression = 1, spp = 1, bps = 1, photometric = -1;
+  std::vector<std::size_t> offsets, counts;
+  auto array = [&](std::size_t e, std::uint16_t type, std::vector<std::size_t>& out) {
+    const std::size_t count = t.u32(e + 4), size = type == 3 ? 2 : 4;
+    if (count == 0 || count > b.size()) return;
+    const std::size_t at = count * size <= 4 ? e + 8 : t.u32(e + 8);
+    if (!t.ok(at, count * size)) return;
+    for (std::size_t k = 0; k < count; ++k) out.push_back(size == 2 ? t.u16(at + 2 * k) : t.u32(at + 4 * k));
+  };
   auto rational = [&](std::size_t e) -> double {
     const std::size_t off = t.u32(e + 8);
     if (!t.ok(off, 8) || t.u32(off + 4) == 0) return 0;
@@ -175,6 +190,27 @@ HeaderInfo parse_tiff(Bytes b, bool le, const std::filesystem::path& path) {
     else if (tag == 282 && type == 5) xres = rational(e);
     else if (tag == 283 && type == 5) yres = rational(e);
     else if (tag == 296) unit = value();
+    else if (tag == 259) compression = value();
+    else if (tag == 277) spp = value();
+    else if (tag == 258 && t.u32(e + 4) == 1) bps = value();
+    else if (tag == 262) photometric = value();
+    else if (tag == 273) array(e, type, offsets);
+    else if (tag == 279) array(e, type, counts);
+  }
+  if (le && compression == 1 && spp == 1 && (bps == 8 || bps == 16) && photometric == 1 &&
+      !offsets.empty() && offsets.size() == counts.size() && h.width > 0 && h.height > 0) {
+    std::size_t total = 0;
+    for (std::size_t k = 0; k < offsets.size(); ++k) {
+      if (offsets[k] + counts[k] > b.size()) {
+        h.truncated = true;
+        h.truncation_detail = "TIFF image data ends before its last strip (truncated file)";
+        return h;
+      }
+      h.strips.emplace_back(offsets[k], counts[k]);
+      total += counts[k];
+    }
+    h.raw_tiff = total >= h.width * h.height * std::size_t(bps / 8);
+    h.bits = bps;
   }
   if (xres > 0 && (unit == 2 || unit == 3)) {
     const double f = unit == 3 ? 2.54 : 1.0;
@@ -209,7 +245,7 @@ class MappedFile {
     if (::fstat(fd_, &st) != 0) throw Error::bad_file(kComponent, path, "cannot stat the file");
     size_ = static_cast<std::size_t>(st.st_size);
     if (size_ > 0) {
-      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd_, 0);
       if (p == MAP_FAILED) throw Error::bad_file(kComponent, path, "cannot map the file for reading");
       data_ = static_cast<const std::uint8_t*>(p);
     }
@@ -305,6 +341,21 @@ Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels)
                                       "(ScanParams::max_pixels)",
                                       h.width, h.height, h.width * h.height, max_pixels));
   cv::Mat m;
+  if (h.raw_tiff) {
+    m.create(static_cast<int>(h.height), static_cast<int>(h.width), h.bits == 16 ? CV_16UC1 : CV_8UC1);
+    std::size_t at = 0;
+    const std::size_t need = m.total() * m.elemSize();
+    for (const auto& [offset, count] : h.strips) {
+      const std::size_t n = std::min(count, need - at);
+      std::memcpy(m.data + at, bytes.data() + offset, n);
+      at += n;
+      if (at == need) break;
+    }
+    Decoded d;
+    d.tag = h.tag;
+    d.grey = m;
+    return d;
+  }
   try {
     const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
     m = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
