@@ -10,6 +10,7 @@ set(FRAGKIT_SIM_SERIES_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/snapshot_xdmf.cpp)
 set(FRAGKIT_SIM_SERIES_APP_SOURCES ${CMAKE_CURRENT_LIST_DIR}/app/series_commands.cpp)
 
+set(MPI_CXX_SKIP_MPICXX ON)  # C API only (sweep_mpi.cpp defines OMPI_SKIP_MPICXX)
 find_package(MPI COMPONENTS CXX)
 set(FRAGKIT_SIM_HAVE_MPI ${MPI_CXX_FOUND})
 if(MPI_CXX_FOUND AND TARGET fragkit_sim)

@@ -9,6 +9,8 @@
 #include "fragkit/sim/sweep.hpp"
 
 #ifdef FRAGKIT_HAVE_MPI
+#define OMPI_SKIP_MPICXX 1  // the C API only: no deprecated C++ bindings to link
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #endif
 
