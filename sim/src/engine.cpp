@@ -341,6 +341,27 @@ void Engine::compute_forces() {
     }
 }
 
+namespace {
+template <class T>
+std::size_t cap(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+}  // namespace
+
+std::size_t Engine::memory_bytes() const {
+  std::size_t m = cap(s_.x) + cap(s_.v) + cap(s_.q) + cap(s_.w) + cap(s_.rot) + cap(s_.radius) + cap(s_.mass) +
+                  cap(s_.inertia) + cap(s_.inv_mass) + cap(s_.inv_inertia) + cap(s_.f) + cap(s_.m);
+  m += cap(b_.i) + cap(b_.j) + cap(b_.rest_length) + cap(b_.dir_i) + cap(b_.dir_j) + cap(b_.ref_i) +
+       cap(b_.ref_j) + cap(b_.k_axial) + cap(b_.k_bending) + cap(b_.k_twist) + cap(b_.intact) +
+       cap(b_.threshold_strain) + cap(b_.threshold_bending) + cap(b_.broken_step) + cap(b_.pressed_time) +
+       cap(b_.heal_count);
+  for (const auto& v : buf_f_) m += cap(v);
+  for (const auto& v : buf_m_) m += cap(v);
+  for (int k = 0; k < 5; ++k) m += cap(g_[k]) + cap(h_[k]);
+  m += cap(broken_list_) + nl_.memory_bytes();
+  return m;
+}
+
 Energies Engine::energies() const {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
   const std::int64_t nb = static_cast<std::int64_t>(b_.size());

@@ -78,6 +78,7 @@ void BM_Step(benchmark::State& st) {
   const double steps = static_cast<double>(st.iterations());
   st.counters["particles"] = static_cast<double>(e.state().size());
   st.counters["beams"] = static_cast<double>(e.beams().size());
+  st.counters["bytes/particle"] = static_cast<double>(e.memory_bytes()) / e.state().size();
   st.counters["particle_steps/s"] =
       benchmark::Counter(steps * e.state().size(), benchmark::Counter::kIsRate);
   st.counters["beam_updates/s"] = benchmark::Counter(steps * e.beams().size(), benchmark::Counter::kIsRate);

@@ -97,3 +97,29 @@ TEST_CASE("Contact: the neighbour list is not rebuilt by a common translation", 
   CHECK(e.neighbour_builds() == builds);
   CHECK(e.state().x[0].z - z0 > 100 * e.time_step() * 50.0 * 0.99);  // it did move
 }
+
+TEST_CASE("Contact: Coulomb friction opposes sliding, is capped by mu F_n and only exists with mu > 0",
+          "[sim][contact]") {
+  const double r = 1e-4, xi = 1e-6;
+  Packing p;
+  p.position = {{0, 0, 1e-2}, {2 * r - xi, 0, 1e-2}};
+  p.radius = {r, r};
+  for (double mu : {0.0, 0.5}) {
+    Scene sc = unbreakable_scene();
+    sc.contact.friction_coefficient = mu;
+    Engine e(sc, p);
+    e.mutable_state().v[1] = {0, 1.0, 0};  // sliding along +y
+    e.refresh();
+    const ParticleState& s = e.state();
+    const double fn = hertz_force(e.contact_law().e_star_pair, 0.5 * r, xi);
+    const double m_eff = 0.5 * s.mass[0];
+    const double ft = std::min(mu * fn, e.contact_law().tangential_damping * m_eff * 1.0);
+    CHECK(s.f[1].x == Approx(fn).epsilon(1e-9));
+    CHECK(s.f[1].y == Approx(-ft).margin(1e-15 * fn));
+    CHECK(s.f[0].y == Approx(ft).margin(1e-15 * fn));
+    // torque on 1 from a force at its contact point -r n: (-r x) x (-ft y) = +r ft z
+    CHECK(s.m[1].z == Approx(r * ft).margin(1e-15 * fn * r));
+    CHECK(s.m[0].z == Approx(r * ft).margin(1e-15 * fn * r));
+    if (mu > 0) CHECK(ft > 0);
+  }
+}

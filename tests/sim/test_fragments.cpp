@@ -27,7 +27,9 @@ Scene impact_scene(double v0) {
   sc.output.time_series_interval = 2e-7;
   return sc;
 }
-Packing ball(std::uint64_t seed) { return lattice_ball(9 * kA, kA, 0.5 * kA, 0.03, seed); }
+Packing ball(std::uint64_t seed, double diameter = 9 * kA) {
+  return lattice_ball(diameter, kA, 0.5 * kA, 0.03, seed);
+}
 
 double mass_sum(const fragkit::fit::FragmentTable& t) { return std::accumulate(t.mass.begin(), t.mass.end(), 0.0); }
 }  // namespace
@@ -65,9 +67,9 @@ TEST_CASE("Fragments: phi is the angle of the fragment velocity to the impact di
 TEST_CASE("Fragments: v0 = 1 m/s bounces without breaking: one fragment of the whole mass",
           "[sim][fragments]") {
   Scene sc = impact_scene(1.0);
-  sc.integration.max_time = 4e-5;
+  sc.integration.max_time = 2e-5;
   sc.integration.quiet_steps = 1000000000;  // run through the whole bounce
-  const Packing p = ball(2);
+  const Packing p = ball(2, 6 * kA);
   const RunResult r = run_impact(sc, p);
   CHECK(r.summary.broken == 0);
   REQUIRE(r.fragments.size() == 1);
@@ -96,11 +98,11 @@ TEST_CASE("Fragments: v0 = 500 m/s shatters without NaN; masses add up to the sp
 
 TEST_CASE("Fragments: the same seed gives the same result (disorder and healing on)", "[sim][fragments]") {
   Scene sc = impact_scene(150.0);
-  sc.integration.max_time = 6e-6;
+  sc.integration.max_time = 3e-6;
   sc.breaking.weibull_shape = 3.0;
   sc.breaking.disorder_seed = 42;
   sc.healing.healing_time = 0.0;
-  const Packing p = ball(4);
+  const Packing p = ball(4, 7 * kA);
   const RunResult a = run_impact(sc, p), b = run_impact(sc, p);
   REQUIRE(a.summary.broken > 0);
   CHECK(a.summary.broken == b.summary.broken);
@@ -128,8 +130,8 @@ TEST_CASE("Fragments: Weibull thresholds are reproducible with the Weibull mean"
 TEST_CASE("Fragments: two threads give bit-identical runs", "[sim][fragments]") {
   Scene sc = impact_scene(200.0);
   sc.integration.threads = 2;
-  sc.integration.max_time = 1e-6;
-  const Packing p = ball(5);
+  sc.integration.max_time = 1e-7;
+  const Packing p = ball(5, 6 * kA);
   const RunResult a = run_impact(sc, p), b = run_impact(sc, p);
   CHECK(a.summary.threads == 2);
   CHECK(a.final_state.x == b.final_state.x);

@@ -67,6 +67,12 @@ class NeighbourList {
   const std::vector<std::int32_t>& second() const { return pj_; }
   std::size_t size() const { return pi_.size(); }
   std::int64_t builds() const { return builds_; }
+  /// Heap memory of the list and its grid [bytes].
+  std::size_t memory_bytes() const {
+    return (pi_.capacity() + pj_.capacity() + cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity()) *
+               sizeof(std::int32_t) +
+           x_ref_.capacity() * sizeof(V3);
+  }
 
  private:
   double skin_;

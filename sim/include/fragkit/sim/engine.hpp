@@ -77,6 +77,8 @@ class Engine {
   double wall_force() const { return wall_force_; }   ///< wall normal force, last evaluation [N]
   bool touching_wall() const { return touching_wall_; }  ///< some particle overlaps the wall
   std::size_t contact_pairs() const { return nl_.size(); }
+  /// Heap memory held by the state, beams, neighbour list and force buffers [bytes].
+  std::size_t memory_bytes() const;
   std::int64_t neighbour_builds() const { return nl_.builds(); }
 
   /// Breaks (by beam index) and heals (beam indices) of the last step.
