@@ -128,13 +128,21 @@ void pack_command(const SceneOptions& o, const std::string& out) {
     w.close();
   }
   file.commit();
+  std::string how;
+  if (!scene.sample.packing_file.empty())
+    how = fmt::format("read from {}{}", scene.sample.packing_file,
+                      o.bond_file.empty() ? fmt::format(", Delaunay bonds in {:.2f} s", rep.bond_seconds)
+                                          : ", bonds from " + o.bond_file);
+  else if (rep.from_cache)
+    how = "from cache " + rep.cache_file;
+  else
+    how = fmt::format("packed in {:.2f} s ({} spheres in the periodic box, bulk solid fraction {:.4f}), Delaunay "
+                      "bonds in {:.2f} s",
+                      rep.pack_seconds, rep.box_particles, rep.bulk_solid_fraction, rep.bond_seconds);
   std::cout << fmt::format(
-      "packing       {}\nparticles     {}\nbeams         {}\ncoordination  {:.4f}\nsolid fraction {:.4f} (sphere), "
-      "{:.4f} (bulk of the {} spheres packed)\ndiameter      {:.6g} m (bounding sphere)\ntime          {:.2f} s "
-      "packing, {:.2f} s Delaunay{}\n",
-      out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(), rep.bulk_solid_fraction,
-      rep.box_particles, 2 * p.bounding_radius(), rep.pack_seconds, rep.bond_seconds,
-      rep.from_cache ? " (from cache " + rep.cache_file + ")" : "");
+      "packing        {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\nsolid fraction {:.4f} "
+      "(spheres / bounding sphere)\ndiameter       {:.6g} m (bounding sphere)\nmade           {}\n",
+      out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(), 2 * p.bounding_radius(), how);
 }
 
 void info_command(const std::string& path) {
@@ -150,8 +158,14 @@ void info_command(const std::string& path) {
     return;
   }
   const Packing p = read_packing_hdf5(path);
-  std::cout << fmt::format("packing file  {}\nparticles     {}\nbeams         {}\ncoordination  {:.4f}\nsolid fraction {:.4f}\n",
+  std::cout << fmt::format("packing file   {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\nsolid fraction {:.4f}\n",
                            path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction());
+}
+
+// One line on stderr, prefixed "fragsim: " unless the message already names it.
+void print_error(const std::exception& e) {
+  const std::string m = e.what();
+  std::fprintf(stderr, "%s%s\n", m.rfind("fragsim", 0) == 0 ? "" : "fragsim: ", m.c_str());
 }
 
 }  // namespace
@@ -192,7 +206,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {  // subcommand callbacks (series commands)
-    std::fprintf(stderr, "fragsim: %s\n", e.what());
+    print_error(e);
     return 1;
   }
   try {
@@ -201,7 +215,7 @@ int main(int argc, char** argv) {
     else if (*scene) std::cout << (*scene_doc ? scene_documentation() : scene_to_toml(load_scene(*scene_opt)));
     else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_out);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "fragsim: %s\n", e.what());
+    print_error(e);
     return 1;
   }
   return 0;

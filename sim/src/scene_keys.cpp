@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <charconv>
 #include <limits>
 #include <optional>
 #include <type_traits>
@@ -31,14 +32,15 @@ template <class Sub, class Field>
 SceneKey key(const char* section, const char* name, Sub Scene::*s, Field Sub::*f, Range r,
              const char* unit, const char* doc) {
   SceneKey k;
-  k.section = section;
-  k.name = name;
+  // Move-assign: operator=(const char*) trips GCC 12's false -Wrestrict (PR 105329).
+  k.section = std::string(section);
+  k.name = std::string(name);
   k.lo = r.lo;
   k.hi = r.hi;
   k.lo_open = r.lo_open;
   k.hi_open = r.hi_open;
-  k.unit = unit;
-  k.doc = doc;
+  k.unit = std::string(unit);
+  k.doc = std::string(doc);
   if constexpr (std::is_same_v<Field, double>) {
     k.type = KeyType::real;
     k.get = [=](const Scene& sc) -> KeyValue { return sc.*s.*f; };
@@ -84,9 +86,9 @@ std::vector<SceneKey> make_keys() {
   std::vector<SceneKey> k;
   {
     SceneKey n;
-    n.name = "name";
+    n.name = std::string("name");
     n.type = KeyType::text;
-    n.doc = "name of the scene (stored in run files and fragment tables)";
+    n.doc = std::string("name of the scene (stored in run files and fragment tables)");
     n.get = [](const Scene& sc) -> KeyValue { return sc.name; };
     n.set = [](Scene& sc, const KeyValue& v) { sc.name = std::get<std::string>(v); };
     k.push_back(n);
@@ -163,9 +165,24 @@ const SceneKey* find_scene_key(std::string_view full_name) {
 std::string SceneKey::full_name() const { return section.empty() ? name : section + "." + name; }
 
 namespace {
+// Shortest text that reads back to v: fixed in [1e-4, 1e6), else scientific ("1.3e9").
 std::string number(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{}", v);
+  if (std::isnan(v) || v == 0 || (std::fabs(v) >= 1e-4 && std::fabs(v) < 1e6)) return fmt::format("{}", v);
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);  // "1.3e+09"
+  std::string out;
+  for (const char* c = buf; c != res.ptr; ++c) {
+    out.push_back(*c);
+    if (*c != 'e') continue;
+    ++c;
+    if (*c == '-') out.push_back('-');
+    if (*c == '-' || *c == '+') ++c;
+    while (c + 1 != res.ptr && *c == '0') ++c;  // drop leading zeros of the exponent
+    for (; c != res.ptr; ++c) out.push_back(*c);
+    break;
+  }
+  return out;
 }
 }  // namespace
 

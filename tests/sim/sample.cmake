@@ -8,3 +8,28 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_run_file.cpp
     LIBS fragkit::sim fragkit::table)
 endif()
+
+# The fragsim program: bad input gives one line on stderr, a non-zero exit and no output file.
+if(TARGET fragsim)
+  set(_scenes ${PROJECT_SOURCE_DIR}/data-samples/scenes)
+  set(_tmp ${PROJECT_BINARY_DIR}/test-tmp)
+  add_test(NAME "fragsim: a bad --set fails with the key named and writes nothing"
+    COMMAND sh -c "rm -f '${_tmp}/bad_set.h5'; mkdir -p '${_tmp}'; \
+if '$<TARGET_FILE:fragsim>' run '${_scenes}/smoke.toml' --set impact.speed=3 --out '${_tmp}/bad_set.h5' 2> '${_tmp}/bad_set.err'; then exit 1; fi; \
+test $(wc -l < '${_tmp}/bad_set.err') -eq 1 && grep -q 'unknown key impact.speed; allowed keys in \\[impact\\]: velocity' '${_tmp}/bad_set.err' && test ! -e '${_tmp}/bad_set.h5'")
+  add_test(NAME "fragsim: a missing scene file fails naming it"
+    COMMAND sh -c "if '$<TARGET_FILE:fragsim>' run '${_scenes}/no_such.toml' 2> '${_tmp}/missing.err'; then exit 1; fi; \
+grep -q \"no_such.toml' (scene TOML file): file does not exist\" '${_tmp}/missing.err'")
+  add_test(NAME "fragsim: scene --doc lists every section" COMMAND fragsim scene --doc)
+  set_tests_properties("fragsim: scene --doc lists every section" PROPERTIES
+    PASS_REGULAR_EXPRESSION "output.progress")
+  add_test(NAME "fragsim: pack writes the smoke packing with its figures"
+    COMMAND fragsim pack ${_scenes}/smoke.toml --out ${_tmp}/smoke_pack.h5)
+  set_tests_properties("fragsim: pack writes the smoke packing with its figures" PROPERTIES
+    PASS_REGULAR_EXPRESSION "particles +300\nbeams +[0-9]+\ncoordination +1[0-9]\\.")
+  add_test(NAME "fragsim (slow): run the smoke scene, then info reads the run file"
+    COMMAND sh -c "'$<TARGET_FILE:fragsim>' run '${_scenes}/smoke.toml' --out '${_tmp}/smoke_run.h5' > /dev/null && \
+'$<TARGET_FILE:fragsim>' info '${_tmp}/smoke_run.h5'")
+  set_tests_properties("fragsim (slow): run the smoke scene, then info reads the run file" PROPERTIES
+    LABELS slow PASS_REGULAR_EXPRESSION "fragments +[0-9]+ +sphere mass m0")
+endif()

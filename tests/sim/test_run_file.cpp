@@ -142,6 +142,9 @@ TEST_CASE("Run file: every group round-trips through HDF5", "[sim][run_file]") {
   CHECK(s.integrator == "velocity_verlet");
   CHECK(s.threads == 2);
 
+  // fragfit reads the run file as a fragment table (HDF5 by signature)
+  CHECK(fragkit::fit::read_table(path).size() == 2);
+
   const std::string report = run_file_report(path);
   CHECK(report.find("fragments     2") != std::string::npos);
   CHECK(report.find("largest       2e-07 kg  (0.6667 m0)") != std::string::npos);

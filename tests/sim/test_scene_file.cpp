@@ -73,6 +73,9 @@ TEST_CASE("Scene: every key of the Scene struct is in the registry once", "[sim]
     ++n;
   }
   CHECK(n >= 38);
+  CHECK(to_text(KeyValue(1.3e9)) == "1.3e9");
+  CHECK(to_text(KeyValue(1.25e-9)) == "1.25e-9");
+  CHECK(to_text(KeyValue(0.004)) == "0.004");
   const std::string doc = scene_documentation();
   CHECK(doc.find("breaking.threshold_bending_deg") != std::string::npos);
   CHECK(doc.find("0 < sphere_diameter [m], finite") != std::string::npos);
@@ -106,7 +109,7 @@ TEST_CASE("Scene: an out-of-range value is refused with key, value, rule and lin
   CHECK_THROWS_WITH(parse_scene("[breaking]\nthreshold_bending_deg = 0\n", "r.toml"),
                     Contains("Scene::breaking.threshold_bending_deg = 0. Violated constraint: 0 < threshold_bending_deg <= 360 [deg]"));
   CHECK_THROWS_WITH(parse_scene("[healing]\nhealing_time = -1e-6\n", "r.toml"),
-                    Contains("healing.healing_time = -1e-06") && Contains("0 <= healing_time [s], finite (or absent)"));
+                    Contains("healing.healing_time = -1e-6") && Contains("0 <= healing_time [s], finite (or absent)"));
   CHECK_THROWS_WITH(parse_scene("[contact]\npoisson_ratio = 0.5\n", "r.toml"), Contains("-1 < poisson_ratio < 0.5"));
   CHECK_THROWS_WITH(parse_scene("[impact]\nvelocity = inf\n", "r.toml"), Contains("impact.velocity = inf"));
   CHECK_THROWS_WITH(parse_scene("[integration]\nquiet_steps = 0\n", "r.toml"), Contains("1 <= quiet_steps"));
