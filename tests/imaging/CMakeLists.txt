@@ -5,12 +5,26 @@ fragkit_add_catch_test(test_imaging
   LIBS fragkit::imaging fragkit::table ${OpenCV_LIBS})
 target_include_directories(test_imaging PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# fragscan's command line: bad input gives a message and a non-zero exit.
-add_test(NAME "fragscan: missing file exits non-zero"
-         COMMAND fragscan ${PROJECT_BINARY_DIR}/test-tmp/no-such-scan.png --dpi 600 --sample-mass 1 --csv x.csv)
-set_tests_properties("fragscan: missing file exits non-zero" PROPERTIES
-                     PASS_REGULAR_EXPRESSION "no-such-scan.png.*does not exist")
-add_test(NAME "fragscan: missing calibration is refused"
-         COMMAND fragscan ${PROJECT_SOURCE_DIR}/data-samples/scans/scan_a.png --csv x.csv)
-set_tests_properties("fragscan: missing calibration is refused" PROPERTIES
-                     PASS_REGULAR_EXPRESSION "MassCalibration::sample_mass_kg = 0")
+# fragscan's command line. fragscan_cli_test(<name> <regex> <args...>) runs fragscan and
+# passes when its output and exit code (printed as "exit=N") match the regex.
+function(fragscan_cli_test name regex)
+  add_test(NAME "fragscan: ${name}"
+           COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo exit=$?" $<TARGET_FILE:fragscan> ${ARGN})
+  set_tests_properties("fragscan: ${name}" PROPERTIES PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+
+set(_scans ${PROJECT_SOURCE_DIR}/data-samples/scans)
+set(_out ${PROJECT_BINARY_DIR}/test-tmp/fragscan)
+fragscan_cli_test("sample scans to HDF5 and CSV tables" "batch: 100 fragments, mass 0.0126 kg.*exit=0"
+  ${_scans}/scan_a.png ${_scans}/scan_b.tif ${_scans}/scan_c.jpg --sample-mass 0.0126
+  --out ${_out}/scans.h5 --csv ${_out}/scans.csv --overlay ${_out}/overlays --shape-table ${_out}/shape.csv)
+fragscan_cli_test("missing file exits non-zero" "no-such-scan.png.*does not exist.*exit=1"
+  ${_out}/no-such-scan.png --dpi 600 --sample-mass 1 --csv ${_out}/x.csv)
+fragscan_cli_test("missing calibration is refused" "MassCalibration::sample_mass_kg = 0.*exit=1"
+  ${_scans}/scan_a.png --csv ${_out}/x.csv)
+fragscan_cli_test("a file that is no image is refused" "README.md.*not a PNG, TIFF or JPEG.*exit=1"
+  ${_scans}/README.md --sample-mass 1 --csv ${_out}/x.csv)
+fragscan_cli_test("bad threshold is refused" "fragscan::threshold = half. Violated constraint.*exit=1"
+  ${_scans}/scan_a.png --threshold half --sample-mass 1 --csv ${_out}/x.csv)
+fragscan_cli_test("no output is refused" "give --out TABLE.h5 and/or --csv TABLE.csv.*exit=1"
+  ${_scans}/scan_a.png --sample-mass 1)
