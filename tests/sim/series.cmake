@@ -1,18 +1,46 @@
-# Impact series tests (issue 5): sweeps with a fake engine, sweep files, analyses, MPI.
+# Impact series tests (issue 5): sweeps with a fake engine, sweep files, analyses,
+# snapshots; MPI with the fake engine and a tiny real sweep under mpirun -np 2.
 if(TARGET fragkit_sim)
   fragkit_add_catch_test(test_sim_series
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_series_sweep.cpp ${CMAKE_CURRENT_LIST_DIR}/test_series_analysis.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_series_snapshot.cpp
     LIBS fragkit::sim fragkit::table)
 
+  # the sweep/analyze subcommands on their own, and a sweep-file comparison
+  add_executable(series_cli ${CMAKE_CURRENT_LIST_DIR}/series_cli_main.cpp ${PROJECT_SOURCE_DIR}/sim/app/series_commands.cpp)
+  target_include_directories(series_cli PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
+  target_link_libraries(series_cli PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
+  add_executable(series_compare ${CMAKE_CURRENT_LIST_DIR}/series_compare.cpp)
+  target_link_libraries(series_compare PRIVATE fragkit::sim fragkit::table)
+
+  set(_tiny ${PROJECT_BINARY_DIR}/test-tmp/series-tiny)
+  # a clean start, so that the impacts are run rather than resumed from earlier part files
+  add_test(NAME "series: clean the tiny sweep folder" COMMAND ${CMAKE_COMMAND} -E rm -rf ${_tiny})
+  set_tests_properties("series: clean the tiny sweep folder" PROPERTIES FIXTURES_SETUP series_clean)
+  set(_sweep sweep -v 40,80 -k 2 --set sample.target_particles=60 -q)
+  add_test(NAME "series: tiny real sweep, 2 threads"
+           COMMAND $<TARGET_FILE:series_cli> ${_sweep} -j 2 -o ${_tiny}/single.h5
+                   --parts ${_tiny}/single.parts)
+  add_test(NAME "series: analyze the tiny sweep"
+           COMMAND $<TARGET_FILE:series_cli> analyze ${_tiny}/single.h5 --out ${_tiny}/analysis --bootstrap 20)
+  set_tests_properties("series: tiny real sweep, 2 threads" PROPERTIES FIXTURES_SETUP series_single FIXTURES_REQUIRED series_clean TIMEOUT 120)
+  set_tests_properties("series: analyze the tiny sweep" PROPERTIES FIXTURES_REQUIRED series_single TIMEOUT 60)
+
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)
     add_executable(test_sim_series_mpi ${CMAKE_CURRENT_LIST_DIR}/test_series_mpi.cpp)
     target_link_libraries(test_sim_series_mpi PRIVATE fragkit::sim fragkit::table)
-    add_test(NAME "test_sim_series_mpi: fake sweep under mpirun -np 2 equals the single-process sweep"
-             COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2
-                     $<TARGET_FILE:test_sim_series_mpi>)
-    set_tests_properties("test_sim_series_mpi: fake sweep under mpirun -np 2 equals the single-process sweep"
-                         PROPERTIES TIMEOUT 60 ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    set(_mpirun ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2)
+    add_test(NAME "series: fake sweep under mpirun -np 2 equals the single-process sweep"
+             COMMAND ${_mpirun} $<TARGET_FILE:test_sim_series_mpi>)
+    add_test(NAME "series: tiny real sweep under mpirun -np 2"
+             COMMAND ${_mpirun} $<TARGET_FILE:series_cli> ${_sweep} -j 1 -o ${_tiny}/mpi.h5 --parts ${_tiny}/mpi.parts)
+    add_test(NAME "series: the MPI sweep file equals the threaded one"
+             COMMAND $<TARGET_FILE:series_compare> ${_tiny}/single.h5 ${_tiny}/mpi.h5)
+    set_tests_properties("series: fake sweep under mpirun -np 2 equals the single-process sweep"
+                         PROPERTIES TIMEOUT 60)
+    set_tests_properties("series: tiny real sweep under mpirun -np 2" PROPERTIES FIXTURES_SETUP series_mpi FIXTURES_REQUIRED series_clean TIMEOUT 120)
+    set_tests_properties("series: the MPI sweep file equals the threaded one"
+                         PROPERTIES FIXTURES_REQUIRED "series_single;series_mpi" TIMEOUT 60)
   endif()
 endif()
