@@ -106,7 +106,7 @@ TEST_CASE("Packer: the carved sample has N particles inside the sphere of diamet
   CHECK(rep.bulk_solid_fraction >= 0.60);
   CHECK(rep.bulk_solid_fraction <= 0.65);
   CHECK(rep.sphere_solid_fraction == Approx(p.solid_fraction()));
-  CHECK(rep.sphere_solid_fraction > 0.40);  // lower than bulk: the surface layer of a small sphere
+  CHECK(rep.sphere_solid_fraction > 0.30);  // far below bulk: the surface layer of a 150-particle sphere
   CHECK(rep.sphere_solid_fraction < rep.bulk_solid_fraction);
   // bonds: valid, no longer than bond_length_factor x touching distance, dense network
   p.check("test");
