@@ -57,6 +57,78 @@ std::vector<std::size_t> candidates(const Sample& s, std::size_t hi, const ScanO
   return grid;
 }
 
+ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
+  if (!best.found) {
+    if (best.candidates == 0)
+      best.why_not = fmt::format("no xmin candidate >= {:.6g} leaves {} points in the tail",
+                                 o.xmin_floor, effective_min_tail(o, s.total));
+    else if (best.guarded == best.candidates)
+      best.why_not = fmt::format(
+          "all {} candidate xmin fail the upper-end test: the data stop far below where a pure "
+          "power law would reach (a hard upper cutoff)", best.candidates);
+    else
+      best.why_not = fmt::format("no usable fit among {} candidate xmin", best.candidates);
+  }
+  return best;
+}
+
+// Continuous pure power law: tau at each candidate in O(1) from suffix sums of counts and
+// of counts * ln x (one pass after the sort), then the KS distance in one pass over the tail.
+ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand, const ScanOptions& o) {
+  ScanResult best;
+  const std::size_t D = s.distinct();
+  std::vector<double> sn(D + 1, 0), sl(D + 1, 0);
+  for (std::size_t i = D; i-- > 0;) {
+    sn[i] = sn[i + 1] + s.count[i];
+    sl[i] = sl[i + 1] + s.count[i] * s.log_value[i];
+  }
+  const double log_guard = std::log(o.upper_guard_p), lmax = s.log_value.back();
+  // Order: a stride pass over the candidates, then the rest outward from the best one, so
+  // that the early exit below prunes most candidates. Every candidate is still considered:
+  // the minimum is the same as in plain order.
+  std::vector<std::size_t> order;
+  const std::size_t nc = cand.size(), stride = std::max<std::size_t>(1, nc / 32);
+  std::vector<char> done(nc, 0);
+  for (std::size_t k = 0; k < nc; k += stride) { order.push_back(k); done[k] = 1; }
+  std::size_t stride_end = order.size(), centre = 0;
+  std::vector<std::size_t> rest;
+  for (std::size_t k = 0; k < nc; ++k) if (!done[k]) rest.push_back(k);
+  std::size_t best_k = 0;
+  for (std::size_t q = 0; q < order.size() || !rest.empty(); ++q) {
+    if (q == stride_end) {  // stride pass finished: sort the rest by distance from the best
+      centre = best_k;
+      std::sort(rest.begin(), rest.end(), [centre](std::size_t a, std::size_t b) {
+        return (a > centre ? a - centre : centre - a) < (b > centre ? b - centre : centre - b);
+      });
+      order.insert(order.end(), rest.begin(), rest.end());
+      rest.clear();
+    }
+    if (q >= order.size()) break;
+    std::size_t k = order[q], i = cand[k];
+    ++best.candidates;
+    double m = sn[i], lx = s.log_value[i];
+    double sum_rel = sl[i] - m * lx;
+    if (!(sum_rel > 0) || m < 2) continue;
+    double tau = 1 + m / sum_rel;  // Clauset et al. (2009) Eq. (3.1)
+    double a = 1 - tau;
+    if (m * std::log1p(-std::exp(a * (lmax - lx))) < log_guard) { ++best.guarded; continue; }
+    double cum = 0, d = 0, inv = 1 / m;
+    for (std::size_t j = i; j < D; ++j) {
+      double w = s.count[j];
+      if (w == 0) continue;
+      double F = 1 - std::exp(a * (s.log_value[j] - lx));
+      d = std::max(d, std::abs(cum * inv - F));
+      cum += w;
+      d = std::max(d, std::abs(cum * inv - F));
+      if (best.found && d >= best.ks) break;  // cannot beat the best candidate any more
+    }
+    if (!best.found || d < best.ks || (d == best.ks && s.value[i] < best.xmin)) {
+      best.found = true; best.ks = d; best.xmin = s.value[i]; best_k = k;
+    }
+  }
+  return finish(best, s, o);
+}
+
 }  // namespace
 
 ScanResult scan_xmin(const Sample& s, Model m, const ScanOptions& o) {
@@ -76,6 +148,7 @@ ScanResult scan_xmin(const Sample& s, Model m, const ScanOptions& o) {
   }
   auto c = candidates(s, hi, g, limit);
   if (c.size() > limit && (m == Model::cutoff || disc)) c.resize(limit);
+  if (m == Model::powerlaw && !disc) return scan_pure_fast(s, c, o);
   for (std::size_t i : c) {
     ModelFit f = fit_model(s, m, s.value[i], xmax);
     ++best.candidates;
@@ -86,18 +159,7 @@ ScanResult scan_xmin(const Sample& s, Model m, const ScanOptions& o) {
     }
     if (!best.found || f.ks < best.ks) { best.found = true; best.ks = f.ks; best.xmin = s.value[i]; }
   }
-  if (!best.found) {
-    if (best.candidates == 0)
-      best.why_not = fmt::format("no xmin candidate >= {:.6g} leaves {} points in the tail",
-                                 o.xmin_floor, effective_min_tail(o, s.total));
-    else if (best.guarded == best.candidates)
-      best.why_not = fmt::format(
-          "all {} candidate xmin fail the upper-end test: the data stop far below where a pure "
-          "power law would reach (a hard upper cutoff)", best.candidates);
-    else
-      best.why_not = fmt::format("no usable fit among {} candidate xmin", best.candidates);
-  }
-  return best;
+  return finish(best, s, o);
 }
 
 }  // namespace fragkit::fit
