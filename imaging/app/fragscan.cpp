@@ -23,17 +23,21 @@ int main(int argc, char** argv) {
   namespace im = fragkit::imaging;
   CLI::App app{"fragscan: scans of fragments (white on black) -> fragment table, overlays, shape check"};
   std::vector<std::string> images;
-  std::string out_h5, out_csv, overlay_dir, threshold = "auto", shape_csv, shape_png;
+  std::string out_h5, out_csv, overlay_dir, threshold = "auto", shape_csv, shape_png, summary_csv;
   im::ScanParams p;
   im::MassCalibration cal;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false;
+  std::string labeller = "runs";
   app.add_option("IMAGE", images, "scan images (PNG, TIFF, JPEG; 8/16-bit, grey or colour)")->required();
   app.add_option("--dpi", p.dpi, "resolution [dots per inch]; default: the file's resolution tag");
   app.add_option("--out", out_h5, "fragment table, HDF5");
   app.add_option("--csv", out_csv, "fragment table, CSV (one row per fragment)");
   app.add_option("--overlay", overlay_dir, "folder for <scan>_overlay.png (outlines, numbers, B = border)");
-  app.add_option("--threshold", threshold, "auto (background-flattened, default) or a fixed grey LEVEL");
+  app.add_option("--threshold", threshold,
+                 "auto (default: background flattened, threshold halfway to the fragment level, at least "
+                 "6 noise sigma) or a fixed raw grey LEVEL (fragment = value > LEVEL, no flattening)");
+  app.add_option("--labeller", labeller, "runs (default: one pass, no label image) or opencv");
   app.add_option("--connectivity", p.connectivity, "4 or 8 (default 8: thin fragments stay whole)");
   app.add_option("--min-area", p.min_area_px, "detection limit [px]: smaller components are specks (default 5)");
   app.add_option("--sample-mass", cal.sample_mass_kg, "weighed mass of all fragments of the batch [kg]");
@@ -44,6 +48,7 @@ int main(int argc, char** argv) {
   app.add_option("--split-tolerance", p.split_tolerance_px, "min dynamic of a watershed marker [px] (default 1)");
   app.add_flag("--fill-holes", p.fill_holes, "fill holes inside fragments");
   app.add_option("--threads", threads, "scans analysed in parallel (default: all cores)");
+  app.add_option("--summary", summary_csv, "per-scan summary CSV (count, threshold, detection limit, mass fraction)");
   app.add_option("--shape-table", shape_csv, "shape check CSV: sqrt(I1/I2) binned in m/m0");
   app.add_option("--shape-plot", shape_png, "shape check plot (PNG, needs gnuplot)");
   app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -65,6 +70,9 @@ int main(int argc, char** argv) {
       if (used != threshold.size())
         throw fragkit::Error::parameter("fragscan", "threshold", threshold, "'auto' or a grey level >= 0");
     }
+    if (labeller == "opencv") p.labeller = im::Labeller::opencv;
+    else if (labeller != "runs")
+      throw fragkit::Error::parameter("fragscan", "labeller", labeller, "'runs' or 'opencv'");
     if (out_h5.empty() && out_csv.empty())
       throw fragkit::Error::parameter("fragscan", "out", "(none)", "give --out TABLE.h5 and/or --csv TABLE.csv");
     p.validate();
@@ -85,6 +93,7 @@ int main(int argc, char** argv) {
     const auto table = im::build_table(results, cal, command_line(argc, argv), &summary);
     if (!out_h5.empty()) fragkit::fit::write_table_hdf5(table, out_h5);
     if (!out_csv.empty()) fragkit::fit::write_table_csv(table, out_csv);
+    if (!summary_csv.empty()) im::write_summary_csv(summary, summary_csv);
     const auto bins = im::shape_check(table);
     if (!shape_csv.empty()) im::write_shape_check_csv(bins, shape_csv);
     if (!shape_png.empty()) im::plot_shape_check(table, bins, shape_png);

@@ -1,5 +1,6 @@
 #include "fragkit/imaging/batch.hpp"
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 
 #include <fmt/format.h>
@@ -8,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -116,7 +118,12 @@ fit::FragmentTable build_table(const std::vector<ScanResult>& scans, const MassC
     ss.n_fragments = s.fragments.size();
     ss.n_border = static_cast<std::size_t>(s.n_border);
     ss.n_specks = s.n_specks;
+    ss.dpi = s.dpi;
+    ss.threshold_mode = to_string(s.threshold_mode);
     ss.threshold_level = s.threshold_level;
+    ss.background_level = s.background_level;
+    ss.noise_sigma = s.noise_sigma;
+    ss.fragment_contrast = s.fragment_contrast;
     ss.detection_limit_px = static_cast<double>(s.min_area_px);
     ss.detection_limit_kg = k * std::pow(s.min_area_px * px2, 1.5);
     double kept_w32 = 0;
@@ -163,6 +170,28 @@ std::string BatchSummary::report() const {
     r += fmt::format(", recovered mass fraction (vs weighed) {:.4f}", recovered_mass_fraction);
   r += fmt::format(", detection limit {:.4g} kg\n", detection_limit_kg);
   return r;
+}
+
+void write_summary_csv(const BatchSummary& sum, const std::filesystem::path& path) {
+  AtomicOutput out(path);
+  {
+    std::ofstream f(out.temp_path());
+    f << "# fragscan batch summary\n";
+    f << fmt::format("# n_fragments: {}\n# mass_kg: {:.17g}\n# kept_mass_fraction: {:.9g}\n", sum.n_fragments,
+                     sum.mass_kg, sum.kept_mass_fraction);
+    if (sum.recovered_mass_fraction >= 0)
+      f << fmt::format("# recovered_mass_fraction: {:.9g}\n", sum.recovered_mass_fraction);
+    f << fmt::format("# detection_limit_kg: {:.17g}\n# k_kg_m3: {:.17g}\n", sum.detection_limit_kg, sum.k_si);
+    f << "scan,sample,dpi,n_fragments,n_border,n_specks,threshold_mode,threshold,background,noise_sigma,"
+         "contrast,detection_limit_px,detection_limit_kg,mass_kg,kept_mass_fraction\n";
+    for (const auto& s : sum.scans)
+      f << fmt::format("{},{},{:.9g},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{},{:.17g},{:.17g},{:.9g}\n", s.name,
+                       s.sample_id, s.dpi, s.n_fragments, s.n_border, s.n_specks, s.threshold_mode, s.threshold_level,
+                       s.background_level, s.noise_sigma, s.fragment_contrast, s.detection_limit_px,
+                       s.detection_limit_kg, s.mass_kg, s.kept_mass_fraction);
+    if (!f) throw Error::output("imaging", path, "write failed");
+  }
+  out.commit();
 }
 
 }  // namespace fragkit::imaging

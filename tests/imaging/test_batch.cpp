@@ -61,6 +61,12 @@ TEST_CASE("Batch: calibration to the weighed sample mass, sample ids per scan, e
   CHECK(sum.recovered_mass_fraction < 0);  // undefined: calibrated to the weighed mass
   CHECK(sum.scans[1].n_fragments == 0);
   CHECK(sum.report().find("b_empty") != std::string::npos);
+  write_summary_csv(sum, tmp_dir() / "summary.csv");
+  const auto bytes = read_file(tmp_dir() / "summary.csv");
+  const std::string text(bytes.begin(), bytes.end());
+  CHECK(text.find("scan,sample,dpi,n_fragments,n_border,n_specks,threshold_mode,threshold") != std::string::npos);
+  CHECK(text.find("\nb_empty,1,600,0,0,") != std::string::npos);
+  CHECK(text.find("# n_fragments: " + std::to_string(t.size())) != std::string::npos);
 }
 
 TEST_CASE("Batch: density and shape factor give absolute masses and the recovered fraction", "[imaging][batch]") {

@@ -45,7 +45,10 @@ struct ScanSummary {
   std::int64_t sample_id = 0;
   std::size_t n_fragments = 0, n_border = 0;
   std::int64_t n_specks = 0;
+  double dpi = 0;                    ///< resolution used [dots per inch]
+  std::string threshold_mode;        ///< "auto" or "fixed"
   double threshold_level = 0;        ///< as ScanResult::threshold_level [grey levels]
+  double background_level = 0, noise_sigma = 0, fragment_contrast = 0;  ///< as ScanResult [grey levels]
   double detection_limit_px = 0;     ///< min area [px]
   double detection_limit_kg = 0;     ///< mass of a min-area fragment [kg]
   double mass_kg = 0;                ///< sum of fragment masses [kg]
@@ -72,6 +75,12 @@ struct BatchSummary {
 /// files when no scan has a fragment.
 fit::FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
                                const std::string& configuration, BatchSummary* summary = nullptr);
+
+/// Writes the summary as CSV, one row per scan (scan, sample, dpi, n_fragments, n_border,
+/// n_specks, threshold_mode, threshold, background, noise_sigma, contrast,
+/// detection_limit_px, detection_limit_kg, mass_kg, kept_mass_fraction) and the batch
+/// figures as leading "# key: value" lines, atomically.
+void write_summary_csv(const BatchSummary& summary, const std::filesystem::path& path);
 
 /// One mass bin of the shape check.
 struct ShapeBin {
