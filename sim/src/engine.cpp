@@ -85,6 +85,13 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   last_heals_.reserve(4096);
 
   bound_ = stable_time_step(s_, b_, mat_, law_, 2.0 * scene.impact.velocity);
+  if (gear_) {
+    // Gear's stability region is smaller than Verlet's: on a thermal bonded ball its energy
+    // error is 2e-3 at 0.5x and 0.23 at 0.7x the Verlet bound (Verlet: 4e-4, 1e-3)
+    bound_.bound *= 0.5;
+    bound_.translational *= 0.5;
+    bound_.rotational *= 0.5;
+  }
   if (scene.integration.time_step) {
     const double dt = *scene.integration.time_step;
     if (check_time_step && dt > bound_.bound)

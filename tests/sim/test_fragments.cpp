@@ -138,3 +138,18 @@ TEST_CASE("Fragments: two threads give bit-identical runs", "[sim][fragments]") 
   CHECK(a.final_state.vz == b.final_state.vz);
   CHECK(a.series.beam_elastic == b.series.beam_elastic);
 }
+
+TEST_CASE("Fragments: Theta_th = 200 degrees breaks only by stretching, 1 degree mostly by bending",
+          "[sim][fragments]") {
+  Scene sc = impact_scene(300.0);
+  sc.integration.max_time = 3e-6;
+  const Packing p = ball(6, 7 * kA);
+  sc.breaking.threshold_bending_deg = 200.0;  // tension limit of the paper
+  const RunResult tension = run_impact(sc, p);
+  REQUIRE(tension.summary.broken > 0);
+  CHECK(tension.summary.broken_stretching == tension.summary.broken);
+  sc.breaking.threshold_bending_deg = 1.0;    // bending limit
+  const RunResult bending = run_impact(sc, p);
+  CHECK(bending.summary.broken > tension.summary.broken);
+  CHECK(bending.summary.broken_stretching < bending.summary.broken / 2);
+}

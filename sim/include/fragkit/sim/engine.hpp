@@ -40,7 +40,8 @@ class Engine {
  public:
   /// Particles of the packing where they are (at rest), beams along its bonds, undeformed.
   /// dt: scene.integration.time_step if set (refused with fragkit::Error (parameter) naming
-  /// the stable bound when above it and check_time_step), else safety x bound.
+  /// the stable bound when above it and check_time_step), else safety x bound. The bound is
+  /// stable_time_step() for velocity Verlet and half of it for Gear (smaller stability region).
   Engine(const Scene& scene, const Packing& packing, bool check_time_step = true);
 
   /// Advances one step of time_step(). Throws fragkit::Error (numerical) naming the step,

@@ -11,7 +11,8 @@ namespace fragkit::sim {
 /// sums of the mass-normalised stiffness matrix (beams: axial EA/l0, shear 12EI/l0^3,
 /// bending 4EI/l0 and 2EI/l0, torsion GJ/l0, coupling 6EI/l0^2; contacts: Hertz stiffness
 /// at the overlap of a Hertz impact at v_est, up to 12 neighbours, plus the wall).
-/// For a bonded pair or chain the bound is exact (2/sqrt(2k/m), 2/sqrt(4k/m)).
+/// Without contacts the beam part is exact for a bonded pair or chain (2/sqrt(2k/m),
+/// 2/sqrt(4k/m)). This is the velocity Verlet bound; the Engine halves it for Gear.
 struct StableStep {
   double bound = 0.0;          ///< min of the two [s]
   double translational = 0.0;  ///< from the translational rows [s]
