@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -42,18 +43,23 @@ int main(int argc, char** argv) {
     double max_n = arg(argc, argv, "--max-n", 1e6);
     std::size_t R = static_cast<std::size_t>(arg(argc, argv, "--resamples", 1000));
     fmt::print("# pure power law tau = 1.9, xmin by KS scan, {} bootstrap resamples of the whole procedure, {} threads\n", R, threads);
-    fmt::print("{:>9} {:>8} {:>8} {:>9} {:>11} {:>9} {:>11} {:>10} {:>20}\n", "n", "tau", "Fisher", "boot_err", "xmin",
-               "n_tail", "scan+fit s", "boot s", "95% CI");
+    fmt::print("# boot s is wall time; boot cpu s is process CPU time (all threads): on a shared machine the\n"
+               "# wall time on idle cores is about cpu / threads\n");
+    fmt::print("{:>9} {:>8} {:>8} {:>9} {:>11} {:>9} {:>11} {:>10} {:>12} {:>20}\n", "n", "tau", "Fisher", "boot_err", "xmin",
+               "n_tail", "scan+fit s", "boot s", "boot cpu s", "95% CI");
     for (double n = 1e3; n <= max_n * 1.0001; n *= 10) {
       FitOptions o;
       o.model = ModelChoice::powerlaw;
       o.bootstrap = R;
       o.gof = 0;
       o.threads = threads;
-      DatasetFit d = fit_dataset(sample(static_cast<std::size_t>(n), 1), "bench", o);
+      std::vector<double> v = sample(static_cast<std::size_t>(n), 1);
+      std::clock_t c0 = std::clock();
+      DatasetFit d = fit_dataset(v, "bench", o);
+      double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       const ModelFit& f = d.models[0];
-      fmt::print("{:>9.0f} {:>8.4f} {:>8.4f} {:>9.4f} {:>11.4g} {:>9} {:>11.4f} {:>10.3f} {:>9.4f} {:>9.4f}\n", n, f.tau, f.tau_err,
-                 f.boot_err, f.xmin, f.n_tail, f.seconds, f.boot_seconds, f.ci_low, f.ci_high);
+      fmt::print("{:>9.0f} {:>8.4f} {:>8.4f} {:>9.4f} {:>11.4g} {:>9} {:>11.4f} {:>10.3f} {:>12.3f} {:>9.4f} {:>9.4f}\n", n, f.tau,
+                 f.tau_err, f.boot_err, f.xmin, f.n_tail, f.seconds, f.boot_seconds, cpu, f.ci_low, f.ci_high);
       std::fflush(stdout);
     }
   } else if (mode == "precision") {

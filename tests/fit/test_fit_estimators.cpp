@@ -207,3 +207,63 @@ TEST_CASE("Generator: the same seed gives the same sample", "[fit][generate]") {
   h.seed = 43;
   CHECK(generate(g) != generate(h));
 }
+
+#include "fragkit/fit/alternatives.hpp"
+#include "fragkit/fit/binned.hpp"
+
+TEST_CASE("Vuong: a model against itself gives R = 0; the true model wins against a wrong one", "[fit][tests]") {
+  Sample s = sample("powerlaw", 3000, 2.0, 31);
+  ModelFit p = fit_powerlaw(s, 1.0);
+  auto lp = [&](double x) { return p.log_density(x); };
+  VuongTest self = vuong_test(s, 1.0, INFINITY, lp, lp, "itself");
+  CHECK(self.R == 0);
+  CHECK(self.p == 1);
+  ExponentialFit e = fit_exponential(s, 1.0, INFINITY);
+  REQUIRE(e.ok);
+  CHECK(e.rate > 0);
+  VuongTest v = vuong_test(s, 1.0, INFINITY, lp, [&](double x) { return e.log_density(x); }, "exponential");
+  CHECK(v.R > 0);
+  CHECK(v.p < 1e-6);
+  // The log densities are normalised: the sum over the sample equals the log-likelihood.
+  CHECK(log_likelihood(s, p) == Approx(p.log_likelihood).epsilon(1e-10));
+}
+
+TEST_CASE("Lognormal fit on the full range recovers mu and sigma", "[fit][tests]") {
+  GeneratorSpec g;
+  g.kind = "lognormal"; g.mu = -2; g.sigma = 0.7; g.n = 4000; g.seed = 32;
+  Sample s = make_sample(generate(g));
+  LognormalFit f = fit_lognormal(s, s.value.front(), s.value.back());
+  REQUIRE(f.ok);
+  CHECK(f.mu == Approx(-2).margin(4 * 0.7 / std::sqrt(4000.0)));
+  CHECK(f.sigma == Approx(0.7).margin(4 * 0.7 / std::sqrt(2 * 4000.0)));
+}
+
+TEST_CASE("Nested test: LR = 2 (lnL_cutoff - lnL_pure) and p = 1/2 P(chi2_1 > LR)", "[fit][tests]") {
+  Sample s = sample("cutoff", 2000, 1.5, 33, 0, 0.01);
+  ModelFit p = fit_powerlaw(s, 1.0), c = fit_cutoff(s, 1.0);
+  NestedTest t = nested_cutoff_test(p, c);
+  REQUIRE(t.ok);
+  CHECK(t.lr == Approx(2 * (c.log_likelihood - p.log_likelihood)));
+  CHECK(t.p < 1e-10);
+  ModelFit other = fit_cutoff(s, 2.0);
+  CHECK_FALSE(nested_cutoff_test(p, other).ok);  // different tails are not nested
+}
+
+TEST_CASE("Log-binned F(m): counts sum to n and density * width * n gives the counts", "[fit][binned]") {
+  Sample s = sample("powerlaw", 5000, 1.9, 34);
+  BinnedDistribution b = log_binned(s, 5);
+  double total = 0;
+  for (std::size_t k = 0; k < b.count.size(); ++k) {
+    total += b.count[k];
+    CHECK(b.density[k] * (b.hi[k] - b.lo[k]) * 5000 == Approx(b.count[k]).epsilon(1e-12));
+    CHECK(b.hi[k] / b.lo[k] == Approx(std::pow(10.0, 0.2)).epsilon(1e-9));
+  }
+  CHECK(total == 5000);
+  BinnedFit f = fit_binned(b, 1, 1e3);
+  REQUIRE(f.ok);
+  CHECK(std::abs(f.tau - 1.9) < 0.1);
+  CHECK_THROWS_WITH(log_binned(s, 0), Catch::Contains("log_binned::bins_per_decade = 0"));
+  BinnedFit few = fit_binned(b, 1e6, 1e7);
+  CHECK_FALSE(few.ok);
+  CHECK_THAT(few.message, Catch::Contains("need 3"));
+}
