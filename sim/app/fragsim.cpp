@@ -75,8 +75,9 @@ Packing make_packing(const Scene& s, const SceneOptions& o, bool quiet) {
                                                            "bulk solid fraction {:.4f})",
                                                            rep.pack_seconds, rep.bond_seconds, rep.box_particles,
                                                            rep.bulk_solid_fraction);
-    std::fprintf(stderr, "[pack] %zu particles, %zu beams, coordination %.3f, solid fraction %.4f; %s\n", p.size(),
-                 p.bonds.size(), p.coordination_number(), p.solid_fraction(), how.c_str());
+    std::fprintf(stderr, "[pack] %zu particles, %zu beams, coordination %.3f, solid fraction %.4f (core %.4f); %s\n",
+                 p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(), p.core_solid_fraction(),
+                 how.c_str());
   }
   return p;
 }
@@ -141,8 +142,10 @@ void pack_command(const SceneOptions& o, const std::string& out) {
                       rep.pack_seconds, rep.box_particles, rep.bulk_solid_fraction, rep.bond_seconds);
   std::cout << fmt::format(
       "packing        {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\nsolid fraction {:.4f} "
-      "(spheres / bounding sphere)\ndiameter       {:.6g} m (bounding sphere)\nmade           {}\n",
-      out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(), 2 * p.bounding_radius(), how);
+      "(spheres / bounding sphere), {:.4f} (core, without the surface layer)\ndiameter       {:.6g} m (bounding "
+      "sphere)\nmade           {}\n",
+      out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(), p.core_solid_fraction(),
+      2 * p.bounding_radius(), how);
 }
 
 void info_command(const std::string& path) {
@@ -158,8 +161,10 @@ void info_command(const std::string& path) {
     return;
   }
   const Packing p = read_packing_hdf5(path);
-  std::cout << fmt::format("packing file   {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\nsolid fraction {:.4f}\n",
-                           path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction());
+  std::cout << fmt::format("packing file   {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\n"
+                           "solid fraction {:.4f} (bounding sphere), {:.4f} (core)\n",
+                           path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
+                           p.core_solid_fraction());
 }
 
 // One line on stderr, prefixed "fragsim: " unless the message already names it.

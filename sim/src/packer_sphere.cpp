@@ -48,6 +48,7 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
         Packing p = read_packing_group(in);
         rep.from_cache = true;
         rep.sphere_solid_fraction = p.solid_fraction();
+        rep.core_solid_fraction = p.core_solid_fraction();
         rep.coordination_number = p.coordination_number();
         rep.bulk_solid_fraction = in.attribute_double(kPackingGroup, "bulk_solid_fraction").value_or(0.0);
         rep.box_particles = static_cast<std::size_t>(in.attribute_int(kPackingGroup, "box_particles").value_or(0));
@@ -111,6 +112,7 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
   p.seed = s.seed;
   p.origin = key;
   rep.sphere_solid_fraction = p.solid_fraction();
+  rep.core_solid_fraction = p.core_solid_fraction();
   rep.coordination_number = p.coordination_number();
 
   if (!s.cache_dir.empty()) {
@@ -143,6 +145,7 @@ Packing load_sample(const SampleParams& s, double length_unit, const std::string
     rep.bond_seconds = seconds_since(t0);
   }
   rep.sphere_solid_fraction = p.solid_fraction();
+  rep.core_solid_fraction = p.core_solid_fraction();
   rep.coordination_number = p.coordination_number();
   if (report) *report = rep;
   return p;

@@ -37,6 +37,39 @@ double Packing::solid_fraction() const {
   return v / (rb * rb * rb);  // (4/3 pi r^3) / (4/3 pi R^3)
 }
 
+namespace {
+// Volume of the part of a sphere (radius r, centre at distance d) inside a ball of radius R.
+double volume_inside(double R, double r, double d) {
+  constexpr double k = 4.0 / 3.0 * std::numbers::pi;
+  if (d >= R + r) return 0.0;
+  if (d + r <= R) return k * r * r * r;
+  if (d + R <= r) return k * R * R * R;
+  // lens of two intersecting spheres (e.g. Weisstein, MathWorld "Sphere-Sphere Intersection")
+  const double h = R + r - d;
+  return std::numbers::pi * h * h * (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) / (12 * d);
+}
+}  // namespace
+
+double Packing::solid_fraction_within(double R) const {
+  if (!(R > 0)) return 0.0;
+  const Vec3 c = centroid();
+  double v = 0;
+  for (std::size_t i = 0; i < position.size(); ++i) {
+    const double dx = position[i][0] - c[0], dy = position[i][1] - c[1], dz = position[i][2] - c[2];
+    v += volume_inside(R, radius[i], std::sqrt(dx * dx + dy * dy + dz * dz));
+  }
+  return v / (4.0 / 3.0 * std::numbers::pi * R * R * R);
+}
+
+double Packing::core_solid_fraction() const {
+  if (position.empty()) return 0.0;
+  double r_mean = 0;
+  for (double r : radius) r_mean += r;
+  r_mean /= static_cast<double>(radius.size());
+  const double core = bounding_radius() - 4 * r_mean;
+  return core > 2 * r_mean ? solid_fraction_within(core) : solid_fraction();
+}
+
 double Packing::coordination_number() const {
   return position.empty() ? 0.0 : 2.0 * static_cast<double>(bonds.size()) / static_cast<double>(position.size());
 }

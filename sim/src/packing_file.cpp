@@ -149,6 +149,7 @@ void write_packing_group(const Packing& p, H5Writer& out) {
   out.attribute(g, "seed", static_cast<std::int64_t>(p.seed));
   out.attribute(g, "origin", p.origin);
   out.attribute(g, "solid_fraction", p.solid_fraction());
+  out.attribute(g, "core_solid_fraction", p.core_solid_fraction());
   out.attribute(g, "coordination_number", p.coordination_number());
 }
 

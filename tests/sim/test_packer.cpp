@@ -166,13 +166,14 @@ TEST_CASE("Packer: N = 24 000 sphere (figures for the report)", "[sim][packer][s
   PackReport rep;
   const Packing p = pack_sphere(s, &rep);
   WARN("N = " << p.size() << ", box " << rep.box_particles << ", bulk solid fraction " << rep.bulk_solid_fraction
-              << ", sphere " << rep.sphere_solid_fraction << ", coordination " << rep.coordination_number
+              << ", sphere " << rep.sphere_solid_fraction << ", core " << rep.core_solid_fraction << ", coordination " << rep.coordination_number
               << ", bonds " << p.bonds.size() << ", pack " << rep.pack_seconds << " s, Delaunay " << rep.bond_seconds
               << " s, " << rep.iterations << " iterations");
   CHECK(p.size() == 24000);
   CHECK(rep.bulk_solid_fraction >= 0.60);
   CHECK(rep.bulk_solid_fraction <= 0.65);
   CHECK(rep.sphere_solid_fraction > 0.55);
+  CHECK(rep.core_solid_fraction == Approx(rep.bulk_solid_fraction).margin(0.02));  // the core is bulk
   CHECK(rep.coordination_number > 10);
   CHECK(rep.coordination_number < 15);
 }

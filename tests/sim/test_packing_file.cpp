@@ -136,3 +136,21 @@ TEST_CASE("Packing file: the cache path is a stable hash of the sample parameter
   CHECK(packing_cache_path(a).parent_path() == "/tmp/c");
   CHECK(packing_cache_key(a).find("target_particles=24000") != std::string::npos);
 }
+
+TEST_CASE("Packing: solid fraction within a ball uses exact lens volumes", "[sim][packing]") {
+  Packing one;
+  one.position = {{0, 0, 0}};
+  one.radius = {1.0};
+  CHECK(one.solid_fraction_within(2.0) == Approx(1.0 / 8.0));  // whole sphere inside
+  CHECK(one.solid_fraction_within(0.5) == Approx(1.0));        // ball inside the sphere
+  CHECK(one.solid_fraction() == Approx(1.0));
+  // Two spheres of radius R centred on the ball's surface: each lens of two equal spheres
+  // at distance R is 5 pi R^3 / 12, so the fraction is 2 (5/12) / (4/3) = 0.625.
+  Packing two;
+  two.position = {{-1, 0, 0}, {1, 0, 0}};
+  two.radius = {1.0, 1.0};
+  CHECK(two.solid_fraction_within(1.0) == Approx(0.625));
+  CHECK(two.solid_fraction_within(0.0) == 0.0);
+  CHECK(two.solid_fraction_within(10.0) == Approx(2.0 / 1000.0));
+  CHECK(two.solid_fraction() == Approx(2.0 / 8.0));
+}

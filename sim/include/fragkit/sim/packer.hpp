@@ -54,6 +54,7 @@ struct PackReport {
   std::size_t box_particles = 0;       ///< spheres in the larger periodic packing
   double bulk_solid_fraction = 0;      ///< solid fraction of the periodic packing [1]
   double sphere_solid_fraction = 0;    ///< Packing::solid_fraction() of the carved sphere [1]
+  double core_solid_fraction = 0;      ///< Packing::core_solid_fraction(): the sphere without its surface layer [1]
   double coordination_number = 0;      ///< bonds per particle in the sphere [1]
   std::int64_t iterations = 0;         ///< minimiser iterations
   double pack_seconds = 0;             ///< wall time of the packing [s]

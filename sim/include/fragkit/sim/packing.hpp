@@ -32,6 +32,14 @@ struct Packing {
   /// sphere volume / (4/3 pi R^3), R = max |x_i - c| + r_i about the centroid c. The
   /// surface layer makes this a few per cent lower than the bulk value of the packer.
   double solid_fraction() const;
+  /// Solid fraction inside the ball of `radius` [m] about the centroid [1]: the exact volume
+  /// of the spheres inside the ball (sphere-sphere lens volumes) / the ball's volume. With a
+  /// radius two mean diameters below bounding_radius() this is the bulk value, free of
+  /// the surface layer.
+  double solid_fraction_within(double radius) const;
+  /// solid_fraction_within(bounding_radius() - 4 x mean radius), or solid_fraction() when the
+  /// sample is too small for that core [1].
+  double core_solid_fraction() const;
   /// Mean number of bonds per particle, 2 * bonds / particles [1].
   double coordination_number() const;
   /// Centroid of the particle centres (unweighted) [m].
