@@ -7,6 +7,7 @@ set(FRAGKIT_SIM_SERIES_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/sweep_mpi.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/sweep_file.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/series_analysis.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/series_fits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/snapshot_xdmf.cpp)
 set(FRAGKIT_SIM_SERIES_APP_SOURCES ${CMAKE_CURRENT_LIST_DIR}/app/series_commands.cpp)
 
@@ -17,4 +18,11 @@ if(MPI_CXX_FOUND AND TARGET fragkit_sim)
   target_link_libraries(fragkit_sim PRIVATE MPI::MPI_CXX)
   set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/src/sweep_mpi.cpp
     PROPERTIES COMPILE_DEFINITIONS FRAGKIT_HAVE_MPI)
+endif()
+
+# F(m) exponent fits in `fragsim analyze` through the fit module's pipeline, when it is built.
+if(TARGET fragkit_fit AND TARGET fragkit_sim)
+  target_link_libraries(fragkit_sim PRIVATE fragkit::fit)
+  set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/src/series_fits.cpp
+    PROPERTIES COMPILE_DEFINITIONS FRAGKIT_SIM_WITH_FIT)
 endif()

@@ -126,16 +126,23 @@ void add_series_commands(CLI::App& app) {
   analyze->add_option("--bootstrap", ao->bootstrap, "Bootstrap resamples for the error of v_c (default 200)");
   analyze->add_option("--seed", ao->seed, "Bootstrap seed (default 1)");
   analyze->add_flag("--no-plots", *no_plots, "Tables only (no gnuplot)");
-  analyze->callback([ao, files, no_plots] {
+  auto no_fits = std::make_shared<bool>(false);
+  analyze->add_flag("--no-fits", *no_fits, "No F(m) exponent fits");
+  analyze->add_option("--fit-bootstrap", ao->fit_bootstrap,
+                      "Bootstrap resamples for the exponent's confidence interval (default 0: Fisher errors)");
+  analyze->add_flag("--fit-exclude-largest", ao->fit_exclude_largest,
+                    "Leave each impact's largest fragment out of the F(m) fits");
+  analyze->callback([ao, files, no_plots, no_fits] {
     AnalysisParams p = *ao;
     p.plots = !*no_plots;
+    p.fits = !*no_fits;
     p.validate();
     const auto rep = analyze_sweep(files->first, files->second, p);
     const auto& c = rep.aggregates.critical;
     std::fprintf(stdout, "v_c = %.6g +- %.2g m/s%s (%d bootstrap resamples)\n", c.v_c, c.v_c_err,
                  c.at_edge ? " (at the edge of the velocity range: only a bound)" : "", c.bootstrap);
     for (const auto& f : rep.files) std::fprintf(stdout, "wrote %s\n", f.string().c_str());
-    std::fprintf(stdout, "%s\n", rep.fits.c_str());
+    std::fprintf(stdout, "%s\n", rep.fit_status.c_str());
   });
 }
 

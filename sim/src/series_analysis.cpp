@@ -64,6 +64,8 @@ void AnalysisParams::validate() const {
   if (min_particles < 1)
     throw Error::parameter(kOwner, "min_particles", std::to_string(min_particles), "min_particles >= 1");
   if (bootstrap < 0) throw Error::parameter(kOwner, "bootstrap", std::to_string(bootstrap), "bootstrap >= 0");
+  if (fit_bootstrap < 0)
+    throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap), "fit_bootstrap >= 0");
 }
 
 std::vector<HistogramBin> phi_distribution(const SweepFile& f, const AnalysisParams& p) {
@@ -230,10 +232,22 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
                            source + "# m = mass / M0 of its impact; F = fragments per impact per unit m\n"),
              rep.files);
 
-  // FIT HOOK (paper Fig. 3b exponents): the fit module's pipeline (fit/include/fragkit/fit/)
-  // is to be called here per velocity at and above v_c on rel.select_sample(...) groups.
-  rep.fits = "F(m) exponent fits not run: the fit module has no stable entry point for a FragmentTable yet; "
-             "run `fragfit` on the sweep file (it reads /fragments)";
+  // Fig. 3b exponents through the fit module's pipeline
+  if (p.fits) {
+    rep.fits = fit_mass_distributions(f, vc, p);
+    if (rep.fits.available) {
+      write_text(dir / "mass_fits.csv", rep.fits.csv, rep.files);
+      write_text(dir / "mass_fits.txt", rep.fits.report, rep.files);
+      const auto& last = rep.fits.rows.back();
+      rep.fit_status = fmt::format("F(m) at and above v_c ({} datasets): {} tau = {:.4g} +- {:.2g} ({})",
+                                   rep.fits.rows.size(), last.dataset, last.tau, last.tau_err, last.verdict);
+    } else {
+      rep.fit_status = "F(m) exponent fits not run: fragkit was built without the fit module "
+                       "(FRAGKIT_WITH_FIT=OFF); run `fragfit fit` on the sweep file (it reads /fragments)";
+    }
+  } else {
+    rep.fit_status = "F(m) exponent fits not asked for";
+  }
 
   if (!p.plots) return rep;
   if (!gnuplot_available())

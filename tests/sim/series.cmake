@@ -5,6 +5,10 @@ if(TARGET fragkit_sim)
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_series_sweep.cpp ${CMAKE_CURRENT_LIST_DIR}/test_series_analysis.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_series_snapshot.cpp
     LIBS fragkit::sim fragkit::table)
+  if(TARGET fragkit_fit)
+    target_link_libraries(test_sim_series PRIVATE fragkit::fit)
+    target_compile_definitions(test_sim_series PRIVATE FRAGKIT_SIM_WITH_FIT)
+  endif()
 
   # the sweep/analyze subcommands on their own, and a sweep-file comparison
   add_executable(series_cli ${CMAKE_CURRENT_LIST_DIR}/series_cli_main.cpp ${PROJECT_SOURCE_DIR}/sim/app/series_commands.cpp)

@@ -6,8 +6,12 @@
 #include <string>
 
 #include "fragkit/error.hpp"
+#include <random>
 #include "fragkit/sim/series_analysis.hpp"
 #include "fragkit/sim/sweep_file.hpp"
+#ifdef FRAGKIT_SIM_WITH_FIT
+#include "fragkit/fit/pipeline.hpp"
+#endif
 #include "series_fake.hpp"
 
 using namespace fragkit::sim;
@@ -103,7 +107,9 @@ TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and pl
   const auto impacts = read(dir / "out" / "impacts.csv");
   CHECK_THAT(impacts, Catch::Contains("\nv050_r01,50,1,2,1052,"));
   CHECK_THAT(read(dir / "out" / "phi_distribution.csv"), Catch::Contains("\n40,0,10,5,4,"));
-  CHECK_THAT(rep.fits, Catch::Contains("not run"));
+#ifndef FRAGKIT_SIM_WITH_FIT
+  CHECK_THAT(rep.fit_status, Catch::Contains("not run"));
+#endif
   for (const char* name : {"largest_fragments", "largest_fragments_scaled", "phi_distribution", "mass_distribution"})
     for (const char* ext : {".png", ".svg"}) {
       INFO(name << ext);
@@ -129,3 +135,51 @@ TEST_CASE("Analysis: invalid options name the field and the rule", "[sim][series
   p.bootstrap = -1;
   CHECK_THROWS_WITH(p.validate(), Catch::Contains("bootstrap >= 0"));
 }
+
+#ifdef FRAGKIT_SIM_WITH_FIT
+TEST_CASE("Analysis: F(m) fits through the fit pipeline recover a known exponent", "[sim][series]") {
+  // Each impact: 1500 fragments with masses drawn from a pure power law, tau = 1.6, m >= 1e-9 kg.
+  constexpr double kTau = 1.6, kMin = 1e-9;
+  ImpactFunction power_law = [](const Scene& s, const Packing&) {
+    std::mt19937_64 rng(s.sample.seed * 7919 + static_cast<std::uint64_t>(s.impact.velocity));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    RunResult r;
+    auto& f = r.fragments;
+    f.source = fragkit::fit::Source::simulation;
+    double total = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const double m = kMin * std::pow(1.0 - u(rng), -1.0 / (kTau - 1.0));  // inverse CDF
+      f.mass.push_back(m);
+      f.sample.push_back(0);
+      total += m;
+    }
+    f.m0 = total;
+    f.detection_limit = kMin;
+    for (double m : f.mass) f.mass_rel.push_back(m / total);
+    return r;
+  };
+  const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "series" / "fits";
+  fs::remove_all(dir);
+  SweepParams sp;
+  sp.velocities = {50, 60};
+  sp.realizations = 2;
+  series_fake::Counters c;
+  auto r = run_sweep(Scene{}, "S", sp, power_law, series_fake::packing_function(c));
+  write_sweep_file(dir / "sweep.h5", r, sp, "S", 0);
+  AnalysisParams p;
+  p.plots = false;
+  auto rep = analyze_sweep(dir / "sweep.h5", dir / "out", p);
+  REQUIRE(rep.fits.available);
+  REQUIRE_FALSE(rep.fits.rows.empty());
+  const auto& pooled = rep.fits.rows.back();
+  CHECK(pooled.dataset == "at_and_above_vc");
+  INFO(pooled.verdict);
+  CHECK(pooled.model != "none");
+  CHECK(std::abs(pooled.tau - kTau) < 0.1);
+  CHECK(pooled.tau_err > 0);
+  CHECK(pooled.tau_err < 0.1);
+  CHECK(fs::exists(dir / "out" / "mass_fits.csv"));
+  CHECK_THAT(read(dir / "out" / "mass_fits.csv"), Catch::StartsWith(fragkit::fit::csv_header()));
+  CHECK_THAT(rep.fit_status, Catch::Contains("at_and_above_vc"));
+}
+#endif

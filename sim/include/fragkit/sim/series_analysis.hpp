@@ -21,9 +21,12 @@ struct AnalysisParams {
   int bootstrap = 200;              ///< resamples for the error of v_c
   std::uint64_t seed = 1;           ///< bootstrap seed
   bool plots = true;                ///< run gnuplot for PNG + SVG plots
+  bool fits = true;                 ///< fit F(m) with the fit module's pipeline (when built with it)
+  int fit_bootstrap = 0;            ///< bootstrap resamples for the exponent's confidence interval (0: Fisher errors only)
+  bool fit_exclude_largest = false; ///< leave each impact's largest fragment out of the fits
 
   /// Throws fragkit::Error (parameter) "AnalysisParams::<field> = ..." for phi_bins < 1 or
-  /// > 3600, mass_bins_per_decade < 1 or > 100, min_particles < 1, bootstrap < 0.
+  /// > 3600, mass_bins_per_decade < 1 or > 100, min_particles < 1, bootstrap or fit_bootstrap < 0.
   void validate() const;
 };
 
@@ -48,11 +51,35 @@ std::vector<HistogramBin> phi_distribution(const SweepFile& f, const AnalysisPar
 /// of m/M0.
 std::vector<HistogramBin> mass_distribution(const SweepFile& f, const AnalysisParams& p);
 
+/// The exponent fit of one F(m) dataset (a velocity, or all velocities >= v_c pooled).
+struct MassFitRow {
+  std::string dataset;      ///< "v075" or "at_and_above_vc"
+  double velocity = 0;      ///< v0 [m/s]; 0 for the pooled dataset
+  std::string model;        ///< chosen model ("powerlaw", "truncated", "cutoff") or "none"
+  double tau = 0, tau_err = 0;  ///< exponent and its error [1] (NaN without a usable model)
+  double xmin = 0;          ///< lower end of the fitted range [m/M0]
+  double n_tail = 0;        ///< fragments in the fitted range
+  std::string verdict;      ///< the fit module's one-sentence verdict
+};
+
+/// F(m) fits (paper Fig. 3b) with the fit module's pipeline, exactly as `fragfit fit` runs it
+/// (fit::fit_dataset with the table's detection limit): one dataset per velocity at and above
+/// v_c (masses m/M0 of their own impact), and those pooled. `csv` holds fit::csv_header()
+/// and csv_rows of every dataset, `report` the readable blocks. available = false (and
+/// nothing else set) when fragkit was built without the fit module.
+struct MassFits {
+  bool available = false;
+  std::vector<MassFitRow> rows;
+  std::string csv, report;
+};
+MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, const AnalysisParams& p);
+
 /// What analyze wrote.
 struct AnalysisReport {
   std::vector<std::filesystem::path> files;  ///< tables and plots written
   SweepAggregates aggregates;                ///< recomputed from the fragments (per-impact M0)
-  std::string fits;                          ///< status of the F(m) exponent fits (see analyze_sweep)
+  MassFits fits;                             ///< the F(m) exponent fits
+  std::string fit_status;                    ///< one line: pooled tau or why no fit was made
 };
 
 /// Reads SWEEP.h5 and writes into out_dir (created if missing), each file atomically:
@@ -62,11 +89,11 @@ struct AnalysisReport {
 ///   mass_distribution.csv   per velocity and bin: F(m)
 ///   impacts.csv             per impact: name, v0, realization, seed, steps, wall time, stop
 ///                           reason, energy error, fragments, M_max/M0, M_2nd/M0
+///   mass_fits.csv, mass_fits.txt   F(m) exponents (fit_mass_distributions), with fits = true
 ///   largest_fragments.{png,svg}, largest_fragments_scaled.{png,svg} (against v0/v_c),
 ///   phi_distribution.{png,svg}, mass_distribution.{png,svg}   with plots = true
 /// Tables are written before the plots; with plots = true and no gnuplot on PATH, throws
-/// fragkit::Error (output) saying so after the tables are written. The exponent fits of F(m)
-/// are not done here yet (AnalysisReport::fits says so).
+/// fragkit::Error (output) saying so after the tables are written.
 AnalysisReport analyze_sweep(const std::filesystem::path& sweep_file, const std::filesystem::path& out_dir,
                              const AnalysisParams& params);
 
