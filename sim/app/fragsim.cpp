@@ -19,6 +19,7 @@
 #include "fragkit/sim/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/simulation.hpp"
+#include "fragkit/sim/snapshot_xdmf.hpp"
 
 #ifdef FRAGKIT_SIM_SERIES_COMMANDS
 #include "series_commands.hpp"
@@ -92,8 +93,16 @@ void status_line(const RunStatus& s) {
   std::fflush(stderr);
 }
 
-void run_command(const SceneOptions& o, const std::string& out) {
+void run_command(const SceneOptions& o, const std::string& out, const std::string& xdmf) {
   const Scene scene = load_scene(o);
+  if (scene.output.snapshots)  // refuse rather than silently write no snapshots
+    throw Error::parameter("Scene", "output.snapshots", "true",
+                           "false (interval snapshots are not implemented; --xdmf writes the final state)");
+  if (!xdmf.empty() && fs::absolute(fs::path(xdmf).replace_extension(".h5")).lexically_normal() ==
+                           fs::absolute(fs::path(out)).lexically_normal())
+    throw Error::parameter("fragsim", "--xdmf", xdmf, "its data file (same name, .h5) differs from --out " + out);
+  if (!xdmf.empty() && !scene.output.final_state)
+    throw Error::parameter("Scene", "output.final_state", "false", "true when --xdmf is given");
   const Packing packing = make_packing(scene, o, !scene.output.progress);
   RunObserver observer;
   bool printed = false;
@@ -111,6 +120,7 @@ void run_command(const SceneOptions& o, const std::string& out) {
   }
   if (printed) std::fputc('\n', stderr);
   write_run_file(out, scene, packing, result);
+  if (!xdmf.empty()) write_final_state_xdmf(result.final_state, xdmf);
   std::cout << run_file_report(out);
 }
 
@@ -185,6 +195,8 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Run one impact and write the run file (the default command)");
   add_scene_options(run, *run_opt);
   run->add_option("--out,-o", *run_out, "Run file to write (HDF5; default run.h5)");
+  auto run_xdmf = std::make_shared<std::string>();
+  run->add_option("--xdmf", *run_xdmf, "Also write the final state for ParaView: FILE.xdmf + FILE.h5");
 
   auto pack_opt = std::make_shared<SceneOptions>();
   auto pack_out = std::make_shared<std::string>();
@@ -218,7 +230,7 @@ int main(int argc, char** argv) {
     if (*pack) pack_command(*pack_opt, *pack_out);
     else if (*info) info_command(*info_path);
     else if (*scene) std::cout << (*scene_doc ? scene_documentation() : scene_to_toml(load_scene(*scene_opt)));
-    else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_out);
+    else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_out, *run_xdmf);
   } catch (const std::exception& e) {
     print_error(e);
     return 1;

@@ -12,11 +12,12 @@
 
 namespace fragkit::sim {
 
-/// A periodic cubic box of non-overlapping spheres, in units of the mean diameter.
+/// A periodic cubic box of non-overlapping spheres. Lengths are in units of the mean
+/// diameter drawn before the final overlap-removing scaling (which shrinks it by < 1 %).
 struct BoxPacking {
-  std::vector<Vec3> position;   ///< centres in [0, box_side)^3 [mean diameters]
-  std::vector<double> radius;   ///< radii [mean diameters]
-  double box_side = 0;          ///< edge of the periodic cube [mean diameters]
+  std::vector<Vec3> position;   ///< centres in [0, box_side)^3
+  std::vector<double> radius;   ///< radii
+  double box_side = 0;          ///< edge of the periodic cube
   double solid_fraction = 0;    ///< sphere volume / box volume [1]
   std::int64_t iterations = 0;  ///< minimiser iterations spent
   int stages = 0;               ///< compression stages that converged
@@ -63,7 +64,8 @@ struct PackReport {
   std::string cache_file;              ///< cache file used or written (empty if no cache)
 };
 
-/// Makes the sample of a scene: packs about target_particles x 2.3 spheres in a periodic box,
+/// Makes the sample of a scene: packs about 3 x target_particles spheres in a periodic box
+/// (the sphere plus two mean diameters of margin to each face),
 /// bonds the Delaunay edges of all their centres no longer than bond_length_factor x (r_i + r_j),
 /// carves the target_particles spheres nearest the box centre (measured to their far side)
 /// into a sphere of diameter sphere_diameter [m] centred on the origin, and keeps the bonds
