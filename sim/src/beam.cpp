@@ -33,6 +33,25 @@ void BeamSet::reset_undeformed(const ParticleState& s, const BeamMaterial& mat, 
   intact[k] = 1;
 }
 
+void BeamSet::reserve(std::size_t n, bool healing_columns) {
+  i.reserve(n);
+  j.reserve(n);
+  rest_length.reserve(n);
+  dir_i.reserve(n);
+  dir_j.reserve(n);
+  ref_i.reserve(n);
+  ref_j.reserve(n);
+  k_axial.reserve(n);
+  k_bending.reserve(n);
+  k_twist.reserve(n);
+  intact.reserve(n);
+  if (healing_columns) {
+    broken_step.reserve(n);
+    pressed_time.reserve(n);
+    heal_count.reserve(n);
+  }
+}
+
 void BeamSet::add(const ParticleState& s, const BeamMaterial& mat, std::int32_t a, std::int32_t b,
                   bool healing_columns) {
   if (a > b) std::swap(a, b);

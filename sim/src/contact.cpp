@@ -24,6 +24,10 @@ void NeighbourList::build(const ParticleState& s) {
   x_ref_.assign(s.x.begin(), s.x.end());
   pi_.clear();
   pj_.clear();
+  if (pi_.capacity() == 0) {  // first build: room for ~8 pairs a particle, grown on demand
+    pi_.reserve(8 * n);
+    pj_.reserve(8 * n);
+  }
   if (n < 2) return;
   double rmax = 0.0;
   V3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),

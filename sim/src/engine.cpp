@@ -54,7 +54,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   threads_ = scene.integration.threads > 0 ? scene.integration.threads : omp_get_max_threads();
 
   const std::size_t nb = packing.bonds.size();
-  b_.i.reserve(nb);
+  b_.reserve(nb, healing_);
   for (std::size_t k = 0; k < nb; ++k) {
     const auto [a, c] = packing.bonds[k];
     if (a < 0 || c < 0 || static_cast<std::size_t>(a) >= n || static_cast<std::size_t>(c) >= n || a == c)

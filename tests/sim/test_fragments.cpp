@@ -153,3 +153,22 @@ TEST_CASE("Fragments: Theta_th = 200 degrees breaks only by stretching, 1 degree
   CHECK(bending.summary.broken > tension.summary.broken);
   CHECK(bending.summary.broken_stretching < bending.summary.broken / 2);
 }
+
+TEST_CASE("Fragments: the status observer reports step, time, rate and counts", "[sim][fragments]") {
+  Scene sc = impact_scene(300.0);
+  sc.integration.max_time = 1e-6;
+  const Packing p = ball(7, 6 * kA);
+  RunObserver obs;
+  obs.interval_seconds = 0.0;
+  std::vector<RunStatus> seen;
+  obs.on_status = [&](const RunStatus& s) { seen.push_back(s); };
+  const RunResult r = run_impact(sc, p, &obs);
+  REQUIRE(!seen.empty());
+  CHECK(seen.back().step > 0);
+  CHECK(seen.back().step <= r.summary.steps);
+  CHECK(seen.back().time > 0.0);
+  CHECK(seen.back().max_time == sc.integration.max_time);
+  CHECK(seen.back().particle_steps_per_second > 0.0);
+  CHECK(seen.back().broken <= r.summary.broken);
+  CHECK(std::abs(seen.back().energy_error) < 0.05);
+}

@@ -64,6 +64,8 @@ struct BeamSet {
   std::vector<std::int32_t> heal_count;   ///< heals of this pair (healing)
 
   std::size_t size() const { return i.size(); }
+  /// Reserves room for n beams in every column in use.
+  void reserve(std::size_t n, bool healing_columns);
   /// Appends an intact, undeformed beam between particles a and b for their current
   /// positions and orientations (rest length = distance, rest directions = current axis).
   void add(const ParticleState& s, const BeamMaterial& mat, std::int32_t a, std::int32_t b,
