@@ -41,3 +41,33 @@ echo "# 3. tau = 1.0 with a hard upper cutoff at 1e4 (the known failure of the p
 if command -v plfit > /dev/null; then
   echo "plfit: $(plfit -b -c "$T/tr.txt")   (columns: file type alpha xmin L D p)"
 fi
+
+if command -v Rscript > /dev/null && Rscript -e 'library(poweRlaw)' > /dev/null 2>&1; then
+  echo
+  echo "# 4. R poweRlaw on the same samples (conpl, estimate_xmin, bootstrap with 4 resamples on 2 threads)"
+  "$G" export --n 5000 --seed 1 --out "$T/pl_5000.txt"
+  awk '{print $1 * 1e6}' "$T/pl_5000.txt" > "$T/pl_5000_micro.txt"
+  "$F" fit "$T/pl_5000_micro.txt" --model powerlaw --continuous | awk '/powerlaw \*/ {print "fragfit, masses x 1e6: tau = " $4 ", xmin = " $7}'
+  cat > "$T/p.R" <<'RS'
+suppressMessages(library(poweRlaw))
+fit1 <- function(f) {
+  x <- scan(f, quiet = TRUE, comment.char = "#")
+  m <- conpl$new(x)
+  t0 <- proc.time()[["elapsed"]]
+  e <- estimate_xmin(m)
+  t1 <- proc.time()[["elapsed"]]
+  m$setXmin(e)
+  cat(sprintf("poweRlaw %-16s n = %d alpha = %.5f xmin = %.6g KS = %.4f  xmin scan %.2f s\n",
+              basename(f), length(x), m$pars, m$xmin, e$gof, t1 - t0))
+  m
+}
+args <- commandArgs(TRUE)
+m <- fit1(args[1])
+t0 <- proc.time()[["elapsed"]]
+b <- bootstrap(m, no_of_sims = 4, threads = 2)
+cat(sprintf("poweRlaw bootstrap: %.2f s per resample\n", (proc.time()[["elapsed"]] - t0) / 4))
+invisible(fit1(args[2]))
+invisible(fit1(args[3]))
+RS
+  Rscript "$T/p.R" "$T/pl_5000.txt" "$T/tr.txt" "$T/pl_5000_micro.txt" 2>&1
+fi
