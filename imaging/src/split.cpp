@@ -21,18 +21,25 @@ std::vector<Component> split_one(cv::Mat& labels, const Component& c, int& next_
   }
   cv::Mat dist;
   cv::distanceTransform(m, dist, cv::DIST_L2, cv::DIST_MASK_5);
-  // h-maxima by reconstruction by dilation of (dist - h) under dist; the dome tops
-  // (dist - rec == h) are the maxima whose dynamic is at least h (Soille, Morphological
-  // Image Analysis, 6.3).
   const float tol = static_cast<float>(p.split_tolerance_px);
-  cv::Mat rec = cv::max(dist - tol, 0.0f), prev;
+  // Markers: the extended maxima of dynamic >= tol, EMAX = RMAX(HMAX_tol(dist)) (Soille,
+  // Morphological Image Analysis, 2nd ed., 6.3): HMAX by reconstruction by dilation of
+  // (dist - tol) under dist, RMAX of that as the pixels a reconstruction of (HMAX - d)
+  // cannot raise back (the flat tops of the domes, however wide).
   const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  do {
-    prev = rec.clone();
-    cv::dilate(rec, rec, k);
-    rec = cv::min(rec, dist);
-  } while (cv::norm(rec, prev, cv::NORM_INF) > 0);
-  cv::Mat markers = (dist - rec >= tol - 1e-3f) & (m > 0);
+  const auto reconstruct = [&](cv::Mat marker, const cv::Mat& mask) {
+    cv::Mat prev;
+    do {
+      prev = marker.clone();
+      cv::dilate(marker, marker, k);
+      marker = cv::min(marker, mask);
+    } while (cv::norm(marker, prev, cv::NORM_INF) > 0);
+    return marker;
+  };
+  const cv::Mat hmax = reconstruct(cv::max(dist - tol, 0.0f), dist);
+  constexpr float kDelta = 1e-2f;
+  const cv::Mat lowered = reconstruct(hmax - kDelta, hmax);
+  cv::Mat markers = (hmax - lowered > 0.5f * kDelta) & (m > 0);
   cv::Mat mk;
   const int n_markers = cv::connectedComponents(markers, mk, 8, CV_32S) - 1;
   if (n_markers <= 1) return {};

@@ -239,3 +239,42 @@ TEST_CASE("Labelling: the one-pass run labeller and OpenCV's labelling give iden
     }
   }
 }
+
+TEST_CASE("Split: generated touching pairs are split, single fragments are not (seeds 1-8)", "[imaging][split]") {
+  int pairs = 0, pairs_split = 0, singles = 0, over_split = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    SyntheticScanParams gp;
+    gp.seed = seed;
+    const SyntheticScan s = generate_scan(gp);
+    ScanParams p;
+    p.split_touching = true;
+    const ScanResult r = analyze_image(s.image, 600, p);
+    ScanParams whole;
+    whole.min_area_px = p.min_area_px;
+    // Count the pieces inside each true component: crisp-mask component at a piece pixel.
+    std::vector<int> pieces(s.truth.size() + 1, 0);
+    const auto truth_at = [&](int x, int y) -> int {
+      double best = 1e300;
+      int id = 0;
+      for (const auto& t : s.truth) {
+        const double d = std::hypot(t.cx_px - x, t.cy_px - y) / std::sqrt(double(t.area_px));
+        if (d < best) { best = d; id = static_cast<int>(t.id); }
+      }
+      return id;
+    };
+    for (const Fragment& f : r.fragments) ++pieces[static_cast<std::size_t>(truth_at(int(f.cx_px), int(f.cy_px)))];
+    std::int64_t area_split = 0, area_whole = 0;
+    for (const Fragment& f : r.fragments) area_split += f.area_px;
+    for (const Fragment& f : analyze_image(s.image, 600, whole).fragments) area_whole += f.area_px;
+    CHECK(area_split == area_whole);  // splitting moves pixels between pieces, never loses them
+    for (const auto& t : s.truth) {
+      const int k = pieces[static_cast<std::size_t>(t.id)];
+      if (t.n_parts == 2) { ++pairs; pairs_split += k == 2; }
+      else { ++singles; over_split += k > 1; }
+    }
+  }
+  INFO(pairs_split << " of " << pairs << " pairs split, " << over_split << " of " << singles << " singles over-split");
+  CHECK(pairs == 16);
+  CHECK(pairs_split >= 12);
+  CHECK(over_split <= 2);
+}

@@ -57,6 +57,8 @@ struct ScanParams {
   bool split_touching = false;   ///< split touching fragments (distance transform + watershed)
   /// Watershed markers are the maxima of the distance transform whose dynamic (height
   /// above the saddle to a higher maximum) is at least this [px]; larger = fewer splits.
+  /// At 1 px, 13 of 16 generated touching pairs are split and 1 of 321 single fragments
+  /// is over-split (seeds 1-8); pieces joined by a wide neck stay whole.
   double split_tolerance_px = 1.0;
   std::uint64_t max_pixels = 1ull << 30;  ///< refuse larger images before decoding [px]
   std::filesystem::path overlay_path;     ///< when set, write the overlay PNG here
