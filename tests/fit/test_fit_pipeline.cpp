@@ -210,3 +210,39 @@ TEST_CASE("Fit options: bad values are errors naming the field, value and rule",
   r.xmax_mode = XmaxMode::none;
   CHECK_THROWS_WITH(r.validate(), Catch::Contains("FitOptions::xmax = none"));
 }
+
+TEST_CASE("Goodness of fit draws from the truncated and cutoff models: correct models pass", "[fit][bootstrap]") {
+  FitOptions o;
+  o.xmin = 1.0;
+  o.gof = 30;
+  o.seed = 9;
+  GeneratorSpec g;
+  g.kind = "truncated"; g.tau = 1.0; g.xmax = 1e3; g.n = 800; g.seed = 19;
+  o.model = ModelChoice::truncated;
+  DatasetFit t = fit_dataset(generate(g), "t", o);
+  REQUIRE(t.chosen_fit());
+  CHECK(t.chosen_fit()->n_gof == 30);
+  CHECK(t.chosen_fit()->p_value > 0.05);
+  g.kind = "cutoff"; g.tau = 1.5; g.lambda = 0.02; g.seed = 20;
+  o.model = ModelChoice::cutoff;
+  DatasetFit c = fit_dataset(generate(g), "c", o);
+  REQUIRE(c.chosen_fit());
+  CHECK(c.chosen_fit()->n_gof == 30);
+  CHECK(c.chosen_fit()->p_value > 0.05);
+}
+
+TEST_CASE("Bootstrap coverage: the 95 % interval covers the true tau in about 95 % of samples", "[fit][bootstrap][slow]") {
+  int covered = 0;
+  const int trials = 40;
+  for (int k = 0; k < trials; ++k) {
+    FitOptions o;
+    o.model = ModelChoice::powerlaw;
+    o.bootstrap = 200;
+    o.gof = 0;
+    o.seed = static_cast<std::uint64_t>(100 + k);
+    DatasetFit d = fit_dataset(gen("powerlaw", 1000, 2.0, static_cast<std::uint64_t>(200 + k)), "cov", o);
+    REQUIRE(d.chosen_fit());
+    covered += d.chosen_fit()->ci_low <= 2.0 && 2.0 <= d.chosen_fit()->ci_high;
+  }
+  CHECK(covered >= 33);  // binomial(40, 0.95): P(covered < 34) ~ 0.5 %
+}
