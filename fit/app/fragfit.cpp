@@ -1,18 +1,19 @@
 // fragfit: power-law fits of fragment mass distributions (DESIGN.md §5).
 //   fragfit fit FILE... [--model auto|powerlaw|truncated|cutoff|all] [--xmin auto|VALUE]
-//                       [--xmax auto|none|VALUE] [--bootstrap N] [--seed S] [--csv OUT] [--plot OUT.png]
+//                       [--xmax auto|none|VALUE] [--bootstrap N] [--seed S] [--csv OUT] [--plot
+//                       OUT.png]
 //   fragfit compare A B ... --out DIR
 //   fragfit generate --kind powerlaw --n 5000 --tau 1.9 --out sample.csv
-#include "fragkit/error.hpp"
-#include "fragkit/fit/commands.hpp"
-
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <gsl/gsl_errno.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 #include <thread>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/commands.hpp"
 
 namespace {
 
@@ -30,10 +31,14 @@ struct CommonArgs {
 };
 
 void add_common(CLI::App* app, CommonArgs& a) {
-  app->add_option("--model", a.model, "auto|powerlaw|truncated|cutoff|all (auto picks by likelihood-ratio tests)");
-  app->add_option("--xmin", a.xmin, "auto (KS scan, never below the table's detection limit) or a value of mass/m0");
-  app->add_option("--xmax", a.xmax, "upper end of the truncated model: auto (largest value), none, or a value");
-  app->add_option("--bootstrap", a.bootstrap, "resamples of the whole procedure for the confidence interval (0 = none)");
+  app->add_option("--model", a.model,
+                  "auto|powerlaw|truncated|cutoff|all (auto picks by likelihood-ratio tests)");
+  app->add_option("--xmin", a.xmin,
+                  "auto (KS scan, never below the table's detection limit) or a value of mass/m0");
+  app->add_option("--xmax", a.xmax,
+                  "upper end of the truncated model: auto (largest value), none, or a value");
+  app->add_option("--bootstrap", a.bootstrap,
+                  "resamples of the whole procedure for the confidence interval (0 = none)");
   app->add_option("--gof", a.gof, "goodness-of-fit resamples (default: the --bootstrap count)");
   app->add_option("--seed", a.seed, "seed of all random draws");
   app->add_option("--threads", a.threads, "bootstrap threads");
@@ -70,24 +75,30 @@ int main(int argc, char** argv) {
   std::vector<std::string> fit_files;
   std::string csv, plot;
   bool pool = false;
-  auto* fit = app.add_subcommand("fit", "fit each fragment table (HDF5, CSV or text) and print a table");
+  auto* fit =
+      app.add_subcommand("fit", "fit each fragment table (HDF5, CSV or text) and print a table");
   fit->add_option("files", fit_files, "fragment tables")->required();
   add_common(fit, fa);
   fit->add_option("--csv", csv, "write one row per dataset and model");
-  fit->add_option("--plot", plot, "log-log plot of F(m) with the fits (.png or .svg, through gnuplot)");
+  fit->add_option("--plot", plot,
+                  "log-log plot of F(m) with the fits (.png or .svg, through gnuplot)");
   fit->add_flag("--pool", pool, "also fit one exponent shared by all tables");
 
   CommonArgs ca;
   std::vector<std::string> cmp_files;
   std::string out_dir;
-  auto* cmp = app.add_subcommand("compare", "the identical pipeline on several tables, side by side");
+  auto* cmp =
+      app.add_subcommand("compare", "the identical pipeline on several tables, side by side");
   cmp->add_option("files", cmp_files, "two or more fragment tables")->required();
   add_common(cmp, ca);
-  cmp->add_option("--out", out_dir, "folder for compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg")->required();
+  cmp->add_option("--out", out_dir,
+                  "folder for compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg")
+      ->required();
 
   GeneratorSpec g;
   std::string gen_out;
-  auto* gen = app.add_subcommand("generate", "write a sample with known parameters as a fragment table");
+  auto* gen =
+      app.add_subcommand("generate", "write a sample with known parameters as a fragment table");
   gen->add_option("--kind", g.kind, "powerlaw|truncated|cutoff|lognormal|exponential");
   gen->add_flag("--discrete", g.discrete, "integer values (powerlaw, truncated, cutoff)");
   gen->add_option("--n", g.n, "number of values");
@@ -98,7 +109,8 @@ int main(int argc, char** argv) {
   gen->add_option("--mu", g.mu, "lognormal: mean of ln x");
   gen->add_option("--sigma", g.sigma, "lognormal: standard deviation of ln x");
   gen->add_option("--seed", g.seed, "seed");
-  gen->add_option("--out", gen_out, "output file: .h5, .csv, or text (one value a line)")->required();
+  gen->add_option("--out", gen_out, "output file: .h5, .csv, or text (one value a line)")
+      ->required();
 
   CLI11_PARSE(app, argc, argv);
   try {

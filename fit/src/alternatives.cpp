@@ -1,21 +1,26 @@
 #include "fragkit/fit/alternatives.hpp"
 
-#include "numeric.hpp"
-
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_sf_erf.h>
 
 #include <cmath>
 
+#include "numeric.hpp"
+
 namespace fragkit::fit {
 
 namespace {
-struct Sums { double n = 0, sl = 0, sl2 = 0, sx = 0; };
+struct Sums {
+  double n = 0, sl = 0, sl2 = 0, sx = 0;
+};
 Sums sums(const Sample& s, double a, double b) {
   Sums r;
   for (std::size_t i = lower_index(s, a); i < upper_index(s, b); ++i) {
     double w = s.count[i], l = s.log_value[i];
-    r.n += w; r.sl += w * l; r.sl2 += w * l * l; r.sx += w * s.value[i];
+    r.n += w;
+    r.sl += w * l;
+    r.sl2 += w * l * l;
+    r.sx += w * s.value[i];
   }
   return r;
 }
@@ -35,7 +40,8 @@ double ExponentialFit::log_density(double x) const { return -rate * x - log_norm
 
 LognormalFit fit_lognormal(const Sample& s, double a, double b) {
   LognormalFit f;
-  f.xmin = a; f.xmax = b;
+  f.xmin = a;
+  f.xmax = b;
   Sums r = sums(s, a, b);
   if (r.n < 3) return f;
   double la = std::log(a), lb = std::isinf(b) ? INFINITY : std::log(b);
@@ -55,13 +61,17 @@ LognormalFit fit_lognormal(const Sample& s, double a, double b) {
   int it = 0;
   detail::nelder_mead_2d(nll, mu, lsg, 0.5, 0.3, it);
   if (nll(mu, lsg) >= 1e299) return f;
-  f.mu = mu; f.sigma = std::exp(lsg); f.log_norm = norm(mu, f.sigma); f.ok = true;
+  f.mu = mu;
+  f.sigma = std::exp(lsg);
+  f.log_norm = norm(mu, f.sigma);
+  f.ok = true;
   return f;
 }
 
 ExponentialFit fit_exponential(const Sample& s, double a, double b) {
   ExponentialFit f;
-  f.xmin = a; f.xmax = b;
+  f.xmin = a;
+  f.xmax = b;
   Sums r = sums(s, a, b);
   if (r.n < 2) return f;
   double mean_excess = r.sx / r.n - a;
@@ -74,17 +84,26 @@ ExponentialFit fit_exponential(const Sample& s, double a, double b) {
   };
   double rate = 1 / mean_excess;
   if (std::isfinite(b)) {
-    auto nll = [&](double lr) { double q = std::exp(lr); return q * r.sx / r.n + log_norm(q); };
-    double lo = std::log(rate) - 20, hi = std::log(rate) + 20, bestl = std::log(rate), best = nll(bestl);
+    auto nll = [&](double lr) {
+      double q = std::exp(lr);
+      return q * r.sx / r.n + log_norm(q);
+    };
+    double lo = std::log(rate) - 20, hi = std::log(rate) + 20, bestl = std::log(rate),
+           best = nll(bestl);
     for (int i = 0; i <= 80; ++i) {
       double l = lo + (hi - lo) * i / 80, v = nll(l);
-      if (v < best) { best = v; bestl = l; }
+      if (v < best) {
+        best = v;
+        bestl = l;
+      }
     }
     double h = (hi - lo) / 80, l = bestl;
     if (detail::brent_min(nll, bestl - h, bestl, bestl + h, l)) bestl = l;
     rate = std::exp(bestl);
   }
-  f.rate = rate; f.log_norm = log_norm(rate); f.ok = std::isfinite(f.log_norm);
+  f.rate = rate;
+  f.log_norm = log_norm(rate);
+  f.ok = std::isfinite(f.log_norm);
   return f;
 }
 
@@ -96,11 +115,15 @@ VuongTest vuong_test(const Sample& s, double a, double b, const std::function<do
   for (std::size_t i = lower_index(s, a); i < upper_index(s, b); ++i) {
     if (s.count[i] == 0) continue;
     double r = p1(s.value[i]) - p2(s.value[i]);
-    n += s.count[i]; sr += s.count[i] * r; sr2 += s.count[i] * r * r;
+    n += s.count[i];
+    sr += s.count[i] * r;
+    sr2 += s.count[i] * r * r;
   }
   if (n < 2 || !std::isfinite(sr)) return t;
   double var = sr2 / n - (sr / n) * (sr / n);
-  t.R = sr; t.n = n; t.ok = true;
+  t.R = sr;
+  t.n = n;
+  t.ok = true;
   t.p = var > 0 ? gsl_sf_erfc(std::abs(sr) / std::sqrt(2 * n * var)) : (sr == 0 ? 1 : 0);
   return t;
 }

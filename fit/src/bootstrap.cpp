@@ -1,8 +1,5 @@
 #include "fragkit/fit/bootstrap.hpp"
 
-#include "draw.hpp"
-#include "numeric.hpp"
-
 #include <fmt/format.h>
 #include <gsl/gsl_statistics_double.h>
 
@@ -11,6 +8,9 @@
 #include <cmath>
 #include <thread>
 #include <vector>
+
+#include "draw.hpp"
+#include "numeric.hpp"
 
 namespace fragkit::fit {
 
@@ -23,7 +23,8 @@ void parallel_for(std::size_t n, unsigned threads, Job job) {
   auto worker = [&](unsigned w) {
     for (std::size_t k; (k = next++) < n;) job(k, w);
   };
-  unsigned t = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(std::max<std::size_t>(n, 1))));
+  unsigned t =
+      std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(std::max<std::size_t>(n, 1))));
   std::vector<std::thread> pool;
   for (unsigned i = 1; i < t; ++i) pool.emplace_back(worker, i);
   worker(0);
@@ -61,25 +62,28 @@ std::string bootstrap_ci(const Sample& s, const Procedure& proc, ModelFit& fit,
     if (f.usable() && std::isfinite(f.tau)) tau[k] = f.tau;
   });
   std::vector<double> ok;
-  for (double t : tau) if (std::isfinite(t)) ok.push_back(t);
+  for (double t : tau)
+    if (std::isfinite(t)) ok.push_back(t);
   fit.n_boot = ok.size();
   fit.boot_seconds = clock.seconds();
-  if (ok.size() < 2) return fmt::format("{}: only {} of {} bootstrap resamples gave a usable fit",
-                                        to_string(fit.model), ok.size(), o.resamples);
+  if (ok.size() < 2)
+    return fmt::format("{}: only {} of {} bootstrap resamples gave a usable fit",
+                       to_string(fit.model), ok.size(), o.resamples);
   std::sort(ok.begin(), ok.end());
   fit.ci_low = gsl_stats_quantile_from_sorted_data(ok.data(), 1, ok.size(), 0.025);
   fit.ci_high = gsl_stats_quantile_from_sorted_data(ok.data(), 1, ok.size(), 0.975);
   fit.boot_err = gsl_stats_sd(ok.data(), 1, ok.size());
   std::string warn;
   if (static_cast<double>(ok.size()) < 0.9 * static_cast<double>(o.resamples))
-    warn = fmt::format("{}: only {} of {} bootstrap resamples gave a usable fit", to_string(fit.model),
-                       ok.size(), o.resamples);
+    warn = fmt::format("{}: only {} of {} bootstrap resamples gave a usable fit",
+                       to_string(fit.model), ok.size(), o.resamples);
   double ratio = fit.boot_err / fit.tau_err;
   if (std::isfinite(ratio) && (ratio > 1.5 || ratio < 1 / 1.5)) {
     if (!warn.empty()) warn += "; ";
-    warn += fmt::format("{}: bootstrap error {:.3g} and Fisher error {:.3g} disagree (ratio {:.2f}); "
-                        "the bootstrap one includes the choice of xmin", to_string(fit.model),
-                        fit.boot_err, fit.tau_err, ratio);
+    warn += fmt::format(
+        "{}: bootstrap error {:.3g} and Fisher error {:.3g} disagree (ratio {:.2f}); "
+        "the bootstrap one includes the choice of xmin",
+        to_string(fit.model), fit.boot_err, fit.tau_err, ratio);
   }
   return warn;
 }
@@ -102,7 +106,10 @@ std::string goodness_of_fit(const Sample& s, const Procedure& proc, ModelFit& fi
     for (auto& x : v) {
       if (outside.empty() || gsl_rng_uniform(rng.get()) < p_tail) {
         x = detail::draw(fit, s.lattice_unit, rng.get());
-        if (!std::isfinite(x)) { sampler_failed = true; return; }
+        if (!std::isfinite(x)) {
+          sampler_failed = true;
+          return;
+        }
       } else {
         x = outside[gsl_rng_uniform_int(rng.get(), static_cast<unsigned long>(outside.size()))];
       }
@@ -111,16 +118,23 @@ std::string goodness_of_fit(const Sample& s, const Procedure& proc, ModelFit& fi
     r.lattice_unit = s.lattice_unit;
     ModelFit f = safe_run(proc, r);
     // A synthetic sample the upper-end guard refuses still has its fit and KS distance.
-    if ((f.usable() || f.status == FitStatus::not_applicable) && std::isfinite(f.ks)) hit[k] = f.ks >= fit.ks;
+    if ((f.usable() || f.status == FitStatus::not_applicable) && std::isfinite(f.ks))
+      hit[k] = f.ks >= fit.ks;
   });
   fit.gof_seconds = clock.seconds();
   if (sampler_failed)
-    return fmt::format("{}: goodness of fit not computed: the fitted model (tau = {:.3g}) cannot be sampled",
-                       to_string(fit.model), fit.tau);
+    return fmt::format(
+        "{}: goodness of fit not computed: the fitted model (tau = {:.3g}) cannot be sampled",
+        to_string(fit.model), fit.tau);
   std::size_t used = 0, above = 0;
-  for (int h : hit) if (h >= 0) { ++used; above += static_cast<std::size_t>(h); }
+  for (int h : hit)
+    if (h >= 0) {
+      ++used;
+      above += static_cast<std::size_t>(h);
+    }
   fit.n_gof = used;
-  if (used == 0) return fmt::format("{}: no synthetic sample gave a usable fit", to_string(fit.model));
+  if (used == 0)
+    return fmt::format("{}: no synthetic sample gave a usable fit", to_string(fit.model));
   fit.p_value = static_cast<double>(above) / static_cast<double>(used);
   return {};
 }

@@ -1,15 +1,15 @@
 #include "fragkit/fit/commands.hpp"
 
-#include "fragkit/atomic_output.hpp"
-#include "fragkit/error.hpp"
-#include "fragkit/fit/fragment_table.hpp"
-#include "fragkit/fit/plot.hpp"
-
 #include <fmt/format.h>
 #include <gsl/gsl_sf_erf.h>
 
 #include <cmath>
 #include <fstream>
+
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
+#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fit/plot.hpp"
 
 namespace fragkit::fit {
 
@@ -24,7 +24,8 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   out.commit();
 }
 
-std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& files, const FitOptions& base,
+std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& files,
+                                  const FitOptions& base,
                                   std::vector<std::vector<double>>* values) {
   std::vector<DatasetFit> fits;
   for (const auto& path : files) {
@@ -32,9 +33,10 @@ std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& file
     FitOptions o = base;
     o.detection_limit = t.detection_limit_rel();
     if (o.xmin > 0 && o.xmin < o.detection_limit)
-      throw Error::parameter("FitOptions", "xmin", o.xmin,
-                             fmt::format("xmin >= the detection limit {:.17g} (relative to m0) of '{}'",
-                                         o.detection_limit, path.string()));
+      throw Error::parameter(
+          "FitOptions", "xmin", o.xmin,
+          fmt::format("xmin >= the detection limit {:.17g} (relative to m0) of '{}'",
+                      o.detection_limit, path.string()));
     fits.push_back(fit_dataset(t.mass_rel, path.stem().string(), o));
     if (values) values->push_back(t.mass_rel);
   }
@@ -46,7 +48,8 @@ std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) :
 }  // namespace
 
 std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
-  if (c.files.empty()) throw Error::parameter("FitCommand", "files", "(none)", "at least one table");
+  if (c.files.empty())
+    throw Error::parameter("FitCommand", "files", "(none)", "at least one table");
   std::vector<std::vector<double>> values;
   std::vector<DatasetFit> fits = fit_files(c.files, c.options, &values);
   std::string text;
@@ -54,8 +57,8 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
   if (c.pool) {
     for (Model m : {Model::powerlaw, Model::truncated}) {
       ModelFit p = fit_pooled(fits, values, m);
-      text += fmt::format("pooled {}: {} tau = {} ± {} from {} points ({})\n", to_string(m), to_string(p.status),
-                          num(p.tau), num(p.tau_err), p.n_tail, p.message);
+      text += fmt::format("pooled {}: {} tau = {} ± {} from {} points ({})\n", to_string(m),
+                          to_string(p.status), num(p.tau), num(p.tau_err), p.n_tail, p.message);
     }
   }
   if (!c.csv.empty()) {
@@ -75,7 +78,13 @@ ExponentDifference exponent_difference(const DatasetFit& a, const DatasetFit& b)
   r.b = b.dataset;
   const ModelFit* fa = a.chosen_fit();
   const ModelFit* fb = b.chosen_fit();
-  if (!fa || !fb) { r.p = NAN; r.z = NAN; r.diff = NAN; r.err = NAN; return r; }
+  if (!fa || !fb) {
+    r.p = NAN;
+    r.z = NAN;
+    r.diff = NAN;
+    r.err = NAN;
+    return r;
+  }
   // The bootstrap error includes the xmin choice; the Fisher error is used without bootstrap.
   double ea = std::isfinite(fa->boot_err) ? fa->boot_err : fa->tau_err;
   double eb = std::isfinite(fb->boot_err) ? fb->boot_err : fb->tau_err;
@@ -88,41 +97,59 @@ ExponentDifference exponent_difference(const DatasetFit& a, const DatasetFit& b)
 
 std::string run_compare(const CompareCommand& c, std::vector<DatasetFit>* out_fits) {
   if (c.files.size() < 2)
-    throw Error::parameter("CompareCommand", "files", std::to_string(c.files.size()), "at least two tables to compare");
-  if (c.out_dir.empty()) throw Error::parameter("CompareCommand", "out_dir", "(empty)", "an output folder (--out DIR)");
+    throw Error::parameter("CompareCommand", "files", std::to_string(c.files.size()),
+                           "at least two tables to compare");
+  if (c.out_dir.empty())
+    throw Error::parameter("CompareCommand", "out_dir", "(empty)", "an output folder (--out DIR)");
   std::vector<DatasetFit> fits = fit_files(c.files, c.options, nullptr);
   std::filesystem::create_directories(c.out_dir);
-  std::string md = "# fragfit compare\n\nThe identical pipeline on each table (chosen model, exponent with its Fisher error "
-                   "and, with --bootstrap, the 95 % bootstrap interval of the whole procedure).\n\n";
-  md += "| dataset | n | model | tau | ± Fisher | 95 % CI | xmin | xmax | n_tail | GoF p | binned LSQ tau | verdict |\n";
+  std::string md =
+      "# fragfit compare\n\nThe identical pipeline on each table (chosen model, exponent with its "
+      "Fisher error "
+      "and, with --bootstrap, the 95 % bootstrap interval of the whole procedure).\n\n";
+  md +=
+      "| dataset | n | model | tau | ± Fisher | 95 % CI | xmin | xmax | n_tail | GoF p | binned "
+      "LSQ tau | verdict |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::string csv = "dataset,n,model,tau,tau_err,ci_low,ci_high,boot_err,xmin,xmax,n_tail,p_value,binned_tau,binned_tau_err,seconds\n";
+  std::string csv =
+      "dataset,n,model,tau,tau_err,ci_low,ci_high,boot_err,xmin,xmax,n_tail,p_value,binned_tau,"
+      "binned_tau_err,seconds\n";
   for (const auto& d : fits) {
     const ModelFit* f = d.chosen_fit();
-    std::string ci = f && std::isfinite(f->ci_low) ? fmt::format("[{:.4g}, {:.4g}]", f->ci_low, f->ci_high) : "-";
-    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", d.dataset, d.n,
-                      f ? to_string(f->model) : "none", f ? num(f->tau) : "-", f ? num(f->tau_err) : "-", ci,
-                      f ? num(f->xmin) : "-", f ? num(f->xmax) : "-", f ? fmt::format("{}", f->n_tail) : "-",
-                      f ? num(f->p_value) : "-", d.binned_fit.ok ? num(d.binned_fit.tau) : "-", d.verdict);
+    std::string ci = f && std::isfinite(f->ci_low)
+                         ? fmt::format("[{:.4g}, {:.4g}]", f->ci_low, f->ci_high)
+                         : "-";
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", d.dataset,
+                      d.n, f ? to_string(f->model) : "none", f ? num(f->tau) : "-",
+                      f ? num(f->tau_err) : "-", ci, f ? num(f->xmin) : "-", f ? num(f->xmax) : "-",
+                      f ? fmt::format("{}", f->n_tail) : "-", f ? num(f->p_value) : "-",
+                      d.binned_fit.ok ? num(d.binned_fit.tau) : "-", d.verdict);
     auto v = [](double x) { return std::isnan(x) ? std::string() : fmt::format("{:.10g}", x); };
-    csv += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", d.dataset, d.n, f ? to_string(f->model) : "none",
-                       f ? v(f->tau) : "", f ? v(f->tau_err) : "", f ? v(f->ci_low) : "", f ? v(f->ci_high) : "",
-                       f ? v(f->boot_err) : "", f ? v(f->xmin) : "", f ? v(f->xmax) : "", f ? v(f->n_tail) : "",
-                       f ? v(f->p_value) : "", v(d.binned_fit.tau), v(d.binned_fit.tau_err), v(d.seconds));
+    csv += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", d.dataset, d.n,
+                       f ? to_string(f->model) : "none", f ? v(f->tau) : "", f ? v(f->tau_err) : "",
+                       f ? v(f->ci_low) : "", f ? v(f->ci_high) : "", f ? v(f->boot_err) : "",
+                       f ? v(f->xmin) : "", f ? v(f->xmax) : "", f ? v(f->n_tail) : "",
+                       f ? v(f->p_value) : "", v(d.binned_fit.tau), v(d.binned_fit.tau_err),
+                       v(d.seconds));
   }
-  md += "\n## Do the exponents differ?\n\nz = (tau_a - tau_b) / sqrt(e_a^2 + e_b^2), e = bootstrap error when computed, else Fisher; "
-        "p = erfc(|z| / sqrt 2).\n\n| a | b | tau_a - tau_b | error | z | p | differ at 5 %? |\n|---|---|---|---|---|---|---|\n";
+  md +=
+      "\n## Do the exponents differ?\n\nz = (tau_a - tau_b) / sqrt(e_a^2 + e_b^2), e = bootstrap "
+      "error when computed, else Fisher; "
+      "p = erfc(|z| / sqrt 2).\n\n| a | b | tau_a - tau_b | error | z | p | differ at 5 %? "
+      "|\n|---|---|---|---|---|---|---|\n";
   csv += "\n";
   std::string pairs = "a,b,diff,err,z,p\n";
   for (std::size_t i = 0; i < fits.size(); ++i)
     for (std::size_t j = i + 1; j < fits.size(); ++j) {
       ExponentDifference e = exponent_difference(fits[i], fits[j]);
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", e.a, e.b, num(e.diff), num(e.err), num(e.z), num(e.p),
-                        std::isfinite(e.p) ? (e.p < 0.05 ? "yes" : "no") : "-");
-      pairs += fmt::format("\"{}\",\"{}\",{:.10g},{:.10g},{:.10g},{:.10g}\n", e.a, e.b, e.diff, e.err, e.z, e.p);
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", e.a, e.b, num(e.diff), num(e.err),
+                        num(e.z), num(e.p), std::isfinite(e.p) ? (e.p < 0.05 ? "yes" : "no") : "-");
+      pairs += fmt::format("\"{}\",\"{}\",{:.10g},{:.10g},{:.10g},{:.10g}\n", e.a, e.b, e.diff,
+                           e.err, e.z, e.p);
     }
   std::string plots;
-  for (const char* name : {"compare.png", "compare.svg"}) plots += plot_distributions(fits, c.out_dir / name).message + "\n";
+  for (const char* name : {"compare.png", "compare.svg"})
+    plots += plot_distributions(fits, c.out_dir / name).message + "\n";
   md += "\n![F(m) of all tables with their fits](compare.png)\n";
   write_text(c.out_dir / "compare.csv", csv.substr(0, csv.size() - 1));
   write_text(c.out_dir / "compare_pairs.csv", pairs);
@@ -133,9 +160,10 @@ std::string run_compare(const CompareCommand& c, std::vector<DatasetFit>* out_fi
 
 void run_generate(const GeneratorSpec& spec, const std::filesystem::path& out) {
   std::vector<double> v = generate(spec);
-  std::string config = fmt::format("kind={} discrete={} n={} tau={} xmin={} xmax={} lambda={} mu={} sigma={} seed={}",
-                                   spec.kind, spec.discrete, spec.n, spec.tau, spec.xmin, spec.xmax, spec.lambda,
-                                   spec.mu, spec.sigma, spec.seed);
+  std::string config = fmt::format(
+      "kind={} discrete={} n={} tau={} xmin={} xmax={} lambda={} mu={} sigma={} seed={}", spec.kind,
+      spec.discrete, spec.n, spec.tau, spec.xmin, spec.xmax, spec.lambda, spec.mu, spec.sigma,
+      spec.seed);
   std::string ext = out.extension().string();
   if (ext == ".h5" || ext == ".hdf5" || ext == ".csv") {
     FragmentTable t;
@@ -146,8 +174,10 @@ void run_generate(const GeneratorSpec& spec, const std::filesystem::path& out) {
     t.m0 = 1.0;
     t.program = "fragfit generate";
     t.configuration = config;
-    if (ext == ".csv") write_table_csv(t, out);
-    else write_table_hdf5(t, out);
+    if (ext == ".csv")
+      write_table_csv(t, out);
+    else
+      write_table_hdf5(t, out);
     return;
   }
   std::string text = "# fragfit generate: " + config + "\n# m0: 1\n";

@@ -1,14 +1,14 @@
 // Continuous maximum-likelihood estimators (see estimators.hpp for the sources).
-#include "fragkit/error.hpp"
-#include "fragkit/fit/estimators.hpp"
-#include "numeric.hpp"
-
 #include <fmt/format.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_sf_gamma.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/estimators.hpp"
+#include "numeric.hpp"
 
 namespace fragkit::fit {
 
@@ -17,9 +17,12 @@ using detail::Stopwatch;
 
 const char* to_string(Model m) {
   switch (m) {
-    case Model::powerlaw: return "powerlaw";
-    case Model::truncated: return "truncated";
-    case Model::cutoff: return "cutoff";
+    case Model::powerlaw:
+      return "powerlaw";
+    case Model::truncated:
+      return "truncated";
+    case Model::cutoff:
+      return "cutoff";
   }
   return "?";
 }
@@ -33,10 +36,14 @@ Model parse_model(const std::string& name, const char* owner) {
 
 const char* to_string(FitStatus s) {
   switch (s) {
-    case FitStatus::ok: return "ok";
-    case FitStatus::not_applicable: return "not_applicable";
-    case FitStatus::unusable: return "unusable";
-    case FitStatus::failed: return "failed";
+    case FitStatus::ok:
+      return "ok";
+    case FitStatus::not_applicable:
+      return "not_applicable";
+    case FitStatus::unusable:
+      return "unusable";
+    case FitStatus::failed:
+      return "failed";
   }
   return "?";
 }
@@ -188,7 +195,9 @@ ModelFit fit_cutoff(const Sample& s, double xmin) {
   bool mu_edge = false;
   if (!detail::minimize_grid(profile, std::log(kMuLo), std::log(kMuHi), 40, lmu, mu_edge)) {
     f.status = FitStatus::failed;
-    f.message = "the cutoff likelihood is not finite anywhere in tau in [-5, 10], lambda xmin in [1e-12, 500]";
+    f.message =
+        "the cutoff likelihood is not finite anywhere in tau in [-5, 10], lambda xmin in [1e-12, "
+        "500]";
     return f;
   }
   double tau = profile_tau(std::exp(lmu), tau_edge);
@@ -200,10 +209,15 @@ ModelFit fit_cutoff(const Sample& s, double xmin) {
   }
   double mu = std::exp(lmu);
   std::string bound;
-  if (mu_edge && lmu < 0) bound = "lambda at its lower bound 1e-12/xmin (no cutoff detectable)";
-  else if (mu_edge) bound = "lambda at its upper bound 500/xmin (cutoff at xmin)";
+  if (mu_edge && lmu < 0)
+    bound = "lambda at its lower bound 1e-12/xmin (no cutoff detectable)";
+  else if (mu_edge)
+    bound = "lambda at its upper bound 500/xmin (cutoff at xmin)";
   if (tau_edge) bound = fmt::format("tau at its bound {:.4g}", tau);
-  if (!bound.empty()) { f.at_bound = true; f.message = bound; }
+  if (!bound.empty()) {
+    f.at_bound = true;
+    f.message = bound;
+  }
   f.tau = tau;
   f.lambda = mu / xmin;
   f.log_norm = std::log(xmin) + log_j(tau, mu);
@@ -215,13 +229,13 @@ ModelFit fit_cutoff(const Sample& s, double xmin) {
   double a11 = (lj(tau + ht, mu) - 2 * c + lj(tau - ht, mu)) / (ht * ht);
   double a22 = (lj(tau, mu + hm) - 2 * c + lj(tau, mu - hm)) / (hm * hm);
   double a12 = (lj(tau + ht, mu + hm) - lj(tau + ht, mu - hm) - lj(tau - ht, mu + hm) +
-                lj(tau - ht, mu - hm)) / (4 * ht * hm);
+                lj(tau - ht, mu - hm)) /
+               (4 * ht * hm);
   double det = a11 * a22 - a12 * a12;
   if (det > 0 && std::isfinite(det)) {
     f.tau_err = std::sqrt(a22 / (det * r.n));
     f.lambda_err = std::sqrt(a11 / (det * r.n)) / xmin;
-  }
-  else if (a11 > 0 && std::isfinite(a11)) {
+  } else if (a11 > 0 && std::isfinite(a11)) {
     f.tau_err = 1 / std::sqrt(a11 * r.n);  // lambda on its bound: the error of tau at fixed lambda
   }
   f.status = FitStatus::ok;
@@ -238,8 +252,10 @@ struct ContinuousCdf {
   double cdf(double x) const {
     double u = std::log(x / f.xmin);
     switch (f.model) {
-      case Model::powerlaw: return -std::expm1((1 - f.tau) * u);
-      case Model::truncated: return detail::cdf_u_bounded(1 - f.tau, u, std::log(f.xmax / f.xmin));
+      case Model::powerlaw:
+        return -std::expm1((1 - f.tau) * u);
+      case Model::truncated:
+        return detail::cdf_u_bounded(1 - f.tau, u, std::log(f.xmax / f.xmin));
       case Model::cutoff: {
         double mu = f.lambda * f.xmin;
         double g0 = detail::gamma_upper(1 - f.tau, mu);
@@ -287,10 +303,12 @@ double log_likelihood(const Sample& s, const ModelFit& f) {
 ModelFit fit_model(const Sample& s, Model m, double xmin, double xmax) {
   bool disc = s.lattice_unit > 0;
   switch (m) {
-    case Model::powerlaw: return disc ? fit_powerlaw_discrete(s, xmin) : fit_powerlaw(s, xmin);
+    case Model::powerlaw:
+      return disc ? fit_powerlaw_discrete(s, xmin) : fit_powerlaw(s, xmin);
     case Model::truncated:
       return disc ? fit_truncated_discrete(s, xmin, xmax) : fit_truncated(s, xmin, xmax);
-    case Model::cutoff: return disc ? fit_cutoff_discrete(s, xmin) : fit_cutoff(s, xmin);
+    case Model::cutoff:
+      return disc ? fit_cutoff_discrete(s, xmin) : fit_cutoff(s, xmin);
   }
   return {};
 }

@@ -1,10 +1,6 @@
 // Discrete maximum-likelihood estimators for k = x / lattice_unit: Hurwitz-zeta
 // normalisation (Clauset et al. 2009, Eq. (3.5)); bounded and cutoff variants by direct
 // summation with a midpoint-integral tail.
-#include "fragkit/error.hpp"
-#include "fragkit/fit/estimators.hpp"
-#include "numeric.hpp"
-
 #include <fmt/format.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_sf_gamma.h>
@@ -13,6 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/estimators.hpp"
+#include "numeric.hpp"
 
 namespace fragkit::fit {
 
@@ -57,8 +57,9 @@ double log_z(double tau, double lam, double kmin, double kmax) {
     if (lam > 0 && lam * k > 2 * tau && term < 1e-17 * sum * geo) return std::log(sum) + t0;
   }
   if (last < kmax) {
-    // Euler-Maclaurin: Σ_{k=K}^{M} f(k) = ∫_K^M f + (f(K) + f(M))/2 + (f'(M) - f'(K))/12 + O(f''' / 720),
-    // f(x) = x^-tau e^(-lam x), f' = -f (tau/x + lam); K = last + 1, M = kmax (f(M) = 0 at inf).
+    // Euler-Maclaurin: Σ_{k=K}^{M} f(k) = ∫_K^M f + (f(K) + f(M))/2 + (f'(M) - f'(K))/12 + O(f''' /
+    // 720), f(x) = x^-tau e^(-lam x), f' = -f (tau/x + lam); K = last + 1, M = kmax (f(M) = 0 at
+    // inf).
     double K = last + 1;
     auto fx = [&](double x) { return std::exp(-tau * std::log(x) - lam * x); };
     double rest = tail_integral(tau, lam, K, kmax);
@@ -104,7 +105,8 @@ ModelFit begin(Model m, double xmin, double xmax) {
 
 void require_lattice(const Sample& s, const char* who) {
   if (!(s.lattice_unit > 0))
-    throw Error::parameter(who, "lattice_unit", s.lattice_unit, "> 0 (integer data) for a discrete fit");
+    throw Error::parameter(who, "lattice_unit", s.lattice_unit,
+                           "> 0 (integer data) for a discrete fit");
 }
 
 // 1D fit of tau for lam = 0 on [kmin, kmax]: coarse scan then Brent.
@@ -137,7 +139,8 @@ ModelFit fit_1d(const Sample& s, Model m, double xmin, double xmax, double tau_l
   }
   double lz = log_z(tau, 0, t.kmin, kmax);
   double dh = 1e-4;
-  double var = (log_z(tau + dh, 0, t.kmin, kmax) - 2 * lz + log_z(tau - dh, 0, t.kmin, kmax)) / (dh * dh);
+  double var =
+      (log_z(tau + dh, 0, t.kmin, kmax) - 2 * lz + log_z(tau - dh, 0, t.kmin, kmax)) / (dh * dh);
   f.tau = tau;
   f.tau_err = var > 0 ? 1 / std::sqrt(t.n * var) : NAN;  // σ = 1/sqrt(n Var_tau(ln k))
   // ln p(k) = -tau ln k - ln Z = -tau ln(x/xmin) - [ln Z + tau ln(xmin/u)]
@@ -206,20 +209,28 @@ ModelFit fit_cutoff_discrete(const Sample& s, double xmin) {
     f.message = "the profile likelihood of the discrete cutoff model has no finite minimum";
     return f;
   }
-  if (mu_edge) { f.at_bound = true; f.message = lmu < 0 ? "lambda at its lower bound (no cutoff detectable)" : "lambda at its upper bound (cutoff at xmin)"; }
-  if (tau_edge) { f.at_bound = true; f.message = fmt::format("tau at its bound {:.4g}", tau); }
+  if (mu_edge) {
+    f.at_bound = true;
+    f.message = lmu < 0 ? "lambda at its lower bound (no cutoff detectable)"
+                        : "lambda at its upper bound (cutoff at xmin)";
+  }
+  if (tau_edge) {
+    f.at_bound = true;
+    f.message = fmt::format("tau at its bound {:.4g}", tau);
+  }
   double lz = log_z(tau, lam, t.kmin, INFINITY);
   double ht = 1e-4, hl = 1e-4 * lam;
   auto L = [&](double a, double b) { return log_z(a, b, t.kmin, INFINITY); };
   double a11 = (L(tau + ht, lam) - 2 * lz + L(tau - ht, lam)) / (ht * ht);
   double a22 = (L(tau, lam + hl) - 2 * lz + L(tau, lam - hl)) / (hl * hl);
-  double a12 = (L(tau + ht, lam + hl) - L(tau + ht, lam - hl) - L(tau - ht, lam + hl) + L(tau - ht, lam - hl)) / (4 * ht * hl);
+  double a12 = (L(tau + ht, lam + hl) - L(tau + ht, lam - hl) - L(tau - ht, lam + hl) +
+                L(tau - ht, lam - hl)) /
+               (4 * ht * hl);
   double det = a11 * a22 - a12 * a12;
   if (det > 0 && std::isfinite(det)) {
     f.tau_err = std::sqrt(a22 / (det * t.n));
     f.lambda_err = std::sqrt(a11 / (det * t.n)) / s.lattice_unit;
-  }
-  else if (a11 > 0 && std::isfinite(a11)) {
+  } else if (a11 > 0 && std::isfinite(a11)) {
     f.tau_err = 1 / std::sqrt(a11 * t.n);  // lambda on its bound: the error of tau at fixed lambda
   }
   f.tau = tau;
@@ -248,7 +259,10 @@ double ks_distance_discrete(const Sample& s, const ModelFit& f) {
   if (ktop - kmin <= 2e6) {
     for (double k = kmin; k <= ktop && i < hi; k += 1) {
       F += std::exp(-f.tau * std::log(k) - lam * k - lz);
-      if (std::round(s.value[i] / u) == k) { c += s.count[i]; ++i; }
+      if (std::round(s.value[i] / u) == k) {
+        c += s.count[i];
+        ++i;
+      }
       d = std::max(d, std::abs(c / n - F));
     }
     return d;
@@ -259,7 +273,8 @@ double ks_distance_discrete(const Sample& s, const ModelFit& f) {
   for (; i < hi; ++i) {
     double k = std::round(s.value[i] / u);
     gsl_sf_result zk, zk1;
-    if (gsl_sf_hzeta_e(f.tau, k, &zk) != GSL_SUCCESS || gsl_sf_hzeta_e(f.tau, k + 1, &zk1) != GSL_SUCCESS)
+    if (gsl_sf_hzeta_e(f.tau, k, &zk) != GSL_SUCCESS ||
+        gsl_sf_hzeta_e(f.tau, k + 1, &zk1) != GSL_SUCCESS)
       return NAN;
     d = std::max(d, std::abs(c / n - (1 - zk.val / z0.val)));  // just below k
     c += s.count[i];

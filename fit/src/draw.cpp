@@ -1,13 +1,13 @@
 #include "draw.hpp"
 
-#include "numeric.hpp"
-
 #include <gsl/gsl_randist.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <vector>
+
+#include "numeric.hpp"
 
 namespace fragkit::fit::detail {
 
@@ -31,9 +31,12 @@ double draw_pure(double tau, double xmin, gsl_rng* r) {
 
 double draw_bounded(double tau, double a, double b, gsl_rng* r) {
   double L = std::log(b / a), s = 1 - tau, U = uniform_pos(r), u;
-  if (std::abs(s * L) < 1e-10) u = U * L;
-  else if (s > 0) u = L + std::log(U + (1 - U) * std::exp(-s * L)) / s;
-  else u = std::log1p(U * std::expm1(s * L)) / s;
+  if (std::abs(s * L) < 1e-10)
+    u = U * L;
+  else if (s > 0)
+    u = L + std::log(U + (1 - U) * std::exp(-s * L)) / s;
+  else
+    u = std::log1p(U * std::expm1(s * L)) / s;
   return a * std::exp(u);
 }
 
@@ -79,10 +82,14 @@ double draw_discrete_table(double tau, double lam, double kmin, double kmax, gsl
       cdf.push_back(c);
     }
     for (double& v : cdf) v /= c;
-    key[0] = tau; key[1] = lam; key[2] = kmin; key[3] = kmax;
+    key[0] = tau;
+    key[1] = lam;
+    key[2] = kmin;
+    key[3] = kmax;
   }
   double U = uniform_pos(r);
-  std::size_t i = static_cast<std::size_t>(std::lower_bound(cdf.begin(), cdf.end(), U) - cdf.begin());
+  std::size_t i =
+      static_cast<std::size_t>(std::lower_bound(cdf.begin(), cdf.end(), U) - cdf.begin());
   if (i >= cdf.size()) i = cdf.size() - 1;
   return kmin + static_cast<double>(i);
 }
@@ -107,21 +114,26 @@ double draw_discrete_cutoff(double tau, double lam, double kmin, gsl_rng* r) {
 double draw(const ModelFit& f, double unit, gsl_rng* rng) {
   if (!f.discrete) {
     switch (f.model) {
-      case Model::powerlaw: return draw_pure(f.tau, f.xmin, rng);
-      case Model::truncated: return draw_bounded(f.tau, f.xmin, f.xmax, rng);
-      case Model::cutoff: return draw_cutoff(f.tau, f.lambda, f.xmin, rng);
+      case Model::powerlaw:
+        return draw_pure(f.tau, f.xmin, rng);
+      case Model::truncated:
+        return draw_bounded(f.tau, f.xmin, f.xmax, rng);
+      case Model::cutoff:
+        return draw_cutoff(f.tau, f.lambda, f.xmin, rng);
     }
     return NAN;
   }
   double kmin = std::max(1.0, std::ceil(f.xmin / unit - 1e-9));
   switch (f.model) {
-    case Model::powerlaw: return unit * draw_discrete_pure(f.tau, kmin, rng);
+    case Model::powerlaw:
+      return unit * draw_discrete_pure(f.tau, kmin, rng);
     case Model::truncated: {
       double kmax = std::floor(f.xmax / unit + 1e-9);
       if (kmax - kmin > 2e6) return NAN;
       return unit * draw_discrete_table(f.tau, 0, kmin, kmax, rng);
     }
-    case Model::cutoff: return unit * draw_discrete_cutoff(f.tau, f.lambda * unit, kmin, rng);
+    case Model::cutoff:
+      return unit * draw_discrete_cutoff(f.tau, f.lambda * unit, kmin, rng);
   }
   return NAN;
 }

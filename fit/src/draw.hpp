@@ -1,9 +1,9 @@
 // Private: draws from fitted or specified models with a caller-owned GSL generator.
 #pragma once
 
-#include "fragkit/fit/model.hpp"
-
 #include <gsl/gsl_rng.h>
+
+#include "fragkit/fit/model.hpp"
 
 namespace fragkit::fit::detail {
 
@@ -19,6 +19,7 @@ class Rng {
   Rng(const Rng&) = delete;
   Rng& operator=(const Rng&) = delete;
   gsl_rng* get() const { return r_; }
+
  private:
   gsl_rng* r_;
 };

@@ -49,17 +49,23 @@ double gamma_upper(double a, double x) {
   if (std::abs(b) < 1e-12) b = 0;
   for (int j = k - 1; j >= 0; --j) {
     double aj = a + j;
-    if (std::abs(aj) < 1e-12) { if (gsl_sf_expint_E1_e(x, &r) != GSL_SUCCESS) return NAN; g = r.val; continue; }
+    if (std::abs(aj) < 1e-12) {
+      if (gsl_sf_expint_E1_e(x, &r) != GSL_SUCCESS) return NAN;
+      g = r.val;
+      continue;
+    }
     g = (g - std::exp(aj * std::log(x) - x)) / aj;
   }
   return g;
 }
 
 namespace {
-double call1(double x, void* p) { return (*static_cast<const std::function<double(double)>*>(p))(x); }
+double call1(double x, void* p) {
+  return (*static_cast<const std::function<double(double)>*>(p))(x);
+}
 double call2(const gsl_vector* v, void* p) {
   return (*static_cast<const std::function<double(double, double)>*>(p))(gsl_vector_get(v, 0),
-                                                                            gsl_vector_get(v, 1));
+                                                                         gsl_vector_get(v, 1));
 }
 }  // namespace
 
@@ -70,7 +76,10 @@ bool brent_root(const std::function<double(double)>& f, double lo, double hi, do
   bool ok = gsl_root_fsolver_set(solver, &F, lo, hi) == GSL_SUCCESS;
   int status = GSL_CONTINUE;
   for (int it = 0; ok && status == GSL_CONTINUE && it < 200; ++it) {
-    if (gsl_root_fsolver_iterate(solver) != GSL_SUCCESS) { ok = false; break; }
+    if (gsl_root_fsolver_iterate(solver) != GSL_SUCCESS) {
+      ok = false;
+      break;
+    }
     status = gsl_root_test_interval(gsl_root_fsolver_x_lower(solver),
                                     gsl_root_fsolver_x_upper(solver), 1e-13, 1e-12);
   }
@@ -87,7 +96,10 @@ bool brent_min(const std::function<double(double)>& f, double lo, double guess, 
   bool ok = gsl_min_fminimizer_set(m, &F, guess, lo, hi) == GSL_SUCCESS;
   int status = GSL_CONTINUE;
   for (int it = 0; ok && status == GSL_CONTINUE && it < 200; ++it) {
-    if (gsl_min_fminimizer_iterate(m) != GSL_SUCCESS) { ok = false; break; }
+    if (gsl_min_fminimizer_iterate(m) != GSL_SUCCESS) {
+      ok = false;
+      break;
+    }
     status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(m), gsl_min_fminimizer_x_upper(m),
                                    1e-7, 1e-7);  // a minimum is resolvable to ~sqrt(eps) only
   }
@@ -96,13 +108,16 @@ bool brent_min(const std::function<double(double)>& f, double lo, double guess, 
   return ok && status == GSL_SUCCESS;
 }
 
-bool minimize_grid(const std::function<double(double)>& f, double lo, double hi, int n,
-                   double& x, bool& edge) {
+bool minimize_grid(const std::function<double(double)>& f, double lo, double hi, int n, double& x,
+                   bool& edge) {
   double best = INFINITY;
   int ib = -1;
   for (int i = 0; i <= n; ++i) {
     double v = f(lo + (hi - lo) * i / n);
-    if (v < best) { best = v; ib = i; }
+    if (v < best) {
+      best = v;
+      ib = i;
+    }
   }
   if (ib < 0 || !std::isfinite(best)) return false;
   double h = (hi - lo) / n;
@@ -118,8 +133,8 @@ bool minimize_grid(const std::function<double(double)>& f, double lo, double hi,
   return true;
 }
 
-bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, double& y,
-                    double dx, double dy, int& iterations) {
+bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, double& y, double dx,
+                    double dy, int& iterations) {
   gsl_multimin_function F{&call2, 2, const_cast<std::function<double(double, double)>*>(&f)};
   gsl_vector* start = gsl_vector_alloc(2);
   gsl_vector* step = gsl_vector_alloc(2);
@@ -127,8 +142,7 @@ bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, d
   gsl_vector_set(start, 1, y);
   gsl_vector_set(step, 0, dx);
   gsl_vector_set(step, 1, dy);
-  gsl_multimin_fminimizer* m =
-      gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, 2);
+  gsl_multimin_fminimizer* m = gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, 2);
   bool ok = m && gsl_multimin_fminimizer_set(m, &F, start, step) == GSL_SUCCESS;
   int status = GSL_CONTINUE;
   iterations = 0;

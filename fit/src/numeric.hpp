@@ -14,6 +14,7 @@ class Stopwatch {
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }
+
  private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
@@ -42,19 +43,19 @@ bool brent_min(const std::function<double(double)>& f, double lo, double guess, 
 /// Minimum of f on [lo, hi]: a grid of n + 1 points, then Brent around the best one.
 /// `edge` is set when the minimum is at an end of the interval (a bound was hit).
 /// Returns false when f is not finite anywhere on the grid.
-bool minimize_grid(const std::function<double(double)>& f, double lo, double hi, int n,
-                   double& x, bool& edge);
+bool minimize_grid(const std::function<double(double)>& f, double lo, double hi, int n, double& x,
+                   bool& edge);
 /// Nelder-Mead minimum of f in 2D from (x0, y0) with initial steps (dx, dy); false when
 /// not converged. `iterations` returns the number of iterations used.
-bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, double& y,
-                    double dx, double dy, int& iterations);
+bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, double& y, double dx,
+                    double dy, int& iterations);
 
 /// Sum over indices [lo, hi) of a sample's counts, counts*ln x, counts*x.
 struct RangeSums {
-  double n = 0;       ///< number of points
-  double sum_log = 0; ///< Σ ln x
-  double sum_log2 = 0;///< Σ (ln x)^2
-  double sum_x = 0;   ///< Σ x
+  double n = 0;         ///< number of points
+  double sum_log = 0;   ///< Σ ln x
+  double sum_log2 = 0;  ///< Σ (ln x)^2
+  double sum_x = 0;     ///< Σ x
 };
 
 }  // namespace fragkit::fit::detail

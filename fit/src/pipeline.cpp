@@ -1,14 +1,14 @@
 #include "fragkit/fit/pipeline.hpp"
 
-#include "fragkit/error.hpp"
-#include "fragkit/fit/estimators.hpp"
-#include "numeric.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/estimators.hpp"
+#include "numeric.hpp"
 
 namespace fragkit::fit {
 
@@ -18,7 +18,8 @@ ModelChoice parse_model_choice(const std::string& s) {
   if (s == "truncated") return ModelChoice::truncated;
   if (s == "cutoff") return ModelChoice::cutoff;
   if (s == "all") return ModelChoice::all;
-  throw Error::parameter("FitOptions", "model", "'" + s + "'", "one of auto, powerlaw, truncated, cutoff, all");
+  throw Error::parameter("FitOptions", "model", "'" + s + "'",
+                         "one of auto, powerlaw, truncated, cutoff, all");
 }
 
 namespace {
@@ -38,32 +39,46 @@ double parse_xmin(const std::string& s) {
 }
 
 void parse_xmax(const std::string& s, FitOptions& o) {
-  if (s == "auto") { o.xmax_mode = XmaxMode::auto_; return; }
-  if (s == "none") { o.xmax_mode = XmaxMode::none; return; }
+  if (s == "auto") {
+    o.xmax_mode = XmaxMode::auto_;
+    return;
+  }
+  if (s == "none") {
+    o.xmax_mode = XmaxMode::none;
+    return;
+  }
   double v;
   if (!parse_positive(s, v))
-    throw Error::parameter("FitOptions", "xmax", "'" + s + "'", "'auto', 'none' or a finite number > 0");
+    throw Error::parameter("FitOptions", "xmax", "'" + s + "'",
+                           "'auto', 'none' or a finite number > 0");
   o.xmax_mode = XmaxMode::value;
   o.xmax = v;
 }
 
 void FitOptions::validate() const {
   const char* w = "FitOptions";
-  if (!(xmin >= 0) || !std::isfinite(xmin)) throw Error::parameter(w, "xmin", xmin, "xmin > 0, or 0 for the KS scan");
+  if (!(xmin >= 0) || !std::isfinite(xmin))
+    throw Error::parameter(w, "xmin", xmin, "xmin > 0, or 0 for the KS scan");
   if (xmax_mode == XmaxMode::value && !(xmax > 0 && std::isfinite(xmax)))
     throw Error::parameter(w, "xmax", xmax, "a finite number > 0");
   if (xmax_mode == XmaxMode::value && xmin > 0 && !(xmax > xmin))
     throw Error::parameter(w, "xmax", xmax, fmt::format("xmax > xmin = {:.17g}", xmin));
   if (xmax_mode == XmaxMode::none && model == ModelChoice::truncated)
-    throw Error::parameter(w, "xmax", "none", "the truncated model needs an upper end (auto or a value)");
-  if (bootstrap > 1000000) throw Error::parameter(w, "bootstrap", std::to_string(bootstrap), "bootstrap <= 1000000");
+    throw Error::parameter(w, "xmax", "none",
+                           "the truncated model needs an upper end (auto or a value)");
+  if (bootstrap > 1000000)
+    throw Error::parameter(w, "bootstrap", std::to_string(bootstrap), "bootstrap <= 1000000");
   if (gof != std::numeric_limits<std::size_t>::max() && gof > 1000000)
     throw Error::parameter(w, "gof", std::to_string(gof), "gof <= 1000000");
-  if (threads < 1 || threads > 256) throw Error::parameter(w, "threads", std::to_string(threads), "1 <= threads <= 256");
+  if (threads < 1 || threads > 256)
+    throw Error::parameter(w, "threads", std::to_string(threads), "1 <= threads <= 256");
   if (!(detection_limit >= 0) || !std::isfinite(detection_limit))
-    throw Error::parameter(w, "detection_limit", detection_limit, "detection_limit >= 0 and finite");
+    throw Error::parameter(w, "detection_limit", detection_limit,
+                           "detection_limit >= 0 and finite");
   if (xmin > 0 && xmin < detection_limit)
-    throw Error::parameter(w, "xmin", xmin, fmt::format("xmin >= the detection limit {:.17g} of the table", detection_limit));
+    throw Error::parameter(
+        w, "xmin", xmin,
+        fmt::format("xmin >= the detection limit {:.17g} of the table", detection_limit));
   if (!(alpha > 0 && alpha < 1)) throw Error::parameter(w, "alpha", alpha, "0 < alpha < 1");
   if (!(bins_per_decade > 0 && bins_per_decade <= 1000))
     throw Error::parameter(w, "bins_per_decade", bins_per_decade, "0 < bins_per_decade <= 1000");
@@ -84,7 +99,8 @@ ModelFit run_model(const Sample& r, Model m, const FitOptions& o, const ScanOpti
       f.model = m;
       f.discrete = r.lattice_unit > 0;
       f.status = m == Model::powerlaw && scan.candidates > 0 && scan.guarded == scan.candidates
-                     ? FitStatus::not_applicable : FitStatus::unusable;
+                     ? FitStatus::not_applicable
+                     : FitStatus::unusable;
       f.message = scan.why_not;
       f.seconds = clock.seconds();
       return f;
@@ -124,7 +140,8 @@ std::string g(double v, int digits = 4) {
 
 }  // namespace
 
-DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& name, const FitOptions& o) {
+DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& name,
+                       const FitOptions& o) {
   o.validate();
   detail::Stopwatch clock;
   DatasetFit d;
@@ -137,9 +154,15 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
   }
   std::vector<Model> wanted;
   switch (o.model) {
-    case ModelChoice::powerlaw: wanted = {Model::powerlaw}; break;
-    case ModelChoice::truncated: wanted = {Model::truncated}; break;
-    case ModelChoice::cutoff: wanted = {Model::cutoff}; break;
+    case ModelChoice::powerlaw:
+      wanted = {Model::powerlaw};
+      break;
+    case ModelChoice::truncated:
+      wanted = {Model::truncated};
+      break;
+    case ModelChoice::cutoff:
+      wanted = {Model::cutoff};
+      break;
     default:
       wanted = {Model::powerlaw, Model::truncated, Model::cutoff};
       if (o.xmax_mode == XmaxMode::none) wanted = {Model::powerlaw, Model::cutoff};
@@ -163,18 +186,23 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     d.seconds = clock.seconds();
     return d;
   };
-  if (s.total < 10) return unusable_all(fmt::format("n = {} < 10 points: too few for a power-law fit", s.total));
+  if (s.total < 10)
+    return unusable_all(fmt::format("n = {} < 10 points: too few for a power-law fit", s.total));
   if (s.distinct() == 1)
-    return unusable_all(fmt::format("all {} values are equal ({:.6g}): no spread to fit", s.total, s.value[0]));
+    return unusable_all(
+        fmt::format("all {} values are equal ({:.6g}): no spread to fit", s.total, s.value[0]));
   if (s.distinct() < 3)
-    return unusable_all(fmt::format("only {} distinct values among {} points: too heavily tied to fit", s.distinct(), s.total));
+    return unusable_all(fmt::format(
+        "only {} distinct values among {} points: too heavily tied to fit", s.distinct(), s.total));
   if (!d.discrete && static_cast<double>(s.distinct()) < 0.5 * s.total)
-    d.warnings.push_back(fmt::format(
-        "heavy ties: {} distinct values among {} points (rounded data?); continuous estimates may be biased",
-        s.distinct(), s.total));
+    d.warnings.push_back(
+        fmt::format("heavy ties: {} distinct values among {} points (rounded data?); continuous "
+                    "estimates may be biased",
+                    s.distinct(), s.total));
   if (o.xmin > 0 && o.xmin > s.value.back())
-    throw Error::parameter("FitOptions", "xmin", o.xmin,
-                           fmt::format("xmin <= the largest value {:.17g} of '{}'", s.value.back(), name));
+    throw Error::parameter(
+        "FitOptions", "xmin", o.xmin,
+        fmt::format("xmin <= the largest value {:.17g} of '{}'", s.value.back(), name));
   ScanOptions sc = o.scan;
   sc.xmin_floor = std::max(sc.xmin_floor, o.detection_limit);
   sc.xmax = o.xmax_mode == XmaxMode::value ? o.xmax : INFINITY;
@@ -183,16 +211,24 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     return [&o, sc, m](const Sample& r) { return run_model(r, m, o, sc); };
   };
   auto index_of = [&](Model m) -> int {
-    for (std::size_t i = 0; i < d.models.size(); ++i) if (d.models[i].model == m) return static_cast<int>(i);
+    for (std::size_t i = 0; i < d.models.size(); ++i)
+      if (d.models[i].model == m) return static_cast<int>(i);
     return -1;
   };
   for (Model m : wanted) d.models.push_back(run_model(s, m, o, sc));
-  const ModelFit* pure = index_of(Model::powerlaw) >= 0 ? &d.models[static_cast<std::size_t>(index_of(Model::powerlaw))] : nullptr;
-  const ModelFit* trunc = index_of(Model::truncated) >= 0 ? &d.models[static_cast<std::size_t>(index_of(Model::truncated))] : nullptr;
-  const ModelFit* cut = index_of(Model::cutoff) >= 0 ? &d.models[static_cast<std::size_t>(index_of(Model::cutoff))] : nullptr;
+  const ModelFit* pure = index_of(Model::powerlaw) >= 0
+                             ? &d.models[static_cast<std::size_t>(index_of(Model::powerlaw))]
+                             : nullptr;
+  const ModelFit* trunc = index_of(Model::truncated) >= 0
+                              ? &d.models[static_cast<std::size_t>(index_of(Model::truncated))]
+                              : nullptr;
+  const ModelFit* cut = index_of(Model::cutoff) >= 0
+                            ? &d.models[static_cast<std::size_t>(index_of(Model::cutoff))]
+                            : nullptr;
 
   // --- tests between the models
-  if (pure && std::isfinite(pure->tau)) d.tests.upper_log_p = upper_end_log_p(*pure, s.value.back());
+  if (pure && std::isfinite(pure->tau))
+    d.tests.upper_log_p = upper_end_log_p(*pure, s.value.back());
   // Nested test on the cutoff model's tail: the pure law refitted at the same xmin.
   if (pure && cut && cut->usable()) {
     ModelFit pure_there = fit_model(s, Model::powerlaw, cut->xmin, INFINITY);
@@ -207,30 +243,40 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
   const double a = o.alpha;
   int chosen = -1;
   if (wanted.size() == 1) {
-    if (d.models[0].usable()) { chosen = 0; d.reason = "requested with --model"; }
+    if (d.models[0].usable()) {
+      chosen = 0;
+      d.reason = "requested with --model";
+    }
   } else if (pure && pure->usable()) {
     const NestedTest& t = d.tests.pure_vs_cutoff;
     if (cut && cut->usable() && t.ok && t.p < a) {
       chosen = index_of(Model::cutoff);
-      d.reason = fmt::format("an exponential cutoff improves the pure power law significantly "
-                             "(nested LR = {:.3g}, p = {:.2g} < {})", t.lr, t.p, a);
+      d.reason = fmt::format(
+          "an exponential cutoff improves the pure power law significantly "
+          "(nested LR = {:.3g}, p = {:.2g} < {})",
+          t.lr, t.p, a);
     } else {
       chosen = index_of(Model::powerlaw);
-      d.reason = fmt::format("pure power law: no significant cutoff (nested LR p = {}), largest value "
-                             "consistent with it (P = {})", g(t.p, 2), g(std::exp(d.tests.upper_log_p), 2));
+      d.reason = fmt::format(
+          "pure power law: no significant cutoff (nested LR p = {}), largest value "
+          "consistent with it (P = {})",
+          g(t.p, 2), g(std::exp(d.tests.upper_log_p), 2));
     }
   } else if (trunc && trunc->usable()) {
     const VuongTest& v = d.tests.truncated_vs_cutoff;
     std::string why_pure = pure ? pure->message : "not fitted";
     if (cut && cut->usable() && v.ok && v.R < 0 && v.p < a) {
       chosen = index_of(Model::cutoff);
-      d.reason = fmt::format("the pure power law does not apply ({}); Vuong prefers the exponential "
-                             "cutoff over the hard one (R = {:.3g}, p = {:.2g})", why_pure, v.R, v.p);
+      d.reason = fmt::format(
+          "the pure power law does not apply ({}); Vuong prefers the exponential "
+          "cutoff over the hard one (R = {:.3g}, p = {:.2g})",
+          why_pure, v.R, v.p);
     } else {
       chosen = index_of(Model::truncated);
-      d.reason = fmt::format("the pure power law does not apply ({}); a hard upper cutoff at xmax fits ({})", why_pure,
-                             v.ok ? fmt::format("Vuong vs exponential cutoff R = {:.3g}, p = {:.2g}", v.R, v.p)
-                                  : std::string("the cutoff model chose another xmin, so no Vuong test"));
+      d.reason = fmt::format(
+          "the pure power law does not apply ({}); a hard upper cutoff at xmax fits ({})", why_pure,
+          v.ok ? fmt::format("Vuong vs exponential cutoff R = {:.3g}, p = {:.2g}", v.R, v.p)
+               : std::string("the cutoff model chose another xmin, so no Vuong test"));
     }
   } else if (cut && cut->usable()) {
     chosen = index_of(Model::cutoff);
@@ -244,8 +290,12 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     LognormalFit ln = fit_lognormal(s, c->xmin, c->xmax);
     ExponentialFit ex = fit_exponential(s, c->xmin, c->xmax);
     auto lp = [c](double x) { return c->log_density(x); };
-    if (ln.ok) d.tests.vs_lognormal = vuong_test(s, c->xmin, c->xmax, lp, [&](double x) { return ln.log_density(x); }, "lognormal");
-    if (ex.ok) d.tests.vs_exponential = vuong_test(s, c->xmin, c->xmax, lp, [&](double x) { return ex.log_density(x); }, "exponential");
+    if (ln.ok)
+      d.tests.vs_lognormal = vuong_test(
+          s, c->xmin, c->xmax, lp, [&](double x) { return ln.log_density(x); }, "lognormal");
+    if (ex.ok)
+      d.tests.vs_exponential = vuong_test(
+          s, c->xmin, c->xmax, lp, [&](double x) { return ex.log_density(x); }, "exponential");
   }
 
   // --- bootstrap: the chosen model for auto, every usable model otherwise
@@ -256,7 +306,8 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     if (!w.empty()) d.warnings.push_back(w);
   }
   if (chosen >= 0) {
-    BootstrapOptions go{o.gof == std::numeric_limits<std::size_t>::max() ? o.bootstrap : o.gof, o.seed, o.threads};
+    BootstrapOptions go{o.gof == std::numeric_limits<std::size_t>::max() ? o.bootstrap : o.gof,
+                        o.seed, o.threads};
     ModelFit& cf = d.models[static_cast<std::size_t>(chosen)];
     std::string w = goodness_of_fit(s, procedure(cf.model), cf, go);
     if (!w.empty()) d.warnings.push_back(w);
@@ -266,13 +317,18 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
   // --- verdict
   std::vector<std::string> against;
   if (!c) {
-    if (wanted.size() == 1) against.push_back(fmt::format("{} {}: {}", to_string(wanted[0]), to_string(d.models[0].status), d.models[0].message));
-    else against.push_back("no model could be fitted");
+    if (wanted.size() == 1)
+      against.push_back(fmt::format("{} {}: {}", to_string(wanted[0]),
+                                    to_string(d.models[0].status), d.models[0].message));
+    else
+      against.push_back("no model could be fitted");
   } else {
     if (d.tests.vs_lognormal.ok && d.tests.vs_lognormal.R < 0 && d.tests.vs_lognormal.p < a)
-      against.push_back(fmt::format("a lognormal fits better (Vuong R = {:.3g}, p = {:.2g})", d.tests.vs_lognormal.R, d.tests.vs_lognormal.p));
+      against.push_back(fmt::format("a lognormal fits better (Vuong R = {:.3g}, p = {:.2g})",
+                                    d.tests.vs_lognormal.R, d.tests.vs_lognormal.p));
     if (d.tests.vs_exponential.ok && d.tests.vs_exponential.R < 0 && d.tests.vs_exponential.p < a)
-      against.push_back(fmt::format("an exponential fits better (Vuong R = {:.3g}, p = {:.2g})", d.tests.vs_exponential.R, d.tests.vs_exponential.p));
+      against.push_back(fmt::format("an exponential fits better (Vuong R = {:.3g}, p = {:.2g})",
+                                    d.tests.vs_exponential.R, d.tests.vs_exponential.p));
     if (std::isfinite(c->p_value) && c->p_value <= 0.1)
       against.push_back(fmt::format("goodness of fit p = {:.3g} <= 0.1", c->p_value));
   }
@@ -281,40 +337,52 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     d.verdict = "power law rejected: " + against[0];
     for (std::size_t i = 1; i < against.size(); ++i) d.verdict += "; " + against[i];
   } else {
-    d.verdict = fmt::format("{}{} with tau = {:.4g} ± {:.2g}", d.discrete ? "discrete " : "", to_string(c->model), c->tau, c->tau_err);
-    if (pure && !pure->usable() && c->model != Model::powerlaw) d.verdict += "; a pure power law does not apply";
+    d.verdict = fmt::format("{}{} with tau = {:.4g} ± {:.2g}", d.discrete ? "discrete " : "",
+                            to_string(c->model), c->tau, c->tau_err);
+    if (pure && !pure->usable() && c->model != Model::powerlaw)
+      d.verdict += "; a pure power law does not apply";
     else if (pure && c->model == Model::cutoff)
-      d.verdict += fmt::format("; the pure power law is rejected by the nested test (p = {:.2g})", d.tests.pure_vs_cutoff.p);
+      d.verdict += fmt::format("; the pure power law is rejected by the nested test (p = {:.2g})",
+                               d.tests.pure_vs_cutoff.p);
   }
 
   // --- literature slope over the chosen range
   d.binned = log_binned(s, o.bins_per_decade, o.detection_limit);
-  double lo = c ? c->xmin : s.value.front(), hi = c && std::isfinite(c->xmax) ? c->xmax : s.value.back();
+  double lo = c ? c->xmin : s.value.front(),
+         hi = c && std::isfinite(c->xmax) ? c->xmax : s.value.back();
   d.binned_fit = fit_binned(d.binned, lo, hi);
   d.seconds = clock.seconds();
   return d;
 }
 
-ModelFit fit_pooled(const std::vector<DatasetFit>& fits, const std::vector<std::vector<double>>& values, Model m) {
+ModelFit fit_pooled(const std::vector<DatasetFit>& fits,
+                    const std::vector<std::vector<double>>& values, Model m) {
   detail::Stopwatch clock;
   ModelFit f;
   f.model = m;
   if (fits.size() != values.size() || fits.empty())
-    throw Error::parameter("fit_pooled", "fits", std::to_string(fits.size()), "one fit per dataset, at least one");
+    throw Error::parameter("fit_pooled", "fits", std::to_string(fits.size()),
+                           "one fit per dataset, at least one");
   if (m == Model::cutoff) {
     f.message = "pooling is implemented for the powerlaw and truncated models";
     return f;
   }
   // Each dataset keeps its own range; the exponent is shared.
-  struct Part { double n, su, L; };
+  struct Part {
+    double n, su, L;
+  };
   std::vector<Part> parts;
   for (std::size_t k = 0; k < fits.size(); ++k) {
     const ModelFit* mf = nullptr;
-    for (const auto& x : fits[k].models) if (x.model == m && x.usable()) mf = &x;
+    for (const auto& x : fits[k].models)
+      if (x.model == m && x.usable()) mf = &x;
     if (!mf) continue;
     Part p{0, 0, std::isfinite(mf->xmax) ? std::log(mf->xmax / mf->xmin) : INFINITY};
     for (double x : values[k])
-      if (x >= mf->xmin && x <= mf->xmax) { p.n += 1; p.su += std::log(x / mf->xmin); }
+      if (x >= mf->xmin && x <= mf->xmax) {
+        p.n += 1;
+        p.su += std::log(x / mf->xmin);
+      }
     parts.push_back(p);
   }
   if (parts.empty()) {
@@ -323,18 +391,29 @@ ModelFit fit_pooled(const std::vector<DatasetFit>& fits, const std::vector<std::
     return f;
   }
   double n = 0, su = 0;
-  for (auto& p : parts) { n += p.n; su += p.su; }
+  for (auto& p : parts) {
+    n += p.n;
+    su += p.su;
+  }
   f.n_tail = n;
   if (m == Model::powerlaw) {
     f.tau = 1 + n / su;  // shared-exponent MLE: each dataset above its own xmin
     f.tau_err = (f.tau - 1) / std::sqrt(n);
   } else {
-    auto eq = [&](double s) { double r = 0; for (auto& p : parts) r += p.n * detail::mean_u_bounded(s, p.L) - p.su; return r; };
+    auto eq = [&](double s) {
+      double r = 0;
+      for (auto& p : parts) r += p.n * detail::mean_u_bounded(s, p.L) - p.su;
+      return r;
+    };
     double lo = -1, hi = 1;
     while (eq(lo) > 0 && lo > -1e4) lo *= 2;
     while (eq(hi) < 0 && hi < 1e4) hi *= 2;
     double s = 0;
-    if (!detail::brent_root(eq, lo, hi, s)) { f.status = FitStatus::failed; f.message = "Brent root failed"; return f; }
+    if (!detail::brent_root(eq, lo, hi, s)) {
+      f.status = FitStatus::failed;
+      f.message = "Brent root failed";
+      return f;
+    }
     double info = 0;
     for (auto& p : parts) info += p.n * detail::var_u_bounded(s, p.L);
     f.tau = 1 - s;
@@ -347,31 +426,49 @@ ModelFit fit_pooled(const std::vector<DatasetFit>& fits, const std::vector<std::
 }
 
 std::string format_report(const DatasetFit& d) {
-  std::string out = fmt::format("{}: n = {}{}, {:.3g} s\n", d.dataset, d.n,
-                                d.discrete ? fmt::format(", discrete (unit {:.6g})", d.lattice_unit) : ", continuous", d.seconds);
-  out += fmt::format("  {:<11} {:<14} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n", "model", "status", "tau",
-                     "±Fisher", "95% CI (bootstrap)", "xmin", "xmax", "n_tail", "KS", "p", "seconds");
+  std::string out = fmt::format(
+      "{}: n = {}{}, {:.3g} s\n", d.dataset, d.n,
+      d.discrete ? fmt::format(", discrete (unit {:.6g})", d.lattice_unit) : ", continuous",
+      d.seconds);
+  out += fmt::format("  {:<11} {:<14} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n",
+                     "model", "status", "tau", "±Fisher", "95% CI (bootstrap)", "xmin", "xmax",
+                     "n_tail", "KS", "p", "seconds");
   for (std::size_t i = 0; i < d.models.size(); ++i) {
     const ModelFit& f = d.models[i];
     bool ok = f.usable();
-    std::string ci = std::isfinite(f.ci_low) ? fmt::format("[{:.4g}, {:.4g}]", f.ci_low, f.ci_high) : "-";
-    out += fmt::format("  {:<11} {:<14} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n",
-                       std::string(to_string(f.model)) + (static_cast<int>(i) == d.chosen ? " *" : ""),
-                       to_string(f.status), ok ? g(f.tau) : "-", ok ? g(f.tau_err, 2) : "-", ci,
-                       ok ? g(f.xmin) : "-", ok ? g(f.xmax) : "-", ok ? g(f.n_tail, 7) : "-",
-                       ok ? g(f.ks, 3) : "-", g(f.p_value, 2), g(f.seconds + f.boot_seconds + f.gof_seconds, 2));
-    if (ok && f.model == Model::cutoff) out += fmt::format("  {:<11} lambda = {} ± {}\n", "", g(f.lambda), g(f.lambda_err, 2));
+    std::string ci =
+        std::isfinite(f.ci_low) ? fmt::format("[{:.4g}, {:.4g}]", f.ci_low, f.ci_high) : "-";
+    out += fmt::format(
+        "  {:<11} {:<14} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n",
+        std::string(to_string(f.model)) + (static_cast<int>(i) == d.chosen ? " *" : ""),
+        to_string(f.status), ok ? g(f.tau) : "-", ok ? g(f.tau_err, 2) : "-", ci,
+        ok ? g(f.xmin) : "-", ok ? g(f.xmax) : "-", ok ? g(f.n_tail, 7) : "-",
+        ok ? g(f.ks, 3) : "-", g(f.p_value, 2), g(f.seconds + f.boot_seconds + f.gof_seconds, 2));
+    if (ok && f.model == Model::cutoff)
+      out += fmt::format("  {:<11} lambda = {} ± {}\n", "", g(f.lambda), g(f.lambda_err, 2));
     if (!f.message.empty()) out += fmt::format("  {:<11} note: {}\n", "", f.message);
   }
   if (d.binned_fit.ok)
-    out += fmt::format("  binned LSQ (literature style): tau = {:.4g} ± {:.2g} over [{:.4g}, {:.4g}], {} bins\n",
-                       d.binned_fit.tau, d.binned_fit.tau_err, d.binned_fit.x_low, d.binned_fit.x_high, d.binned_fit.bins);
-  if (d.chosen >= 0) out += fmt::format("  chosen: {} - {}\n", to_string(d.models[static_cast<std::size_t>(d.chosen)].model), d.reason);
+    out += fmt::format(
+        "  binned LSQ (literature style): tau = {:.4g} ± {:.2g} over [{:.4g}, {:.4g}], {} bins\n",
+        d.binned_fit.tau, d.binned_fit.tau_err, d.binned_fit.x_low, d.binned_fit.x_high,
+        d.binned_fit.bins);
+  if (d.chosen >= 0)
+    out += fmt::format("  chosen: {} - {}\n",
+                       to_string(d.models[static_cast<std::size_t>(d.chosen)].model), d.reason);
   std::string tests;
-  if (d.tests.pure_vs_cutoff.ok) tests += fmt::format("pure vs cutoff LR = {:.3g} (p = {:.2g}); ", d.tests.pure_vs_cutoff.lr, d.tests.pure_vs_cutoff.p);
-  if (d.tests.truncated_vs_cutoff.ok) tests += fmt::format("truncated vs cutoff R = {:.3g} (p = {:.2g}); ", d.tests.truncated_vs_cutoff.R, d.tests.truncated_vs_cutoff.p);
-  if (d.tests.vs_lognormal.ok) tests += fmt::format("vs lognormal R = {:.3g} (p = {:.2g}); ", d.tests.vs_lognormal.R, d.tests.vs_lognormal.p);
-  if (d.tests.vs_exponential.ok) tests += fmt::format("vs exponential R = {:.3g} (p = {:.2g}); ", d.tests.vs_exponential.R, d.tests.vs_exponential.p);
+  if (d.tests.pure_vs_cutoff.ok)
+    tests += fmt::format("pure vs cutoff LR = {:.3g} (p = {:.2g}); ", d.tests.pure_vs_cutoff.lr,
+                         d.tests.pure_vs_cutoff.p);
+  if (d.tests.truncated_vs_cutoff.ok)
+    tests += fmt::format("truncated vs cutoff R = {:.3g} (p = {:.2g}); ",
+                         d.tests.truncated_vs_cutoff.R, d.tests.truncated_vs_cutoff.p);
+  if (d.tests.vs_lognormal.ok)
+    tests += fmt::format("vs lognormal R = {:.3g} (p = {:.2g}); ", d.tests.vs_lognormal.R,
+                         d.tests.vs_lognormal.p);
+  if (d.tests.vs_exponential.ok)
+    tests += fmt::format("vs exponential R = {:.3g} (p = {:.2g}); ", d.tests.vs_exponential.R,
+                         d.tests.vs_exponential.p);
   if (!tests.empty()) out += "  tests: " + tests.substr(0, tests.size() - 2) + "\n";
   out += "  verdict: " + d.verdict + "\n";
   for (const auto& w : d.warnings) out += "  warning: " + w + "\n";
@@ -391,7 +488,10 @@ std::string num(double v) {
 }
 std::string quoted(std::string s) {
   std::string q = "\"";
-  for (char ch : s) { if (ch == '"') q += '"'; q += ch; }
+  for (char ch : s) {
+    if (ch == '"') q += '"';
+    q += ch;
+  }
   return q + "\"";
 }
 }  // namespace
@@ -402,16 +502,18 @@ std::string csv_rows(const DatasetFit& d) {
     const ModelFit& f = d.models[i];
     bool ok = f.usable();
     auto v = [ok](double x) { return ok ? num(x) : std::string(); };
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", quoted(d.dataset),
-                       to_string(f.model), v(f.tau), v(f.tau_err), v(f.ci_low), v(f.ci_high), v(f.xmin), v(f.xmax),
-                       v(f.n_tail), v(f.ks), v(f.p_value), num(f.seconds), static_cast<int>(i) == d.chosen ? 1 : 0,
-                       f.discrete ? 1 : 0, to_string(f.status), ok && f.model == Model::cutoff ? num(f.lambda) : "",
-                       ok && f.model == Model::cutoff ? num(f.lambda_err) : "", v(f.boot_err), f.n_boot,
-                       num(f.boot_seconds), v(f.log_likelihood), quoted(f.message));
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                       quoted(d.dataset), to_string(f.model), v(f.tau), v(f.tau_err), v(f.ci_low),
+                       v(f.ci_high), v(f.xmin), v(f.xmax), v(f.n_tail), v(f.ks), v(f.p_value),
+                       num(f.seconds), static_cast<int>(i) == d.chosen ? 1 : 0, f.discrete ? 1 : 0,
+                       to_string(f.status), ok && f.model == Model::cutoff ? num(f.lambda) : "",
+                       ok && f.model == Model::cutoff ? num(f.lambda_err) : "", v(f.boot_err),
+                       f.n_boot, num(f.boot_seconds), v(f.log_likelihood), quoted(f.message));
   }
   const BinnedFit& b = d.binned_fit;
-  out += fmt::format("{},binned_lsq,{},{},,,{},{},,,,{},0,0,{},,,,0,0,,{}\n", quoted(d.dataset), num(b.tau), num(b.tau_err),
-                     num(b.x_low), num(b.x_high), num(b.seconds), b.ok ? "ok" : "unusable",
+  out += fmt::format("{},binned_lsq,{},{},,,{},{},,,,{},0,0,{},,,,0,0,,{}\n", quoted(d.dataset),
+                     num(b.tau), num(b.tau_err), num(b.x_low), num(b.x_high), num(b.seconds),
+                     b.ok ? "ok" : "unusable",
                      quoted(b.ok ? fmt::format("{} bins with >= 5 points", b.bins) : b.message));
   return out;
 }

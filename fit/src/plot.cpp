@@ -1,13 +1,13 @@
 #include "fragkit/fit/plot.hpp"
 
-#include "fragkit/atomic_output.hpp"
-#include "fragkit/error.hpp"
-
 #include <fmt/format.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
 
 namespace fragkit::fit {
 
@@ -23,7 +23,8 @@ std::string shell_quote(const std::string& s) {
 }
 }  // namespace
 
-PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::filesystem::path& image) {
+PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
+                              const std::filesystem::path& image) {
   PlotResult r;
   std::string ext = image.extension().string();
   if (ext != ".png" && ext != ".svg")
@@ -37,10 +38,14 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::fi
     for (const auto& d : fits) {
       f << "# " << d.dataset << ": binned F(m): m count F\n";
       for (std::size_t k = 0; k < d.binned.center.size(); ++k)
-        if (d.binned.count[k] > 0) f << fmt::format("{:.10g} {} {:.10g}\n", d.binned.center[k], d.binned.count[k], d.binned.density[k]);
+        if (d.binned.count[k] > 0)
+          f << fmt::format("{:.10g} {} {:.10g}\n", d.binned.center[k], d.binned.count[k],
+                           d.binned.density[k]);
       f << "\n\n# " << d.dataset << ": fitted model (n_tail/n) f(m): m F\n";
       if (const ModelFit* c = d.chosen_fit()) {
-        double lo = c->xmin, hi = std::isfinite(c->xmax) ? c->xmax : d.binned.hi.empty() ? lo * 10 : d.binned.hi.back();
+        double lo = c->xmin, hi = std::isfinite(c->xmax) ? c->xmax
+                                  : d.binned.hi.empty()  ? lo * 10
+                                                         : d.binned.hi.back();
         double scale = c->n_tail / d.n / (c->discrete ? d.lattice_unit : 1.0);
         for (int i = 0; i <= 100; ++i) {
           double x = lo * std::pow(hi / lo, i / 100.0);
@@ -55,7 +60,9 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::fi
     f.close();
     out.commit();
   }
-  std::string term = ext == ".svg" ? "svg size 800,600 dynamic" : gnuplot_has("pngcairo") ? "pngcairo size 1000,750" : "png size 1000,750";
+  std::string term = ext == ".svg"             ? "svg size 800,600 dynamic"
+                     : gnuplot_has("pngcairo") ? "pngcairo size 1000,750"
+                                               : "png size 1000,750";
   AtomicOutput img(image);
   {
     AtomicOutput out(gp);
@@ -64,30 +71,35 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::fi
     f << "set terminal " << term << "\n";
     f << "if (!exists('outfile')) outfile = " << shell_quote(image.filename().string()) << "\n";
     f << "set output outfile\n";
-    f << "set logscale xy\nset format xy '10^{%T}'\nset xlabel 'm / m_0'\nset ylabel 'F(m)'\nset key top right\n";
+    f << "set logscale xy\nset format xy '10^{%T}'\nset xlabel 'm / m_0'\nset ylabel 'F(m)'\nset "
+         "key top right\n";
     f << "set grid\nplot ";
     for (std::size_t i = 0; i < fits.size(); ++i) {
       const auto& d = fits[i];
       std::string label = d.dataset;
-      for (auto& ch : label) if (ch == '_') ch = ' ';
+      for (auto& ch : label)
+        if (ch == '_') ch = ' ';
       if (i) f << ", \\\n     ";
-      f << fmt::format("'{}' index {} using 1:3 with points pt {} lc {} title '{}'", dat.filename().string(), 2 * i, 7 + 2 * (i % 3), i + 1, label);
+      f << fmt::format("'{}' index {} using 1:3 with points pt {} lc {} title '{}'",
+                       dat.filename().string(), 2 * i, 7 + 2 * (i % 3), i + 1, label);
       if (const ModelFit* c = d.chosen_fit())
-        f << fmt::format(", \\\n     '{}' index {} using 1:2 with lines lw 2 lc {} title '{} {}: tau = {:.3g}'", dat.filename().string(),
-                         2 * i + 1, i + 1, label, to_string(c->model), c->tau);
+        f << fmt::format(
+            ", \\\n     '{}' index {} using 1:2 with lines lw 2 lc {} title '{} {}: tau = {:.3g}'",
+            dat.filename().string(), 2 * i + 1, i + 1, label, to_string(c->model), c->tau);
     }
     f << "\n";
     f.close();
     out.commit();
   }
   if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
-    r.message = fmt::format("gnuplot not found on PATH: {} not made; data in {}, script in {}", image.string(), dat.string(), gp.string());
+    r.message = fmt::format("gnuplot not found on PATH: {} not made; data in {}, script in {}",
+                            image.string(), dat.string(), gp.string());
     return r;
   }
   std::filesystem::path dir = image.parent_path().empty() ? "." : image.parent_path();
   std::string outfile = "outfile='" + std::filesystem::absolute(img.temp_path()).string() + "'";
-  std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " + shell_quote(outfile) + " " +
-                    shell_quote(gp.filename().string()) + " 2>&1";
+  std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " + shell_quote(outfile) +
+                    " " + shell_quote(gp.filename().string()) + " 2>&1";
   std::string script_abs = std::filesystem::absolute(gp).string();
   if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(img.temp_path())) {
     r.message = fmt::format("gnuplot failed on {}: {} not made", script_abs, image.string());
@@ -95,7 +107,8 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::fi
   }
   img.commit();
   r.ok = true;
-  r.message = fmt::format("wrote {} (data {}, script {})", image.string(), dat.string(), gp.string());
+  r.message =
+      fmt::format("wrote {} (data {}, script {})", image.string(), dat.string(), gp.string());
   return r;
 }
 

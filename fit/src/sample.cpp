@@ -1,11 +1,11 @@
 #include "fragkit/fit/sample.hpp"
 
-#include "fragkit/error.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "fragkit/error.hpp"
 
 namespace fragkit::fit {
 
@@ -40,8 +40,8 @@ double detect_lattice_unit(const Sample& s) {
     }
     return true;
   };
-  bool integers = std::all_of(s.value.begin(), s.value.end(),
-                              [](double x) { return x == std::round(x); });
+  bool integers =
+      std::all_of(s.value.begin(), s.value.end(), [](double x) { return x == std::round(x); });
   if (integers && s.value.back() <= 1e9) return 1.0;
   if (multiples_of(s.value.front())) return s.value.front();
   return 0;

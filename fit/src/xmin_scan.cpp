@@ -1,13 +1,13 @@
 #include "fragkit/fit/xmin_scan.hpp"
 
-#include "fragkit/error.hpp"
-#include "fragkit/fit/estimators.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/estimators.hpp"
 
 namespace fragkit::fit {
 
@@ -15,7 +15,8 @@ void ScanOptions::validate() const {
   const char* o = "ScanOptions";
   if (!(xmin_floor >= 0) || !std::isfinite(xmin_floor))
     throw Error::parameter(o, "xmin_floor", xmin_floor, "xmin_floor >= 0 and finite");
-  if (min_tail < 2) throw Error::parameter(o, "min_tail", std::to_string(min_tail), "min_tail >= 2");
+  if (min_tail < 2)
+    throw Error::parameter(o, "min_tail", std::to_string(min_tail), "min_tail >= 2");
   if (!(grid_ratio > 0 && grid_ratio < 1))
     throw Error::parameter(o, "grid_ratio", grid_ratio, "0 < grid_ratio < 1");
   if (!(upper_guard_p >= 0 && upper_guard_p < 1))
@@ -65,7 +66,8 @@ ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
     else if (best.guarded == best.candidates)
       best.why_not = fmt::format(
           "all {} candidate xmin fail the upper-end test: the data stop far below where a pure "
-          "power law would reach (a hard upper cutoff)", best.candidates);
+          "power law would reach (a hard upper cutoff)",
+          best.candidates);
     else
       best.why_not = fmt::format("no usable fit among {} candidate xmin", best.candidates);
   }
@@ -74,7 +76,8 @@ ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
 
 // Continuous pure power law: tau at each candidate in O(1) from suffix sums of counts and
 // of counts * ln x (one pass after the sort), then the KS distance in one pass over the tail.
-ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand, const ScanOptions& o) {
+ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
+                          const ScanOptions& o) {
   ScanResult best;
   const std::size_t D = s.distinct();
   std::vector<double> sn(D + 1, 0), sl(D + 1, 0);
@@ -89,10 +92,14 @@ ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
   std::vector<std::size_t> order;
   const std::size_t nc = cand.size(), stride = std::max<std::size_t>(1, nc / 32);
   std::vector<char> done(nc, 0);
-  for (std::size_t k = 0; k < nc; k += stride) { order.push_back(k); done[k] = 1; }
+  for (std::size_t k = 0; k < nc; k += stride) {
+    order.push_back(k);
+    done[k] = 1;
+  }
   std::size_t stride_end = order.size(), centre = 0;
   std::vector<std::size_t> rest;
-  for (std::size_t k = 0; k < nc; ++k) if (!done[k]) rest.push_back(k);
+  for (std::size_t k = 0; k < nc; ++k)
+    if (!done[k]) rest.push_back(k);
   std::size_t best_k = 0;
   for (std::size_t q = 0; q < order.size() || !rest.empty(); ++q) {
     if (q == stride_end) {  // stride pass finished: sort the rest by distance from the best
@@ -111,7 +118,10 @@ ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
     if (!(sum_rel > 0) || m < 2) continue;
     double tau = 1 + m / sum_rel;  // Clauset et al. (2009) Eq. (3.1)
     double a = 1 - tau;
-    if (m * std::log1p(-std::exp(a * (lmax - lx))) < log_guard) { ++best.guarded; continue; }
+    if (m * std::log1p(-std::exp(a * (lmax - lx))) < log_guard) {
+      ++best.guarded;
+      continue;
+    }
     double cum = 0, d = 0, inv = 1 / m;
     for (std::size_t j = i; j < D; ++j) {
       double w = s.count[j];
@@ -123,7 +133,10 @@ ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
       if (best.found && d >= best.ks) break;  // cannot beat the best candidate any more
     }
     if (!best.found || d < best.ks || (d == best.ks && s.value[i] < best.xmin)) {
-      best.found = true; best.ks = d; best.xmin = s.value[i]; best_k = k;
+      best.found = true;
+      best.ks = d;
+      best.xmin = s.value[i];
+      best_k = k;
     }
   }
   return finish(best, s, o);
@@ -136,8 +149,10 @@ ScanResult scan_xmin(const Sample& s, Model m, const ScanOptions& o) {
   bool disc = s.lattice_unit > 0;
   double xmax = m == Model::truncated ? (std::isinf(o.xmax) ? s.value.back() : o.xmax) : INFINITY;
   std::size_t hi = upper_index(s, xmax);
-  std::size_t limit = m == Model::cutoff ? (disc ? std::min<std::size_t>(o.cutoff_candidates, 10) : o.cutoff_candidates)
-                      : disc ? o.discrete_candidates : o.exact_limit;
+  std::size_t limit = m == Model::cutoff ? (disc ? std::min<std::size_t>(o.cutoff_candidates, 10)
+                                                 : o.cutoff_candidates)
+                      : disc             ? o.discrete_candidates
+                                         : o.exact_limit;
   ScanOptions g = o;
   if (m == Model::cutoff || disc) {
     // A log-spaced grid in tail size with about `limit` candidates between n and min_tail.
@@ -157,7 +172,11 @@ ScanResult scan_xmin(const Sample& s, Model m, const ScanOptions& o) {
       ++best.guarded;
       continue;
     }
-    if (!best.found || f.ks < best.ks) { best.found = true; best.ks = f.ks; best.xmin = s.value[i]; }
+    if (!best.found || f.ks < best.ks) {
+      best.found = true;
+      best.ks = f.ks;
+      best.xmin = s.value[i];
+    }
   }
   return finish(best, s, o);
 }

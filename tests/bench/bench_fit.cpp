@@ -3,36 +3,42 @@
 //   bench_fit scaling   [--max-n N] [--resamples R] [--threads T]   n = 1e3 ... max-n
 //   bench_fit precision [--n N] [--threads T]                       CI vs resamples vs seconds
 //   bench_fit export    --n N --seed S --out FILE                   one value a line, for the peers
-#include "fragkit/fit/estimators.hpp"
-#include "fragkit/fit/generate.hpp"
-#include "fragkit/fit/pipeline.hpp"
-
 #include <fmt/format.h>
 
 #include <chrono>
-#include <ctime>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <string>
+
+#include "fragkit/fit/estimators.hpp"
+#include "fragkit/fit/generate.hpp"
+#include "fragkit/fit/pipeline.hpp"
 
 using namespace fragkit::fit;
 
 namespace {
 double arg(int argc, char** argv, const char* name, double def) {
-  for (int i = 2; i + 1 < argc; ++i) if (std::strcmp(argv[i], name) == 0) return std::atof(argv[i + 1]);
+  for (int i = 2; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0) return std::atof(argv[i + 1]);
   return def;
 }
 std::string sarg(int argc, char** argv, const char* name, const char* def) {
-  for (int i = 2; i + 1 < argc; ++i) if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
+  for (int i = 2; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
   return def;
 }
 std::vector<double> sample(std::size_t n, std::uint64_t seed) {
   GeneratorSpec g;
-  g.n = n; g.tau = 1.9; g.seed = seed;  // pure power law above 1, tau = 1.9 (tensile exponent)
+  g.n = n;
+  g.tau = 1.9;
+  g.seed = seed;  // pure power law above 1, tau = 1.9 (tensile exponent)
   return generate(g);
 }
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,11 +48,17 @@ int main(int argc, char** argv) {
   if (mode == "scaling") {
     double max_n = arg(argc, argv, "--max-n", 1e6);
     std::size_t R = static_cast<std::size_t>(arg(argc, argv, "--resamples", 1000));
-    fmt::print("# pure power law tau = 1.9, xmin by KS scan, {} bootstrap resamples of the whole procedure, {} threads\n", R, threads);
-    fmt::print("# boot s is wall time; boot cpu s is process CPU time (all threads): on a shared machine the\n"
-               "# wall time on idle cores is about cpu / threads\n");
-    fmt::print("{:>9} {:>8} {:>8} {:>9} {:>11} {:>9} {:>11} {:>10} {:>12} {:>20}\n", "n", "tau", "Fisher", "boot_err", "xmin",
-               "n_tail", "scan+fit s", "boot s", "boot cpu s", "95% CI");
+    fmt::print(
+        "# pure power law tau = 1.9, xmin by KS scan, {} bootstrap resamples of the whole "
+        "procedure, {} threads\n",
+        R, threads);
+    fmt::print(
+        "# boot s is wall time; boot cpu s is process CPU time (all threads): on a shared machine "
+        "the\n"
+        "# wall time on idle cores is about cpu / threads\n");
+    fmt::print("{:>9} {:>8} {:>8} {:>9} {:>11} {:>9} {:>11} {:>10} {:>12} {:>20}\n", "n", "tau",
+               "Fisher", "boot_err", "xmin", "n_tail", "scan+fit s", "boot s", "boot cpu s",
+               "95% CI");
     for (double n = 1e3; n <= max_n * 1.0001; n *= 10) {
       FitOptions o;
       o.model = ModelChoice::powerlaw;
@@ -58,16 +70,22 @@ int main(int argc, char** argv) {
       DatasetFit d = fit_dataset(v, "bench", o);
       double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       const ModelFit& f = d.models[0];
-      fmt::print("{:>9.0f} {:>8.4f} {:>8.4f} {:>9.4f} {:>11.4g} {:>9} {:>11.4f} {:>10.3f} {:>12.3f} {:>9.4f} {:>9.4f}\n", n, f.tau,
-                 f.tau_err, f.boot_err, f.xmin, f.n_tail, f.seconds, f.boot_seconds, cpu, f.ci_low, f.ci_high);
+      fmt::print(
+          "{:>9.0f} {:>8.4f} {:>8.4f} {:>9.4f} {:>11.4g} {:>9} {:>11.4f} {:>10.3f} {:>12.3f} "
+          "{:>9.4f} {:>9.4f}\n",
+          n, f.tau, f.tau_err, f.boot_err, f.xmin, f.n_tail, f.seconds, f.boot_seconds, cpu,
+          f.ci_low, f.ci_high);
       std::fflush(stdout);
     }
   } else if (mode == "precision") {
     std::size_t n = static_cast<std::size_t>(arg(argc, argv, "--n", 1e4));
     std::vector<double> v = sample(n, 1);
-    fmt::print("# work-precision: n = {}, pure power law tau = 1.9, xmin by KS scan, {} threads\n", n, threads);
-    fmt::print("# the interval and the bootstrap error settle as resamples grow; seconds grow linearly\n");
-    fmt::print("{:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "resamples", "ci_low", "ci_high", "width", "boot_err", "Fisher", "seconds");
+    fmt::print("# work-precision: n = {}, pure power law tau = 1.9, xmin by KS scan, {} threads\n",
+               n, threads);
+    fmt::print(
+        "# the interval and the bootstrap error settle as resamples grow; seconds grow linearly\n");
+    fmt::print("{:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "resamples", "ci_low", "ci_high",
+               "width", "boot_err", "Fisher", "seconds");
     for (std::size_t R : {10, 30, 100, 300, 1000, 3000}) {
       FitOptions o;
       o.model = ModelChoice::powerlaw;
@@ -77,23 +95,27 @@ int main(int argc, char** argv) {
       o.seed = 7;
       DatasetFit d = fit_dataset(v, "bench", o);
       const ModelFit& f = d.models[0];
-      fmt::print("{:>10} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.3f}\n", R, f.ci_low, f.ci_high, f.ci_high - f.ci_low,
-                 f.boot_err, f.tau_err, f.boot_seconds);
+      fmt::print("{:>10} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.3f}\n", R, f.ci_low,
+                 f.ci_high, f.ci_high - f.ci_low, f.boot_err, f.tau_err, f.boot_seconds);
       std::fflush(stdout);
     }
   } else if (mode == "export") {
     std::size_t n = static_cast<std::size_t>(arg(argc, argv, "--n", 5000));
     std::string out = sarg(argc, argv, "--out", "bench_sample.txt");
     std::ofstream f(out);
-    for (double x : sample(n, static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1)))) f << fmt::format("{:.17g}\n", x);
+    for (double x : sample(n, static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1))))
+      f << fmt::format("{:.17g}\n", x);
     double t0 = now();
     FitOptions o;
     o.model = ModelChoice::powerlaw;
-    DatasetFit d = fit_dataset(sample(n, static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1))), "bench", o);
-    fmt::print("fragfit: n = {} tau = {:.6f} xmin = {:.6g} ks = {:.6f} n_tail = {} seconds = {:.4f}\n", n, d.models[0].tau,
-               d.models[0].xmin, d.models[0].ks, d.models[0].n_tail, now() - t0);
+    DatasetFit d = fit_dataset(sample(n, static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1))),
+                               "bench", o);
+    fmt::print(
+        "fragfit: n = {} tau = {:.6f} xmin = {:.6g} ks = {:.6f} n_tail = {} seconds = {:.4f}\n", n,
+        d.models[0].tau, d.models[0].xmin, d.models[0].ks, d.models[0].n_tail, now() - t0);
   } else {
-    fmt::print(stderr, "bench_fit: unknown mode '{}' (expected scaling, precision or export)\n", mode);
+    fmt::print(stderr, "bench_fit: unknown mode '{}' (expected scaling, precision or export)\n",
+               mode);
     return 2;
   }
   return 0;

@@ -1,19 +1,20 @@
 // fragfit's subcommands through their library entry points, on generated tables.
-#include "fragkit/error.hpp"
-#include "fragkit/fit/commands.hpp"
-#include "fragkit/fit/fragment_table.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/commands.hpp"
+#include "fragkit/fit/fragment_table.hpp"
 
 using namespace fragkit::fit;
 namespace fs = std::filesystem;
 
 namespace {
-struct GslOff { GslOff() { disable_gsl_abort(); } } gsl_off;
+struct GslOff {
+  GslOff() { disable_gsl_abort(); }
+} gsl_off;
 fs::path tmp(const std::string& name) {
   fs::path d = fs::path(FRAGKIT_TEST_TMP) / "fit";
   fs::create_directories(d);
@@ -27,13 +28,19 @@ std::string slurp(const fs::path& p) {
 }
 }  // namespace
 
-TEST_CASE("fragfit generate + fit: CSV has the documented columns, one row per model", "[fit][cli]") {
+TEST_CASE("fragfit generate + fit: CSV has the documented columns, one row per model",
+          "[fit][cli]") {
   GeneratorSpec g;
-  g.n = 1500; g.tau = 1.9; g.seed = 2;
+  g.n = 1500;
+  g.tau = 1.9;
+  g.seed = 2;
   run_generate(g, tmp("pl19.h5"));
-  g.kind = "truncated"; g.tau = 1.0; g.xmax = 1e4;
+  g.kind = "truncated";
+  g.tau = 1.0;
+  g.xmax = 1e4;
   run_generate(g, tmp("tr10.csv"));
-  g.kind = "powerlaw"; g.tau = 2.2;
+  g.kind = "powerlaw";
+  g.tau = 2.2;
   run_generate(g, tmp("pl22.txt"));
   FitCommand c;
   c.files = {tmp("pl19.h5"), tmp("tr10.csv"), tmp("pl22.txt")};
@@ -46,7 +53,9 @@ TEST_CASE("fragfit generate + fit: CSV has the documented columns, one row per m
   REQUIRE(fits.size() == 3);
   CHECK(fits[1].chosen_fit()->model == Model::truncated);
   std::string csv = slurp(tmp("fit.csv"));
-  CHECK(csv.rfind("dataset,model,tau,tau_err,ci_low,ci_high,xmin,xmax,n_tail,ks,p_value,seconds,chosen,", 0) == 0);
+  CHECK(csv.rfind(
+            "dataset,model,tau,tau_err,ci_low,ci_high,xmin,xmax,n_tail,ks,p_value,seconds,chosen,",
+            0) == 0);
   std::size_t lines = 0, chosen = 0;
   std::istringstream in(csv);
   for (std::string line; std::getline(in, line);) {
@@ -60,11 +69,14 @@ TEST_CASE("fragfit generate + fit: CSV has the documented columns, one row per m
 
 TEST_CASE("fragfit compare: markdown, CSV, pairwise z-test and plots", "[fit][cli]") {
   GeneratorSpec g;
-  g.n = 1500; g.tau = 1.9; g.seed = 3;
+  g.n = 1500;
+  g.tau = 1.9;
+  g.seed = 3;
   run_generate(g, tmp("a.csv"));
   g.seed = 4;
   run_generate(g, tmp("b.csv"));
-  g.tau = 2.6; g.seed = 5;
+  g.tau = 2.6;
+  g.seed = 5;
   run_generate(g, tmp("c.csv"));
   CompareCommand c;
   c.files = {tmp("a.csv"), tmp("b.csv"), tmp("c.csv")};

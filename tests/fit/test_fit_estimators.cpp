@@ -1,23 +1,31 @@
 // Maximum-likelihood estimators against samples with known parameters.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/xmin_scan.hpp"
 
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <vector>
-
 using namespace fragkit::fit;
 
 namespace {
-struct GslOff { GslOff() { disable_gsl_abort(); } } gsl_off;
+struct GslOff {
+  GslOff() { disable_gsl_abort(); }
+} gsl_off;
 
-Sample sample(const std::string& kind, std::size_t n, double tau, std::uint64_t seed, double xmax = 1e4,
-              double lambda = 1e-2, bool discrete = false, double xmin = 1) {
+Sample sample(const std::string& kind, std::size_t n, double tau, std::uint64_t seed,
+              double xmax = 1e4, double lambda = 1e-2, bool discrete = false, double xmin = 1) {
   GeneratorSpec g;
-  g.kind = kind; g.n = n; g.tau = tau; g.seed = seed; g.xmax = xmax; g.lambda = lambda; g.discrete = discrete; g.xmin = xmin;
+  g.kind = kind;
+  g.n = n;
+  g.tau = tau;
+  g.seed = seed;
+  g.xmax = xmax;
+  g.lambda = lambda;
+  g.discrete = discrete;
+  g.xmin = xmin;
   return make_sample(generate(g));
 }
 double sd(const std::vector<double>& v) {
@@ -29,7 +37,8 @@ double sd(const std::vector<double>& v) {
 }
 }  // namespace
 
-TEST_CASE("Pure power law: MLE recovers tau within 3 sigma and sigma = (tau-1)/sqrt(n)", "[fit][estimators]") {
+TEST_CASE("Pure power law: MLE recovers tau within 3 sigma and sigma = (tau-1)/sqrt(n)",
+          "[fit][estimators]") {
   for (double tau : {1.5, 1.9, 2.5}) {
     std::vector<double> est;
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
@@ -44,7 +53,8 @@ TEST_CASE("Pure power law: MLE recovers tau within 3 sigma and sigma = (tau-1)/s
   }
 }
 
-TEST_CASE("Truncated power law: tau = 1.0, 0.8 and 1.5 recovered on [1, 1e4]", "[fit][estimators]") {
+TEST_CASE("Truncated power law: tau = 1.0, 0.8 and 1.5 recovered on [1, 1e4]",
+          "[fit][estimators]") {
   for (double tau : {1.0, 0.8, 1.5}) {
     std::vector<double> est;
     double err = 0;
@@ -61,7 +71,8 @@ TEST_CASE("Truncated power law: tau = 1.0, 0.8 and 1.5 recovered on [1, 1e4]", "
   }
 }
 
-TEST_CASE("Truncated power law: Fisher error at tau = 1 is sqrt(12 / n) / ln(b/a)", "[fit][estimators]") {
+TEST_CASE("Truncated power law: Fisher error at tau = 1 is sqrt(12 / n) / ln(b/a)",
+          "[fit][estimators]") {
   // V = L^2/12 at tau = 1 (bounded power law, notes/fitting.md): sigma = 1/sqrt(n L^2/12).
   Sample s = sample("truncated", 4000, 1.0, 7, 1e6);
   ModelFit f = fit_truncated(s, 1.0, 1e6);
@@ -71,7 +82,9 @@ TEST_CASE("Truncated power law: Fisher error at tau = 1 is sqrt(12 / n) / ln(b/a
 }
 
 TEST_CASE("Cutoff power law: tau and lambda recovered within 3.5 sigma", "[fit][estimators]") {
-  struct Case { double tau, lambda; };
+  struct Case {
+    double tau, lambda;
+  };
   for (Case c : {Case{1.5, 1e-2}, Case{0.5, 1e-2}, Case{2.0, 1e-3}}) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       ModelFit f = fit_cutoff(sample("cutoff", 3000, c.tau, seed, 1e4, c.lambda), 1.0);
@@ -83,7 +96,8 @@ TEST_CASE("Cutoff power law: tau and lambda recovered within 3.5 sigma", "[fit][
   }
 }
 
-TEST_CASE("Cutoff power law on a pure sample: lambda near 0 and tau equal to the pure fit", "[fit][estimators]") {
+TEST_CASE("Cutoff power law on a pure sample: lambda near 0 and tau equal to the pure fit",
+          "[fit][estimators]") {
   Sample s = sample("powerlaw", 3000, 2.0, 11);
   ModelFit p = fit_powerlaw(s, 1.0), c = fit_cutoff(s, 1.0);
   REQUIRE(c.usable());
@@ -92,7 +106,8 @@ TEST_CASE("Cutoff power law on a pure sample: lambda near 0 and tau equal to the
   CHECK(c.log_likelihood >= p.log_likelihood - 1e-6);  // nested: never worse
 }
 
-TEST_CASE("Discrete power law: zeta MLE recovers tau; the continuous formula is biased", "[fit][estimators]") {
+TEST_CASE("Discrete power law: zeta MLE recovers tau; the continuous formula is biased",
+          "[fit][estimators]") {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     Sample s = sample("powerlaw", 3000, 2.5, seed, 0, 0, true);
     REQUIRE(s.lattice_unit == 1.0);
@@ -119,9 +134,14 @@ TEST_CASE("Discrete truncated and cutoff laws recover tau", "[fit][estimators]")
   CHECK(std::abs(g.lambda - 0.02) < 3.5 * g.lambda_err);
 }
 
-TEST_CASE("Scale invariance: multiplying all masses by 1e-12 or 1e12 leaves tau unchanged", "[fit][estimators]") {
+TEST_CASE("Scale invariance: multiplying all masses by 1e-12 or 1e12 leaves tau unchanged",
+          "[fit][estimators]") {
   GeneratorSpec g;
-  g.kind = "truncated"; g.n = 1500; g.tau = 1.2; g.xmax = 1e4; g.seed = 9;
+  g.kind = "truncated";
+  g.n = 1500;
+  g.tau = 1.2;
+  g.xmax = 1e4;
+  g.seed = 9;
   std::vector<double> v = generate(g);
   Sample s = make_sample(v);
   ScanOptions o;
@@ -140,7 +160,8 @@ TEST_CASE("Scale invariance: multiplying all masses by 1e-12 or 1e12 leaves tau 
   }
 }
 
-TEST_CASE("Masses spanning 1e-12 to 1e12: the truncated fit recovers tau = 1", "[fit][estimators]") {
+TEST_CASE("Masses spanning 1e-12 to 1e12: the truncated fit recovers tau = 1",
+          "[fit][estimators]") {
   Sample s = sample("truncated", 3000, 1.0, 21, 1e12, 0, false, 1e-12);
   ModelFit f = fit_truncated(s, s.value.front(), s.value.back());
   REQUIRE(f.usable());
@@ -149,7 +170,9 @@ TEST_CASE("Masses spanning 1e-12 to 1e12: the truncated fit recovers tau = 1", "
   CHECK_FALSE(pure.found);  // a pure law does not describe a bounded tau = 1 sample
 }
 
-TEST_CASE("Hard-cutoff guard: no xmin just below the cutoff with a huge tau (poweRlaw/plfit failure)", "[fit][xmin]") {
+TEST_CASE(
+    "Hard-cutoff guard: no xmin just below the cutoff with a huge tau (poweRlaw/plfit failure)",
+    "[fit][xmin]") {
   Sample s = sample("truncated", 5000, 1.0, 2);
   ScanResult r = scan_xmin(s, Model::powerlaw, ScanOptions{});
   CHECK_FALSE(r.found);
@@ -166,7 +189,9 @@ TEST_CASE("Hard-cutoff guard: no xmin just below the cutoff with a huge tau (pow
 TEST_CASE("xmin scan: finds the start of the power law above a non-power-law body", "[fit][xmin]") {
   // Body: uniform on [0.01, 1); tail: tau = 2.2 above 1. The scan must find xmin near 1.
   GeneratorSpec g;
-  g.n = 3000; g.tau = 2.2; g.seed = 5;
+  g.n = 3000;
+  g.tau = 2.2;
+  g.seed = 5;
   std::vector<double> v = generate(g);
   for (int i = 0; i < 2000; ++i) v.push_back(0.01 + 0.99 * (i + 0.5) / 2000);
   Sample s = make_sample(v);
@@ -183,15 +208,20 @@ TEST_CASE("xmin scan: finds the start of the power law above a non-power-law bod
 
 TEST_CASE("Estimators: bad ranges and bad values are errors naming the field", "[fit][errors]") {
   Sample s = sample("powerlaw", 100, 2.0, 1);
-  CHECK_THROWS_WITH(fit_powerlaw(s, -1.0), Catch::Contains("fit_powerlaw::xmin = -1") && Catch::Contains("xmin > 0"));
-  CHECK_THROWS_WITH(fit_truncated(s, 2.0, 1.0), Catch::Contains("fit_truncated::xmax = 1") && Catch::Contains("xmax > xmin"));
+  CHECK_THROWS_WITH(fit_powerlaw(s, -1.0),
+                    Catch::Contains("fit_powerlaw::xmin = -1") && Catch::Contains("xmin > 0"));
+  CHECK_THROWS_WITH(fit_truncated(s, 2.0, 1.0),
+                    Catch::Contains("fit_truncated::xmax = 1") && Catch::Contains("xmax > xmin"));
   CHECK_THROWS_WITH(fit_powerlaw_discrete(s, 1.0), Catch::Contains("lattice_unit"));
   std::vector<double> bad = {1.0, 2.0, -3.0};
-  CHECK_THROWS_WITH(make_sample(bad, "table.csv"), Catch::Contains("table.csv") && Catch::Contains("-3") && Catch::Contains("row 2"));
+  CHECK_THROWS_WITH(make_sample(bad, "table.csv"), Catch::Contains("table.csv") &&
+                                                       Catch::Contains("-3") &&
+                                                       Catch::Contains("row 2"));
   CHECK_THROWS_WITH(make_sample(std::vector<double>{}, "t"), Catch::Contains("empty"));
   GeneratorSpec g;
   g.tau = 0.9;
-  CHECK_THROWS_WITH(generate(g), Catch::Contains("GeneratorSpec::tau = 0.9") && Catch::Contains("tau > 1"));
+  CHECK_THROWS_WITH(generate(g),
+                    Catch::Contains("GeneratorSpec::tau = 0.9") && Catch::Contains("tau > 1"));
   g.kind = "zipf";
   CHECK_THROWS_WITH(generate(g), Catch::Contains("GeneratorSpec::kind = zipf"));
   ScanOptions o;
@@ -201,7 +231,10 @@ TEST_CASE("Estimators: bad ranges and bad values are errors naming the field", "
 
 TEST_CASE("Generator: the same seed gives the same sample", "[fit][generate]") {
   GeneratorSpec g;
-  g.kind = "cutoff"; g.tau = 1.3; g.n = 50; g.seed = 42;
+  g.kind = "cutoff";
+  g.tau = 1.3;
+  g.n = 50;
+  g.seed = 42;
   CHECK(generate(g) == generate(g));
   GeneratorSpec h = g;
   h.seed = 43;
@@ -211,7 +244,8 @@ TEST_CASE("Generator: the same seed gives the same sample", "[fit][generate]") {
 #include "fragkit/fit/alternatives.hpp"
 #include "fragkit/fit/binned.hpp"
 
-TEST_CASE("Vuong: a model against itself gives R = 0; the true model wins against a wrong one", "[fit][tests]") {
+TEST_CASE("Vuong: a model against itself gives R = 0; the true model wins against a wrong one",
+          "[fit][tests]") {
   Sample s = sample("powerlaw", 3000, 2.0, 31);
   ModelFit p = fit_powerlaw(s, 1.0);
   auto lp = [&](double x) { return p.log_density(x); };
@@ -221,7 +255,8 @@ TEST_CASE("Vuong: a model against itself gives R = 0; the true model wins agains
   ExponentialFit e = fit_exponential(s, 1.0, INFINITY);
   REQUIRE(e.ok);
   CHECK(e.rate > 0);
-  VuongTest v = vuong_test(s, 1.0, INFINITY, lp, [&](double x) { return e.log_density(x); }, "exponential");
+  VuongTest v = vuong_test(
+      s, 1.0, INFINITY, lp, [&](double x) { return e.log_density(x); }, "exponential");
   CHECK(v.R > 0);
   CHECK(v.p < 1e-6);
   // The log densities are normalised: the sum over the sample equals the log-likelihood.
@@ -230,7 +265,11 @@ TEST_CASE("Vuong: a model against itself gives R = 0; the true model wins agains
 
 TEST_CASE("Lognormal fit on the full range recovers mu and sigma", "[fit][tests]") {
   GeneratorSpec g;
-  g.kind = "lognormal"; g.mu = -2; g.sigma = 0.7; g.n = 4000; g.seed = 32;
+  g.kind = "lognormal";
+  g.mu = -2;
+  g.sigma = 0.7;
+  g.n = 4000;
+  g.seed = 32;
   Sample s = make_sample(generate(g));
   LognormalFit f = fit_lognormal(s, s.value.front(), s.value.back());
   REQUIRE(f.ok);
@@ -238,7 +277,8 @@ TEST_CASE("Lognormal fit on the full range recovers mu and sigma", "[fit][tests]
   CHECK(f.sigma == Approx(0.7).margin(4 * 0.7 / std::sqrt(2 * 4000.0)));
 }
 
-TEST_CASE("Nested test: LR = 2 (lnL_cutoff - lnL_pure) and p = 1/2 P(chi2_1 > LR)", "[fit][tests]") {
+TEST_CASE("Nested test: LR = 2 (lnL_cutoff - lnL_pure) and p = 1/2 P(chi2_1 > LR)",
+          "[fit][tests]") {
   Sample s = sample("cutoff", 2000, 1.5, 33, 0, 0.01);
   ModelFit p = fit_powerlaw(s, 1.0), c = fit_cutoff(s, 1.0);
   NestedTest t = nested_cutoff_test(p, c);
@@ -249,7 +289,8 @@ TEST_CASE("Nested test: LR = 2 (lnL_cutoff - lnL_pure) and p = 1/2 P(chi2_1 > LR
   CHECK_FALSE(nested_cutoff_test(p, other).ok);  // different tails are not nested
 }
 
-TEST_CASE("Log-binned F(m): counts sum to n and density * width * n gives the counts", "[fit][binned]") {
+TEST_CASE("Log-binned F(m): counts sum to n and density * width * n gives the counts",
+          "[fit][binned]") {
   Sample s = sample("powerlaw", 5000, 1.9, 34);
   BinnedDistribution b = log_binned(s, 5);
   double total = 0;

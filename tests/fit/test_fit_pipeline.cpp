@@ -1,25 +1,33 @@
 // The whole fit of a dataset: model choice, tests, bootstrap, goodness of fit, edge cases.
+#include <catch2/catch.hpp>
+#include <cmath>
+
 #include "fragkit/error.hpp"
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/pipeline.hpp"
 
-#include <catch2/catch.hpp>
-
-#include <cmath>
-
 using namespace fragkit::fit;
 
 namespace {
-struct GslOff { GslOff() { disable_gsl_abort(); } } gsl_off;
+struct GslOff {
+  GslOff() { disable_gsl_abort(); }
+} gsl_off;
 
-std::vector<double> gen(const std::string& kind, std::size_t n, double tau, std::uint64_t seed, double lambda = 1e-2,
-                        bool discrete = false) {
+std::vector<double> gen(const std::string& kind, std::size_t n, double tau, std::uint64_t seed,
+                        double lambda = 1e-2, bool discrete = false) {
   GeneratorSpec g;
-  g.kind = kind; g.n = n; g.tau = tau; g.seed = seed; g.lambda = lambda; g.discrete = discrete; g.sigma = 0.5;
+  g.kind = kind;
+  g.n = n;
+  g.tau = tau;
+  g.seed = seed;
+  g.lambda = lambda;
+  g.discrete = discrete;
+  g.sigma = 0.5;
   return generate(g);
 }
 const ModelFit& model(const DatasetFit& d, Model m) {
-  for (const auto& f : d.models) if (f.model == m) return f;
+  for (const auto& f : d.models)
+    if (f.model == m) return f;
   FAIL("model not reported");
   return d.models.front();
 }
@@ -37,9 +45,14 @@ TEST_CASE("Auto: a pure power-law sample gets the pure model with a reason", "[f
   CHECK(std::abs(d.binned_fit.tau - 1.9) < 0.15);  // the literature number, for comparison
 }
 
-TEST_CASE("Auto: tau = 1.0 with a hard upper cutoff gets the truncated model; pure does not apply", "[fit][pipeline]") {
+TEST_CASE("Auto: tau = 1.0 with a hard upper cutoff gets the truncated model; pure does not apply",
+          "[fit][pipeline]") {
   GeneratorSpec g;
-  g.kind = "truncated"; g.tau = 1.0; g.n = 3000; g.xmax = 1e4; g.seed = 3;
+  g.kind = "truncated";
+  g.tau = 1.0;
+  g.n = 3000;
+  g.xmax = 1e4;
+  g.seed = 3;
   DatasetFit d = fit_dataset(generate(g), "tr", FitOptions{});
   const ModelFit& pure = model(d, Model::powerlaw);
   CHECK(pure.status == FitStatus::not_applicable);
@@ -50,16 +63,22 @@ TEST_CASE("Auto: tau = 1.0 with a hard upper cutoff gets the truncated model; pu
   CHECK_THAT(d.verdict, Catch::Contains("pure power law does not apply"));
 }
 
-TEST_CASE("Auto: tau = 0.8 bounded sample is fitted, pure model says it does not apply", "[fit][pipeline]") {
+TEST_CASE("Auto: tau = 0.8 bounded sample is fitted, pure model says it does not apply",
+          "[fit][pipeline]") {
   GeneratorSpec g;
-  g.kind = "truncated"; g.tau = 0.8; g.n = 2000; g.xmax = 1e3; g.seed = 8;
+  g.kind = "truncated";
+  g.tau = 0.8;
+  g.n = 2000;
+  g.xmax = 1e3;
+  g.seed = 8;
   DatasetFit d = fit_dataset(generate(g), "tr08", FitOptions{});
   CHECK(model(d, Model::powerlaw).status == FitStatus::not_applicable);
   REQUIRE(d.chosen_fit());
   CHECK(std::abs(d.chosen_fit()->tau - 0.8) < 3.5 * d.chosen_fit()->tau_err);
 }
 
-TEST_CASE("Auto: an exponential-cutoff sample gets the cutoff model by the nested test", "[fit][pipeline]") {
+TEST_CASE("Auto: an exponential-cutoff sample gets the cutoff model by the nested test",
+          "[fit][pipeline]") {
   DatasetFit d = fit_dataset(gen("cutoff", 3000, 1.5, 4, 1e-2), "cut", FitOptions{});
   REQUIRE(d.chosen_fit());
   const ModelFit& c = *d.chosen_fit();
@@ -90,7 +109,8 @@ TEST_CASE("Integer data get the discrete models", "[fit][pipeline]") {
   CHECK_FALSE(fit_dataset(gen("powerlaw", 2000, 2.5, 6, 0, true), "counts", o).discrete);
 }
 
-TEST_CASE("Unusable data: n < 10, all equal, two values - a result with a reason, no crash", "[fit][pipeline]") {
+TEST_CASE("Unusable data: n < 10, all equal, two values - a result with a reason, no crash",
+          "[fit][pipeline]") {
   DatasetFit small = fit_dataset({1, 2, 3, 4, 5, 6, 7}, "small", FitOptions{});
   CHECK(small.chosen < 0);
   for (const auto& f : small.models) CHECK(f.status == FitStatus::unusable);
@@ -100,12 +120,14 @@ TEST_CASE("Unusable data: n < 10, all equal, two values - a result with a reason
   CHECK_THAT(eq.verdict, Catch::Contains("all 50 values are equal"));
   std::vector<double> two(40, 1.0);
   for (int i = 0; i < 20; ++i) two[static_cast<std::size_t>(i)] = 2.0;
-  CHECK_THAT(fit_dataset(two, "two", FitOptions{}).verdict, Catch::Contains("only 2 distinct values"));
+  CHECK_THAT(fit_dataset(two, "two", FitOptions{}).verdict,
+             Catch::Contains("only 2 distinct values"));
 }
 
 TEST_CASE("Heavy ties in continuous data are recognised and reported", "[fit][pipeline]") {
   std::vector<double> v = gen("powerlaw", 3000, 2.0, 12);
-  for (double& x : v) x = std::round(x * 10) / 10 + 0.05;  // rounded to 0.1, off the integer lattice
+  for (double& x : v)
+    x = std::round(x * 10) / 10 + 0.05;  // rounded to 0.1, off the integer lattice
   DatasetFit d = fit_dataset(v, "ties", FitOptions{});
   CHECK_FALSE(d.discrete);
   bool warned = false;
@@ -114,7 +136,8 @@ TEST_CASE("Heavy ties in continuous data are recognised and reported", "[fit][pi
   CHECK(d.chosen_fit() != nullptr);
 }
 
-TEST_CASE("Bootstrap: interval covers the true tau, is reproducible and thread-count independent", "[fit][bootstrap]") {
+TEST_CASE("Bootstrap: interval covers the true tau, is reproducible and thread-count independent",
+          "[fit][bootstrap]") {
   std::vector<double> v = gen("powerlaw", 800, 2.0, 13);
   FitOptions o;
   o.model = ModelChoice::powerlaw;
@@ -142,7 +165,8 @@ TEST_CASE("Bootstrap: interval covers the true tau, is reproducible and thread-c
   CHECK(fit_dataset(v, "b", o).chosen_fit()->ci_low != f.ci_low);
 }
 
-TEST_CASE("Goodness of fit: a pure sample passes, a lognormal forced into a pure law fails", "[fit][bootstrap]") {
+TEST_CASE("Goodness of fit: a pure sample passes, a lognormal forced into a pure law fails",
+          "[fit][bootstrap]") {
   FitOptions o;
   o.model = ModelChoice::powerlaw;
   o.xmin = 1.0;
@@ -157,7 +181,7 @@ TEST_CASE("Goodness of fit: a pure sample passes, a lognormal forced into a pure
   DatasetFit guarded = fit_dataset(ln, "bad", o);
   CHECK(guarded.chosen < 0);  // the upper-end guard already refuses the pure law
   CHECK_THAT(guarded.verdict, Catch::Contains("upper cutoff"));
-  o.scan.upper_guard_p = 0;   // without it, the goodness-of-fit test must reject
+  o.scan.upper_guard_p = 0;  // without it, the goodness-of-fit test must reject
   DatasetFit bad = fit_dataset(ln, "bad", o);
   REQUIRE(bad.chosen_fit());
   CHECK(bad.chosen_fit()->p_value <= 0.1);
@@ -179,7 +203,8 @@ TEST_CASE("Exclude largest and detection limit options act on the data", "[fit][
 }
 
 TEST_CASE("Pooled fit: a shared tau from two samples of the same law", "[fit][pipeline]") {
-  std::vector<std::vector<double>> v = {gen("powerlaw", 1500, 1.8, 17), gen("powerlaw", 1500, 1.8, 18)};
+  std::vector<std::vector<double>> v = {gen("powerlaw", 1500, 1.8, 17),
+                                        gen("powerlaw", 1500, 1.8, 18)};
   FitOptions o;
   o.model = ModelChoice::powerlaw;
   std::vector<DatasetFit> fits = {fit_dataset(v[0], "a", o), fit_dataset(v[1], "b", o)};
@@ -191,8 +216,10 @@ TEST_CASE("Pooled fit: a shared tau from two samples of the same law", "[fit][pi
 
 TEST_CASE("Fit options: bad values are errors naming the field, value and rule", "[fit][errors]") {
   CHECK_THROWS_WITH(parse_model_choice("banana"),
-                    "FitOptions::model = 'banana'. Violated constraint: one of auto, powerlaw, truncated, cutoff, all");
-  CHECK_THROWS_WITH(parse_xmin("-3"), Catch::Contains("FitOptions::xmin = '-3'") && Catch::Contains("'auto' or a finite number > 0"));
+                    "FitOptions::model = 'banana'. Violated constraint: one of auto, powerlaw, "
+                    "truncated, cutoff, all");
+  CHECK_THROWS_WITH(parse_xmin("-3"), Catch::Contains("FitOptions::xmin = '-3'") &&
+                                          Catch::Contains("'auto' or a finite number > 0"));
   CHECK_THROWS_WITH(parse_xmin("abc"), Catch::Contains("FitOptions::xmin = 'abc'"));
   FitOptions o;
   CHECK_THROWS_WITH(parse_xmax("0", o), Catch::Contains("FitOptions::xmax = '0'"));
@@ -201,29 +228,39 @@ TEST_CASE("Fit options: bad values are errors naming the field, value and rule",
   FitOptions p;
   p.detection_limit = 1e-3;
   p.xmin = 1e-4;
-  CHECK_THROWS_WITH(fit_dataset(gen("powerlaw", 100, 2, 1), "t", p), Catch::Contains("detection limit"));
+  CHECK_THROWS_WITH(fit_dataset(gen("powerlaw", 100, 2, 1), "t", p),
+                    Catch::Contains("detection limit"));
   FitOptions q;
   q.xmin = 1e9;
-  CHECK_THROWS_WITH(fit_dataset(gen("powerlaw", 100, 3, 1), "t", q), Catch::Contains("largest value"));
+  CHECK_THROWS_WITH(fit_dataset(gen("powerlaw", 100, 3, 1), "t", q),
+                    Catch::Contains("largest value"));
   FitOptions r;
   r.model = ModelChoice::truncated;
   r.xmax_mode = XmaxMode::none;
   CHECK_THROWS_WITH(r.validate(), Catch::Contains("FitOptions::xmax = none"));
 }
 
-TEST_CASE("Goodness of fit draws from the truncated and cutoff models: correct models pass", "[fit][bootstrap]") {
+TEST_CASE("Goodness of fit draws from the truncated and cutoff models: correct models pass",
+          "[fit][bootstrap]") {
   FitOptions o;
   o.xmin = 1.0;
   o.gof = 30;
   o.seed = 9;
   GeneratorSpec g;
-  g.kind = "truncated"; g.tau = 1.0; g.xmax = 1e3; g.n = 800; g.seed = 19;
+  g.kind = "truncated";
+  g.tau = 1.0;
+  g.xmax = 1e3;
+  g.n = 800;
+  g.seed = 19;
   o.model = ModelChoice::truncated;
   DatasetFit t = fit_dataset(generate(g), "t", o);
   REQUIRE(t.chosen_fit());
   CHECK(t.chosen_fit()->n_gof == 30);
   CHECK(t.chosen_fit()->p_value > 0.05);
-  g.kind = "cutoff"; g.tau = 1.5; g.lambda = 0.02; g.seed = 20;
+  g.kind = "cutoff";
+  g.tau = 1.5;
+  g.lambda = 0.02;
+  g.seed = 20;
   o.model = ModelChoice::cutoff;
   DatasetFit c = fit_dataset(generate(g), "c", o);
   REQUIRE(c.chosen_fit());
@@ -231,7 +268,8 @@ TEST_CASE("Goodness of fit draws from the truncated and cutoff models: correct m
   CHECK(c.chosen_fit()->p_value > 0.05);
 }
 
-TEST_CASE("Bootstrap coverage: the 95 % interval covers the true tau in about 95 % of samples", "[fit][bootstrap][slow]") {
+TEST_CASE("Bootstrap coverage: the 95 % interval covers the true tau in about 95 % of samples",
+          "[fit][bootstrap][slow]") {
   int covered = 0;
   const int trials = 40;
   for (int k = 0; k < trials; ++k) {
@@ -240,7 +278,8 @@ TEST_CASE("Bootstrap coverage: the 95 % interval covers the true tau in about 95
     o.bootstrap = 200;
     o.gof = 0;
     o.seed = static_cast<std::uint64_t>(100 + k);
-    DatasetFit d = fit_dataset(gen("powerlaw", 1000, 2.0, static_cast<std::uint64_t>(200 + k)), "cov", o);
+    DatasetFit d =
+        fit_dataset(gen("powerlaw", 1000, 2.0, static_cast<std::uint64_t>(200 + k)), "cov", o);
     REQUIRE(d.chosen_fit());
     covered += d.chosen_fit()->ci_low <= 2.0 && 2.0 <= d.chosen_fit()->ci_high;
   }

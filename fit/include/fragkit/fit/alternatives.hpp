@@ -3,28 +3,28 @@
 // nested pure-vs-cutoff pair (Self & Liang 1987).
 #pragma once
 
-#include "fragkit/fit/model.hpp"
-#include "fragkit/fit/sample.hpp"
-
 #include <functional>
 #include <string>
+
+#include "fragkit/fit/model.hpp"
+#include "fragkit/fit/sample.hpp"
 
 namespace fragkit::fit {
 
 /// Lognormal restricted to [xmin, xmax] (xmax may be inf), fitted by maximum likelihood.
 struct LognormalFit {
   bool ok = false;
-  double mu = 0, sigma = 0;  ///< parameters of ln x [1]
-  double xmin = 0, xmax = 0; ///< range [unit of x]
-  double log_norm = 0;       ///< ln p(x) = -ln x - (ln x - mu)^2 / (2 sigma^2) - log_norm
+  double mu = 0, sigma = 0;   ///< parameters of ln x [1]
+  double xmin = 0, xmax = 0;  ///< range [unit of x]
+  double log_norm = 0;        ///< ln p(x) = -ln x - (ln x - mu)^2 / (2 sigma^2) - log_norm
   double log_density(double x) const;
 };
 /// Exponential p(x) ∝ exp(-rate x), rate > 0, restricted to [xmin, xmax].
 struct ExponentialFit {
   bool ok = false;
-  double rate = 0;           ///< [1/unit of x]
-  double xmin = 0, xmax = 0; ///< range [unit of x]
-  double log_norm = 0;       ///< ln p(x) = -rate x - log_norm
+  double rate = 0;            ///< [1/unit of x]
+  double xmin = 0, xmax = 0;  ///< range [unit of x]
+  double log_norm = 0;        ///< ln p(x) = -rate x - log_norm
   double log_density(double x) const;
 };
 
@@ -35,10 +35,10 @@ ExponentialFit fit_exponential(const Sample& s, double xmin, double xmax);
 /// p = erfc(|R| / sqrt(2 n s^2)) is the probability of |R| this large if both fit equally.
 struct VuongTest {
   bool ok = false;
-  double R = 0;          ///< log-likelihood ratio
-  double p = 1;          ///< two-sided significance
-  double n = 0;          ///< points compared
-  std::string against;   ///< name of model 2
+  double R = 0;         ///< log-likelihood ratio
+  double p = 1;         ///< two-sided significance
+  double n = 0;         ///< points compared
+  std::string against;  ///< name of model 2
 };
 VuongTest vuong_test(const Sample& s, double xmin, double xmax,
                      const std::function<double(double)>& log_p1,

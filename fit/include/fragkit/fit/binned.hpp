@@ -3,22 +3,22 @@
 // comparison; it depends on the binning and its error bar is too small (see notes/fitting.md).
 #pragma once
 
-#include "fragkit/fit/sample.hpp"
-
 #include <cstddef>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "fragkit/fit/sample.hpp"
+
 namespace fragkit::fit {
 
 /// F(m) on logarithmic bins.
 struct BinnedDistribution {
-  std::vector<double> lo, hi;    ///< bin edges [unit of x]
-  std::vector<double> center;    ///< geometric bin centre sqrt(lo hi) [unit of x]
-  std::vector<double> count;     ///< points in the bin
-  std::vector<double> density;   ///< count / (n_total * (hi - lo)) [1/unit of x]
-  double n_total = 0;            ///< sample size used for the normalisation
+  std::vector<double> lo, hi;   ///< bin edges [unit of x]
+  std::vector<double> center;   ///< geometric bin centre sqrt(lo hi) [unit of x]
+  std::vector<double> count;    ///< points in the bin
+  std::vector<double> density;  ///< count / (n_total * (hi - lo)) [1/unit of x]
+  double n_total = 0;           ///< sample size used for the normalisation
 };
 
 /// Bins the points >= x_low (0 = from the smallest) with `bins_per_decade` bins per decade
@@ -31,14 +31,15 @@ BinnedDistribution log_binned(const Sample& s, double bins_per_decade = 5, doubl
 /// least min_count points.
 struct BinnedFit {
   bool ok = false;
-  std::string message;  ///< why not ok
+  std::string message;                                        ///< why not ok
   double tau = std::numeric_limits<double>::quiet_NaN();      ///< minus the slope [1]
   double tau_err = std::numeric_limits<double>::quiet_NaN();  ///< least-squares standard error [1]
-  double intercept = 0;  ///< c: F(m) = e^c m^-tau
-  double x_low = 0, x_high = 0;  ///< range used [unit of x]
-  std::size_t bins = 0;  ///< bins used
-  double seconds = 0;    ///< wall time [s]
+  double intercept = 0;                                       ///< c: F(m) = e^c m^-tau
+  double x_low = 0, x_high = 0;                               ///< range used [unit of x]
+  std::size_t bins = 0;                                       ///< bins used
+  double seconds = 0;                                         ///< wall time [s]
 };
-BinnedFit fit_binned(const BinnedDistribution& b, double x_low, double x_high, double min_count = 5);
+BinnedFit fit_binned(const BinnedDistribution& b, double x_low, double x_high,
+                     double min_count = 5);
 
 }  // namespace fragkit::fit

@@ -3,12 +3,12 @@
 // resample, so results do not depend on the number of threads.
 #pragma once
 
-#include "fragkit/fit/model.hpp"
-#include "fragkit/fit/sample.hpp"
-
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+
+#include "fragkit/fit/model.hpp"
+#include "fragkit/fit/sample.hpp"
 
 namespace fragkit::fit {
 

@@ -2,12 +2,12 @@
 // so that tests drive exactly what users run.
 #pragma once
 
-#include "fragkit/fit/generate.hpp"
-#include "fragkit/fit/pipeline.hpp"
-
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "fragkit/fit/generate.hpp"
+#include "fragkit/fit/pipeline.hpp"
 
 namespace fragkit::fit {
 
@@ -27,7 +27,8 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* fits = nullptr
 struct CompareCommand {
   std::vector<std::filesystem::path> files;  ///< at least two tables
   FitOptions options;                        ///< the identical pipeline for each
-  std::filesystem::path out_dir;             ///< gets compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg
+  std::filesystem::path
+      out_dir;  ///< gets compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg
 };
 /// z-test of two exponents: z = (t1 - t2) / sqrt(e1^2 + e2^2), p = erfc(|z| / sqrt 2).
 struct ExponentDifference {

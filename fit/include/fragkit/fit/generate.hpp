@@ -2,12 +2,12 @@
 // sample tables in data-samples/tables and `fragfit generate`.
 #pragma once
 
-#include "fragkit/fit/model.hpp"
-
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "fragkit/fit/model.hpp"
 
 namespace fragkit::fit {
 
@@ -19,9 +19,9 @@ struct GeneratorSpec {
   double tau = 2.0;               ///< exponent [1]
   double xmin = 1.0;              ///< lower end [unit of x] (integer >= 1 when discrete)
   double xmax = 1e4;              ///< upper end of `truncated` [unit of x]
-  double lambda = 1e-3;           ///< cutoff rate of `cutoff` and rate of `exponential` [1/unit of x]
-  double mu = 0, sigma = 1;       ///< lognormal parameters of ln x [1]
-  std::uint64_t seed = 1;         ///< seed of the GSL mt19937 generator
+  double lambda = 1e-3;      ///< cutoff rate of `cutoff` and rate of `exponential` [1/unit of x]
+  double mu = 0, sigma = 1;  ///< lognormal parameters of ln x [1]
+  std::uint64_t seed = 1;    ///< seed of the GSL mt19937 generator
 
   /// Throws fragkit::Error (parameter) naming GeneratorSpec::<field> for a bad value.
   void validate() const;

@@ -3,18 +3,18 @@
 // and the binned literature slope.
 #pragma once
 
-#include "fragkit/fit/alternatives.hpp"
-#include "fragkit/fit/binned.hpp"
-#include "fragkit/fit/bootstrap.hpp"
-#include "fragkit/fit/model.hpp"
-#include "fragkit/fit/xmin_scan.hpp"
-
 #include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "fragkit/fit/alternatives.hpp"
+#include "fragkit/fit/binned.hpp"
+#include "fragkit/fit/bootstrap.hpp"
+#include "fragkit/fit/model.hpp"
+#include "fragkit/fit/xmin_scan.hpp"
 
 namespace fragkit::fit {
 
@@ -29,19 +29,21 @@ enum class XmaxMode { auto_, none, value };
 /// Everything `fragfit fit` can set. Defaults are safe.
 struct FitOptions {
   ModelChoice model = ModelChoice::auto_;  ///< models reported; auto picks one by tests
-  double xmin = 0;              ///< fixed xmin [unit of x]; 0 = chosen by the KS scan
-  XmaxMode xmax_mode = XmaxMode::auto_;  ///< auto: largest value (its MLE); none: no truncated model
-  double xmax = 0;              ///< fixed upper end of the truncated model when xmax_mode = value
-  std::size_t bootstrap = 0;    ///< resamples for the confidence interval (0 = none)
-  std::size_t gof = std::numeric_limits<std::size_t>::max();  ///< goodness-of-fit resamples (max = same as bootstrap)
-  std::uint64_t seed = 1;       ///< seed of all random draws
-  unsigned threads = 2;         ///< bootstrap threads
-  bool exclude_largest = false; ///< drop the largest fragment (the residue below v_c)
-  bool continuous = false;      ///< force the continuous models on integer data
-  double detection_limit = 0;   ///< no xmin below this [unit of x] (from the table)
-  double alpha = 0.05;          ///< significance level of the model-choice tests
-  double bins_per_decade = 5;   ///< binning of F(m)
-  ScanOptions scan;             ///< xmin scan settings (xmin_floor and xmax are set from the fields above)
+  double xmin = 0;                         ///< fixed xmin [unit of x]; 0 = chosen by the KS scan
+  XmaxMode xmax_mode =
+      XmaxMode::auto_;        ///< auto: largest value (its MLE); none: no truncated model
+  double xmax = 0;            ///< fixed upper end of the truncated model when xmax_mode = value
+  std::size_t bootstrap = 0;  ///< resamples for the confidence interval (0 = none)
+  std::size_t gof = std::numeric_limits<std::size_t>::max();  ///< goodness-of-fit resamples (max =
+                                                              ///< same as bootstrap)
+  std::uint64_t seed = 1;                                     ///< seed of all random draws
+  unsigned threads = 2;                                       ///< bootstrap threads
+  bool exclude_largest = false;  ///< drop the largest fragment (the residue below v_c)
+  bool continuous = false;       ///< force the continuous models on integer data
+  double detection_limit = 0;    ///< no xmin below this [unit of x] (from the table)
+  double alpha = 0.05;           ///< significance level of the model-choice tests
+  double bins_per_decade = 5;    ///< binning of F(m)
+  ScanOptions scan;  ///< xmin scan settings (xmin_floor and xmax are set from the fields above)
 
   /// Throws fragkit::Error (parameter) "FitOptions::<field> = v. Violated constraint: ...".
   void validate() const;
@@ -54,42 +56,47 @@ void parse_xmax(const std::string& s, FitOptions& o);
 
 /// Tests between the models on one dataset.
 struct ModelTests {
-  double upper_log_p = std::numeric_limits<double>::quiet_NaN();  ///< ln P(max this small | pure fit)
-  NestedTest pure_vs_cutoff;      ///< nested LR test at the pure model's xmin
-  VuongTest truncated_vs_cutoff;  ///< on the truncated model's range (when the pure law does not apply)
-  VuongTest vs_lognormal;         ///< chosen model vs lognormal on its range (R > 0 favours the power law)
-  VuongTest vs_exponential;       ///< chosen model vs exponential on its range
+  double upper_log_p =
+      std::numeric_limits<double>::quiet_NaN();  ///< ln P(max this small | pure fit)
+  NestedTest pure_vs_cutoff;                     ///< nested LR test at the pure model's xmin
+  VuongTest
+      truncated_vs_cutoff;  ///< on the truncated model's range (when the pure law does not apply)
+  VuongTest vs_lognormal;  ///< chosen model vs lognormal on its range (R > 0 favours the power law)
+  VuongTest vs_exponential;  ///< chosen model vs exponential on its range
 };
 
 /// Result of fitting one dataset.
 struct DatasetFit {
-  std::string dataset;       ///< name (input file stem)
-  double n = 0;              ///< points fitted (after exclusions)
-  bool discrete = false;     ///< discrete models used (integer / lattice data)
-  double lattice_unit = 0;   ///< unit of the lattice when discrete
+  std::string dataset;           ///< name (input file stem)
+  double n = 0;                  ///< points fitted (after exclusions)
+  bool discrete = false;         ///< discrete models used (integer / lattice data)
+  double lattice_unit = 0;       ///< unit of the lattice when discrete
   std::vector<ModelFit> models;  ///< the models reported
-  int chosen = -1;           ///< index into models of the chosen one (-1: none usable)
-  std::string reason;        ///< why that model was chosen
+  int chosen = -1;               ///< index into models of the chosen one (-1: none usable)
+  std::string reason;            ///< why that model was chosen
   ModelTests tests;
   bool power_law_rejected = false;  ///< the data are not a (pure, truncated or cutoff) power law
-  std::string verdict;       ///< one sentence: the chosen model, or why the power law is rejected
+  std::string verdict;  ///< one sentence: the chosen model, or why the power law is rejected
   BinnedDistribution binned;
-  BinnedFit binned_fit;      ///< the literature slope over the chosen model's range
+  BinnedFit binned_fit;  ///< the literature slope over the chosen model's range
   std::vector<std::string> warnings;
-  double seconds = 0;        ///< wall time of the whole dataset [s]
+  double seconds = 0;  ///< wall time of the whole dataset [s]
 
-  const ModelFit* chosen_fit() const { return chosen >= 0 ? &models[static_cast<std::size_t>(chosen)] : nullptr; }
+  const ModelFit* chosen_fit() const {
+    return chosen >= 0 ? &models[static_cast<std::size_t>(chosen)] : nullptr;
+  }
 };
 
 /// Fits one dataset (values: masses relative to m0, any order). Throws fragkit::Error only
 /// for bad options or non-positive values; data that cannot be fitted give a DatasetFit
 /// whose models are `unusable` with the reason.
-DatasetFit fit_dataset(const std::vector<double>& values, const std::string& name, const FitOptions& o);
+DatasetFit fit_dataset(const std::vector<double>& values, const std::string& name,
+                       const FitOptions& o);
 
 /// Fits several datasets with one shared tau (pure power law above each one's own xmin,
 /// closed form; truncated: Brent on the summed mean-log equations).
-ModelFit fit_pooled(const std::vector<DatasetFit>& fits, const std::vector<std::vector<double>>& values,
-                    Model m);
+ModelFit fit_pooled(const std::vector<DatasetFit>& fits,
+                    const std::vector<std::vector<double>>& values, Model m);
 
 /// The readable table printed by fragfit (one block per dataset).
 std::string format_report(const DatasetFit& f);

@@ -2,11 +2,11 @@
 // written beside the image so the plot can be restyled by hand).
 #pragma once
 
-#include "fragkit/fit/pipeline.hpp"
-
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "fragkit/fit/pipeline.hpp"
 
 namespace fragkit::fit {
 
@@ -19,6 +19,7 @@ struct PlotResult {
 /// Writes <image>.dat and <image>.gp, then runs gnuplot to make `image` (.png: pngcairo,
 /// or png when cairo is missing; .svg: svg). All files go through a temporary name.
 /// Binned points F(m) per dataset and, for the chosen model, (n_tail/n) f(m) over its range.
-PlotResult plot_distributions(const std::vector<DatasetFit>& fits, const std::filesystem::path& image);
+PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
+                              const std::filesystem::path& image);
 
 }  // namespace fragkit::fit

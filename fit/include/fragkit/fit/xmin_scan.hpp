@@ -3,23 +3,27 @@
 // sitting just below a hard upper cutoff. No cap on the range.
 #pragma once
 
-#include "fragkit/fit/model.hpp"
-#include "fragkit/fit/sample.hpp"
-
 #include <cstddef>
 #include <limits>
 #include <string>
+
+#include "fragkit/fit/model.hpp"
+#include "fragkit/fit/sample.hpp"
 
 namespace fragkit::fit {
 
 /// How xmin candidates are chosen and judged.
 struct ScanOptions {
-  double xmin_floor = 0;          ///< no xmin below this: the source's detection limit [unit of x]
-  std::size_t min_tail = 50;      ///< minimum points in the tail (max(10, n/2) when n < 2 min_tail)
-  std::size_t exact_limit = 2000; ///< with at most this many candidates every distinct value is tried
-  double grid_ratio = 0.95;       ///< above it: candidates whose tail sizes shrink by this ratio (log-spaced)
-  std::size_t discrete_candidates = 40;  ///< candidate cap for discrete models (each costs zeta sums)
-  std::size_t cutoff_candidates = 24;    ///< candidate cap for the cutoff model (2D fit + incomplete-gamma KS each)
+  double xmin_floor = 0;      ///< no xmin below this: the source's detection limit [unit of x]
+  std::size_t min_tail = 50;  ///< minimum points in the tail (max(10, n/2) when n < 2 min_tail)
+  std::size_t exact_limit =
+      2000;  ///< with at most this many candidates every distinct value is tried
+  double grid_ratio =
+      0.95;  ///< above it: candidates whose tail sizes shrink by this ratio (log-spaced)
+  std::size_t discrete_candidates =
+      40;  ///< candidate cap for discrete models (each costs zeta sums)
+  std::size_t cutoff_candidates =
+      24;  ///< candidate cap for the cutoff model (2D fit + incomplete-gamma KS each)
   /// Upper-end guard for the pure power law: a candidate is refused when the probability
   /// that n draws from the fitted law all stay below the observed largest value is < this.
   double upper_guard_p = 0.01;
@@ -35,9 +39,9 @@ struct ScanResult {
   bool found = false;
   double xmin = std::numeric_limits<double>::quiet_NaN();  ///< chosen xmin [unit of x]
   double ks = std::numeric_limits<double>::quiet_NaN();    ///< KS distance there
-  std::size_t candidates = 0;  ///< candidates tried
-  std::size_t guarded = 0;     ///< candidates refused by the upper-end guard
-  std::string why_not;         ///< reason when !found
+  std::size_t candidates = 0;                              ///< candidates tried
+  std::size_t guarded = 0;  ///< candidates refused by the upper-end guard
+  std::string why_not;      ///< reason when !found
 };
 
 /// The tail size actually required for a sample of n points.
