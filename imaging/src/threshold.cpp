@@ -249,9 +249,10 @@ void RowLevels::fill_int(int y, int* level) const {
   const double r2 = degree == 2 ? c[3] : 0;
   // floor(b + offset) by truncation after a shift by 2^17: exact for every level a 16-bit
   // image can have, and it vectorises (std::floor does not without SSE4.1).
+  const double inv = 1.0 / x_scale, base = r0 + offset + 131072.0;
   for (int x = 0; x < width; ++x) {
-    const double u = (x - x_mid) / x_scale;
-    level[x] = static_cast<int>(r0 + (r1 + r2 * u) * u + offset + 131072.0) - 131072;
+    const double u = (x - x_mid) * inv;
+    level[x] = static_cast<int>(base + (r1 + r2 * u) * u) - 131072;
   }
 }
 
