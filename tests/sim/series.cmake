@@ -10,10 +10,18 @@ if(TARGET fragkit_sim)
     target_compile_definitions(test_sim_series PRIVATE FRAGKIT_SIM_WITH_FIT)
   endif()
 
-  # the sweep/analyze subcommands on their own, and a sweep-file comparison
-  add_executable(series_cli ${CMAKE_CURRENT_LIST_DIR}/series_cli_main.cpp ${PROJECT_SOURCE_DIR}/sim/app/series_commands.cpp)
-  target_include_directories(series_cli PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
-  target_link_libraries(series_cli PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
+  # fragsim runs the command-line tests; without it (fragsim.cpp not built), a stand-in
+  # program with only the sweep/analyze subcommands
+  if(TARGET fragsim)
+    set(_cli fragsim)
+  else()
+    add_executable(series_cli ${CMAKE_CURRENT_LIST_DIR}/series_cli_main.cpp
+                              ${PROJECT_SOURCE_DIR}/sim/app/series_commands.cpp)
+    target_include_directories(series_cli PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
+    target_link_libraries(series_cli PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
+    set(_cli series_cli)
+  endif()
+  # a sweep-file comparison (all columns but the wall times)
   add_executable(series_compare ${CMAKE_CURRENT_LIST_DIR}/series_compare.cpp)
   target_link_libraries(series_compare PRIVATE fragkit::sim fragkit::table)
 
@@ -23,12 +31,29 @@ if(TARGET fragkit_sim)
   set_tests_properties("series: clean the tiny sweep folder" PROPERTIES FIXTURES_SETUP series_clean)
   set(_sweep sweep -v 40,80 -k 2 --set sample.target_particles=60 -q)
   add_test(NAME "series: tiny real sweep, 2 threads"
-           COMMAND $<TARGET_FILE:series_cli> ${_sweep} -j 2 -o ${_tiny}/single.h5
+           COMMAND $<TARGET_FILE:${_cli}> ${_sweep} -j 2 -o ${_tiny}/single.h5
                    --parts ${_tiny}/single.parts)
   add_test(NAME "series: analyze the tiny sweep"
-           COMMAND $<TARGET_FILE:series_cli> analyze ${_tiny}/single.h5 --out ${_tiny}/analysis --bootstrap 20)
+           COMMAND $<TARGET_FILE:${_cli}> analyze ${_tiny}/single.h5 --out ${_tiny}/analysis --bootstrap 20)
   set_tests_properties("series: tiny real sweep, 2 threads" PROPERTIES FIXTURES_SETUP series_single FIXTURES_REQUIRED series_clean TIMEOUT 120)
   set_tests_properties("series: analyze the tiny sweep" PROPERTIES FIXTURES_REQUIRED series_single TIMEOUT 60)
+
+  # bad input on the command line: one line on stderr naming the value, non-zero exit
+  add_test(NAME "series: sweep refuses a bad velocity list"
+           COMMAND $<TARGET_FILE:${_cli}> sweep -v 50,abc -o ${_tiny}/bad.h5)
+  set_tests_properties("series: sweep refuses a bad velocity list" PROPERTIES
+    PASS_REGULAR_EXPRESSION "SweepParams::velocities = 50,abc.*'abc' is not a number")
+  add_test(NAME "series: sweep refuses an unknown scene key"
+           COMMAND $<TARGET_FILE:${_cli}> sweep -v 50 --set impact.speed=3 -o ${_tiny}/bad.h5)
+  set_tests_properties("series: sweep refuses an unknown scene key" PROPERTIES
+    PASS_REGULAR_EXPRESSION "impact.speed")
+  add_test(NAME "series: analyze refuses a missing sweep file"
+           COMMAND $<TARGET_FILE:${_cli}> analyze ${_tiny}/missing.h5 --out ${_tiny}/missing)
+  set_tests_properties("series: analyze refuses a missing sweep file" PROPERTIES
+    PASS_REGULAR_EXPRESSION "missing.h5")
+  add_test(NAME "series: sweep exits non-zero on bad input"
+           COMMAND $<TARGET_FILE:${_cli}> sweep -v 50:40:5 -o ${_tiny}/bad.h5)
+  set_tests_properties("series: sweep exits non-zero on bad input" PROPERTIES WILL_FAIL TRUE)
 
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)
@@ -38,7 +63,7 @@ if(TARGET fragkit_sim)
     add_test(NAME "series: fake sweep under mpirun -np 2 equals the single-process sweep"
              COMMAND ${_mpirun} $<TARGET_FILE:test_sim_series_mpi>)
     add_test(NAME "series: tiny real sweep under mpirun -np 2"
-             COMMAND ${_mpirun} $<TARGET_FILE:series_cli> ${_sweep} -j 1 -o ${_tiny}/mpi.h5 --parts ${_tiny}/mpi.parts)
+             COMMAND ${_mpirun} $<TARGET_FILE:${_cli}> ${_sweep} -j 1 -o ${_tiny}/mpi.h5 --parts ${_tiny}/mpi.parts)
     add_test(NAME "series: the MPI sweep file equals the threaded one"
              COMMAND $<TARGET_FILE:series_compare> ${_tiny}/single.h5 ${_tiny}/mpi.h5)
     set_tests_properties("series: fake sweep under mpirun -np 2 equals the single-process sweep"
