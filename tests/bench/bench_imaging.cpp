@@ -11,13 +11,17 @@ namespace {
 
 using namespace fragkit;
 
-void analyze(benchmark::State& st, const std::filesystem::path& path) {
+void analyze(benchmark::State& st, const std::filesystem::path& path,
+             imaging::Labeller labeller = imaging::Labeller::runs) {
   std::size_t n = 0;
+  imaging::ScanParams p;
+  p.labeller = labeller;
   for (auto _ : st) {
-    const imaging::ScanResult r = imaging::analyze_file(path, imaging::ScanParams{});
+    const imaging::ScanResult r = imaging::analyze_file(path, p);
     n = r.fragments.size();
     st.counters["decode_s"] = r.seconds_decode;
     st.counters["analysis_s"] = r.seconds_analysis;
+    st.counters["label_s"] = r.seconds_label + r.seconds_moments;
   }
   st.counters["fragments"] = static_cast<double>(n);
   st.counters["Mpx_per_s"] = benchmark::Counter(35.0 * st.iterations(), benchmark::Counter::kIsRate);
@@ -25,6 +29,9 @@ void analyze(benchmark::State& st, const std::filesystem::path& path) {
 
 void BM_DecodeAnalyze_Tiff8(benchmark::State& st) { analyze(st, bench::big_scan().tiff8); }
 void BM_DecodeAnalyze_Tiff16(benchmark::State& st) { analyze(st, bench::big_scan().tiff16); }
+void BM_DecodeAnalyze_Tiff8_OpenCvLabeller(benchmark::State& st) {
+  analyze(st, bench::big_scan().tiff8, imaging::Labeller::opencv);
+}
 void BM_DecodeAnalyze_Png8(benchmark::State& st) { analyze(st, bench::big_scan().png8); }
 
 // The OpenCV labelling alone on the thresholded image, for reference.
@@ -39,6 +46,7 @@ void BM_OpenCvLabelOnly(benchmark::State& st) {
 
 BENCHMARK(BM_DecodeAnalyze_Tiff8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_DecodeAnalyze_Tiff16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_DecodeAnalyze_Tiff8_OpenCvLabeller)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_DecodeAnalyze_Png8)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_OpenCvLabelOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -17,4 +17,3 @@ target_compile_definitions(bench_imaging_peer PRIVATE
 add_executable(bench_imaging_resolution bench_imaging_resolution.cpp)
 target_link_libraries(bench_imaging_resolution PRIVATE fragkit::imaging fmt::fmt ${OpenCV_LIBS})
 target_include_directories(bench_imaging_resolution PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(bench_imaging_resolution PRIVATE FRAGKIT_BENCH_TMP="${PROJECT_BINARY_DIR}/bench-tmp")

@@ -255,8 +255,7 @@ TEST_CASE("Split: generated touching pairs are split, single fragments are not (
     ScanParams p;
     p.split_touching = true;
     const ScanResult r = analyze_image(s.image, 600, p);
-    ScanParams whole;
-    whole.min_area_px = p.min_area_px;
+    const ScanParams whole;
     // Count the pieces inside each true component: crisp-mask component at a piece pixel.
     std::vector<int> pieces(s.truth.size() + 1, 0);
     const auto truth_at = [&](int x, int y) -> int {

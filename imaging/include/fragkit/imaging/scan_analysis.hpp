@@ -14,12 +14,15 @@ namespace fragkit::imaging {
 
 /// How the foreground (fragment) pixels are chosen.
 enum class ThresholdMode {
-  /// Default. A smooth background (quadratic surface, robustly fitted to block means)
-  /// is subtracted; the threshold sits at edge_fraction of the way from background to
-  /// the fragment level (the mode of the bright pixels), never below noise_sigmas times
-  /// the pixel noise. On a scan with no fragments nothing but specks passes.
+  /// Default. A smooth background (quadratic surface fitted to the medians of 8 x 8
+  /// samples per block_px block, refitted after rejecting blocks more than 3 robust
+  /// sigma above it, i.e. fragments) is subtracted; the threshold sits at edge_fraction
+  /// of the way from background to the fragment level (the mode of the pixels above the
+  /// noise), never below noise_sigmas times the pixel noise. A global Otsu splits the
+  /// noise of an empty scan; this does not (tested). On a scan with no fragments nothing
+  /// sets the fragment level and bright specks above noise_sigmas sigma are reported.
   automatic,
-  /// Foreground = raw grey level > fixed_level (no flattening).
+  /// Foreground = raw grey level > fixed_level (no flattening, no noise estimate).
   fixed,
 };
 
