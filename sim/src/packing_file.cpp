@@ -214,8 +214,10 @@ Packing read_packing(const std::filesystem::path& path, double length_unit, cons
   return p;
 }
 
+// Bump the version whenever the packer would give a different packing for the same
+// parameters (v2: FIRE dt_max 0.4).
 std::string packing_cache_key(const SampleParams& s) {
-  return fmt::format("fragkit-packer-v1 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} bond_length_factor={:.17g}",
+  return fmt::format("fragkit-packer-v2 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} bond_length_factor={:.17g}",
                      s.sphere_diameter, s.target_particles, s.size_spread, s.seed, s.bond_length_factor);
 }
 
