@@ -114,16 +114,17 @@ inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState
   const double dl = l - l0;
   out.f_j = (-st.axial * dl) * rh - inv_l * ph;
   // twist: signed angle about r^ between the projected transverse references
+  // (projections p = a - (a.r^) r^ need not be formed: r^.(p_i x p_j) = r^.(a_i x a_j),
+  // p_i.p_j = a_i.a_j - alpha beta, |p|^2 = 1 - alpha^2 for unit a)
   const V3 ai = mul(ri, b.ref_i[k]);
   const V3 aj = mul(rj, b.ref_j[k]);
-  const V3 pi = ai - dot(ai, rh) * rh;
-  const V3 pj = aj - dot(aj, rh) * rh;
-  const double npp2 = norm2(pi) * norm2(pj);
+  const double alpha = dot(ai, rh), beta = dot(aj, rh);
+  const double npp2 = (1.0 - alpha * alpha) * (1.0 - beta * beta);
   double cos_phi = 1.0;
   if (npp2 > 1e-24) {
     const double inv_npp = 1.0 / std::sqrt(npp2);
-    const double sin_phi = dot(rh, cross(pi, pj)) * inv_npp;
-    cos_phi = dot(pi, pj) * inv_npp;
+    const double sin_phi = dot(rh, cross(ai, aj)) * inv_npp;
+    cos_phi = (dot(ai, aj) - alpha * beta) * inv_npp;
     const V3 mt = (st.twist * sin_phi) * rh;
     out.m_i += mt;
     out.m_j -= mt;
