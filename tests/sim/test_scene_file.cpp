@@ -164,3 +164,44 @@ TEST_CASE("Scene: --set overrides apply, and bad ones are refused with the assig
   CHECK_THROWS_WITH(apply_override(s, "impact.velocity=none"), Contains("must be a number, found 'none'"));
   CHECK(s.impact.velocity == 120.0);  // refused overrides change nothing
 }
+
+#include <fstream>
+#include <map>
+#include <regex>
+
+TEST_CASE("Scene: every field declared in scene.hpp has a registry key (and no key is stale)", "[sim][scene]") {
+  // Reads the header the library was built from: a field added to a *Params struct without
+  // a scene_keys() entry fails here, naming it.
+  std::ifstream in(std::string(FRAGKIT_DATA_DIR) + "/../sim/include/fragkit/sim/scene.hpp");
+  REQUIRE(in);
+  const std::map<std::string, std::string> section = {
+      {"SampleParams", "sample"}, {"BeamParams", "beam"},       {"BreakingParams", "breaking"},
+      {"HealingParams", "healing"}, {"ContactParams", "contact"}, {"WallParams", "wall"},
+      {"ImpactParams", "impact"},   {"IntegrationParams", "integration"}, {"OutputParams", "output"}};
+  const std::regex open_struct(R"(^struct (\w+) \{)"), field(R"(^\s+[\w:<>]+\s+(\w+)\s*(=[^;]*)?;)");
+  std::string current;
+  std::size_t fields = 0;
+  for (std::string line; std::getline(in, line);) {
+    line = line.substr(0, line.find("//"));  // comments may hold anything
+    std::smatch m;
+    if (std::regex_search(line, m, open_struct)) {
+      current = m[1];
+      continue;
+    }
+    if (line.rfind("};", 0) == 0) current.clear();
+    if (current.empty() || !std::regex_search(line, m, field) || line.find('(') != std::string::npos) continue;
+    std::string key;
+    if (current == "Scene") {
+      if (m[1] != "name") continue;  // the sub-struct members
+      key = "name";
+    } else {
+      const auto s = section.find(current);
+      if (s == section.end()) continue;
+      key = s->second + "." + std::string(m[1]);
+    }
+    INFO(key);
+    CHECK(find_scene_key(key) != nullptr);
+    ++fields;
+  }
+  CHECK(fields == scene_keys().size());
+}
