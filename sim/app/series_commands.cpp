@@ -103,7 +103,7 @@ void add_series_commands(CLI::App& app) {
   sweep->add_option("--parts", so->parts,
                     "Folder of per-impact part files used to resume (default: OUT.parts); kept afterwards");
   sweep->add_option("--final-states", so->final_states,
-                    "Folder for ParaView snapshots of each impact's final state (<name>.xdmf + .h5)");
+                    "Folder for ParaView snapshots of each impact's final state (<name>.xdmf + .h5, <name>_*.vtp)");
   sweep->add_option("--jobs,-j", so->jobs, "Impacts run at once on this machine (default: cores / impact threads)");
   sweep->add_option("--impact-threads", so->impact_threads,
                     "OpenMP threads per impact (default 1; results depend on it, not on --jobs)");

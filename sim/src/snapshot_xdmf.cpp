@@ -29,7 +29,9 @@ std::vector<std::uint8_t> beam_states(const FinalState& s) {
   return out;
 }
 
-void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xdmf_path) {
+namespace {
+
+void check_state(const FinalState& s) {
   const std::size_t n = s.x.size(), m = s.beam_i.size();
   if (n == 0) throw Error::data("snapshot", "the run kept no final state (output.final_state = false?)");
   check_size(s.y.size(), n, "y");
@@ -47,6 +49,89 @@ void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xd
         static_cast<std::size_t>(s.beam_j[b]) >= n)
       throw Error::data("snapshot", fmt::format("beam {} joins particles {} and {}, but there are {} particles", b,
                                                 s.beam_i[b], s.beam_j[b], n));
+}
+
+void write_file(const std::filesystem::path& path, const std::string& text) {
+  AtomicOutput out(path);
+  {
+    std::ofstream os(out.temp_path(), std::ios::binary);
+    os << text;
+    os.close();
+    if (!os) throw Error::output("snapshot", path, "write failed");
+  }
+  out.commit();
+}
+
+template <class F>
+std::string ascii(std::size_t count, F value) {
+  std::string t;
+  for (std::size_t i = 0; i < count; ++i) t += fmt::format("{}{}", i % 12 ? " " : "\n", value(i));
+  return t + "\n";
+}
+
+}  // namespace
+
+void write_final_state_vtp(const FinalState& s, const std::filesystem::path& stem) {
+  check_state(s);
+  const std::size_t n = s.x.size(), m = s.beam_i.size();
+  auto points = [&] {
+    return "   <Points>\n    <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">" +
+           ascii(3 * n, [&](std::size_t k) {
+             const std::size_t i = k / 3;
+             return k % 3 == 0 ? s.x[i] : (k % 3 == 1 ? s.y[i] : s.z[i]);
+           }) +
+           "    </DataArray>\n   </Points>\n";
+  };
+  const char* head = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n <PolyData>\n";
+  const char* tail = "  </Piece>\n </PolyData>\n</VTKFile>\n";
+
+  std::string p = head;
+  p += fmt::format("  <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
+                   "NumberOfPolys=\"0\">\n",
+                   n, n);
+  p += "   <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  p += "    <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">" +
+       ascii(n, [&](std::size_t i) { return s.radius[i]; }) + "    </DataArray>\n";
+  p += "    <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">" +
+       ascii(3 * n, [&](std::size_t k) {
+         const std::size_t i = k / 3;
+         return k % 3 == 0 ? s.vx[i] : (k % 3 == 1 ? s.vy[i] : s.vz[i]);
+       }) +
+       "    </DataArray>\n";
+  p += "    <DataArray type=\"Int64\" Name=\"fragment\" format=\"ascii\">" +
+       ascii(n, [&](std::size_t i) { return s.fragment[i]; }) + "    </DataArray>\n   </PointData>\n";
+  p += points();
+  p += "   <Verts>\n    <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">" +
+       ascii(n, [](std::size_t i) { return i; }) + "    </DataArray>\n";
+  p += "    <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">" +
+       ascii(n, [](std::size_t i) { return i + 1; }) + "    </DataArray>\n   </Verts>\n";
+  p += tail;
+
+  const auto state = beam_states(s);
+  std::string b = head;
+  b += fmt::format("  <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" "
+                   "NumberOfPolys=\"0\">\n",
+                   n, m);
+  b += "   <CellData Scalars=\"state\">\n";
+  b += "    <DataArray type=\"UInt8\" Name=\"state\" format=\"ascii\">" +
+       ascii(m, [&](std::size_t k) { return static_cast<int>(state[k]); }) + "    </DataArray>\n";
+  b += "    <DataArray type=\"Int32\" Name=\"heal_count\" format=\"ascii\">" +
+       ascii(m, [&](std::size_t k) { return k < s.beam_heal_count.size() ? s.beam_heal_count[k] : 0; }) +
+       "    </DataArray>\n   </CellData>\n";
+  b += points();
+  b += "   <Lines>\n    <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">" +
+       ascii(2 * m, [&](std::size_t k) { return k % 2 ? s.beam_j[k / 2] : s.beam_i[k / 2]; }) + "    </DataArray>\n";
+  b += "    <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">" +
+       ascii(m, [](std::size_t k) { return 2 * (k + 1); }) + "    </DataArray>\n   </Lines>\n";
+  b += tail;
+
+  write_file(std::filesystem::path(stem.string() + "_particles.vtp"), p);
+  write_file(std::filesystem::path(stem.string() + "_beams.vtp"), b);
+}
+
+void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xdmf_path) {
+  check_state(s);
+  const std::size_t n = s.x.size(), m = s.beam_i.size();
 
   auto h5_path = xdmf_path;
   h5_path.replace_extension(".h5");

@@ -310,8 +310,10 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
         cache.release(seed_of(id));
         {
           std::lock_guard h5(hdf5_mutex());
-          if (!params.final_state_dir.empty())
+          if (!params.final_state_dir.empty()) {
             write_final_state_xdmf(rec.final_state, params.final_state_dir / (rec.task.name + ".xdmf"));
+            write_final_state_vtp(rec.final_state, params.final_state_dir / rec.task.name);
+          }
           if (!params.parts_dir.empty())
             write_part_file(part_path(params.parts_dir, plan[id]), rec, params, scene_text);
         }

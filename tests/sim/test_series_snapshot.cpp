@@ -68,6 +68,19 @@ TEST_CASE("Snapshot: XDMF + HDF5 of a final state with particles and beam states
   CHECK_THAT(x, Catch::Contains("final.h5:/beams/state"));
 }
 
+TEST_CASE("Snapshot: VTK PolyData files of particles (vertices) and beams (lines with state)", "[sim][series]") {
+  const auto dir = scratch("snapshot_vtp");
+  write_final_state_vtp(three(), dir / "final");
+  const auto p = read(dir / "final_particles.vtp"), b = read(dir / "final_beams.vtp");
+  CHECK_THAT(p, Catch::Contains("NumberOfPoints=\"3\" NumberOfVerts=\"3\""));
+  CHECK_THAT(p, Catch::Contains("Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n1 0 -4 2 0 -5 3 0 -6\n"));
+  CHECK_THAT(p, Catch::Contains("Name=\"fragment\" format=\"ascii\">\n0 1 1\n"));
+  CHECK_THAT(b, Catch::Contains("NumberOfLines=\"2\""));
+  CHECK_THAT(b, Catch::Contains("Name=\"state\" format=\"ascii\">\n0 2\n"));
+  CHECK_THAT(b, Catch::Contains("Name=\"connectivity\" format=\"ascii\">\n0 1 1 2\n"));
+  CHECK_THAT(b, Catch::Contains("Name=\"offsets\" format=\"ascii\">\n2 4\n"));
+}
+
 TEST_CASE("Snapshot: inconsistent final states are refused naming the column", "[sim][series]") {
   const auto dir = scratch("snapshot_bad");
   CHECK_THROWS_WITH(write_final_state_xdmf(FinalState{}, dir / "a.xdmf"), Catch::Contains("no final state"));
@@ -94,6 +107,8 @@ TEST_CASE("Snapshot: a sweep with final_state_dir writes one snapshot per impact
   CHECK(r.impacts[0].final_state.x.empty());  // not kept in memory without keep_final_state
   REQUIRE(fs::exists(dir / "v040_r00.xdmf"));
   REQUIRE(fs::exists(dir / "v060_r00.h5"));
+  REQUIRE(fs::exists(dir / "v060_r00_particles.vtp"));
+  REQUIRE(fs::exists(dir / "v060_r00_beams.vtp"));
   fragkit::H5Reader in(dir / "v040_r00.h5");
   const auto frag = in.read_ints("particles/fragment");
   REQUIRE(frag.size() == 100);

@@ -43,7 +43,7 @@ struct SweepParams {
   int impact_threads = 1;                  ///< OpenMP threads per impact (results depend on it, not on jobs)
   bool keep_final_state = false;           ///< keep each impact's FinalState in memory (snapshots)
   std::filesystem::path parts_dir;         ///< per-impact part files (resume); empty = no resume files
-  std::filesystem::path final_state_dir;   ///< if set: ParaView snapshot <name>.xdmf + .h5 of each impact's final state
+  std::filesystem::path final_state_dir;   ///< if set: ParaView snapshots of each impact's final state (<name>.xdmf + .h5, <name>_particles.vtp, <name>_beams.vtp)
 
   /// Throws fragkit::Error (parameter) "SweepParams::<field> = <value>. Violated constraint: ..."
   /// for no velocities, unsorted or repeated or non-positive velocities, realizations < 1,
