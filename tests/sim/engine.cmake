@@ -8,5 +8,6 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_energy.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_healing.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_fragments.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
     LIBS fragkit::sim fragkit::table)
 endif()
