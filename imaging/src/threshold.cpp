@@ -193,14 +193,16 @@ RowLevels automatic(const cv::Mat& g, int max_level, const ScanParams& p, Thresh
   rl.x_scale = bg.x_scale;
   rl.y_scale = bg.y_scale;
 
-  // Histogram of the residual above t_min over every second row (plenty for its mode,
-  // the fragment level); residual = v - floor(b + 0.5).
+  // Histogram of the residual above t_min, residual = v - floor(b + 0.5), over about
+  // 1000 evenly spaced rows (all rows of a smaller scan): plenty for its mode, the
+  // fragment level, at a fraction of a pass over a large scan.
   const int lo = static_cast<int>(std::floor(t_min)) + 1;
   std::vector<std::uint64_t> hist(static_cast<std::size_t>(std::max(0, max_level - lo + 1)), 0);
   std::vector<int> level(static_cast<std::size_t>(g.cols));
   std::uint64_t above = 0;
   rl.offset = 0.5;
-  for (int y = 0; y < g.rows; y += 2) {
+  const int stride = std::max(1, g.rows / 1000);
+  for (int y = 0; y < g.rows; y += stride) {
     rl.fill_int(y, level.data());
     const T* row = g.ptr<T>(y);
     for (int x = 0; x < g.cols; ++x) {
@@ -211,7 +213,7 @@ RowLevels automatic(const cv::Mat& g, int max_level, const ScanParams& p, Thresh
       }
     }
   }
-  above *= 2;  // every second row was counted
+  above *= static_cast<std::uint64_t>(stride);  // estimate over all rows
   double contrast = 0;
   if (above >= static_cast<std::uint64_t>(std::max<std::int64_t>(1, p.min_area_px))) {
     // Mode of the histogram smoothed over about one noise sigma.
