@@ -160,6 +160,10 @@ std::string run_file_report(const std::filesystem::path& path) {
                                 in.attribute_string("/", "scene_name").value_or("?"));
   out += fmt::format("particles     {}   beams {}   broken {} (stretching {})   healed {}\n", s.particles,
                      s.beams_initial, s.broken, s.broken_stretching, s.healed);
+  if (const auto z = in.attribute_double(kPackingGroup, "coordination_number"))
+    out += fmt::format("sample        coordination {:.4f}   solid fraction {:.4f} (core {:.4f})\n", *z,
+                       in.attribute_double(kPackingGroup, "solid_fraction").value_or(0.0),
+                       in.attribute_double(kPackingGroup, "core_solid_fraction").value_or(0.0));
   if (in.has(fit::kFragmentGroup)) {
     const fit::FragmentTable t = fit::read_table_group(in);
     std::vector<double> m = t.mass;

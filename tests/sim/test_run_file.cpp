@@ -150,6 +150,7 @@ TEST_CASE("Run file: every group round-trips through HDF5", "[sim][run_file]") {
   CHECK(report.find("largest       2e-07 kg  (0.6667 m0)") != std::string::npos);
   CHECK(report.find("second        1e-07 kg  (0.3333 m0)") != std::string::npos);
   CHECK(report.find("stop: quiet") != std::string::npos);
+  CHECK(report.find("sample        coordination 1.3333") != std::string::npos);
 }
 
 TEST_CASE("Run file: only what [output] asks for is written", "[sim][run_file]") {
