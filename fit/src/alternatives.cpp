@@ -3,7 +3,9 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_sf_erf.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "numeric.hpp"
 
@@ -24,21 +26,128 @@ Sums sums(const Sample& s, double a, double b) {
   }
   return r;
 }
-// ln(Phi(zb) - Phi(za)), accurate in both tails.
+// ln Q(z), Q = 1 - Phi, accurate far into the tail (log erfc).
+double log_q(double z) { return gsl_sf_log_erfc(z / M_SQRT2) - M_LN2; }
+// ln(Phi(zb) - Phi(za)) for za < zb, accurate in both tails: from ln Q when both are on one side.
 double log_gauss_mass(double za, double zb) {
-  double p = za > 0 ? gsl_cdf_ugaussian_Q(za) - gsl_cdf_ugaussian_Q(zb)
-                    : gsl_cdf_ugaussian_P(zb) - gsl_cdf_ugaussian_P(za);
+  if (!(zb > za)) return -INFINITY;
+  auto diff = [](double hi_tail,
+                 double lo_tail) {  // ln(Q(hi_tail) - Q(lo_tail)), hi_tail < lo_tail
+    double a = log_q(hi_tail), b = std::isinf(lo_tail) ? -INFINITY : log_q(lo_tail);
+    return a + std::log1p(-std::exp(b - a));
+  };
+  if (za >= 0) return diff(za, zb);
+  if (zb <= 0) return diff(-zb, -za);  // Phi(zb) - Phi(za) = Q(-zb) - Q(-za)
+  double p = gsl_cdf_ugaussian_P(zb) - gsl_cdf_ugaussian_P(za);
   return p > 0 ? std::log(p) : -INFINITY;
 }
 }  // namespace
 
 double LognormalFit::log_density(double x) const {
+  if (unit > 0) {
+    double k = std::round(x / unit);
+    return log_gauss_mass((std::log((k - 0.5) * unit) - mu) / sigma,
+                          (std::log((k + 0.5) * unit) - mu) / sigma) -
+           log_norm;
+  }
   double l = std::log(x);
   return -l - (l - mu) * (l - mu) / (2 * sigma * sigma) - log_norm;
 }
 double ExponentialFit::log_density(double x) const { return -rate * x - log_norm; }
 
+namespace {
+// Discretised lognormal on the lattice k = x/u in [a, b]: Nelder-Mead over (mu, ln sigma),
+// each evaluation one pass over the distinct values.
+LognormalFit fit_lognormal_lattice(const Sample& s, double a, double b) {
+  LognormalFit f;
+  f.xmin = a;
+  f.xmax = b;
+  f.unit = s.lattice_unit;
+  const double u = s.lattice_unit;
+  const double kmin = std::max(1.0, std::ceil(a / u - 1e-9));
+  const double kmax = std::isinf(b) ? INFINITY : std::floor(b / u + 1e-9);
+  std::vector<double> k, w;
+  for (std::size_t i = lower_index(s, a); i < upper_index(s, b); ++i)
+    if (s.count[i] > 0) {
+      k.push_back(std::round(s.value[i] / u));
+      w.push_back(s.count[i]);
+    }
+  if (k.size() < 3) return f;
+  double n = 0, m1 = 0, m2 = 0;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    double l = std::log(k[i] * u);
+    n += w[i];
+    m1 += w[i] * l;
+    m2 += w[i] * l * l;
+  }
+  auto norm = [&](double mu, double sg) {
+    double zb = std::isinf(kmax) ? INFINITY : (std::log((kmax + 0.5) * u) - mu) / sg;
+    return log_gauss_mass((std::log((kmin - 0.5) * u) - mu) / sg, zb);
+  };
+  auto nll = [&](double mu, double lsg) {
+    if (lsg < std::log(1e-3) || lsg > std::log(1e3) || std::abs(mu - std::log(kmin * u)) > 1e3)
+      return 1e300;
+    double sg = std::exp(lsg), ln = norm(mu, sg), sum = 0;
+    if (!std::isfinite(ln)) return 1e300;
+    for (std::size_t i = 0; i < k.size(); ++i) {
+      double lp = log_gauss_mass((std::log((k[i] - 0.5) * u) - mu) / sg,
+                                 (std::log((k[i] + 0.5) * u) - mu) / sg);
+      if (!std::isfinite(lp)) return 1e300;
+      sum += w[i] * lp;
+    }
+    return -(sum / n) + ln;
+  };
+  double mu = m1 / n, lsg = 0.5 * std::log(std::max(m2 / n - mu * mu, 1e-4));
+  int it = 0;
+  detail::nelder_mead_2d(nll, mu, lsg, 0.5, 0.3, it);
+  if (nll(mu, lsg) >= 1e299) return f;
+  f.mu = mu;
+  f.sigma = std::exp(lsg);
+  f.log_norm = norm(mu, f.sigma);
+  f.ok = true;
+  return f;
+}
+
+// Geometric law p(k) ∝ e^(-r k), r = rate u, on the integers in [kmin, kmax].
+ExponentialFit fit_exponential_lattice(const Sample& s, double a, double b) {
+  ExponentialFit f;
+  f.xmin = a;
+  f.xmax = b;
+  f.unit = s.lattice_unit;
+  const double u = s.lattice_unit;
+  const double kmin = std::max(1.0, std::ceil(a / u - 1e-9));
+  const double kmax = std::isinf(b) ? INFINITY : std::floor(b / u + 1e-9);
+  double n = 0, ex = 0;  // Σ w, Σ w (k - kmin)
+  for (std::size_t i = lower_index(s, a); i < upper_index(s, b); ++i)
+    if (s.count[i] > 0) {
+      n += s.count[i];
+      ex += s.count[i] * (std::round(s.value[i] / u) - kmin);
+    }
+  if (n < 2 || !(ex > 0)) return f;
+  // ln p(k) = -r (k - kmin) + ln(1 - e^-r) - ln(1 - e^(-r (kmax - kmin + 1)))
+  auto lnorm = [&](double r) {
+    double c = -std::log(-std::expm1(-r));
+    if (std::isfinite(kmax)) c += std::log(-std::expm1(-r * (kmax - kmin + 1)));
+    return c;
+  };
+  auto nll = [&](double lr) {
+    double r = std::exp(lr);
+    return r * ex / n + lnorm(r);
+  };
+  double r0 = std::log1p(n / ex);  // MLE without an upper bound: e^-r = m / (1 + m)
+  double lr = std::log(r0);
+  bool edge = false;
+  if (std::isfinite(kmax)) detail::minimize_grid(nll, lr - 15, lr + 5, 80, lr, edge);
+  double r = std::exp(lr);
+  f.rate = r / u;
+  f.log_norm = -r * kmin + lnorm(r);  // ln p = -r k - log_norm = -rate x - log_norm
+  f.ok = std::isfinite(f.log_norm);
+  return f;
+}
+}  // namespace
+
 LognormalFit fit_lognormal(const Sample& s, double a, double b) {
+  if (s.lattice_unit > 0) return fit_lognormal_lattice(s, a, b);
   LognormalFit f;
   f.xmin = a;
   f.xmax = b;
@@ -69,6 +178,7 @@ LognormalFit fit_lognormal(const Sample& s, double a, double b) {
 }
 
 ExponentialFit fit_exponential(const Sample& s, double a, double b) {
+  if (s.lattice_unit > 0) return fit_exponential_lattice(s, a, b);
   ExponentialFit f;
   f.xmin = a;
   f.xmax = b;

@@ -286,7 +286,7 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
 
   // --- alternatives on the chosen model's range
   const ModelFit* c = d.chosen_fit();
-  if (c && !d.discrete) {
+  if (c) {
     LognormalFit ln = fit_lognormal(s, c->xmin, c->xmax);
     ExponentialFit ex = fit_exponential(s, c->xmin, c->xmax);
     auto lp = [c](double x) { return c->log_density(x); };

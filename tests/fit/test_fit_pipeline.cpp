@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fragkit/error.hpp"
+#include "fragkit/fit/alternatives.hpp"
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/pipeline.hpp"
 
@@ -284,4 +285,41 @@ TEST_CASE("Bootstrap coverage: the 95 % interval covers the true tau in about 95
     covered += d.chosen_fit()->ci_low <= 2.0 && 2.0 <= d.chosen_fit()->ci_high;
   }
   CHECK(covered >= 33);  // binomial(40, 0.95): P(covered < 34) ~ 0.5 %
+}
+
+TEST_CASE("Integer data: the discrete alternatives are normalised and judge correctly",
+          "[fit][pipeline]") {
+  std::vector<double> v = gen("powerlaw", 2000, 2.2, 106, 0, true);
+  Sample s = make_sample(v);
+  REQUIRE(s.lattice_unit == 1.0);
+  LognormalFit ln = fit_lognormal(s, 1.0, INFINITY);
+  ExponentialFit ex = fit_exponential(s, 1.0, INFINITY);
+  REQUIRE(ln.ok);
+  REQUIRE(ex.ok);
+  double sum_ln = 0, sum_ex = 0;
+  for (int k = 1; k < 200000; ++k) {
+    sum_ln += std::exp(ln.log_density(k));
+    sum_ex += std::exp(ex.log_density(k));
+  }
+  CHECK(sum_ln == Approx(1).margin(1e-3));  // the rest lies beyond k = 2e5
+  CHECK(sum_ex == Approx(1).epsilon(1e-9));
+  DatasetFit pl = fit_dataset(v, "counts", FitOptions{});
+  CHECK_FALSE(pl.power_law_rejected);
+  // Lognormal counts (rounded to integers): the pure power law must be rejected (as for
+  // continuous data, a cutoff power law can describe the tail as well as the lognormal).
+  std::vector<double> w;
+  GeneratorSpec g;
+  g.kind = "lognormal";
+  g.mu = 3;
+  g.sigma = 0.8;
+  g.n = 3000;
+  g.seed = 5;
+  for (double x : generate(g)) w.push_back(std::max(1.0, std::round(x)));
+  DatasetFit lnd = fit_dataset(w, "lncounts", FitOptions{});
+  REQUIRE(lnd.discrete);
+  REQUIRE(lnd.chosen_fit());
+  CHECK(lnd.chosen_fit()->model != Model::powerlaw);
+  CHECK(lnd.tests.pure_vs_cutoff.p < 1e-6);
+  CHECK_THAT(lnd.verdict, Catch::Contains("rejected"));
+  CHECK(lnd.tests.vs_lognormal.ok);
 }

@@ -12,17 +12,22 @@
 namespace fragkit::fit {
 
 /// Lognormal restricted to [xmin, xmax] (xmax may be inf), fitted by maximum likelihood.
+/// For lattice data (unit > 0) it is discretised: p(k) ∝ Phi(z(k+1/2)) - Phi(z(k-1/2)) over
+/// the integers k = x/unit in range, z(y) = (ln(y unit) - mu)/sigma.
 struct LognormalFit {
   bool ok = false;
+  double unit = 0;  ///< lattice unit (0: continuous); log_density is then a log probability
   double mu = 0, sigma = 0;   ///< parameters of ln x [1]
   double xmin = 0, xmax = 0;  ///< range [unit of x]
   double log_norm = 0;        ///< ln p(x) = -ln x - (ln x - mu)^2 / (2 sigma^2) - log_norm
   double log_density(double x) const;
 };
-/// Exponential p(x) ∝ exp(-rate x), rate > 0, restricted to [xmin, xmax].
+/// Exponential p(x) ∝ exp(-rate x), rate > 0, restricted to [xmin, xmax]; for lattice data
+/// the geometric law p(k) ∝ exp(-rate unit k) over the integers in range.
 struct ExponentialFit {
   bool ok = false;
-  double rate = 0;            ///< [1/unit of x]
+  double unit = 0;  ///< lattice unit (0: continuous); log_density is then a log probability
+  double rate = 0;  ///< [1/unit of x]
   double xmin = 0, xmax = 0;  ///< range [unit of x]
   double log_norm = 0;        ///< ln p(x) = -rate x - log_norm
   double log_density(double x) const;
