@@ -97,7 +97,7 @@ double log_j(double tau, double mu) {
 
 }  // namespace
 
-ModelFit fit_powerlaw(const Sample& s, double xmin) {
+ModelFit fit_powerlaw(const Sample& s, double xmin, bool compute_ks) {
   Stopwatch clock;
   ModelFit f = start(Model::powerlaw, xmin, INFINITY);
   if (!(xmin > 0) || !std::isfinite(xmin))
@@ -113,7 +113,7 @@ ModelFit fit_powerlaw(const Sample& s, double xmin) {
   f.log_norm = std::log(xmin / (f.tau - 1));
   f.log_likelihood = -f.tau * sum_rel - r.n * f.log_norm;
   f.status = FitStatus::ok;
-  f.ks = ks_distance(s, f);
+  if (compute_ks) f.ks = ks_distance(s, f);
   f.seconds = clock.seconds();
   return f;
 }

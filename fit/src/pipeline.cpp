@@ -91,7 +91,7 @@ namespace {
 // then, for the pure law, the upper-end guard. Used on the data and on every resample.
 ModelFit run_model(const Sample& r, Model m, const FitOptions& o, const ScanOptions& sc) {
   detail::Stopwatch clock;
-  double xmin = o.xmin;
+  double xmin = o.xmin, scanned_ks = -1;
   if (!(xmin > 0)) {
     ScanResult scan = scan_xmin(r, m, sc);
     if (!scan.found) {
@@ -106,6 +106,7 @@ ModelFit run_model(const Sample& r, Model m, const FitOptions& o, const ScanOpti
       return f;
     }
     xmin = scan.xmin;
+    scanned_ks = scan.ks;
   }
   double xmax = INFINITY;
   if (m == Model::truncated) {
@@ -117,7 +118,13 @@ ModelFit run_model(const Sample& r, Model m, const FitOptions& o, const ScanOpti
       return f;
     }
   }
-  ModelFit f = fit_model(r, m, xmin, xmax);
+  ModelFit f;
+  if (m == Model::powerlaw && r.lattice_unit == 0 && scanned_ks >= 0) {
+    f = fit_powerlaw(r, xmin, false);  // the scan computed the KS distance at this xmin
+    f.ks = scanned_ks;
+  } else {
+    f = fit_model(r, m, xmin, xmax);
+  }
   if (m == Model::powerlaw && f.usable()) {
     double lp = upper_end_log_p(f, r.value.back());
     if (lp < std::log(sc.upper_guard_p)) {

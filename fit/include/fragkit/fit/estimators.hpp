@@ -10,7 +10,8 @@ namespace fragkit::fit {
 
 /// Pure power law f(x) = (tau-1)/xmin (x/xmin)^-tau on [xmin, inf): closed-form MLE
 /// tau = 1 + n / sum ln(x/xmin), Fisher error (tau-1)/sqrt(n). Uses the points >= xmin.
-ModelFit fit_powerlaw(const Sample& s, double xmin);
+/// compute_ks = false leaves ks NaN, for callers that already know it (the xmin scan).
+ModelFit fit_powerlaw(const Sample& s, double xmin, bool compute_ks = true);
 
 /// Power law bounded to [xmin, xmax], valid for any tau (including tau <= 1): Brent root of
 /// mean ln x = E_tau[ln x]; Fisher error 1/sqrt(n V). Uses the points in [xmin, xmax].
