@@ -46,7 +46,7 @@ void write_text(const std::filesystem::path& path, const std::string& text, std:
 }
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "NaN"; }
-// For log-scale plots: values <= 0 are missing points.
+// For log-scale plots: values <= 0 become NaN, which gnuplot leaves out (and breaks the line there).
 std::string pos(double v) { return v > 0 ? num(v) : "NaN"; }
 
 bool gnuplot_available() {
@@ -68,6 +68,7 @@ void AnalysisParams::validate() const {
     throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap), "fit_bootstrap >= 0");
 }
 
+// Distribution of the angle Phi between fragment velocities and the impact direction, paper Fig. 4.
 std::vector<HistogramBin> phi_distribution(const SweepFile& f, const AnalysisParams& p) {
   p.validate();
   const auto& t = f.fragments;
@@ -101,6 +102,7 @@ std::vector<HistogramBin> phi_distribution(const SweepFile& f, const AnalysisPar
   return out;
 }
 
+// Fragment mass distribution F(m), paper Fig. 3b: fragments per impact per unit of m/M0.
 std::vector<HistogramBin> mass_distribution(const SweepFile& f, const AnalysisParams& p) {
   p.validate();
   const auto rel = f.fragments_relative_to_impact();
@@ -267,7 +269,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
       outs.push_back(std::make_unique<AtomicOutput>(final_path));
       return outs.back()->temp_path().string();
     };
-    std::string g = "# gnuplot script written by fragsim analyze\nset datafile missing 'NaN'\nset key top right\n";
+    std::string g = "# gnuplot script written by fragsim analyze\nset key top right\n";
     g += "$largest << EOD\n";
     for (const auto& a : agg)
       g += fmt::format("{} {} {} {} {} {}\n", num(a.velocity), num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN),
