@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   app.add_flag("--split", p.split_touching, "split touching fragments (distance transform + watershed)");
   app.add_option("--split-tolerance", p.split_tolerance_px, "min dynamic of a watershed marker [px] (default 1)");
   app.add_flag("--fill-holes", p.fill_holes, "fill holes inside fragments");
+  app.add_flag("--invert", p.invert, "fragments dark on a light background");
   app.add_option("--threads", threads, "scans analysed in parallel (default: all cores)");
   app.add_option("--summary", summary_csv, "per-scan summary CSV (count, threshold, detection limit, mass fraction)");
   app.add_option("--shape-table", shape_csv, "shape check CSV: sqrt(I1/I2) binned in m/m0");

@@ -23,8 +23,11 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-ScanResult analyze_mat(const cv::Mat& grey, int max_level, double dpi, const ScanParams& p) {
+ScanResult analyze_mat(const cv::Mat& scan, int max_level, double dpi, const ScanParams& p) {
   const auto t0 = Clock::now();
+  cv::Mat inverted;
+  if (p.invert) cv::subtract(cv::Scalar::all(max_level), scan, inverted);
+  const cv::Mat& grey = p.invert ? inverted : scan;
   ScanResult res;
   res.width = grey.cols;
   res.height = grey.rows;
@@ -118,7 +121,7 @@ ScanResult analyze_mat(const cv::Mat& grey, int max_level, double dpi, const Sca
   }
   res.seconds_analysis = seconds_since(t0);
   if (!p.overlay_path.empty())
-    detail::write_overlay(grey, max_level, labels, fragment_of, res.fragments, p.overlay_path);
+    detail::write_overlay(scan, max_level, labels, fragment_of, res.fragments, p.overlay_path);
   return res;
 }
 

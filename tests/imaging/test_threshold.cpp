@@ -295,3 +295,20 @@ TEST_CASE("Threshold: a 7000 x 5000 generated scan, every fragment found once, m
   gp.seed = 42;
   check_scan(gp);
 }
+
+TEST_CASE("Threshold: invert finds dark fragments on a light background exactly as light on dark", "[imaging][threshold]") {
+  SyntheticScanParams gp;
+  gp.seed = 9;
+  const SyntheticScan s = generate_scan(gp);
+  GreyImage negative = s.image;
+  for (auto& v : negative.pixels) v = static_cast<std::uint16_t>(255 - v);
+  ScanParams p;
+  p.invert = true;
+  const ScanResult a = analyze_image(s.image, 600, ScanParams{}), b = analyze_image(negative, 600, p);
+  REQUIRE(a.fragments.size() == b.fragments.size());
+  for (std::size_t i = 0; i < a.fragments.size(); ++i) {
+    CHECK(a.fragments[i].area_px == b.fragments[i].area_px);
+    CHECK(a.fragments[i].sqrt_I1_I2 == b.fragments[i].sqrt_I1_I2);
+  }
+  CHECK(analyze_image(negative, 600, ScanParams{}).fragments.size() != a.fragments.size());
+}

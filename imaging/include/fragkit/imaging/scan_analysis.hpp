@@ -45,7 +45,8 @@ struct ScanParams {
   /// ResolutionUnit, PNG pHYs, JPEG JFIF density); a scan with neither is refused.
   double dpi = 0;
   ThresholdMode threshold_mode = ThresholdMode::automatic;
-  double fixed_level = 0;        ///< grey level for ThresholdMode::fixed [grey levels]
+  double fixed_level = 0;        ///< grey level for ThresholdMode::fixed [grey levels] (of the inverted image with invert)
+  bool invert = false;           ///< fragments dark on a light background: analyse max_level - v
   double edge_fraction = 0.5;    ///< threshold position between background (0) and fragment level (1); 0.5 keeps blurred straight edges unbiased
   double noise_sigmas = 6.0;     ///< threshold >= this many pixel-noise sigmas above background (6 sigma: ~1e-9 false pixels per pixel)
   int block_px = 32;             ///< block size for the background fit [px]
