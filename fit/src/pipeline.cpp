@@ -189,6 +189,7 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
       d.models.push_back(f);
     }
     d.verdict = "unusable: " + why;
+    if (s.total >= 1) d.binned = log_binned(s, o.bins_per_decade, o.detection_limit);
     d.power_law_rejected = false;
     d.seconds = clock.seconds();
     return d;

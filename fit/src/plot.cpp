@@ -74,12 +74,17 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
     f << "set logscale xy\nset format xy '10^{%T}'\nset xlabel 'm / m_0'\nset ylabel 'F(m)'\nset "
          "key top right\n";
     f << "set grid\nplot ";
+    bool first = true;
     for (std::size_t i = 0; i < fits.size(); ++i) {
       const auto& d = fits[i];
+      bool has_points = false;
+      for (double c : d.binned.count) has_points |= c > 0;
+      if (!has_points) continue;  // an unusable table (e.g. n < 10) has nothing to draw
       std::string label = d.dataset;
       for (auto& ch : label)
         if (ch == '_') ch = ' ';
-      if (i) f << ", \\\n     ";
+      if (!first) f << ", \\\n     ";
+      first = false;
       f << fmt::format("'{}' index {} using 1:3 with points pt {} lc {} title '{}'",
                        dat.filename().string(), 2 * i, 7 + 2 * (i % 3), i + 1, label);
       if (const ModelFit* c = d.chosen_fit())
