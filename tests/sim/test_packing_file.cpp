@@ -16,6 +16,9 @@ fs::path tmp(const std::string& name) {
   fs::create_directories(FRAGKIT_TEST_TMP);
   return fs::path(FRAGKIT_TEST_TMP) / name;
 }
+std::string fmt_line(int x, int y, int z) {
+  return std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + " 0.5\n";
+}
 fs::path write_text(const std::string& name, const std::string& text) {
   const fs::path p = tmp(name);
   std::ofstream(p) << text;
@@ -153,4 +156,29 @@ TEST_CASE("Packing: solid fraction within a ball uses exact lens volumes", "[sim
   CHECK(two.solid_fraction_within(0.0) == 0.0);
   CHECK(two.solid_fraction_within(10.0) == Approx(2.0 / 1000.0));
   CHECK(two.solid_fraction() == Approx(2.0 / 8.0));
+}
+
+#include "fragkit/sim/packer.hpp"
+
+TEST_CASE("Packing file: a scene's packing_file without bonds is bonded along Delaunay edges", "[sim][packing_file]") {
+  // 3 x 3 x 3 cubic lattice in millimetres, touching spheres: 3 n^2 (n-1) = 54 lattice bonds.
+  std::string text;
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 3; ++x) text += fmt_line(x, y, z);
+  const auto path = write_text("lattice_mm.xyzr", text);
+  SampleParams s;
+  s.packing_file = path.string();
+  s.bond_length_factor = 1.2;
+  PackReport rep;
+  const Packing p = load_sample(s, 1e-3, "", &rep);
+  REQUIRE(p.size() == 27);
+  CHECK(p.bonds.size() == 54);
+  CHECK(p.position[26][2] == Approx(2e-3));
+  CHECK(rep.coordination_number == Approx(4.0));
+  // with a bond file, those bonds are used instead
+  const auto bonds = write_text("lattice_mm.bonds", "0 1\n1 2\n");
+  CHECK(load_sample(s, 1e-3, bonds.string()).bonds.size() == 2);
+  s.packing_file = (fs::path(FRAGKIT_TEST_TMP) / "no_such_packing.xyzr").string();
+  CHECK_THROWS_WITH(load_sample(s), Catch::Contains("no_such_packing.xyzr") && Catch::Contains("file does not exist"));
 }
