@@ -143,6 +143,7 @@ void add_series_commands(CLI::App& app) {
                  c.at_edge ? " (at the edge of the velocity range: only a bound)" : "", c.bootstrap);
     for (const auto& f : rep.files) std::fprintf(stdout, "wrote %s\n", f.string().c_str());
     std::fprintf(stdout, "%s\n", rep.fit_status.c_str());
+    for (const auto& w : rep.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   });
 }
 

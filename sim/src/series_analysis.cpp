@@ -216,6 +216,13 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
                      num(lp.m_max), num(lp.m_2nd));
   }
   write_text(dir / "impacts.csv", s, rep.files);
+  std::size_t at_max_time = 0;
+  for (auto r : f.stop_reason) at_max_time += r == static_cast<std::int64_t>(StopReason::max_time);
+  if (at_max_time > 0)
+    rep.warnings.push_back(fmt::format("{} of {} impacts stopped at integration.max_time before relaxing (paper: "
+                                       "1000 steps without breaking); their fragments may still break up - "
+                                       "see stop_reason in impacts.csv and consider a larger max_time",
+                                       at_max_time, f.impacts()));
 
   // Fig. 4: P(Phi); Fig. 3b: F(m)
   std::vector<HistogramBin> phi;

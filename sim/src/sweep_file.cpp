@@ -37,10 +37,11 @@ SweepAggregates aggregate_sweep(const fit::FragmentTable& rel, const std::vector
 void write_sweep_file(const std::filesystem::path& path, const SweepResult& result, const SweepParams& params,
                       const std::string& scene_text, int bootstrap) {
   const auto& im = result.impacts;
+  if (!result.complete || im.empty())
+    throw Error::output("fragsim sweep", path, "the sweep is incomplete (only this rank's share, or no impacts)");
   for (std::size_t i = 0; i < im.size(); ++i)
-    if (im[i].task.id != static_cast<std::int64_t>(i) || !result.complete)
-      throw Error::output("fragsim sweep", path,
-                          fmt::format("the sweep is incomplete (impact {} missing)", i));
+    if (im[i].task.id != static_cast<std::int64_t>(i))
+      throw Error::output("fragsim sweep", path, fmt::format("the sweep is incomplete (impact {} missing)", i));
   auto table = merge_fragments(im, scene_text);
   auto velocity = column<double>(im, [](const ImpactRecord& r) { return r.task.velocity; });
   auto m0 = column<double>(im, [](const ImpactRecord& r) { return r.fragments.m0; });

@@ -99,6 +99,7 @@ TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and pl
   p.plots = true;
   auto rep = analyze_sweep(dir / "sweep.h5", dir / "out", p);
   CHECK(rep.aggregates.critical.v_c == Approx(50).epsilon(1e-12));
+  CHECK(rep.warnings.empty());  // every fake impact stopped quietly
   const auto largest = read(dir / "out" / "largest_fragments.csv");
   CHECK_THAT(largest, Catch::Contains("v0,v0_over_vc,realizations,m_max_mean,m_max_err,m_2nd_mean,m_2nd_err\n"
                                       "40,0.8,2,0.8,"));
@@ -183,3 +184,26 @@ TEST_CASE("Analysis: F(m) fits through the fit pipeline recover a known exponent
   CHECK_THAT(rep.fit_status, Catch::Contains("at_and_above_vc"));
 }
 #endif
+
+TEST_CASE("Analysis: impacts that stopped at max_time are reported", "[sim][series]") {
+  const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "series" / "max_time";
+  fs::remove_all(dir);
+  series_fake::Counters c;
+  auto fake = series_fake::impact_function(c);
+  ImpactFunction stops_early = [&](const Scene& s, const Packing& p) {
+    auto r = fake(s, p);
+    if (s.impact.velocity == 60) r.summary.stop_reason = StopReason::max_time;
+    return r;
+  };
+  SweepParams sp;
+  sp.velocities = {40, 50, 60};
+  sp.realizations = 2;
+  auto r = run_sweep(Scene{}, "S", sp, stops_early, series_fake::packing_function(c));
+  write_sweep_file(dir / "sweep.h5", r, sp, "S", 0);
+  AnalysisParams p;
+  p.plots = false;
+  p.fits = false;
+  auto rep = analyze_sweep(dir / "sweep.h5", dir / "out", p);
+  REQUIRE(rep.warnings.size() == 1);
+  CHECK_THAT(rep.warnings[0], Catch::StartsWith("2 of 6 impacts stopped at integration.max_time"));
+}

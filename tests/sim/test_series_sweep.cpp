@@ -271,6 +271,10 @@ TEST_CASE("Sweep file: impacts, aggregates with per-impact M0, scene; fragfit re
   // an incomplete result is not written
   r.complete = false;
   CHECK_THAT(message_of([&] { write_sweep_file(dir / "bad.h5", r, p, "S"); }), Catch::Contains("incomplete"));
+  r.complete = true;
+  r.impacts.erase(r.impacts.begin() + 2);
+  CHECK_THAT(message_of([&] { write_sweep_file(dir / "bad.h5", r, p, "S"); }),
+             Catch::Contains("bad.h5") && Catch::Contains("impact 2 missing"));
   CHECK_FALSE(fs::exists(dir / "bad.h5"));
 }
 

@@ -80,6 +80,7 @@ struct AnalysisReport {
   SweepAggregates aggregates;                ///< recomputed from the fragments (per-impact M0)
   MassFits fits;                             ///< the F(m) exponent fits
   std::string fit_status;                    ///< one line: pooled tau or why no fit was made
+  std::vector<std::string> warnings;         ///< e.g. impacts that stopped at max_time (not relaxed)
 };
 
 /// Reads SWEEP.h5 and writes into out_dir (created if missing), each file atomically:
