@@ -289,7 +289,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
         {{"pngcairo size 900,650 enhanced font ',12'", ".png"}, {"svg size 900,650 enhanced font ',12'", ".svg"}}};
     for (const auto& [term, ext] : terms) {
       g += fmt::format("set terminal {}\n", term);
-      g += "set logscale y\nset format y '10^{%L}'\nset ylabel 'M / M_0'\n";
+      g += "set logscale y\nset format y '10^{%L}'\nset yrange [*:1.5]\nset ylabel 'M / M_0'\n";
       g += fmt::format("set output '{}'\nset xlabel 'v_0 [m/s]'\n", target(std::string("largest_fragments") + ext));
       g += fmt::format("set title 'v_c = {:.4g} +- {:.2g} m/s'\n", vc.v_c, vc.v_c_err);
       g += std::string("plot $largest using 1:3:4 with yerrorlines title '<M_{max}>'") +
@@ -299,7 +299,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
       if (vc.v_c > 0)
         g += std::string("plot $largest using 2:3:4 with yerrorlines title '<M_{max}>'") +
              (any_2nd ? ", $largest using 2:5:6 with yerrorlines title '<M_{2nd}>'\n" : "\n");
-      g += "unset title\n";
+      g += "unset title\nset autoscale y\n";
       if (!phi.empty()) {
         g += "unset logscale y\nset format y '%g'\nset xrange [0:180]\nset xtics 30\n";
         g += fmt::format("set output '{}'\nset xlabel '{{/Symbol F}} [degrees]'\nset ylabel 'P({{/Symbol F}}) "
