@@ -1,7 +1,8 @@
 // Like-for-like case of ../shared/bench-peers (ESyS-Particle / YADE): the same 24 186
 // spheres and 55 558 touching bonds, E = 30 GPa, density 2500 kg/m^3, no damping,
 // v0 = 100 m/s onto the wall, dt = 5e-8 s, fixed step count; reports wall and CPU time
-// per step and particle-steps/s. Usage: bench_sim_peer XYZR BONDS [steps] [threads]
+// per step and particle-steps/s. Usage: bench_sim_peer XYZR BONDS|delaunay [steps] [threads]
+// ("delaunay": bonds along all Delaunay edges up to 1.5x the touching distance instead).
 // (xyzr: "id x y z r" in mm; bonds: "id id tag"). Friction is off here (the peers use 0.6).
 // The file order is random; particles are sorted by grid cell first (SORT=0 keeps the file
 // order) so neighbours are near in memory, as the packer's output already is.
@@ -17,6 +18,7 @@
 #include <unordered_map>
 
 #include "fragkit/error.hpp"
+#include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/simulation.hpp"
 
@@ -43,7 +45,9 @@ int main(int argc, char** argv) {
         p.radius.push_back(r * 1e-3);
       }
     }
-    {
+    if (std::string(argv[2]) == "delaunay") {
+      p.bonds = delaunay_bonds(p.position, p.radius, 1.5);
+    } else {
       std::ifstream in(argv[2]);
       if (!in) throw fragkit::Error::missing_file("bench_sim_peer", argv[2], "bond file");
       long a, b, tag;
@@ -95,6 +99,14 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     const Energies en = e.energies();
+    double vz = 0, mass = 0, zmin = 1e300;
+    for (std::size_t i = 0; i < e.state().size(); ++i) {
+      vz += e.state().mass[i] * e.state().v[i].z;
+      mass += e.state().mass[i];
+      zmin = std::min(zmin, e.state().x[i].z - e.state().radius[i]);
+    }
+    std::printf("centre-of-mass vz %.4g m/s, lowest point z %.4g m, wall force %.4g N\n", vz / mass, zmin,
+                e.wall_force());
     std::printf("wall %.4f s/step  cpu %.4f s/step  %.3g particle-steps/s (wall)\n", wall / steps, cpu / steps,
                 e.state().size() * steps / wall);
     std::printf("energy: start %.6g J, end %.6g J (kinetic %.4g J, beams %.4g J, contacts %.4g J)\n", e_start,
