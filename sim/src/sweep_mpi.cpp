@@ -197,9 +197,11 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
   const int rank = mpi.rank(), size = mpi.size();
   const double t0 = MPI_Wtime();
   const auto order = detail::execution_order(params);
+  // Contiguous blocks of the realization-major order: a packing seed is needed on at most
+  // two ranks (built once per rank), and each block still mixes all velocities.
   std::vector<std::size_t> share;
-  for (std::size_t k = 0; k < order.size(); ++k)
-    if (static_cast<int>(k % static_cast<std::size_t>(size)) == rank) share.push_back(order[k]);
+  const std::size_t total = order.size(), ranks = static_cast<std::size_t>(size), me = static_cast<std::size_t>(rank);
+  for (std::size_t k = me * total / ranks; k < (me + 1) * total / ranks; ++k) share.push_back(order[k]);
 
   SweepResult local;
   std::string message;

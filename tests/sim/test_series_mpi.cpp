@@ -19,13 +19,19 @@ int main(int argc, char** argv) {
     p.jobs = 1;
     series_fake::Counters c, c_single;
     auto all = run_sweep_mpi(mpi, Scene{}, "S", p, series_fake::impact_function(c), series_fake::packing_function(c));
-    std::printf("rank %d of %d ran %d impacts\n", mpi.rank(), mpi.size(), c.impacts.load());
+    std::printf("rank %d of %d ran %d impacts, built %d packings\n", mpi.rank(), mpi.size(), c.impacts.load(),
+                c.packings.load());
     if (mpi.size() < 2) {
       std::fprintf(stderr, "expected at least 2 ranks\n");
       return 1;
     }
     if (c.impacts.load() == 9) {  // every rank must have done only its share
       std::fprintf(stderr, "rank %d ran all impacts\n", mpi.rank());
+      return 1;
+    }
+    // blocks of the realization-major order: 2 ranks x (at most) 2 of the 3 packing seeds
+    if (mpi.size() == 2 && c.packings.load() > 2) {
+      std::fprintf(stderr, "rank %d built %d packings, expected <= 2\n", mpi.rank(), c.packings.load());
       return 1;
     }
     if (mpi.rank() != 0) return all.complete ? 1 : 0;

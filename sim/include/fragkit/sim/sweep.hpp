@@ -151,7 +151,8 @@ class MpiSession {
   bool initialized_here_ = false;
 };
 
-/// The sweep over MPI ranks: impact k (in realization-major order) runs on rank k mod size,
+/// The sweep over MPI ranks: the realization-major order is cut into `size` contiguous blocks
+/// (rank r runs impacts [r n / size, (r + 1) n / size)), so each packing is built on few ranks,
 /// with run_sweep's threads and resume on each rank; the records are gathered on rank 0,
 /// which returns them all (complete = true), identical to run_sweep for the same params
 /// (except wall_time). Other ranks return their share (complete = false). If any rank fails,
