@@ -1,2 +1,13 @@
-# Integration tests (image -> table -> fit, scene -> table -> fit) are added by the
-# imaging and simulation modules as they land.
+# End-to-end tests through the programs: image -> table -> fit, scene -> table -> fit.
+set(_pipeline ${CMAKE_CURRENT_SOURCE_DIR}/pipeline.sh)
+set(_data ${PROJECT_SOURCE_DIR}/data-samples)
+set(_tmp ${PROJECT_BINARY_DIR}/test-tmp)
+if(FRAGKIT_WITH_IMAGING AND TARGET fragscan)
+  add_test(NAME "integration: scan -> table -> fit recovers the generator's tau"
+           COMMAND bash ${_pipeline} scan $<TARGET_FILE:fragscan> $<TARGET_FILE:fragfit> ${_data} ${_tmp})
+endif()
+if(FRAGKIT_WITH_SIM AND TARGET fragsim)
+  add_test(NAME "integration: scene -> run file -> fit and compare"
+           COMMAND bash ${_pipeline} scene $<TARGET_FILE:fragsim> $<TARGET_FILE:fragfit> ${_data} ${_tmp})
+  set_tests_properties("integration: scene -> run file -> fit and compare" PROPERTIES TIMEOUT 600)
+endif()
