@@ -4,7 +4,9 @@
 // (correct/kick). Forces use OpenMP over beams and contacts with one force buffer per
 // thread, summed per particle in thread order: no atomics, results deterministic for a
 // fixed thread count. The step loop allocates nothing (except when healing creates beams
-// for never-bonded pairs, healing.any_touching_pair).
+// for never-bonded pairs, healing.any_touching_pair). On a machine shared with other jobs
+// run with OMP_WAIT_POLICY=passive: spinning threads at the ~5 barriers of a step cost 3x
+// (measured at N = 24 000, 2 threads, load 10).
 #pragma once
 
 #include <cstdint>
