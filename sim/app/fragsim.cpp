@@ -34,7 +34,7 @@ namespace {
 struct SceneOptions {
   std::string scene_file;
   std::vector<std::string> sets;
-  std::string packing_unit = "m";
+  std::string packing_unit;  // empty: keep the scene's sample.packing_length_unit
   std::string bond_file;
 };
 
@@ -54,6 +54,9 @@ double length_unit(const std::string& u) {
 Scene load_scene(const SceneOptions& o) {
   Scene s = o.scene_file.empty() ? default_scene() : read_scene_file(o.scene_file);
   for (const auto& a : o.sets) apply_override(s, a);
+  // The two options are shorthands for scene keys, so the run file's scene records them.
+  if (!o.packing_unit.empty()) s.sample.packing_length_unit = length_unit(o.packing_unit);
+  if (!o.bond_file.empty()) s.sample.bond_file = o.bond_file;
   s.validate();
   return s;
 }
@@ -62,13 +65,13 @@ void add_scene_options(CLI::App* c, SceneOptions& o) {
   c->add_option("scene", o.scene_file, "Scene TOML file (default: the embedded default scene)");
   c->add_option("--set", o.sets, "Override a scene key: section.key=value (repeatable)");
   c->add_option("--packing-unit", o.packing_unit,
-                "Length unit of a text sample.packing_file: m, cm, mm, um or metres per unit (default m)");
-  c->add_option("--bonds", o.bond_file, "Bond list 'i j [tag]' for sample.packing_file (ids as in that file)");
+                "Length unit of a text sample.packing_file: m, cm, mm, um or metres per unit (sets sample.packing_length_unit)");
+  c->add_option("--bonds", o.bond_file, "Bond list 'i j [tag]' for sample.packing_file (sets sample.bond_file)");
 }
 
-Packing make_packing(const Scene& s, const SceneOptions& o, bool quiet) {
+Packing make_packing(const Scene& s, bool quiet) {
   PackReport rep;
-  Packing p = load_sample(s.sample, length_unit(o.packing_unit), o.bond_file, &rep, s.integration.threads);
+  Packing p = load_sample(s.sample, &rep, s.integration.threads);
   if (!quiet) {
     const std::string how = !s.sample.packing_file.empty() ? "read from " + s.sample.packing_file
                             : rep.from_cache ? "from cache " + rep.cache_file
@@ -103,7 +106,7 @@ void run_command(const SceneOptions& o, const std::string& out, const std::strin
     throw Error::parameter("fragsim", "--xdmf", xdmf, "its data file (same name, .h5) differs from --out " + out);
   if (!xdmf.empty() && !scene.output.final_state)
     throw Error::parameter("Scene", "output.final_state", "false", "true when --xdmf is given");
-  const Packing packing = make_packing(scene, o, !scene.output.progress);
+  const Packing packing = make_packing(scene, !scene.output.progress);
   RunObserver observer;
   bool printed = false;
   if (scene.output.progress)
@@ -127,7 +130,7 @@ void run_command(const SceneOptions& o, const std::string& out, const std::strin
 void pack_command(const SceneOptions& o, const std::string& out) {
   const Scene scene = load_scene(o);
   PackReport rep;
-  const Packing p = load_sample(scene.sample, length_unit(o.packing_unit), o.bond_file, &rep, scene.integration.threads);
+  const Packing p = load_sample(scene.sample, &rep, scene.integration.threads);
   AtomicOutput file(out);
   {
     H5Writer w(file.temp_path());
@@ -142,8 +145,8 @@ void pack_command(const SceneOptions& o, const std::string& out) {
   std::string how;
   if (!scene.sample.packing_file.empty())
     how = fmt::format("read from {}{}", scene.sample.packing_file,
-                      o.bond_file.empty() ? fmt::format(", Delaunay bonds in {:.2f} s", rep.bond_seconds)
-                                          : ", bonds from " + o.bond_file);
+                      scene.sample.bond_file.empty() ? fmt::format(", Delaunay bonds in {:.2f} s", rep.bond_seconds)
+                                                     : ", bonds from " + scene.sample.bond_file);
   else if (rep.from_cache)
     how = "from cache " + rep.cache_file;
   else

@@ -132,8 +132,9 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
   return p;
 }
 
-Packing load_sample(const SampleParams& s, double length_unit, const std::string& bond_file,
-                    PackReport* report, int threads) {
+Packing load_sample(const SampleParams& s, PackReport* report, int threads) {
+  const double length_unit = s.packing_length_unit;
+  const std::string& bond_file = s.bond_file;
   if (s.packing_file.empty()) return pack_sphere(s, report, threads);
   if (!(s.bond_length_factor > 0))
     throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor), "bond_length_factor > 0");

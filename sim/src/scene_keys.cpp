@@ -100,6 +100,8 @@ std::vector<SceneKey> make_keys() {
   k.push_back(key("sample", "density", &S::sample, &SampleParams::density, positive, "kg/m^3", "particle material density"));
   k.push_back(key("sample", "seed", &S::sample, &SampleParams::seed, Range{0, kMaxInt, false, false}, "", "seed of the packing (positions, radii)"));
   k.push_back(key("sample", "packing_file", &S::sample, &SampleParams::packing_file, any_bool, "", "read positions/radii (+bonds) from this text or HDF5 file instead of packing"));
+  k.push_back(key("sample", "packing_length_unit", &S::sample, &SampleParams::packing_length_unit, positive, "m", "metres per length unit of a text packing_file (1e-3 for millimetres)"));
+  k.push_back(key("sample", "bond_file", &S::sample, &SampleParams::bond_file, any_bool, "", "bond list 'i j [tag]' for packing_file (ids as in that file); empty: Delaunay bonds"));
   k.push_back(key("sample", "cache_dir", &S::sample, &SampleParams::cache_dir, any_bool, "", "cache packings in this folder, keyed by a hash of the sample parameters"));
   k.push_back(key("sample", "bond_length_factor", &S::sample, &SampleParams::bond_length_factor, Range{1, 5, false, false}, "1", "keep Delaunay edges no longer than this x touching distance r_i + r_j"));
   // [beam]

@@ -162,7 +162,7 @@ ImpactFunction default_impact_function() {
 }
 
 PackingFunction default_packing_function() {
-  return [](const SampleParams& s, int threads) { return load_sample(s, 1.0, "", nullptr, threads); };
+  return [](const SampleParams& s, int threads) { return load_sample(s, nullptr, threads); };
 }
 
 namespace detail {

@@ -137,7 +137,7 @@ TEST_CASE("Packing file: the cache path is a stable hash of the sample parameter
   b.density = 2000;  // density does not change the geometry
   CHECK(packing_cache_path(a) == packing_cache_path(b));
   CHECK(packing_cache_path(a).parent_path() == "/tmp/c");
-  CHECK(packing_cache_key(a).find("target_particles=24000") != std::string::npos);
+  CHECK(packing_cache_key(a).find("target_particles=2000") != std::string::npos);
 }
 
 TEST_CASE("Packing: solid fraction within a ball uses exact lens volumes", "[sim][packing]") {
@@ -170,15 +170,17 @@ TEST_CASE("Packing file: a scene's packing_file without bonds is bonded along De
   SampleParams s;
   s.packing_file = path.string();
   s.bond_length_factor = 1.2;
+  s.packing_length_unit = 1e-3;
   PackReport rep;
-  const Packing p = load_sample(s, 1e-3, "", &rep);
+  const Packing p = load_sample(s, &rep);
   REQUIRE(p.size() == 27);
   CHECK(p.bonds.size() == 54);
   CHECK(p.position[26][2] == Approx(2e-3));
   CHECK(rep.coordination_number == Approx(4.0));
   // with a bond file, those bonds are used instead
   const auto bonds = write_text("lattice_mm.bonds", "0 1\n1 2\n");
-  CHECK(load_sample(s, 1e-3, bonds.string()).bonds.size() == 2);
+  s.bond_file = bonds.string();
+  CHECK(load_sample(s).bonds.size() == 2);
   s.packing_file = (fs::path(FRAGKIT_TEST_TMP) / "no_such_packing.xyzr").string();
   CHECK_THROWS_WITH(load_sample(s), Catch::Contains("no_such_packing.xyzr") && Catch::Contains("file does not exist"));
 }

@@ -22,7 +22,7 @@ TEST_CASE("Scene: the embedded default is the 4 mm PP sphere of the letter and v
   CHECK(s.breaking.threshold_bending_deg == 1.0);
   REQUIRE(s.healing.healing_time.has_value());
   CHECK(*s.healing.healing_time == 0.0);
-  CHECK(s.sample.target_particles == 24000);
+  CHECK(s.sample.target_particles == 2000);
 }
 
 TEST_CASE("Scene: the data-samples scenes parse to the letter's limiting cases", "[sim][scene]") {

@@ -77,8 +77,6 @@ Packing pack_sphere(const SampleParams& sample, PackReport* report = nullptr, in
 /// The sample of a scene: read from sample.packing_file when set (text lengths multiplied by
 /// `length_unit` [m per file unit], e.g. 1e-3 for millimetres; bonded by Delaunay edges if
 /// the file has no bonds and bond_file is empty), else pack_sphere (with the cache).
-Packing load_sample(const SampleParams& sample, double length_unit = 1.0,
-                    const std::string& bond_file = "", PackReport* report = nullptr,
-                    int threads = 0);
+Packing load_sample(const SampleParams& sample, PackReport* report = nullptr, int threads = 0);
 
 }  // namespace fragkit::sim

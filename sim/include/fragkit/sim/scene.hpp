@@ -14,11 +14,15 @@ namespace fragkit::sim {
 /// How the sample is made.
 struct SampleParams {
   double sphere_diameter = 4e-3;        ///< diameter D of the sphere [m]
-  std::int64_t target_particles = 24000;  ///< approximate particle count N in the sphere
+  /// particle count N carved into the sphere. The default (2000) keeps a default impact to
+  /// about a minute on 2 cores; the letter used N = 24 000 (data-samples/scenes/*.toml).
+  std::int64_t target_particles = 2000;
   double size_spread = 0.05;            ///< radii uniform in r_mean*(1 +- size_spread) [1]
   double density = 900.0;               ///< particle material density [kg/m^3]
   std::uint64_t seed = 1;               ///< packing seed (positions, radii)
   std::string packing_file;             ///< if set: read positions/radii (+bonds) from here
+  double packing_length_unit = 1.0;     ///< metres per length unit of a text packing_file (1e-3: mm) [m]
+  std::string bond_file;                ///< if set: bond list 'i j [tag]' for packing_file (ids as in it)
   std::string cache_dir;                ///< if set: cache packings here, keyed by parameters
   double bond_length_factor = 1.5;      ///< drop Delaunay edges longer than this x touching distance [1]
 };

@@ -54,7 +54,7 @@ const SceneKey* find_scene_key(std::string_view full_name);
 const std::vector<std::string>& scene_sections();
 
 /// The embedded default scene: a 4 mm polypropylene sphere (900 kg/m^3, E = 1.3 GPa),
-/// N = 24 000, v0 = 75 m/s, eps_th = 0.02, Theta_th = 1 deg, t_h = 0 (bending & healing).
+/// N = 2000 (the letter: 24 000, see data-samples/scenes), v0 = 75 m/s, eps_th = 0.02, Theta_th = 1 deg, t_h = 0 (bending & healing).
 Scene default_scene();
 
 /// Parses scene TOML text. Keys the text omits keep the Scene struct defaults (so an
