@@ -12,7 +12,8 @@ set(FRAGKIT_SIM_SAMPLE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_keys.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_file.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_validate.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/run_file.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/run_file.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/checkpoint.cpp)
 
 if(TARGET fragkit_sim)
   target_sources(fragkit_sim PRIVATE ${FRAGKIT_SIM_SAMPLE_SOURCES})

@@ -9,5 +9,6 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_healing.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_fragments.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
     LIBS fragkit::sim fragkit::table)
 endif()

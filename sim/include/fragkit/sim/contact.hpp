@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "fragkit/sim/scene.hpp"
@@ -67,6 +68,17 @@ class NeighbourList {
   const std::vector<std::int32_t>& second() const { return pj_; }
   std::size_t size() const { return pi_.size(); }
   std::int64_t builds() const { return builds_; }
+  /// Positions at the last build [m] (checkpoints).
+  const std::vector<V3>& reference_positions() const { return x_ref_; }
+  /// Replaces the list by a saved one (pairs, positions at its build [m], build count), so
+  /// a restored run rebuilds exactly when the uninterrupted one does (checkpoints).
+  void restore(std::vector<std::int32_t> first, std::vector<std::int32_t> second, std::vector<V3> x_ref,
+               std::int64_t builds) {
+    pi_ = std::move(first);
+    pj_ = std::move(second);
+    x_ref_ = std::move(x_ref);
+    builds_ = builds;
+  }
   /// Heap memory of the list and its grid [bytes].
   std::size_t memory_bytes() const {
     return (pi_.capacity() + pj_.capacity() + cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity()) *

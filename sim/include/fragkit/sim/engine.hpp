@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -19,6 +20,11 @@
 #include "fragkit/sim/scene.hpp"
 #include "fragkit/sim/state.hpp"
 #include "fragkit/sim/time_step.hpp"
+
+namespace fragkit {
+class H5Writer;
+class H5Reader;
+}  // namespace fragkit
 
 namespace fragkit::sim {
 
@@ -92,6 +98,15 @@ class Engine {
   /// that breaks still contributes its loads of this instant (the step removes them after
   /// the velocity update, so the break happens exactly at this time).
   void compute_forces();
+
+  /// Writes the complete dynamic state under `group` (checkpoint.hpp): step, time, dt,
+  /// particles (x, v, q, w, f, m), Gear history, every beam column, healing candidates,
+  /// neighbour list, energy and break counters, thread count.
+  void save_state(H5Writer& w, const std::string& group) const;
+  /// Restores what save_state wrote onto an engine of the same scene and radii; throws
+  /// fragkit::Error (bad_file) naming the file and dataset when a column is missing or
+  /// has the wrong length. Stepping on is then bit-identical to the engine that saved.
+  void load_state(const H5Reader& r, const std::string& group);
 
  private:
   void heal();

@@ -1,0 +1,168 @@
+// Checkpoint and restart: a run continued from a checkpoint is bit-identical to one that
+// never stopped (both integrators, breaking, healing with t_h = 0, friction, disorder).
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "engine_fixtures.hpp"
+#include "fragkit/error.hpp"
+#include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/checkpoint.hpp"
+#include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/simulation.hpp"
+
+using namespace fragkit::sim;
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kA = 2.2e-4;
+constexpr int kHalf = 400;  // steps before and after the checkpoint
+
+fs::path tmp(const std::string& name) {
+  fs::create_directories(FRAGKIT_TEST_TMP);
+  return fs::path(FRAGKIT_TEST_TMP) / name;
+}
+
+// A ~200-particle ball hitting the wall hard enough to break and heal beams from the first
+// steps on; two threads so the per-thread force buffers are exercised.
+Engine impact_engine(Integrator integ, bool any_touching) {
+  Scene sc;
+  sc.integration.integrator = integ;
+  sc.integration.threads = 2;
+  sc.impact.velocity = 30.0;
+  sc.healing.healing_time = 0.0;
+  sc.healing.any_touching_pair = any_touching;
+  sc.breaking.weibull_shape = 3.0;
+  sc.breaking.disorder_seed = 11;
+  sc.contact.friction_coefficient = 0.3;
+  Engine e(sc, place_on_wall(test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5)));
+  for (auto& v : e.mutable_state().v) v = {0.0, 0.0, -sc.impact.velocity};
+  e.refresh();
+  return e;
+}
+
+// Index of the first entry where the columns differ bit for bit (== on doubles), -1 if none.
+long first_diff(const std::vector<V3>& a, const std::vector<V3>& b) {
+  if (a.size() != b.size()) return 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i].x == b[i].x && a[i].y == b[i].y && a[i].z == b[i].z)) return static_cast<long>(i);
+  return -1;
+}
+long first_diff(const std::vector<Quat>& a, const std::vector<Quat>& b) {
+  if (a.size() != b.size()) return 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i].w == b[i].w && a[i].x == b[i].x && a[i].y == b[i].y && a[i].z == b[i].z)) return static_cast<long>(i);
+  return -1;
+}
+
+void check_identical(const Engine& a, const Engine& b) {
+  CHECK(a.step_count() == b.step_count());
+  CHECK(a.time() == b.time());
+  CHECK(first_diff(a.state().x, b.state().x) == -1);
+  CHECK(first_diff(a.state().v, b.state().v) == -1);
+  CHECK(first_diff(a.state().q, b.state().q) == -1);
+  CHECK(first_diff(a.state().w, b.state().w) == -1);
+  CHECK(first_diff(a.state().f, b.state().f) == -1);
+  CHECK(a.beams().size() == b.beams().size());
+  CHECK(a.beams().intact == b.beams().intact);
+  CHECK(a.beams().rest_length == b.beams().rest_length);
+  CHECK(a.beams().heal_count == b.beams().heal_count);
+  CHECK(a.beams().pressed_time == b.beams().pressed_time);
+  CHECK(a.broken() == b.broken());
+  CHECK(a.broken_stretching() == b.broken_stretching());
+  CHECK(a.healed() == b.healed());
+  CHECK(a.dissipated() == b.dissipated());
+  CHECK(a.broken_energy() == b.broken_energy());
+  CHECK(a.neighbour_builds() == b.neighbour_builds());
+  CHECK(a.energies().total() == b.energies().total());
+}
+}  // namespace
+
+TEST_CASE("Checkpoint: a continued run is bit-identical to an uninterrupted one", "[sim][checkpoint]") {
+  const Integrator integ = GENERATE(Integrator::velocity_verlet, Integrator::gear5);
+  const bool any_touching = GENERATE(false, true);
+  INFO((integ == Integrator::gear5 ? "gear5" : "velocity_verlet") << (any_touching ? ", any touching pair" : ""));
+
+  Engine whole = impact_engine(integ, any_touching);
+  for (int k = 0; k < 2 * kHalf; ++k) whole.step();
+
+  Engine first = impact_engine(integ, any_touching);
+  for (int k = 0; k < kHalf; ++k) first.step();
+  // the checkpoint falls in the middle of the action: beams broke and healed before it and after it
+  REQUIRE(first.broken() > 0);
+  REQUIRE(first.healed() > 0);
+  REQUIRE(whole.broken() > first.broken());
+  REQUIRE(whole.healed() > first.healed());
+  const fs::path file = tmp(std::string("checkpoint-") + (integ == Integrator::gear5 ? "gear" : "verlet") +
+                            (any_touching ? "-touch" : "") + ".h5");
+  write_checkpoint(first, file);
+
+  Engine resumed = read_checkpoint(file);
+  CHECK(resumed.step_count() == kHalf);
+  CHECK(resumed.time_step() == first.time_step());
+  CHECK(resumed.threads() == first.threads());
+  check_identical(first, resumed);  // the restored state is the saved one
+  for (int k = 0; k < kHalf; ++k) resumed.step();
+  check_identical(whole, resumed);
+
+  for (int k = 0; k < kHalf; ++k) first.step();  // writing a checkpoint does not perturb the run
+  check_identical(whole, first);
+}
+
+TEST_CASE("Checkpoint: bad checkpoint files are refused with the file and what is wrong", "[sim][checkpoint]") {
+  SECTION("missing file") {
+    const fs::path p = tmp("no-such-checkpoint.h5");
+    fs::remove(p);
+    CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("no-such-checkpoint.h5") &&
+                                              Catch::Contains("checkpoint") && Catch::Contains("does not exist"));
+  }
+  SECTION("not an HDF5 file") {
+    const fs::path p = tmp("checkpoint-text.h5");
+    std::ofstream(p) << "step = 3\n";
+    CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-text.h5") && Catch::Contains("not an HDF5 file"));
+  }
+  SECTION("an HDF5 file that is not a checkpoint") {
+    const fs::path p = tmp("checkpoint-wrong.h5");
+    {
+      fragkit::H5Writer w(p);
+      const std::vector<double> m{1.0, 2.0};
+      w.write("fragments/mass", m);
+    }
+    CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-wrong.h5") &&
+                                              Catch::Contains("not a fragsim checkpoint") &&
+                                              Catch::Contains("format = \"fragsim-checkpoint\""));
+  }
+  SECTION("a checkpoint with a column missing or of the wrong length") {
+    Engine e = impact_engine(Integrator::velocity_verlet, false);
+    const fs::path good = tmp("checkpoint-good.h5");
+    write_checkpoint(e, good);
+    const fragkit::H5Reader r(good);
+    const std::vector<double> radius = r.read_doubles("checkpoint/engine/particles/radius");
+    const std::vector<double> x = r.read_doubles("checkpoint/engine/particles/x");
+    REQUIRE(x.size() == 3 * e.state().size());
+    for (const bool drop : {true, false}) {
+      const fs::path p = tmp(drop ? "checkpoint-no-x.h5" : "checkpoint-short-x.h5");
+      {
+        fragkit::H5Writer w(p);
+        w.group("checkpoint");
+        w.attribute("checkpoint", "format", std::string("fragsim-checkpoint"));
+        w.attribute("checkpoint", "version", std::int64_t{1});
+        w.write_string("checkpoint/scene", r.read_string("checkpoint/scene"));
+        w.write("checkpoint/engine/particles/radius", radius);
+        if (!drop) w.write("checkpoint/engine/particles/x", std::span<const double>(x.data(), x.size() - 3));
+      }
+      if (drop)
+        CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-no-x.h5") &&
+                                                  Catch::Contains("checkpoint/engine/particles/x is missing"));
+      else
+        CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-short-x.h5") &&
+                                                  Catch::Contains("checkpoint/engine/particles/x has " +
+                                                                  std::to_string(x.size() - 3) + " values, expected " +
+                                                                  std::to_string(x.size())));
+    }
+  }
+}
