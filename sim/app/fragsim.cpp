@@ -1,6 +1,8 @@
 // fragsim: one impact of a bonded-particle sphere on a hard wall (issue 4), plus the
 // packing on its own, run-file summaries and the scene documentation. Parses the command
 // line, fills the Scene, validates, calls the library, writes the outputs.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -87,12 +89,14 @@ Packing make_packing(const Scene& s, bool quiet) {
 }
 
 void status_line(const RunStatus& s) {
+  // One line rewritten in place on a terminal; one line per report in a log file.
+  static const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::fprintf(stderr,
-               "\rstep %lld  t = %.3e s (of %.3g)  %.3g particle-steps/s  ~%.0f s left  broken %lld  healed %lld  "
-               "energy error %+.2e   ",
+               "%sstep %lld  t = %.3e s (of %.3g)  %.3g particle-steps/s  ~%.0f s left  broken %lld  healed %lld  "
+               "energy error %+.2e%s", tty ? "\r" : "",
                static_cast<long long>(s.step), s.time, s.max_time, s.particle_steps_per_second,
                s.estimated_seconds_left, static_cast<long long>(s.broken), static_cast<long long>(s.healed),
-               s.energy_error);
+               s.energy_error, tty ? "   " : "\n");
   std::fflush(stderr);
 }
 
@@ -118,10 +122,10 @@ void run_command(const SceneOptions& o, const std::string& out, const std::strin
   try {
     result = run_impact(scene, packing, &observer);
   } catch (...) {
-    if (printed) std::fputc('\n', stderr);
+    if (printed && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // end the rewritten line
     throw;
   }
-  if (printed) std::fputc('\n', stderr);
+  if (printed && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);
   write_run_file(out, scene, packing, result);
   if (!xdmf.empty()) write_final_state_xdmf(result.final_state, xdmf);
   std::cout << run_file_report(out);
