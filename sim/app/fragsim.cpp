@@ -10,12 +10,14 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/checkpoint.hpp"
 #include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/packing_file.hpp"
 #include "fragkit/sim/run_file.hpp"
@@ -100,8 +102,25 @@ void status_line(const RunStatus& s) {
   std::fflush(stderr);
 }
 
-void run_command(const SceneOptions& o, const std::string& out, const std::string& xdmf) {
-  const Scene scene = load_scene(o);
+struct CheckpointOptions {
+  std::string checkpoint;  // file to write checkpoints to
+  double every = 0.0;      // simulated time between checkpoints [s]
+  std::string restart;     // checkpoint to continue from
+};
+
+void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::string& out, const std::string& xdmf) {
+  if (!c.checkpoint.empty() && !(c.every > 0.0 && std::isfinite(c.every)))
+    throw Error::parameter("fragsim", "--checkpoint-every", c.every,
+                           "a simulated time > 0 s between checkpoints when --checkpoint is given");
+  if (c.checkpoint.empty() && c.every != 0.0)
+    throw Error::parameter("fragsim", "--checkpoint", "", "a checkpoint file when --checkpoint-every is given");
+  if (!c.restart.empty() && (!o.scene_file.empty() || !o.sets.empty() || !o.packing_unit.empty() || !o.bond_file.empty()))
+    throw Error::parameter("fragsim", "--restart", c.restart,
+                           "no scene file, --set, --packing-unit or --bonds with it (the checkpoint holds the scene "
+                           "and the packing)");
+  std::optional<Restart> restart;
+  if (!c.restart.empty()) restart.emplace(read_restart(c.restart));
+  const Scene scene = restart ? restart->engine.scene() : load_scene(o);
   if (scene.output.snapshots)  // refuse rather than silently write no snapshots
     throw Error::parameter("Scene", "output.snapshots", "true",
                            "false (interval snapshots are not implemented; --xdmf writes the final state)");
@@ -110,7 +129,8 @@ void run_command(const SceneOptions& o, const std::string& out, const std::strin
     throw Error::parameter("fragsim", "--xdmf", xdmf, "its data file (same name, .h5) differs from --out " + out);
   if (!xdmf.empty() && !scene.output.final_state)
     throw Error::parameter("Scene", "output.final_state", "false", "true when --xdmf is given");
-  const Packing packing = make_packing(scene, !scene.output.progress);
+  Packing packing;
+  if (!restart) packing = make_packing(scene, !scene.output.progress);
   RunObserver observer;
   bool printed = false;
   if (scene.output.progress)
@@ -118,9 +138,19 @@ void run_command(const SceneOptions& o, const std::string& out, const std::strin
       status_line(s);
       printed = true;
     };
+  RunControl control;
+  control.checkpoint_path = c.checkpoint;
+  control.checkpoint_every = c.every;
+  const RunControl* ctl = c.checkpoint.empty() ? nullptr : &control;
   RunResult result;
   try {
-    result = run_impact(scene, packing, &observer);
+    if (restart) {
+      ResumedRun r = resume_run(std::move(*restart), c.restart, &observer, ctl);
+      result = std::move(r.result);
+      packing = std::move(r.packing);
+    } else {
+      result = run_impact(scene, packing, &observer, ctl);
+    }
   } catch (...) {
     if (printed && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // end the rewritten line
     throw;
@@ -204,6 +234,13 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", *run_out, "Run file to write (HDF5; default run.h5)");
   auto run_xdmf = std::make_shared<std::string>();
   run->add_option("--xdmf", *run_xdmf, "Also write the final state for ParaView: FILE.xdmf + FILE.h5");
+  auto run_ckpt = std::make_shared<CheckpointOptions>();
+  run->add_option("--checkpoint", run_ckpt->checkpoint,
+                  "Write a checkpoint (HDF5, replaced atomically) every --checkpoint-every of simulated time");
+  run->add_option("--checkpoint-every", run_ckpt->every, "Simulated time between checkpoints [s]");
+  run->add_option("--restart", run_ckpt->restart,
+                  "Continue the run of this checkpoint (its scene and packing) to its stop rule; the run file "
+                  "equals the uninterrupted run's except wall times");
 
   auto pack_opt = std::make_shared<SceneOptions>();
   auto pack_out = std::make_shared<std::string>();
@@ -237,7 +274,7 @@ int main(int argc, char** argv) {
     if (*pack) pack_command(*pack_opt, *pack_out);
     else if (*info) info_command(*info_path);
     else if (*scene) std::cout << (*scene_doc ? scene_documentation() : scene_to_toml(load_scene(*scene_opt)));
-    else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_out, *run_xdmf);
+    else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_ckpt, *run_out, *run_xdmf);
   } catch (const std::exception& e) {
     print_error(e);
     return 1;

@@ -8,6 +8,7 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/packing_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
 
 namespace fragkit::sim {
@@ -233,7 +234,81 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   last_heals_.clear();
 }
 
-void write_checkpoint(const Engine& engine, const std::filesystem::path& path) {
+namespace {
+
+void write_progress(H5Writer& w, const std::string& group, const RunProgress& p) {
+  const std::string g = group + "/";
+  auto scalar = [&](const char* name, double v) { w.write(g + name, std::span<const double>(&v, 1)); };
+  auto integer = [&](const char* name, std::int64_t v) { w.write(g + name, std::span<const std::int64_t>(&v, 1)); };
+  scalar("energy_input", p.energy_input);
+  scalar("first_contact_time", p.first_contact_time);
+  integer("quiet", p.quiet);
+  integer("steps", p.steps);
+  integer("beams_initial", p.beams_initial);
+  scalar("wall_time", p.wall_time);
+  const TimeSeries& t = p.series;
+  w.write(g + "series/step", t.step);
+  w.write(g + "series/time", t.time);
+  w.write(g + "series/kinetic_translational", t.kinetic_translational);
+  w.write(g + "series/kinetic_rotational", t.kinetic_rotational);
+  w.write(g + "series/beam_elastic", t.beam_elastic);
+  w.write(g + "series/contact_elastic", t.contact_elastic);
+  w.write(g + "series/dissipated", t.dissipated);
+  w.write(g + "series/broken_beam_energy", t.broken_beam_energy);
+  w.write(g + "series/broken", t.broken);
+  w.write(g + "series/healed", t.healed);
+  w.write(g + "series/wall_force", t.wall_force);
+  const BondLog& b = p.bond_log;
+  w.write(g + "bond_log/time", b.time);
+  w.write(g + "bond_log/step", b.step);
+  w.write(g + "bond_log/i", b.i);
+  w.write(g + "bond_log/j", b.j);
+  w.write(g + "bond_log/x", b.x);
+  w.write(g + "bond_log/y", b.y);
+  w.write(g + "bond_log/z", b.z);
+  const std::vector<std::int64_t> kind(b.kind.begin(), b.kind.end());
+  w.write(g + "bond_log/kind", kind);
+}
+
+RunProgress read_progress(const H5Reader& r, const std::string& group) {
+  const ColumnReader c(r, group);
+  RunProgress p;
+  p.energy_input = c.scalar("energy_input");
+  p.first_contact_time = c.scalar("first_contact_time");
+  p.quiet = c.integer("quiet");
+  p.steps = c.integer("steps");
+  p.beams_initial = c.integer("beams_initial");
+  p.wall_time = c.scalar("wall_time");
+  const std::size_t ns = c.length("series/time");
+  TimeSeries& t = p.series;
+  t.step = c.ints<std::int64_t>("series/step", ns);
+  t.time = c.doubles("series/time", ns);
+  t.kinetic_translational = c.doubles("series/kinetic_translational", ns);
+  t.kinetic_rotational = c.doubles("series/kinetic_rotational", ns);
+  t.beam_elastic = c.doubles("series/beam_elastic", ns);
+  t.contact_elastic = c.doubles("series/contact_elastic", ns);
+  t.dissipated = c.doubles("series/dissipated", ns);
+  t.broken_beam_energy = c.doubles("series/broken_beam_energy", ns);
+  t.broken = c.ints<std::int64_t>("series/broken", ns);
+  t.healed = c.ints<std::int64_t>("series/healed", ns);
+  t.wall_force = c.doubles("series/wall_force", ns);
+  const std::size_t nl = c.length("bond_log/time");
+  BondLog& b = p.bond_log;
+  b.time = c.doubles("bond_log/time", nl);
+  b.step = c.ints<std::int64_t>("bond_log/step", nl);
+  b.i = c.ints<std::int32_t>("bond_log/i", nl);
+  b.j = c.ints<std::int32_t>("bond_log/j", nl);
+  b.x = c.doubles("bond_log/x", nl);
+  b.y = c.doubles("bond_log/y", nl);
+  b.z = c.doubles("bond_log/z", nl);
+  b.kind = c.ints<std::int8_t>("bond_log/kind", nl);
+  return p;
+}
+
+}  // namespace
+
+void write_checkpoint(const Engine& engine, const std::filesystem::path& path, const RunProgress* progress,
+                      const Packing* packing) {
   AtomicOutput out(path);
   {
     H5Writer w(out.temp_path());
@@ -242,12 +317,14 @@ void write_checkpoint(const Engine& engine, const std::filesystem::path& path) {
     w.attribute("checkpoint", "version", kVersion);
     w.write_string("checkpoint/scene", scene_to_toml(engine.scene(), false));
     engine.save_state(w, "checkpoint/engine");
+    if (progress) write_progress(w, "checkpoint/run", *progress);
+    if (packing) write_packing_group(*packing, w);
     w.close();
   }
   out.commit();
 }
 
-Engine read_checkpoint(const std::filesystem::path& path) {
+Restart read_restart(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Error::missing_file("fragsim", path, "checkpoint");
   const H5Reader r(path);
@@ -270,9 +347,30 @@ Engine read_checkpoint(const std::filesystem::path& path) {
     p.position.push_back({x[i].x, x[i].y, x[i].z});
     p.radius.push_back(radius[i]);
   }
-  Engine e(scene, p, false);
-  e.load_state(r, "checkpoint/engine");
-  return e;
+  Restart out{Engine(scene, p, false), std::nullopt, std::nullopt};
+  out.engine.load_state(r, "checkpoint/engine");
+  if (r.has("checkpoint/run")) out.progress = read_progress(r, "checkpoint/run");
+  if (r.has(kPackingGroup)) out.packing = read_packing_group(r);
+  return out;
+}
+
+Engine read_checkpoint(const std::filesystem::path& path) { return std::move(read_restart(path).engine); }
+
+ResumedRun resume_run(const std::filesystem::path& path, const RunObserver* observer, const RunControl* control) {
+  return resume_run(read_restart(path), path, observer, control);
+}
+
+ResumedRun resume_run(Restart rs, const std::filesystem::path& path, const RunObserver* observer,
+                      const RunControl* control) {
+  if (!rs.progress || !rs.packing)
+    throw Error::bad_file("fragsim", path,
+                          "checkpoint of an engine only (no /checkpoint/run and /packing): written by "
+                          "write_checkpoint, not by fragsim run --checkpoint, so there is no run to continue");
+  RunControl c = control ? *control : RunControl{};
+  c.packing = &*rs.packing;
+  ResumedRun out{{}, *rs.packing, rs.engine.scene()};
+  out.result = run_engine(rs.engine, observer, &c, &*rs.progress);
+  return out;
 }
 
 }  // namespace fragkit::sim

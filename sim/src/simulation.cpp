@@ -10,6 +10,7 @@
 #include <string>
 
 #include "fragkit/error.hpp"
+#include "fragkit/sim/checkpoint.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/fragments.hpp"
 
@@ -119,14 +120,18 @@ Packing place_on_wall(const Packing& packing) {
   return p;
 }
 
-RunResult run_impact(const Scene& scene, const Packing& packing, const RunObserver* observer) {
+RunResult run_impact(const Scene& scene, const Packing& packing, const RunObserver* observer,
+                     const RunControl* control) {
   Engine engine(scene, place_on_wall(packing));
   for (auto& v : engine.mutable_state().v) v = {0.0, 0.0, -scene.impact.velocity};
   engine.refresh();
-  return run_engine(engine, observer);
+  if (!control) return run_engine(engine, observer);
+  RunControl c = *control;
+  c.packing = &packing;
+  return run_engine(engine, observer, &c);
 }
 
-RunResult run_engine(Engine& e, const RunObserver* observer) {
+RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* control, const RunProgress* resume) {
   using Clock = std::chrono::steady_clock;
   const Scene& sc = e.scene();
   const OutputParams& out = sc.output;
@@ -137,25 +142,41 @@ RunResult run_engine(Engine& e, const RunObserver* observer) {
   RunSummary& sum = res.summary;
   sum.time_step = dt;
   sum.stable_time_step = e.stable_step().bound;
-  sum.beams_initial = static_cast<std::int64_t>(e.beams().size());
+  sum.beams_initial = resume ? resume->beams_initial : static_cast<std::int64_t>(e.beams().size());
   sum.particles = static_cast<std::int64_t>(e.state().size());
   sum.threads = e.threads();
   sum.integrator = ip.integrator == Integrator::gear5 ? "gear5" : "velocity_verlet";
 
   Energies en = e.energies();
-  const double e0 = en.total() + e.dissipated() + e.broken_energy();
+  const double e0 = resume ? resume->energy_input : en.total() + e.dissipated() + e.broken_energy();
   sum.energy_input = e0;
   const std::int64_t sample_every =
       out.time_series ? std::max<std::int64_t>(1, std::llround(out.time_series_interval / dt)) : 0;
   const std::int64_t check_every = sample_every > 0 ? std::min<std::int64_t>(sample_every, 100) : 100;
-  if (out.time_series) record_sample(e, en, res.series);
-
-  const auto t_start = Clock::now();
-  auto last_report = t_start;
   bool contact = e.touching_wall();
-  if (contact) sum.first_contact_time = e.time();
   std::int64_t quiet = 0;
   std::int64_t steps = 0;
+  double wall_before = 0.0;  // wall time of the loop before a restart [s]
+  if (resume) {
+    res.series = resume->series;
+    res.bond_log = resume->bond_log;
+    sum.first_contact_time = resume->first_contact_time;
+    contact = resume->first_contact_time >= 0.0;
+    quiet = resume->quiet;
+    steps = resume->steps;
+    wall_before = resume->wall_time;
+  } else {
+    if (out.time_series) record_sample(e, en, res.series);
+    if (contact) sum.first_contact_time = e.time();
+  }
+  const bool checkpoints = control && !control->checkpoint_path.empty() && control->checkpoint_every > 0.0;
+  // next multiple of checkpoint_every after the current time
+  double next_checkpoint =
+      checkpoints ? (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every : 0.0;
+
+  const std::int64_t steps0 = steps;
+  const auto t_start = Clock::now();
+  auto last_report = t_start;
   while (true) {
     if (e.time() + 0.5 * dt > ip.max_time) {
       sum.stop_reason = StopReason::max_time;
@@ -182,6 +203,19 @@ RunResult run_engine(Engine& e, const RunObserver* observer) {
       energy_guard(e, en, e0);
       if (sample) record_sample(e, en, res.series);
     }
+    if (checkpoints && e.time() >= next_checkpoint) {
+      RunProgress p;
+      p.series = res.series;
+      p.bond_log = res.bond_log;
+      p.energy_input = e0;
+      p.first_contact_time = sum.first_contact_time;
+      p.quiet = quiet;
+      p.steps = steps;
+      p.beams_initial = sum.beams_initial;
+      p.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
+      write_checkpoint(e, control->checkpoint_path, &p, control->packing);
+      next_checkpoint = (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every;
+    }
     if (observer && observer->on_status && (steps & 31) == 0) {
       const auto now = Clock::now();
       if (std::chrono::duration<double>(now - last_report).count() >= observer->interval_seconds) {
@@ -191,8 +225,9 @@ RunResult run_engine(Engine& e, const RunObserver* observer) {
         st.step = e.step_count();
         st.time = e.time();
         st.max_time = ip.max_time;
-        st.particle_steps_per_second = el > 0 ? n * static_cast<double>(steps) / el : 0.0;
-        st.estimated_seconds_left = (ip.max_time - e.time()) / dt * el / static_cast<double>(steps);
+        const double done = static_cast<double>(steps - steps0);  // this session's steps
+        st.particle_steps_per_second = el > 0 ? n * done / el : 0.0;
+        st.estimated_seconds_left = (ip.max_time - e.time()) / dt * el / done;
         st.broken = e.broken();
         st.healed = e.healed();
         st.energy_error = energy_error(e, e.energies(), e0);
@@ -200,7 +235,7 @@ RunResult run_engine(Engine& e, const RunObserver* observer) {
       }
     }
   }
-  sum.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  sum.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   en = e.energies();
   energy_guard(e, en, e0);
   if (out.time_series && (res.series.step.empty() || res.series.step.back() != e.step_count()))

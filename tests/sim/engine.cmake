@@ -12,3 +12,12 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
     LIBS fragkit::sim fragkit::table)
 endif()
+
+# fragsim run --checkpoint / --restart end to end (restarted run file = uninterrupted one)
+# and its bad-option messages.
+if(TARGET fragsim)
+  add_test(NAME "fragsim: a restarted run equals the uninterrupted run; bad checkpoint options named"
+    COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/checkpoint_cli.sh $<TARGET_FILE:fragsim> ${PROJECT_BINARY_DIR}/test-tmp)
+  set_tests_properties("fragsim: a restarted run equals the uninterrupted run; bad checkpoint options named"
+    PROPERTIES PASS_REGULAR_EXPRESSION "checkpoint CLI: ok" TIMEOUT 60)
+endif()

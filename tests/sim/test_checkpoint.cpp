@@ -166,3 +166,104 @@ TEST_CASE("Checkpoint: bad checkpoint files are refused with the file and what i
     }
   }
 }
+
+namespace {
+// The run-level scene: the same ball, stopping at max_time with every output recorded.
+Scene run_scene(Integrator integ) {
+  Scene sc;
+  sc.name = "checkpoint";
+  sc.integration.integrator = integ;
+  sc.integration.threads = 2;
+  sc.integration.max_time = 1.5e-6;
+  sc.integration.quiet_steps = 100000;
+  sc.impact.velocity = 30.0;
+  sc.healing.healing_time = 0.0;
+  sc.breaking.weibull_shape = 3.0;
+  sc.contact.friction_coefficient = 0.3;
+  sc.output.progress = false;
+  sc.output.time_series = true;
+  sc.output.time_series_interval = 5e-8;
+  sc.output.bond_log = true;
+  sc.output.final_state = true;
+  return sc;
+}
+
+void check_same_run(const RunResult& a, const RunResult& b) {
+  CHECK(a.summary.steps == b.summary.steps);
+  CHECK(a.summary.simulated_time == b.summary.simulated_time);
+  CHECK(a.summary.stop_reason == b.summary.stop_reason);
+  CHECK(a.summary.first_contact_time == b.summary.first_contact_time);
+  CHECK(a.summary.energy_input == b.summary.energy_input);
+  CHECK(a.summary.energy_error == b.summary.energy_error);
+  CHECK(a.summary.beams_initial == b.summary.beams_initial);
+  CHECK(a.summary.broken == b.summary.broken);
+  CHECK(a.summary.healed == b.summary.healed);
+  CHECK(a.series.step == b.series.step);
+  CHECK(a.series.time == b.series.time);
+  CHECK(a.series.kinetic_translational == b.series.kinetic_translational);
+  CHECK(a.series.beam_elastic == b.series.beam_elastic);
+  CHECK(a.series.dissipated == b.series.dissipated);
+  CHECK(a.series.broken == b.series.broken);
+  CHECK(a.series.healed == b.series.healed);
+  CHECK(a.series.wall_force == b.series.wall_force);
+  CHECK(a.bond_log.step == b.bond_log.step);
+  CHECK(a.bond_log.i == b.bond_log.i);
+  CHECK(a.bond_log.j == b.bond_log.j);
+  CHECK(a.bond_log.x == b.bond_log.x);
+  CHECK(a.bond_log.kind == b.bond_log.kind);
+  const FinalState &f = a.final_state, &g = b.final_state;
+  CHECK(f.x == g.x);
+  CHECK(f.y == g.y);
+  CHECK(f.z == g.z);
+  CHECK(f.vx == g.vx);
+  CHECK(f.vz == g.vz);
+  CHECK(f.qw == g.qw);
+  CHECK(f.qx == g.qx);
+  CHECK(f.wy == g.wy);
+  CHECK(f.fragment == g.fragment);
+  CHECK(f.beam_intact == g.beam_intact);
+  CHECK(f.beam_heal_count == g.beam_heal_count);
+  CHECK(a.fragments.mass == b.fragments.mass);
+}
+}  // namespace
+
+TEST_CASE("Checkpoint: run_impact checkpoints, and a resumed run ends exactly where the whole run ends",
+          "[sim][checkpoint]") {
+  const Integrator integ = GENERATE(Integrator::velocity_verlet, Integrator::gear5);
+  const Scene sc = run_scene(integ);
+  const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
+  const RunResult whole = run_impact(sc, packing);
+  REQUIRE(whole.summary.stop_reason == StopReason::max_time);
+  REQUIRE(whole.summary.steps > 200);
+
+  RunControl control;
+  control.checkpoint_path = tmp(std::string("run-checkpoint-") + (integ == Integrator::gear5 ? "gear" : "verlet") + ".h5");
+  control.checkpoint_every = 0.4 * sc.integration.max_time;  // last one at 0.8 max_time
+  fs::remove(control.checkpoint_path);
+  const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);
+  check_same_run(whole, checkpointed);  // checkpoints do not perturb the run
+  REQUIRE(fs::exists(control.checkpoint_path));
+
+  const Restart rs = read_restart(control.checkpoint_path);
+  REQUIRE(rs.progress.has_value());
+  REQUIRE(rs.packing.has_value());
+  CHECK(rs.packing->position == packing.position);
+  CHECK(rs.engine.time() >= 0.8 * sc.integration.max_time);
+  CHECK(rs.engine.time() < 0.8 * sc.integration.max_time + 2 * rs.engine.time_step());
+  // events before and after the checkpoint, so the continued bond log and series are tested
+  CHECK(rs.progress->bond_log.size() > 0);
+  CHECK(whole.bond_log.size() > rs.progress->bond_log.size());
+  CHECK(rs.progress->series.size() > 0);
+
+  const ResumedRun resumed = resume_run(control.checkpoint_path);
+  check_same_run(whole, resumed.result);
+  CHECK(resumed.packing.radius == packing.radius);
+  CHECK(resumed.scene.name == "checkpoint");
+}
+
+TEST_CASE("Checkpoint: an engine-only checkpoint cannot be resumed as a run", "[sim][checkpoint]") {
+  const fs::path p = tmp("checkpoint-engine-only.h5");
+  write_checkpoint(impact_engine(Integrator::velocity_verlet, false), p);
+  CHECK_THROWS_WITH(resume_run(p), Catch::Contains("checkpoint-engine-only.h5") &&
+                                       Catch::Contains("no /checkpoint/run and /packing"));
+}

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -123,13 +124,32 @@ struct RunObserver {
   double interval_seconds = 0.5;         ///< wall time between reports [s]
 };
 
+/// Checkpoints during a run (fragsim run --checkpoint FILE --checkpoint-every SECONDS).
+struct RunControl {
+  std::filesystem::path checkpoint_path;  ///< checkpoint file, replaced atomically each time; empty: none
+  double checkpoint_every = 0.0;          ///< simulated time between checkpoints [s]; <= 0: none
+  const Packing* packing = nullptr;       ///< input packing stored with the checkpoint (run_impact sets it)
+};
+
+/// The run loop's own state between steps, stored in checkpoints next to the engine's.
+struct RunProgress {
+  TimeSeries series;                      ///< samples so far
+  BondLog bond_log;                       ///< events so far
+  double energy_input = 0.0;              ///< energy at t = 0 [J] (guard and energy error)
+  double first_contact_time = -1.0;       ///< [s]; < 0 before wall contact
+  std::int64_t quiet = 0;                 ///< steps without break or heal since contact (stop rule)
+  std::int64_t steps = 0;                 ///< steps since the run started (sampling phase)
+  std::int64_t beams_initial = 0;         ///< beams at t = 0
+  double wall_time = 0.0;                 ///< wall-clock time of the step loop so far [s]
+};
+
 /// Runs one impact: the packing is placed just above the wall z = 0 (lowest particle
 /// touching it) moving at -impact.velocity along z, integrated until StopReason. Throws
 /// fragkit::Error (parameter) for a time step above the stable bound (naming the bound),
 /// and (numerical) when the blow-up guard fires (NaN, or energy above what went in),
 /// naming the step, particle and quantity. The scene is validated by the caller.
 RunResult run_impact(const Scene& scene, const Packing& packing,
-                     const RunObserver* observer = nullptr);
+                     const RunObserver* observer = nullptr, const RunControl* control = nullptr);
 
 class Engine;
 
@@ -140,6 +160,11 @@ Packing place_on_wall(const Packing& packing);
 /// The run loop on a prepared engine (run_impact = place_on_wall, Engine, initial velocity
 /// -v0 z, run_engine). Energy guard: E_kin + E_elastic + dissipated + broken-beam energy
 /// above 1.05 x the energy at the start throws fragkit::Error (numerical).
-RunResult run_engine(Engine& engine, const RunObserver* observer = nullptr);
+/// control: checkpoints every control->checkpoint_every of simulated time (after the step
+/// that crosses a multiple of it). resume: continue a run from a checkpoint's progress
+/// (the engine restored from the same checkpoint); the result is bit-identical to the
+/// uninterrupted run's except for wall times.
+RunResult run_engine(Engine& engine, const RunObserver* observer = nullptr, const RunControl* control = nullptr,
+                     const RunProgress* resume = nullptr);
 
 }  // namespace fragkit::sim
