@@ -132,7 +132,7 @@ std::vector<SceneKey> make_keys() {
   k.push_back(key("integration", "time_step", &S::integration, &IntegrationParams::time_step, positive, "s", "time step dt; absent = automatic; above the stable bound = refused"));
   k.push_back(key("integration", "safety", &S::integration, &IntegrationParams::safety, Range{0, 1, true, false}, "1", "automatic dt = safety x stable bound"));
   k.push_back(key("integration", "max_time", &S::integration, &IntegrationParams::max_time, positive, "s", "stop at this simulated time"));
-  k.push_back(key("integration", "quiet_steps", &S::integration, &IntegrationParams::quiet_steps, Range{1, kMaxInt, false, false}, "", "stop after this many steps without breaking, after first contact"));
+  k.push_back(key("integration", "quiet_steps", &S::integration, &IntegrationParams::quiet_steps, Range{1, kMaxInt, false, false}, "", "stop after this many steps without breaking or healing, counted after first contact while nothing touches the wall"));
   k.push_back(key("integration", "threads", &S::integration, &IntegrationParams::threads, Range{0, 4096, false, false}, "", "OpenMP threads; 0 = all cores"));
   // [output]
   k.push_back(key("output", "time_series", &S::output, &OutputParams::time_series, any_bool, "", "write energies, broken/healed counts and wall force versus time"));

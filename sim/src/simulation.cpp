@@ -189,9 +189,12 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       contact = true;
       sum.first_contact_time = e.time();
     }
-    // Stop rule, paper: quiet_steps steps without breaking (or healing) after first contact
+    // Stop rule, paper: quiet_steps steps without breaking (or healing) after first contact.
+    // Steps with the sample still on the wall do not count: in the tension limit no beam
+    // breaks while the contact zone is compressed, and counting them ended runs before the
+    // tensile cracks could form.
     if (contact) {
-      quiet = (e.last_breaks().empty() && e.last_heals().empty()) ? quiet + 1 : 0;
+      quiet = (e.last_breaks().empty() && e.last_heals().empty() && !e.touching_wall()) ? quiet + 1 : 0;
       if (quiet >= ip.quiet_steps) {
         sum.stop_reason = StopReason::quiet;
         break;

@@ -172,3 +172,20 @@ TEST_CASE("Fragments: the status observer reports step, time, rate and counts", 
   CHECK(seen.back().broken <= r.summary.broken);
   CHECK(std::abs(seen.back().energy_error) < 0.05);
 }
+
+TEST_CASE("Fragments: the quiet-steps stop rule waits until the sample has left the wall",
+          "[sim][fragments]") {
+  // No beam can break (huge thresholds), so every step is quiet; the run must still go on
+  // through the whole contact and stop only after the ball rebounded off the wall.
+  Scene sc = impact_scene(5.0);
+  sc.breaking.threshold_strain = 10.0;
+  sc.breaking.threshold_bending_deg = 180.0;
+  sc.integration.quiet_steps = 50;
+  const Packing p = ball(4, 6 * kA);
+  const RunResult r = run_impact(sc, p);
+  CHECK(r.summary.broken == 0);
+  CHECK(r.summary.stop_reason == StopReason::quiet);
+  REQUIRE(r.fragments.size() == 1);
+  CHECK(r.fragments.velocity[0][2] > 0.0);  // moving away from the wall: the bounce is over
+  CHECK(r.summary.steps > 50 + 10);         // more than the quiet window after first contact
+}

@@ -76,7 +76,7 @@ struct IntegrationParams {
   std::optional<double> time_step;      ///< dt [s]; absent = automatic; above the stable bound = refused
   double safety = 0.2;                  ///< automatic dt = safety x stable bound [1] (Gear's bound is half Verlet's)
   double max_time = 2e-4;               ///< stop at this simulated time [s]
-  std::int64_t quiet_steps = 1000;      ///< stop after this many steps without breaking, after first contact
+  std::int64_t quiet_steps = 1000;      ///< stop after this many steps without breaking, counted once the sample has left the wall
   std::int32_t threads = 0;             ///< OpenMP threads; 0 = all cores
 };
 

@@ -71,7 +71,7 @@ struct FinalState {
 
 /// Why the run stopped.
 enum class StopReason : std::int8_t {
-  quiet = 0,     ///< quiet_steps steps without breaking (or healing) after first wall contact
+  quiet = 0,     ///< quiet_steps steps without breaking (or healing) off the wall, after first wall contact
   max_time = 1,  ///< reached IntegrationParams::max_time
 };
 const char* to_string(StopReason r);
