@@ -25,9 +25,7 @@
 #include "fragkit/sim/simulation.hpp"
 #include "fragkit/sim/snapshot_xdmf.hpp"
 
-#ifdef FRAGKIT_SIM_SERIES_COMMANDS
 #include "series_commands.hpp"
-#endif
 
 namespace fs = std::filesystem;
 using namespace fragkit;
@@ -258,9 +256,7 @@ int main(int argc, char** argv) {
   add_scene_options(scene, *scene_opt);
   scene->add_flag("--doc", *scene_doc, "List every key with type, default, range, unit and meaning");
 
-#ifdef FRAGKIT_SIM_SERIES_COMMANDS
   add_series_commands(app);
-#endif
 
   try {
     app.parse(argc, argv);

@@ -1,9 +1,9 @@
-include(engine.cmake OPTIONAL)
-include(sample.cmake OPTIONAL)
-include(series.cmake OPTIONAL)
+# Simulation tests (this folder is only added with FRAGKIT_WITH_SIM): engine, sample side
+# and program, impact series.
+include(engine.cmake)
+include(sample.cmake)
+include(series.cmake)
 
-if(TARGET fragkit_sim)
-  fragkit_add_catch_test(test_sim_sweep
-    SOURCES test_largest_fragments.cpp
-    LIBS fragkit::sim fragkit::table)
-endif()
+fragkit_add_catch_test(test_sim_sweep
+  SOURCES test_largest_fragments.cpp
+  LIBS fragkit::sim fragkit::table)

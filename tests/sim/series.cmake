@@ -10,17 +10,7 @@ if(TARGET fragkit_sim)
     target_compile_definitions(test_sim_series PRIVATE FRAGKIT_SIM_WITH_FIT)
   endif()
 
-  # fragsim runs the command-line tests; without it (fragsim.cpp not built), a stand-in
-  # program with only the sweep/analyze subcommands
-  if(TARGET fragsim)
-    set(_cli fragsim)
-  else()
-    add_executable(series_cli ${CMAKE_CURRENT_LIST_DIR}/series_cli_main.cpp
-                              ${PROJECT_SOURCE_DIR}/sim/app/series_commands.cpp)
-    target_include_directories(series_cli PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
-    target_link_libraries(series_cli PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
-    set(_cli series_cli)
-  endif()
+  set(_cli fragsim)  # the command-line tests run the program itself
   # a sweep-file comparison (all columns but the wall times)
   add_executable(series_compare ${CMAKE_CURRENT_LIST_DIR}/series_compare.cpp)
   target_link_libraries(series_compare PRIVATE fragkit::sim fragkit::table)
