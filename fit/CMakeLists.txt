@@ -2,6 +2,7 @@
 add_library(fragkit_table
   src/error.cpp
   src/atomic_output.cpp
+  src/gnuplot.cpp
   src/hdf5_file.cpp
   src/fragment_table.cpp
   src/fragment_table_hdf5.cpp

@@ -3,25 +3,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
+#include "fragkit/gnuplot.hpp"
 
 namespace fragkit::fit {
-
-namespace {
-bool gnuplot_has(const std::string& terminal) {
-  std::string cmd = "gnuplot -e 'set terminal' 2>&1 | grep -qw " + terminal;
-  return std::system(cmd.c_str()) == 0;
-}
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-}  // namespace
 
 PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
                               const std::filesystem::path& image) {
@@ -61,8 +49,7 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
     out.commit();
   }
   std::string term = ext == ".svg"             ? "svg size 800,600 dynamic"
-                     : gnuplot_has("pngcairo") ? "pngcairo size 1000,750"
-                                               : "png size 1000,750";
+                                               : gnuplot_png_terminal() + " size 1000,750";
   AtomicOutput img(image);
   {
     AtomicOutput out(gp);
@@ -96,18 +83,19 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
     f.close();
     out.commit();
   }
-  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+  if (!gnuplot_available()) {
     r.message = fmt::format("gnuplot not found on PATH: {} not made; data in {}, script in {}",
                             image.string(), dat.string(), gp.string());
     return r;
   }
-  std::filesystem::path dir = image.parent_path().empty() ? "." : image.parent_path();
-  std::string outfile = "outfile='" + std::filesystem::absolute(img.temp_path()).string() + "'";
-  std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " + shell_quote(outfile) +
-                    " " + shell_quote(gp.filename().string()) + " 2>&1";
-  std::string script_abs = std::filesystem::absolute(gp).string();
-  if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(img.temp_path())) {
-    r.message = fmt::format("gnuplot failed on {}: {} not made", script_abs, image.string());
+  try {
+    run_gnuplot(gp, "plot", image, {"outfile='" + std::filesystem::absolute(img.temp_path()).string() + "'"});
+  } catch (const Error& e) {
+    r.message = e.what();
+    return r;
+  }
+  if (!std::filesystem::exists(img.temp_path())) {
+    r.message = fmt::format("gnuplot made no image from {}: {} not made", gp.string(), image.string());
     return r;
   }
   img.commit();

@@ -1,5 +1,6 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
+#include "fragkit/gnuplot.hpp"
 #include "fragkit/imaging/batch.hpp"
 
 #include <fmt/format.h>
@@ -61,19 +62,24 @@ void plot_shape_check(const fit::FragmentTable& table, const std::vector<ShapeBi
     for (const auto& b : bins)
       d << fmt::format("{:.9g} {:.6f} {:.6f}\n", std::sqrt(b.mass_rel_lo * b.mass_rel_hi), b.mean, b.sd);
     std::ofstream g(script);
-    g << "set terminal pngcairo size 800,560\n"
-      << "set output '" << out.temp_path().string() << "'\n"
+    g << "set terminal " << gnuplot_png_terminal() << " size 800,560\n"
+      << "set output '" << std::filesystem::absolute(out.temp_path()).string() << "'\n"
       << "set logscale x\nset format x '10^{%L}'\nset xlabel 'm/m_0'\nset ylabel 'sqrt(I_1/I_2)'\n"
       << "set yrange [0.9:*]\nset key top right\n"
-      << "plot '" << data.string() << "' index 0 using 1:2 with points pt 7 ps 0.4 lc rgb '#999999' title 'fragments', \\\n"
+      << "plot '" << std::filesystem::absolute(data).string() << "' index 0 using 1:2 with points pt 7 ps 0.4 lc rgb '#999999' title 'fragments', \\\n"
       << "     '' index 1 using 1:2:3 with yerrorlines lw 2 lc rgb '#cc0000' title 'bin mean +- sd'\n";
   }
-  const std::string cmd = fmt::format("gnuplot '{}' 2>&1", script.string());
-  const int rc = std::system(cmd.c_str());
+  try {
+    run_gnuplot(script, "imaging", png_path);
+  } catch (...) {
+    std::filesystem::remove(data);
+    std::filesystem::remove(script);
+    throw;
+  }
   std::filesystem::remove(data);
   std::filesystem::remove(script);
-  if (rc != 0 || !std::filesystem::exists(out.temp_path()))
-    throw Error::output("imaging", png_path, fmt::format("gnuplot failed (exit status {}); is gnuplot installed?", rc));
+  if (!std::filesystem::exists(out.temp_path()))
+    throw Error::output("imaging", png_path, "gnuplot made no image from its script");
   out.commit();
 }
 

@@ -12,6 +12,7 @@
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
+#include "fragkit/gnuplot.hpp"
 
 namespace fragkit::sim {
 
@@ -48,10 +49,6 @@ void write_text(const std::filesystem::path& path, const std::string& text, std:
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "NaN"; }
 // For log-scale plots: values <= 0 become NaN, which gnuplot leaves out (and breaks the line there).
 std::string pos(double v) { return v > 0 ? num(v) : "NaN"; }
-
-bool gnuplot_available() {
-  return std::system("command -v gnuplot > /dev/null 2>&1") == 0;
-}
 
 }  // namespace
 
@@ -274,7 +271,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
       const auto final_path = dir / name;
       if (!temporary) return final_path.string();
       outs.push_back(std::make_unique<AtomicOutput>(final_path));
-      return outs.back()->temp_path().string();
+      return std::filesystem::absolute(outs.back()->temp_path()).string();  // gnuplot runs in the script's folder
     };
     std::string g = "# gnuplot script written by fragsim analyze\nset key top right\n";
     g += "$largest << EOD\n";
@@ -285,8 +282,9 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     std::vector<double> phi_v, mass_v;
     g += histogram_blocks(phi, "phi", false, phi_v);
     g += histogram_blocks(mass, "mass", true, mass_v);
-    const std::array<std::pair<const char*, const char*>, 2> terms{
-        {{"pngcairo size 900,650 enhanced font ',12'", ".png"}, {"svg size 900,650 enhanced font ',12'", ".svg"}}};
+    const std::array<std::pair<std::string, const char*>, 2> terms{
+        {{gnuplot_png_terminal() + " size 900,650 enhanced font ',12'", ".png"},
+         {"svg size 900,650 enhanced font ',12'", ".svg"}}};
     for (const auto& [term, ext] : terms) {
       g += fmt::format("set terminal {}\n", term);
       g += "set logscale y\nset format y '10^{%L}'\nset yrange [*:1.5]\nset ylabel 'M / M_0'\n";
@@ -323,15 +321,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     std::ofstream os(script_tmp.temp_path(), std::ios::binary);
     os << run_script;
   }
-  const std::string cmd = fmt::format("gnuplot '{}' 2> '{}.log'", script_tmp.temp_path().string(),
-                                      script_tmp.temp_path().string());
-  if (std::system(cmd.c_str()) != 0) {
-    std::ifstream log(script_tmp.temp_path().string() + ".log");
-    std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-    std::filesystem::remove(script_tmp.temp_path().string() + ".log");
-    throw Error::output("fragsim analyze", dir / "plots.gp", "gnuplot failed: " + text.substr(0, 2000));
-  }
-  std::filesystem::remove(script_tmp.temp_path().string() + ".log");
+  run_gnuplot(script_tmp.temp_path(), "fragsim analyze", dir / "plots.gp");
   for (auto& o : outs) {
     o->commit();
     rep.files.push_back(o->final_path());

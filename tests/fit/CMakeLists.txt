@@ -1,5 +1,5 @@
 fragkit_add_catch_test(test_table
-  SOURCES test_fragment_table.cpp test_atomic_output.cpp
+  SOURCES test_fragment_table.cpp test_atomic_output.cpp test_gnuplot.cpp
   LIBS fragkit::table)
 if(FRAGKIT_WITH_FIT)
   fragkit_add_catch_test(test_fit

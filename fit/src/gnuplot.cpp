@@ -1,0 +1,51 @@
+#include "fragkit/gnuplot.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+
+#include "fragkit/error.hpp"
+
+namespace fragkit {
+
+bool gnuplot_available() {
+  static const bool ok = std::system("command -v gnuplot > /dev/null 2>&1") == 0;
+  return ok;
+}
+
+std::string gnuplot_png_terminal() {
+  static const bool cairo =
+      gnuplot_available() && std::system("gnuplot -e 'set terminal' 2>&1 | grep -qw pngcairo") == 0;
+  return cairo ? "pngcairo" : "png";
+}
+
+std::string shell_quote(std::string_view s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+void run_gnuplot(const std::filesystem::path& script, std::string_view who, const std::filesystem::path& target,
+                 const std::vector<std::string>& definitions) {
+  if (!gnuplot_available())
+    throw Error::output(who, target,
+                        "gnuplot was not found on PATH (install it, e.g. `apt-get install gnuplot-nox`); the data "
+                        "and the script " + script.string() + " were kept");
+  const std::filesystem::path abs = std::filesystem::absolute(script);
+  const std::filesystem::path dir = abs.parent_path();
+  const std::string log = abs.string() + ".log";
+  std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot";
+  for (const auto& d : definitions) cmd += " -e " + shell_quote(d);
+  cmd += " " + shell_quote(abs.filename().string()) + " > /dev/null 2> " + shell_quote(log);
+  const int rc = std::system(cmd.c_str());
+  std::string text;
+  {
+    std::ifstream f(log);
+    text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  std::filesystem::remove(log);
+  if (rc != 0)
+    throw Error::output(who, target, "gnuplot failed on " + abs.string() + ": " + text.substr(0, 2000));
+}
+
+}  // namespace fragkit
