@@ -40,7 +40,9 @@ add_library(fragkit_sim
   src/sweep_file.cpp
   src/series_analysis.cpp
   src/series_fits.cpp
-  src/snapshot_xdmf.cpp)
+  src/snapshot_xdmf.cpp
+  # calibration: virtual uniaxial test of a bonded block
+  src/calibration.cpp)
 add_library(fragkit::sim ALIAS fragkit_sim)
 target_include_directories(fragkit_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fragkit_sim
@@ -57,6 +59,7 @@ if(TARGET fragkit_fit)
   set_source_files_properties(src/series_fits.cpp PROPERTIES COMPILE_DEFINITIONS FRAGKIT_SIM_WITH_FIT)
 endif()
 
-add_executable(fragsim app/fragsim.cpp app/series_commands.cpp)
+add_executable(fragsim app/fragsim.cpp app/series_commands.cpp
+  app/calibrate_command.cpp)
 target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
 target_compile_definitions(fragsim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")

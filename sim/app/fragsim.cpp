@@ -25,6 +25,7 @@
 #include "fragkit/sim/simulation.hpp"
 #include "fragkit/sim/snapshot_xdmf.hpp"
 
+#include "calibrate_command.hpp"
 #include "series_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -257,6 +258,7 @@ int main(int argc, char** argv) {
   scene->add_flag("--doc", *scene_doc, "List every key with type, default, range, unit and meaning");
 
   add_series_commands(app);
+  add_calibrate_command(app);
 
   try {
     app.parse(argc, argv);

@@ -425,6 +425,7 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   res.steps = e.step_count();
   res.failed = failed;
   res.strength = peak;
+  for (const auto& pt : res.curve) res.strength_interior = std::max(res.strength_interior, std::abs(pt.stress_interior));
   res.strain_at_peak = peak_strain;
   res.grip_imbalance_at_peak = peak > 0 ? std::abs(peak_top - peak_bottom) / peak : 0.0;
 
@@ -484,7 +485,8 @@ std::string calibration_report(const CalibrationResult& r, const std::string& sc
   o += fmt::format("| E (grip force / bounding area, grip strain) | {:.4g} Pa ± {:.2g} |\n", r.youngs_modulus_grip,
                    r.youngs_modulus_grip_se);
   o += fmt::format("| Poisson ratio nu | {:.4f} ± {:.2g} |\n", r.poisson_ratio, r.poisson_ratio_se);
-  o += fmt::format("| strength (peak \\|stress\\|) | {:.4g} Pa |\n", r.strength);
+  o += fmt::format("| strength (peak \\|grip stress\\|, bounding area) | {:.4g} Pa |\n", r.strength);
+  o += fmt::format("| strength (peak \\|interior stress\\|, records) | {:.4g} Pa |\n", r.strength_interior);
   o += fmt::format("| strain at peak (grip) | {:.5g} |\n", r.strain_at_peak);
   o += fmt::format("| failed (stress fell after the peak) | {} |\n", r.failed ? "yes" : "no");
   o += fmt::format("| fit | {} records, \\|strain\\| <= {:.4g} |\n", r.fit_points, r.fit_max_strain);

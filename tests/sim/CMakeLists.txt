@@ -3,6 +3,7 @@
 include(engine.cmake)
 include(sample.cmake)
 include(series.cmake)
+include(calibration.cmake)
 
 fragkit_add_catch_test(test_sim_sweep
   SOURCES test_largest_fragments.cpp

@@ -160,6 +160,8 @@ TEST_CASE("Calibration: lattice strength is E_macro eps_th and scales with eps_t
     CHECK(r.strength <= e * eps_th * (1 + 1e-4));
     CHECK(r.strength >= e * (eps_th - 2 * step_strain) * (1 - 1e-4));
     CHECK(r.strain_at_peak == Approx(eps_th).epsilon(2 * step_strain / eps_th + 1e-4));
+    CHECK(r.strength_interior <= r.strength * (1 + 1e-3));  // records may miss the last step before the break
+    CHECK(r.strength_interior >= r.strength * (1 - 1e-2));
     CHECK(r.curve.back().broken > 0);
     CHECK(std::abs(r.curve.back().stress) < 0.5 * r.strength);
   }
@@ -289,4 +291,31 @@ TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-
   // a random packing is stiffer inside than its bounding box suggests (surface layer)
   CHECK(a.youngs_modulus > a.youngs_modulus_boundary);
   CHECK(a.poisson_ratio > 0);
+}
+
+TEST_CASE("Calibration: default scene's bulk E does not depend on block size or strain rate", "[sim][calibration][slow]") {
+  // The interior (Love-Weber) modulus is a bulk property: blocks 6 and 8 diameters wide and
+  // half the strain rate must agree; the bounding-box modulus grows towards it with width.
+  Scene sc = default_scene();
+  CalibrationParams p;
+  p.max_strain = 0.006;  // elastic part only: E and nu
+  p.fit_fraction = 1.0;
+  p.records = 100;
+  const double d = scene_mean_diameter(sc);
+  p.width_diameters = 6;
+  const CalibrationResult small = calibrate_sample(sc, calibration_block(sc, p, d), p);
+  p.width_diameters = 8;
+  const Packing block8 = calibration_block(sc, p, d);
+  const CalibrationResult big = calibrate_sample(sc, block8, p);
+  CalibrationParams slow = p;
+  slow.strain_rate = 0.5 * big.strain_rate;
+  const CalibrationResult half = calibrate_sample(sc, block8, slow);
+  INFO("E interior " << small.youngs_modulus << " " << big.youngs_modulus << " " << half.youngs_modulus
+                     << ", boundary " << small.youngs_modulus_boundary << " " << big.youngs_modulus_boundary);
+  CHECK(big.youngs_modulus == Approx(small.youngs_modulus).epsilon(0.02));
+  CHECK(half.youngs_modulus == Approx(big.youngs_modulus).epsilon(1e-3));  // measured 2.4e-5
+  CHECK(big.youngs_modulus_boundary > small.youngs_modulus_boundary);
+  CHECK(big.youngs_modulus > big.youngs_modulus_boundary);
+  CHECK(big.poisson_ratio == Approx(small.poisson_ratio).margin(0.02));
+  CHECK(big.kinetic_ratio_max < 1e-3);
 }

@@ -24,7 +24,8 @@
 // the middle third. Least-squares slopes over the records after the ramp up to
 // fit_fraction of the strain at peak: E = interior stress against local strain (also
 // reported: grip stress against local and against grip strain); nu = -lateral against
-// local axial strain. Strength = peak |grip stress| (checked every step).
+// local axial strain. Strength = peak |grip stress| (checked every step) and peak
+// |interior stress| (at the records).
 #pragma once
 
 #include <cstdint>
@@ -97,7 +98,8 @@ struct CalibrationResult {
   double youngs_modulus_grip_se = 0; ///< its standard error [Pa]
   double poisson_ratio = 0;          ///< nu = -d eps_lat / d eps_local [1]
   double poisson_ratio_se = 0;       ///< its standard error [1]
-  double strength = 0;               ///< peak |stress| [Pa]
+  double strength = 0;               ///< peak |grip stress| (bounding-box area), checked every step [Pa]
+  double strength_interior = 0;      ///< peak |interior stress| over the records [Pa]
   double strain_at_peak = 0;         ///< grip strain at the peak (signed) [1]
   bool failed = false;               ///< the stress fell below failure_drop x peak after the peak
   int fit_points = 0;                ///< records used for E and nu (after the ramp)
