@@ -43,7 +43,7 @@ void write_text(const fs::path& path, const std::string& text) {
   out.commit();
 }
 
-// Stress [MPa] against grip strain, and lateral strain on the right axis.
+// Stresses [MPa] against grip strain, and lateral strain on the right axis.
 // Writes calibration.gp and, when `run`, runs it into calibration.png.
 void write_plot(const fs::path& dir, const CalibrationResult& r, const std::string& scene_name,
                 const std::string& terminal, bool run) {
@@ -53,16 +53,18 @@ void write_plot(const fs::path& dir, const CalibrationResult& r, const std::stri
       "set output 'calibration.png'\n"
       "set datafile separator ','\n"
       "set key top left\n"
-      "set title \"uniaxial {} of '{}': E = {:.4g} GPa, nu = {:.3f}, strength = {:.4g} MPa\" noenhanced\n"
+      "set title \"uniaxial {} of '{}': E = {:.4g} GPa (interior), nu = {:.3f}\\n"
+      "strength = {:.4g} MPa (interior), {:.4g} MPa (grip force / bounding area)\" noenhanced\n"
       "set xlabel 'axial strain (grip) [1]'\n"
       "set ylabel 'axial stress [MPa]'\n"
       "set y2label 'lateral strain [1]'\n"
       "set y2tics\n"
       "set ytics nomirror\n"
-      "plot 'calibration.csv' using 1:($2/1e6) with lines lw 2 title 'stress', \\\n"
+      "plot 'calibration.csv' using 1:($2/1e6) with lines lw 2 title 'grip force / bounding area', \\\n"
+      "     '' using 1:($6/1e6) with lines lw 2 title 'interior stress (Love-Weber)', \\\n"
       "     '' using 1:3 axes x1y2 with lines dt 2 title 'lateral strain (mid-height)'\n",
       terminal, to_string(r.mode), scene_name, r.youngs_modulus / 1e9, r.poisson_ratio,
-      r.strength / 1e6);
+      r.strength_interior / 1e6, r.strength / 1e6);
   write_text(script, text);
   if (run) run_gnuplot(script, "fragsim calibrate", dir / "calibration.png");
 }

@@ -5,3 +5,15 @@ if(TARGET fragkit_sim)
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_calibration.cpp
     LIBS fragkit::sim fragkit::table)
 endif()
+
+# fragsim calibrate refuses bad options with the option's name and range (before any work).
+if(TARGET fragsim)
+  add_test(NAME "fragsim calibrate: --mode shear is refused naming the option"
+    COMMAND fragsim calibrate --mode shear --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
+  set_tests_properties("fragsim calibrate: --mode shear is refused naming the option" PROPERTIES
+    PASS_REGULAR_EXPRESSION "mode \\(--mode\\) = shear.*tension or compression" TIMEOUT 20)
+  add_test(NAME "fragsim calibrate: a negative --strain-rate is refused naming the range"
+    COMMAND fragsim calibrate --strain-rate -5 --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
+  set_tests_properties("fragsim calibrate: a negative --strain-rate is refused naming the range" PROPERTIES
+    PASS_REGULAR_EXPRESSION "strain_rate \\(--strain-rate\\) = -5.*strain_rate >= 0" TIMEOUT 20)
+endif()
