@@ -159,8 +159,6 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
     throw Error::bad_file("fragsim", r.path(), "checkpoint dataset " + c.path("threads") + " = " +
                                                    std::to_string(threads) + ", expected 1 to 4096");
   threads_ = static_cast<int>(threads);  // same thread count: same force summation order
-  buf_f_.assign(threads_, std::vector<V3>(n));
-  buf_m_.assign(threads_, std::vector<V3>(n));
   breaks_tl_.assign(threads_, {});
   for (auto& v : breaks_tl_) v.reserve(1024);
   partial_.assign(static_cast<std::size_t>(threads_) * 8, 0.0);
@@ -230,6 +228,7 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
                                                      " has a particle outside [0, " + std::to_string(n) + ")");
   nl_.restore(std::move(pi), std::move(pj), c.vectors("neighbours/reference_positions", n),
               c.integer("neighbours/builds"));
+  build_partition();  // this thread count, these beams; pairs are split at the next evaluation
   last_breaks_.clear();
   last_heals_.clear();
 }

@@ -101,11 +101,19 @@ bool NeighbourList::needs_rebuild(const ParticleState& s) const {
   const std::size_t n = s.size();
   if (x_ref_.size() != n) return true;
   if (n < 2) return false;
-  V3 mean{};
-  for (std::size_t i = 0; i < n; ++i) mean += s.x[i] - x_ref_[i];
-  mean = (1.0 / static_cast<double>(n)) * mean;
+  const V3 mean = (1.0 / static_cast<double>(n)) * displacement_sum(s, 0, n);
+  return moved_beyond(s, mean, 0, n);
+}
+
+V3 NeighbourList::displacement_sum(const ParticleState& s, std::size_t lo, std::size_t hi) const {
+  V3 sum{};
+  for (std::size_t i = lo; i < hi; ++i) sum += s.x[i] - x_ref_[i];
+  return sum;
+}
+
+bool NeighbourList::moved_beyond(const ParticleState& s, V3 mean, std::size_t lo, std::size_t hi) const {
   const double lim2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = lo; i < hi; ++i)
     if (norm2(s.x[i] - x_ref_[i] - mean) > lim2) return true;
   return false;
 }

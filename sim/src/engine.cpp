@@ -76,8 +76,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   for (double r : s_.radius) rsum += r;
   nl_.set_skin(0.2 * rsum / static_cast<double>(n));
 
-  buf_f_.assign(threads_, std::vector<V3>(n));
-  buf_m_.assign(threads_, std::vector<V3>(n));
+  build_partition();
   breaks_tl_.resize(threads_);
   for (auto& v : breaks_tl_) v.reserve(1024);
   partial_.assign(static_cast<std::size_t>(threads_) * kPad, 0.0);
@@ -213,102 +212,194 @@ void Engine::discover_touching_pairs() {
       b_.threshold_bending.push_back(theta_th_);
     }
     broken_list_.push_back(static_cast<std::int32_t>(k));
+    add_to_partition(static_cast<std::int32_t>(k));
   }
 }
 
-void Engine::compute_forces() {
-  if (nl_.needs_rebuild(s_)) nl_.build(s_);
+int Engine::owner(std::int32_t i) const {
+  // part_ is ascending; ranges are few (one per thread)
+  int t = 0;
+  while (i >= part_[t + 1]) ++t;
+  return t;
+}
+
+void Engine::build_partition() {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
-  const std::int64_t nb = static_cast<std::int64_t>(b_.size());
-  const std::int64_t np = static_cast<std::int64_t>(nl_.size());
+  part_.resize(static_cast<std::size_t>(threads_) + 1);
+  for (int t = 0; t <= threads_; ++t) part_[t] = static_cast<std::int32_t>(n * t / threads_);
+  own_beams_.assign(threads_, {});
+  cross_beams_.assign(threads_, {});
+  for (auto& v : own_beams_) v.reserve(b_.size() / threads_ + 16);
+  for (std::size_t k = 0; k < b_.size(); ++k) add_to_partition(static_cast<std::int32_t>(k));
+  pair_lo_.assign(static_cast<std::size_t>(threads_) + 1, 0);
+  cross_pairs_.assign(threads_, {});
+  split_builds_ = -1;
+}
+
+void Engine::add_to_partition(std::int32_t k) {
+  const int ti = owner(b_.i[k]), tj = owner(b_.j[k]);
+  own_beams_[ti].push_back(k);
+  if (tj != ti) cross_beams_[tj].push_back(k);
+}
+
+void Engine::split_pairs() {
+  const auto& pi = nl_.first();
+  const auto& pj = nl_.second();
+  // pairs come in ascending order of their first particle (NeighbourList::build)
+  for (int t = 0; t <= threads_; ++t)
+    pair_lo_[t] = std::lower_bound(pi.begin(), pi.end(), part_[t]) - pi.begin();
+  for (auto& v : cross_pairs_) v.clear();
+  if (threads_ > 1)
+    for (std::size_t p = 0; p < pi.size(); ++p) {
+      const int ti = owner(pi[p]), tj = owner(pj[p]);
+      if (tj != ti) cross_pairs_[tj].push_back(static_cast<std::int32_t>(p));
+    }
+  split_builds_ = nl_.builds();
+}
+
+namespace {
+
+/// Loads of one contact pair: Hertz + normal damping + friction (contact.hpp).
+struct PairLoads {
+  V3 f_j, m_i, m_j;     // force on j (i gets -f_j), torques [N], [N m]
+  double power = 0.0;   // dissipated power [W]
+  bool touching = false;
+};
+
+inline PairLoads pair_loads(const ParticleState& s, const ContactLaw& law, bool friction, std::int32_t i,
+                            std::int32_t j) {
+  PairLoads out;
+  const V3 r = s.x[j] - s.x[i];
+  const double rsum = s.radius[i] + s.radius[j];
+  const double d2 = norm2(r);
+  if (d2 >= rsum * rsum) return out;
+  out.touching = true;
+  const double d = std::sqrt(d2);
+  const double xi = rsum - d;
+  const V3 nrm = (1.0 / d) * r;
+  const double r_eff = s.radius[i] * s.radius[j] / rsum;
+  const double m_eff = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
+  double fn = hertz_force(law.e_star_pair, r_eff, xi);  // Hertz, Johnson §4
+  const V3 vrel = s.v[j] - s.v[i];
+  const double vn = dot(vrel, nrm);
+  const double gamma_n = law.normal_damping;
+  if (gamma_n > 0.0) {
+    fn -= gamma_n * m_eff * vn;
+    out.power += gamma_n * m_eff * vn * vn;
+  }
+  out.f_j = fn * nrm;
+  if (friction) {
+    // relative velocity of the contact point, tangential part
+    const V3 vc = vrel + cross(s.w[j], (-s.radius[j]) * nrm) - cross(s.w[i], s.radius[i] * nrm);
+    const V3 vt = vc - dot(vc, nrm) * nrm;
+    const double vt_abs = norm(vt);
+    if (vt_abs > 0.0) {
+      const double ft = std::min(law.friction * std::abs(fn), law.tangential_damping * m_eff * vt_abs);
+      const V3 ftj = (-ft / vt_abs) * vt;
+      out.f_j += ftj;
+      out.m_j = cross((-s.radius[j]) * nrm, ftj);
+      out.m_i = cross(s.radius[i] * nrm, -ftj);
+      out.power += ft * vt_abs;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void Engine::compute_forces() {
+  const std::size_t n = s_.size();
+  const int nt = threads_;
+  // neighbour-list check, both passes split over the ranges (neighbour_list.needs_rebuild)
+  bool rebuild = nl_.reference_positions().size() != n;
+  if (!rebuild && n >= 2) {
+    if (nt == 1) {
+      rebuild = nl_.needs_rebuild(s_);
+    } else {
+#pragma omp parallel num_threads(nt)
+      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+        const V3 d = nl_.displacement_sum(s_, part_[t], part_[t + 1]);
+        partial_[t * kPad + 0] = d.x;
+        partial_[t * kPad + 1] = d.y;
+        partial_[t * kPad + 2] = d.z;
+      }
+      V3 sum{};
+      for (int t = 0; t < nt; ++t) sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
+      const V3 mean = (1.0 / static_cast<double>(n)) * sum;
+#pragma omp parallel num_threads(nt)
+      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads())
+        partial_[t * kPad + 3] = nl_.moved_beyond(s_, mean, part_[t], part_[t + 1]) ? 1.0 : 0.0;
+      for (int t = 0; t < nt; ++t) rebuild = rebuild || partial_[t * kPad + 3] > 0.0;
+    }
+  }
+  if (rebuild) nl_.build(s_);
+  if (split_builds_ != nl_.builds()) split_pairs();
   const std::int32_t* pi = nl_.first().data();
   const std::int32_t* pj = nl_.second().data();
   const double gamma_n = law_.normal_damping;
-  const double e_pair = law_.e_star_pair, e_wall = law_.e_star_wall;
+  const double e_wall = law_.e_star_wall;
   for (auto& v : breaks_tl_) v.clear();
 
-#pragma omp parallel num_threads(threads_)
-  {
-    const int t = omp_get_thread_num();
-    V3* F = buf_f_[t].data();
-    V3* M = buf_m_[t].data();
-    std::fill(F, F + n, V3{});
-    std::fill(M, M + n, V3{});
+  // owner-computes: range t writes only f, m of its particles [lo, hi)
+#pragma omp parallel num_threads(nt)
+  for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+    const std::int32_t lo = part_[t], hi = part_[t + 1];
+    V3* F = s_.f.data();
+    V3* M = s_.m.data();
+    std::fill(F + lo, F + hi, V3{});
+    std::fill(M + lo, M + hi, V3{});
     auto& brk = breaks_tl_[t];
     double p_diss = 0.0;  // dissipated power [W]
 
-#pragma omp for schedule(static) nowait
-    for (std::int64_t k = 0; k < nb; ++k) {
+    for (const std::int32_t k : own_beams_[t]) {
       if (!b_.intact[k]) continue;
       const BeamLoads L = beam_loads<false>(b_, k, s_);
       const double et = disorder_ ? b_.threshold_strain[k] : eps_th_;
       const double tt = disorder_ ? b_.threshold_bending[k] : theta_th_;
       const BreakMode mode = breaking_test(L, et, tt);  // paper Eq. (1)
-      if (mode != BreakMode::none) {
-        brk.push_back({static_cast<std::int32_t>(k), mode, beam_loads<true>(b_, k, s_).energy});
-        b_.intact[k] = 0;
-        if (healing_) {
-          b_.broken_step[k] = step_;
-          b_.pressed_time[k] = 0.0;
-        }
-        // its loads still act up to this instant (removed by remove_broken_loads after the
-        // velocity update), so a break costs no O(dt) energy error
-      }
+      // a beam that breaks still acts up to this instant (its loads are removed by
+      // remove_broken_loads after the velocity update, so a break costs no O(dt) energy
+      // error); it is marked broken after this loop, as the range owning j reads it too
+      if (mode != BreakMode::none) brk.push_back({k, mode, beam_loads<true>(b_, k, s_).energy});
       const std::int32_t i = b_.i[k], j = b_.j[k];
       F[i] -= L.f_j;
-      F[j] += L.f_j;
       M[i] += L.m_i;
+      if (j < hi) {  // j > i >= lo
+        F[j] += L.f_j;
+        M[j] += L.m_j;
+      }
+    }
+    for (const std::int32_t k : cross_beams_[t]) {
+      if (!b_.intact[k]) continue;
+      const BeamLoads L = beam_loads<false>(b_, k, s_);
+      const std::int32_t j = b_.j[k];
+      F[j] += L.f_j;
       M[j] += L.m_j;
     }
 
-#pragma omp for schedule(static) nowait
-    for (std::int64_t p = 0; p < np; ++p) {
+    for (std::int64_t p = pair_lo_[t]; p < pair_lo_[t + 1]; ++p) {
       const std::int32_t i = pi[p], j = pj[p];
-      const V3 r = s_.x[j] - s_.x[i];
-      const double rsum = s_.radius[i] + s_.radius[j];
-      const double d2 = norm2(r);
-      if (d2 >= rsum * rsum) continue;
-      const double d = std::sqrt(d2);
-      const double xi = rsum - d;
-      const V3 nrm = (1.0 / d) * r;
-      const double r_eff = s_.radius[i] * s_.radius[j] / rsum;
-      const double m_eff = s_.mass[i] * s_.mass[j] / (s_.mass[i] + s_.mass[j]);
-      double fn = hertz_force(e_pair, r_eff, xi);  // Hertz, Johnson §4
-      const V3 vrel = s_.v[j] - s_.v[i];
-      const double vn = dot(vrel, nrm);
-      if (gamma_n > 0.0) {
-        fn -= gamma_n * m_eff * vn;
-        p_diss += gamma_n * m_eff * vn * vn;
+      const PairLoads C = pair_loads(s_, law_, friction_, i, j);
+      if (!C.touching) continue;
+      p_diss += C.power;
+      F[i] -= C.f_j;
+      M[i] += C.m_i;
+      if (j < hi) {
+        F[j] += C.f_j;
+        M[j] += C.m_j;
       }
-      V3 fj = fn * nrm;
-      if (friction_) {
-        // relative velocity of the contact point, tangential part
-        const V3 vc = vrel + cross(s_.w[j], (-s_.radius[j]) * nrm) - cross(s_.w[i], s_.radius[i] * nrm);
-        const V3 vt = vc - dot(vc, nrm) * nrm;
-        const double vt_abs = norm(vt);
-        if (vt_abs > 0.0) {
-          const double ft = std::min(law_.friction * std::abs(fn), law_.tangential_damping * m_eff * vt_abs);
-          const V3 ftj = (-ft / vt_abs) * vt;
-          fj += ftj;
-          M[j] += cross((-s_.radius[j]) * nrm, ftj);
-          M[i] += cross(s_.radius[i] * nrm, -ftj);
-          p_diss += ft * vt_abs;
-        }
-      }
-      F[j] += fj;
-      F[i] -= fj;
+    }
+    for (const std::int32_t p : cross_pairs_[t]) {
+      const std::int32_t i = pi[p], j = pj[p];
+      const PairLoads C = pair_loads(s_, law_, friction_, i, j);
+      if (!C.touching) continue;
+      F[j] += C.f_j;
+      M[j] += C.m_j;
     }
 
-#pragma omp barrier
     double wall = 0.0;
     double touch = 0.0;
-#pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) {
-      V3 f{}, m{};
-      for (int u = 0; u < threads_; ++u) {
-        f += buf_f_[u][i];
-        m += buf_m_[u][i];
-      }
+    for (std::int32_t i = lo; i < hi; ++i) {
       const double xi = s_.radius[i] - s_.x[i].z;  // wall z = 0, normal +z
       if (xi > 0.0) {
         double fn = hertz_force(e_wall, s_.radius[i], xi);
@@ -316,12 +407,10 @@ void Engine::compute_forces() {
           fn -= gamma_n * s_.mass[i] * s_.v[i].z;
           p_diss += gamma_n * s_.mass[i] * s_.v[i].z * s_.v[i].z;
         }
-        f.z += fn;
+        F[i].z += fn;
         wall += fn;
         touch = 1.0;
       }
-      s_.f[i] = f;
-      s_.m[i] = m;
     }
     partial_[t * kPad + 0] = wall;
     partial_[t * kPad + 1] = p_diss;
@@ -330,7 +419,7 @@ void Engine::compute_forces() {
 
   double wall = 0.0, p_diss = 0.0;
   bool touch = false;
-  for (int t = 0; t < threads_; ++t) {
+  for (int t = 0; t < nt; ++t) {
     wall += partial_[t * kPad + 0];
     p_diss += partial_[t * kPad + 1];
     touch = touch || partial_[t * kPad + 2] > 0.0;
@@ -338,8 +427,13 @@ void Engine::compute_forces() {
   wall_force_ = wall;
   touching_wall_ = touch;
   dissipated_ += p_diss * dt_;
-  for (int t = 0; t < threads_; ++t)
+  for (int t = 0; t < nt; ++t)
     for (const BreakRecord& r : breaks_tl_[t]) {
+      b_.intact[r.beam] = 0;
+      if (healing_) {
+        b_.broken_step[r.beam] = step_;
+        b_.pressed_time[r.beam] = 0.0;
+      }
       last_breaks_.push_back(r);
       ++broken_;
       if (r.mode == BreakMode::stretching) ++broken_stretching_;
@@ -362,8 +456,9 @@ std::size_t Engine::memory_bytes() const {
        cap(b_.ref_j) + cap(b_.k_axial) + cap(b_.k_bending) + cap(b_.k_twist) + cap(b_.intact) +
        cap(b_.threshold_strain) + cap(b_.threshold_bending) + cap(b_.broken_step) + cap(b_.pressed_time) +
        cap(b_.heal_count);
-  for (const auto& v : buf_f_) m += cap(v);
-  for (const auto& v : buf_m_) m += cap(v);
+  for (const auto& v : own_beams_) m += cap(v);
+  for (const auto& v : cross_beams_) m += cap(v);
+  for (const auto& v : cross_pairs_) m += cap(v);
   for (int k = 0; k < 5; ++k) m += cap(g_[k]) + cap(h_[k]);
   m += cap(broken_list_) + nl_.memory_bytes();
   return m;

@@ -10,6 +10,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_fragments.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_engine_threads.cpp
     LIBS fragkit::sim fragkit::table)
 endif()
 

@@ -85,7 +85,7 @@ struct BeamLoads {
 
 /// Evaluates beam k at the current state (see the file comment for the formulas).
 template <bool kEnergy>
-inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s) {
+[[gnu::always_inline]] inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s) {
   const std::int32_t i = b.i[k], j = b.j[k];
   const double l0 = b.rest_length[k];
   const BeamStiffness st{b.k_axial[k], b.k_bending[k], b.k_twist[k]};

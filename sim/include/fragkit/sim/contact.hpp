@@ -59,10 +59,17 @@ class NeighbourList {
   void set_skin(double skin) { skin_ = skin; }
   double skin() const { return skin_; }
 
-  /// Builds the list for the current positions (reuses its buffers).
+  /// Builds the list for the current positions (reuses its buffers). Pairs (i, j) have
+  /// i < j and come in ascending order of i (the engine's work split relies on it).
   void build(const ParticleState& s);
   /// True when some particle moved more than skin/2 relative to the mean displacement.
   bool needs_rebuild(const ParticleState& s) const;
+  /// The two passes of needs_rebuild over the particles [lo, hi), for a parallel check:
+  /// the sum of displacements since the last build [m], and whether some particle moved
+  /// more than skin/2 relative to the mean displacement `mean` [m]. Require a list built
+  /// for the current particle count (reference_positions().size() == s.size()).
+  V3 displacement_sum(const ParticleState& s, std::size_t lo, std::size_t hi) const;
+  bool moved_beyond(const ParticleState& s, V3 mean, std::size_t lo, std::size_t hi) const;
 
   const std::vector<std::int32_t>& first() const { return pi_; }
   const std::vector<std::int32_t>& second() const { return pj_; }

@@ -1,12 +1,16 @@
 // The DEM engine: particle state, beams, contacts and the integrators, advanced one step
 // at a time. run_impact (simulation.hpp) drives it; tests use it directly on hand-built
 // chains and pairs. One step = (predict/drift) -> healing -> forces (with breaking) ->
-// (correct/kick). Forces use OpenMP over beams and contacts with one force buffer per
-// thread, summed per particle in thread order: no atomics, results deterministic for a
-// fixed thread count. The step loop allocates nothing (except when healing creates beams
-// for never-bonded pairs, healing.any_touching_pair). On a machine shared with other jobs
-// run with OMP_WAIT_POLICY=passive: spinning threads at the ~5 barriers of a step cost 3x
-// (measured at N = 24 000, 2 threads, load 10).
+// (correct/kick). Forces use OpenMP with an owner-computes split: thread t owns the
+// contiguous particle range [n t/T, n (t+1)/T) and writes only its particles' loads;
+// a beam or contact pair with ends in two ranges is evaluated by both owners, each adding
+// its own end. No atomics, no per-thread force buffers, results deterministic for a fixed
+// thread count (and with 1 thread in plain beam, pair order). Particles that are near in
+// space should be near in index (the packers sort them), so few beams cross ranges. The
+// step loop allocates nothing (except when healing creates beams for never-bonded pairs,
+// healing.any_touching_pair, or the neighbour list outgrows its capacity). On a machine
+// shared with other jobs run with OMP_WAIT_POLICY=passive: spinning threads at the
+// barriers of a step cost 3x (measured at N = 24 000, 2 threads, load 10).
 #pragma once
 
 #include <cstdint>
@@ -116,6 +120,10 @@ class Engine {
   void step_gear();
   void gear_init();
   void check_finite(bool bad) const;
+  void build_partition();   // particle ranges and per-range beam lists (set-up, load_state)
+  void add_to_partition(std::int32_t k);
+  void split_pairs();       // per-range pair bounds and cross lists (after each list build)
+  int owner(std::int32_t i) const;
 
   Scene scene_;
   ParticleState s_;
@@ -138,7 +146,13 @@ class Engine {
   bool gear_ = false;
   bool friction_ = false;
 
-  std::vector<std::vector<V3>> buf_f_, buf_m_;           // per thread, per particle
+  // owner-computes split (engine.cpp): range t = particles [part_[t], part_[t+1])
+  std::vector<std::int32_t> part_;
+  std::vector<std::vector<std::int32_t>> own_beams_;    // per range: beams with i in it
+  std::vector<std::vector<std::int32_t>> cross_beams_;  // per range: beams with only j in it
+  std::vector<std::int64_t> pair_lo_;                   // per range: first pair with i in it
+  std::vector<std::vector<std::int32_t>> cross_pairs_;  // per range: pairs with only j in it
+  std::int64_t split_builds_ = -1;                      // neighbour build the split is for
   std::vector<std::vector<BreakRecord>> breaks_tl_;      // per thread
   mutable std::vector<double> partial_;                  // per thread sums, padded
   std::vector<BreakRecord> last_breaks_;
