@@ -21,15 +21,12 @@ void BeamSet::reset_undeformed(const ParticleState& s, const BeamMaterial& mat, 
   const double l = norm(r);
   const V3 rh = (1.0 / l) * r;
   const V3 u = any_normal(rh);
+  material = mat;
   rest_length[k] = l;
-  const BeamStiffness st = beam_stiffness(mat, s.radius[i[k]], s.radius[j[k]], l);
-  k_axial[k] = st.axial;
-  k_bending[k] = st.bending;
-  k_twist[k] = st.twist;
-  dir_i[k] = mul_t(s.rot[i[k]], rh);
-  dir_j[k] = mul_t(s.rot[j[k]], rh);
-  ref_i[k] = mul_t(s.rot[i[k]], u);
-  ref_j[k] = mul_t(s.rot[j[k]], u);
+  // rest frame (r^, u, r^ x u) in world, then in each body frame: c = conj(q) f
+  const Quat f = quat_from_frame(rh, u);
+  frame_i[k] = normalized(mul(conj(s.q[i[k]]), f));
+  frame_j[k] = normalized(mul(conj(s.q[j[k]]), f));
   intact[k] = 1;
 }
 
@@ -37,13 +34,8 @@ void BeamSet::reserve(std::size_t n, bool healing_columns) {
   i.reserve(n);
   j.reserve(n);
   rest_length.reserve(n);
-  dir_i.reserve(n);
-  dir_j.reserve(n);
-  ref_i.reserve(n);
-  ref_j.reserve(n);
-  k_axial.reserve(n);
-  k_bending.reserve(n);
-  k_twist.reserve(n);
+  frame_i.reserve(n);
+  frame_j.reserve(n);
   intact.reserve(n);
   if (healing_columns) {
     broken_step.reserve(n);
@@ -58,13 +50,8 @@ void BeamSet::add(const ParticleState& s, const BeamMaterial& mat, std::int32_t 
   i.push_back(a);
   j.push_back(b);
   rest_length.push_back(0.0);
-  dir_i.push_back({});
-  dir_j.push_back({});
-  ref_i.push_back({});
-  ref_j.push_back({});
-  k_axial.push_back(0.0);
-  k_bending.push_back(0.0);
-  k_twist.push_back(0.0);
+  frame_i.push_back({});
+  frame_j.push_back({});
   intact.push_back(1);
   if (healing_columns) {
     broken_step.push_back(-1);

@@ -122,13 +122,8 @@ void Engine::save_state(H5Writer& w, const std::string& group) const {
   w.write(g + "beams/i", b_.i);
   w.write(g + "beams/j", b_.j);
   w.write(g + "beams/rest_length", b_.rest_length);
-  vec("beams/dir_i", b_.dir_i);
-  vec("beams/dir_j", b_.dir_j);
-  vec("beams/ref_i", b_.ref_i);
-  vec("beams/ref_j", b_.ref_j);
-  w.write(g + "beams/k_axial", b_.k_axial);
-  w.write(g + "beams/k_bending", b_.k_bending);
-  w.write(g + "beams/k_twist", b_.k_twist);
+  w.write(g + "beams/frame_i", flat(b_.frame_i), {b_.frame_i.size(), 4});
+  w.write(g + "beams/frame_j", flat(b_.frame_j), {b_.frame_j.size(), 4});
   w.write(g + "beams/intact", b_.intact);
   w.write(g + "beams/threshold_strain", b_.threshold_strain);
   w.write(g + "beams/threshold_bending", b_.threshold_bending);
@@ -193,13 +188,9 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
                             "checkpoint beam " + std::to_string(k) + " joins particles outside [0, " +
                                 std::to_string(n) + ")");
   b.rest_length = c.doubles("beams/rest_length", nb);
-  b.dir_i = c.vectors("beams/dir_i", nb);
-  b.dir_j = c.vectors("beams/dir_j", nb);
-  b.ref_i = c.vectors("beams/ref_i", nb);
-  b.ref_j = c.vectors("beams/ref_j", nb);
-  b.k_axial = c.doubles("beams/k_axial", nb);
-  b.k_bending = c.doubles("beams/k_bending", nb);
-  b.k_twist = c.doubles("beams/k_twist", nb);
+  b.material = mat_;
+  b.frame_i = c.quats("beams/frame_i", nb);
+  b.frame_j = c.quats("beams/frame_j", nb);
   b.intact = c.ints<std::uint8_t>("beams/intact", nb);
   const std::size_t nd = disorder_ ? nb : 0, nh = healing_ ? nb : 0;
   b.threshold_strain = c.doubles("beams/threshold_strain", nd);

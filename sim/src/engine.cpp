@@ -452,8 +452,7 @@ std::size_t cap(const std::vector<T>& v) {
 std::size_t Engine::memory_bytes() const {
   std::size_t m = cap(s_.x) + cap(s_.v) + cap(s_.q) + cap(s_.w) + cap(s_.rot) + cap(s_.radius) + cap(s_.mass) +
                   cap(s_.inertia) + cap(s_.inv_mass) + cap(s_.inv_inertia) + cap(s_.f) + cap(s_.m);
-  m += cap(b_.i) + cap(b_.j) + cap(b_.rest_length) + cap(b_.dir_i) + cap(b_.dir_j) + cap(b_.ref_i) +
-       cap(b_.ref_j) + cap(b_.k_axial) + cap(b_.k_bending) + cap(b_.k_twist) + cap(b_.intact) +
+  m += cap(b_.i) + cap(b_.j) + cap(b_.rest_length) + cap(b_.frame_i) + cap(b_.frame_j) + cap(b_.intact) +
        cap(b_.threshold_strain) + cap(b_.threshold_bending) + cap(b_.broken_step) + cap(b_.pressed_time) +
        cap(b_.heal_count);
   for (const auto& v : own_beams_) m += cap(v);

@@ -7,7 +7,7 @@
 
 namespace fragkit::sim {
 
-StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& /*mat*/,
+StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
                             const ContactLaw& law, double v_est) {
   const std::size_t n = s.size();
   std::vector<double> lt(n, 0.0), lr(n, 0.0);
@@ -15,7 +15,7 @@ StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const 
     if (!beams.intact[k]) continue;
     const std::int32_t i = beams.i[k], j = beams.j[k];
     const double l0 = beams.rest_length[k];
-    const BeamStiffness st{beams.k_axial[k], beams.k_bending[k], beams.k_twist[k]};
+    const BeamStiffness st = beam_stiffness(mat, s.radius[i], s.radius[j], l0);
     const double ks = 12.0 * st.bending / (l0 * l0);  // 12 EI / l0^3
     const double c = 6.0 * st.bending / l0;           // 6 EI / l0^2
     auto row = [&](std::int32_t a, std::int32_t b) {

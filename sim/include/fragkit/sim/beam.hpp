@@ -2,9 +2,11 @@
 // DESIGN §3 (stretching, shear and bending in two planes, torsion) written as the exact
 // gradient of a rotation-invariant potential, and the breaking rule of paper Eq. (1).
 //
-// Per beam we store the rest length l0, the bond direction at insertion in each body
-// frame (d_i, d_j) and a transverse reference in each body frame (u_i, u_j) for twist.
-// With t_k = R_k d_k, r^ = (x_j - x_i)/l and theta_k = r^ x t_k (|theta_k| = sin Theta_k):
+// Per beam we store the rest length l0 and, per end, the beam's rest frame in that body's
+// frame as a unit quaternion c_k (its first axis the bond direction at insertion d_k, its
+// second a transverse reference u_k for twist): R_k d_k and R_k u_k are the first two
+// columns of R(q_k c_k). Stiffnesses are recomputed from the radii (beam_stiffness), so a
+// beam costs 81 bytes. With t_k = R_k d_k, r^ = (x_j - x_i)/l and theta_k = r^ x t_k (|theta_k| = sin Theta_k):
 //   U = EA/(2 l0) dl^2 + (EI/l0)(2 theta_i^2 + 2 theta_j^2 + 2 theta_i.theta_j) + (GJ/l0)(1 - cos phi)
 // For small rotations the loads are exactly those of DESIGN §3:
 //   F_j = -(EA dl/l0) r^ + (6EI/l^2)(theta_i + theta_j) x r^,  M_i = -(EI/l)(4theta_i + 2theta_j) + ...
@@ -46,16 +48,15 @@ inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double 
           mat.shear_modulus * 2.0 * second_moment / l0};
 }
 
-/// Beams in structure-of-arrays form. Columns marked (healing) are empty unless healing is on;
+/// Beams in structure-of-arrays form (81 bytes a beam without healing or disorder). Columns marked (healing) are empty unless healing is on;
 /// per-beam thresholds are empty unless Weibull disorder is on.
 struct BeamSet {
   std::vector<std::int32_t> i, j;       ///< particle indices (i < j)
   std::vector<double> rest_length;      ///< l0 [m]
-  std::vector<V3> dir_i, dir_j;         ///< bond direction i->j at insertion, in body frames of i and j [1]
-  std::vector<V3> ref_i, ref_j;         ///< transverse twist reference in body frames of i and j [1]
-  std::vector<double> k_axial;          ///< EA/l0 [N/m]
-  std::vector<double> k_bending;        ///< EI/l0 [N m]
-  std::vector<double> k_twist;          ///< GJ/l0 [N m]
+  /// Rest frame of the beam in the body frames of i and j [1]: axis 1 = bond direction
+  /// i->j at insertion, axis 2 = transverse twist reference (frame_axes gives both).
+  std::vector<Quat> frame_i, frame_j;
+  BeamMaterial material;                ///< of every beam (set by add and reset_undeformed)
   std::vector<std::uint8_t> intact;     ///< 1 carries load, 0 broken
   std::vector<double> threshold_strain;   ///< per-beam eps_th [1] (disorder only)
   std::vector<double> threshold_bending;  ///< per-beam Theta_th [rad] (disorder only)
@@ -83,21 +84,21 @@ struct BeamLoads {
   double energy;     ///< elastic energy U [J] (only when asked for)
 };
 
-/// Evaluates beam k at the current state (see the file comment for the formulas).
+/// Evaluates beam k at the current state (see the file comment for the formulas); uses
+/// positions, orientations q and radii of its two particles and b.material.
 template <bool kEnergy>
 [[gnu::always_inline]] inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s) {
   const std::int32_t i = b.i[k], j = b.j[k];
   const double l0 = b.rest_length[k];
-  const BeamStiffness st{b.k_axial[k], b.k_bending[k], b.k_twist[k]};
+  const BeamStiffness st = beam_stiffness(b.material, s.radius[i], s.radius[j], l0);
   const V3 r = s.x[j] - s.x[i];
   const double l2 = norm2(r);
   const double inv_l = 1.0 / std::sqrt(l2);
   const double l = l2 * inv_l;
   const V3 rh = inv_l * r;
-  const M33& ri = s.rot[i];
-  const M33& rj = s.rot[j];
-  const V3 ti = mul(ri, b.dir_i[k]);
-  const V3 tj = mul(rj, b.dir_j[k]);
+  V3 ti, tj, ai, aj;  // end tangents R_k d_k and twist references R_k u_k (world frame)
+  frame_axes(mul(s.q[i], b.frame_i[k]), ti, ai);
+  frame_axes(mul(s.q[j], b.frame_j[k]), tj, aj);
   const V3 th_i = cross(rh, ti);
   const V3 th_j = cross(rh, tj);
   // g_k = dU/dtheta_k
@@ -116,8 +117,6 @@ template <bool kEnergy>
   // twist: signed angle about r^ between the projected transverse references
   // (projections p = a - (a.r^) r^ need not be formed: r^.(p_i x p_j) = r^.(a_i x a_j),
   // p_i.p_j = a_i.a_j - alpha beta, |p|^2 = 1 - alpha^2 for unit a)
-  const V3 ai = mul(ri, b.ref_i[k]);
-  const V3 aj = mul(rj, b.ref_j[k]);
   const double alpha = dot(ai, rh), beta = dot(aj, rh);
   const double npp2 = (1.0 - alpha * alpha) * (1.0 - beta * beta);
   double cos_phi = 1.0;

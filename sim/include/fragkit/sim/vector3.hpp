@@ -69,6 +69,39 @@ inline Quat quat_from_rotation_vector(V3 phi) {
   }
   return {c, s * phi.x, s * phi.y, s * phi.z};
 }
+/// Conjugate: the inverse rotation of a unit quaternion.
+inline Quat conj(Quat q) { return {q.w, -q.x, -q.y, -q.z}; }
+/// The unit quaternion whose rotation matrix has the columns e0, e1, e0 x e1 (e0, e1
+/// orthonormal); Shepperd's method (J. Guidance Control 1, 223, 1978), branch on the
+/// largest of w, x, y, z for accuracy.
+inline Quat quat_from_frame(V3 e0, V3 e1) {
+  const V3 e2 = cross(e0, e1);
+  const double m00 = e0.x, m10 = e0.y, m20 = e0.z, m01 = e1.x, m11 = e1.y, m21 = e1.z, m02 = e2.x, m12 = e2.y,
+               m22 = e2.z;
+  const double tr = m00 + m11 + m22;
+  Quat q;
+  if (tr > 0.0) {
+    const double s = 2.0 * std::sqrt(tr + 1.0);
+    q = {0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s};
+  } else if (m00 > m11 && m00 > m22) {
+    const double s = 2.0 * std::sqrt(1.0 + m00 - m11 - m22);
+    q = {(m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s};
+  } else if (m11 > m22) {
+    const double s = 2.0 * std::sqrt(1.0 + m11 - m00 - m22);
+    q = {(m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s};
+  } else {
+    const double s = 2.0 * std::sqrt(1.0 + m22 - m00 - m11);
+    q = {(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s};
+  }
+  return normalized(q);
+}
+/// The first two columns of rotation_matrix(q), R e_x and R e_y, for a unit quaternion.
+inline void frame_axes(Quat q, V3& ex, V3& ey) {
+  const double xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z, xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z,
+               wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
+  ex = {1 - 2 * (yy + zz), 2 * (xy + wz), 2 * (xz - wy)};
+  ey = {2 * (xy - wz), 1 - 2 * (xx + zz), 2 * (yz + wx)};
+}
 /// The rotation matrix of a unit quaternion.
 inline M33 rotation_matrix(Quat q) {
   const double w = q.w, x = q.x, y = q.y, z = q.z;
