@@ -281,11 +281,7 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   const double cy = hy - res.mean_diameter > 0.25 * hy ? hy - res.mean_diameter : 0.5 * hy;
   const V3 core_lo{xm - cx, ym - cy, zb + L0 / 3}, core_hi{xm + cx, ym + cy, zb + 2 * L0 / 3};
   const double core_volume = (core_hi.x - core_lo.x) * (core_hi.y - core_lo.y) * (core_hi.z - core_lo.z);
-  std::vector<double> core_weight(sample.bonds.size());  // fraction of each reference branch inside
-  for (std::size_t k = 0; k < sample.bonds.size(); ++k) {
-    const auto [i, j] = sample.bonds[k];
-    core_weight[k] = fraction_inside(V3{x0[i], y0[i], z0[i]}, V3{x0[j], y0[j], z0[j]}, core_lo, core_hi);
-  }
+  std::vector<double> core_weight;  // per engine beam: fraction of its reference branch inside
 
   Engine e(scene, sample);
   const double dt = e.time_step();
@@ -298,6 +294,7 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
       s.w[i] = V3{};
     }
 
+  res.beam_modulus = scene.beam.youngs_modulus;
   res.wave_speed = std::sqrt(scene.beam.youngs_modulus / scene.sample.density);
   const double transit = L0 / res.wave_speed;
   res.strain_rate = params.strain_rate > 0
@@ -329,6 +326,11 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   const BeamSet& beams = e.beams();
   const ContactLaw& law = e.contact_law();
   auto interior_stress = [&] {
+    // (filled on first use; beams that healing of never-bonded pairs appends are added then)
+    for (std::size_t k = core_weight.size(); k < beams.size(); ++k) {
+      const std::int32_t i = beams.i[k], j = beams.j[k];
+      core_weight.push_back(fraction_inside(V3{x0[i], y0[i], z0[i]}, V3{x0[j], y0[j], z0[j]}, core_lo, core_hi));
+    }
     double sum = 0;
     for (std::size_t k = 0; k < beams.size(); ++k) {
       if (core_weight[k] == 0) continue;
@@ -484,6 +486,8 @@ std::string calibration_report(const CalibrationResult& r, const std::string& sc
                    r.youngs_modulus_boundary, r.youngs_modulus_boundary_se);
   o += fmt::format("| E (grip force / bounding area, grip strain) | {:.4g} Pa ± {:.2g} |\n", r.youngs_modulus_grip,
                    r.youngs_modulus_grip_se);
+  o += fmt::format("| E / E_b (beam.youngs_modulus) | {:.4f} |\n",
+                   r.youngs_modulus / r.beam_modulus);
   o += fmt::format("| Poisson ratio nu | {:.4f} ± {:.2g} |\n", r.poisson_ratio, r.poisson_ratio_se);
   o += fmt::format("| strength (peak \\|grip stress\\|, bounding area) | {:.4g} Pa |\n", r.strength);
   o += fmt::format("| strength (peak \\|interior stress\\|, records) | {:.4g} Pa |\n", r.strength_interior);

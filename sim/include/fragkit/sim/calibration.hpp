@@ -110,6 +110,7 @@ struct CalibrationResult {
   double strain_rate = 0;            ///< strain rate used [1/s]
   double time_step = 0;              ///< dt [s]
   double ramp_time = 0;              ///< duration of the grip velocity ramp [s]
+  double beam_modulus = 0;           ///< the scene's E_b [Pa] (E / E_b is the calibration factor)
   double wave_speed = 0;             ///< c = sqrt(E_b / density) used for the automatic rate [m/s]
   double area = 0;                   ///< cross-section [m^2]
   double gauge_length = 0;           ///< initial distance of the innermost grip centres [m]
