@@ -3,6 +3,7 @@ find_package(CGAL REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(ZLIB REQUIRED)  # PNG encoder of the rendered pictures (png_writer.cpp)
 set(MPI_CXX_SKIP_MPICXX ON)  # C API only (sweep_mpi.cpp defines OMPI_SKIP_MPICXX)
 find_package(MPI COMPONENTS CXX)
 
@@ -41,13 +42,17 @@ add_library(fragkit_sim
   src/series_analysis.cpp
   src/series_fits.cpp
   src/snapshot_xdmf.cpp
+  # pictures of a run's final state: software rasterizer, caption font, PNG encoder
+  src/render.cpp
+  src/render_font.cpp
+  src/png_writer.cpp
   # calibration: virtual uniaxial test of a bonded block
   src/calibration.cpp)
 add_library(fragkit::sim ALIAS fragkit_sim)
 target_include_directories(fragkit_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fragkit_sim
   PUBLIC fragkit::table Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE CGAL::CGAL tomlplusplus::tomlplusplus fmt::fmt)
+  PRIVATE CGAL::CGAL tomlplusplus::tomlplusplus fmt::fmt ZLIB::ZLIB)
 target_compile_definitions(fragkit_sim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 if(MPI_CXX_FOUND)
   target_link_libraries(fragkit_sim PRIVATE MPI::MPI_CXX)
@@ -59,7 +64,7 @@ if(TARGET fragkit_fit)
   set_source_files_properties(src/series_fits.cpp PROPERTIES COMPILE_DEFINITIONS FRAGKIT_SIM_WITH_FIT)
 endif()
 
-add_executable(fragsim app/fragsim.cpp app/series_commands.cpp
+add_executable(fragsim app/fragsim.cpp app/series_commands.cpp app/picture_command.cpp
   app/calibrate_command.cpp)
 target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
 target_compile_definitions(fragsim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")

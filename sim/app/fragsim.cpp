@@ -26,6 +26,7 @@
 #include "fragkit/sim/snapshot_xdmf.hpp"
 
 #include "calibrate_command.hpp"
+#include "picture_command.hpp"
 #include "series_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -258,6 +259,7 @@ int main(int argc, char** argv) {
   scene->add_flag("--doc", *scene_doc, "List every key with type, default, range, unit and meaning");
 
   add_series_commands(app);
+  add_picture_command(app);
   add_calibrate_command(app);
 
   try {

@@ -151,6 +151,57 @@ RunSummary read_run_summary(const H5Reader& in) {
   return s;
 }
 
+FinalState read_final_state(const H5Reader& in) {
+  if (!in.has("final/particles/position"))
+    throw Error::bad_file("fragsim", in.path(),
+                          "no final state in the run file (/final/particles; the scene had output.final_state = false)");
+  const std::size_t n = in.dims("final/particles/position").at(0);
+  auto column = [&](const std::string& name, std::size_t width) {
+    if (!in.has(name)) throw Error::bad_file("fragsim", in.path(), "dataset /" + name + " is missing");
+    auto v = in.read_doubles(name);
+    if (v.size() != n * width)
+      throw Error::bad_file("fragsim", in.path(),
+                            fmt::format("dataset /{} has {} values, expected {} ({} particles x {})", name, v.size(),
+                                        n * width, n, width));
+    return v;
+  };
+  auto split = [&](const std::vector<double>& v, std::size_t width, std::initializer_list<std::vector<double>*> cols) {
+    std::size_t c = 0;
+    for (auto* col : cols) {
+      col->resize(n);
+      for (std::size_t i = 0; i < n; ++i) (*col)[i] = v[i * width + c];
+      ++c;
+    }
+  };
+  FinalState f;
+  split(column("final/particles/position", 3), 3, {&f.x, &f.y, &f.z});
+  split(column("final/particles/velocity", 3), 3, {&f.vx, &f.vy, &f.vz});
+  split(column("final/particles/orientation", 4), 4, {&f.qw, &f.qx, &f.qy, &f.qz});
+  split(column("final/particles/angular_velocity", 3), 3, {&f.wx, &f.wy, &f.wz});
+  f.radius = column("final/particles/radius", 1);
+  f.mass = column("final/particles/mass", 1);
+  if (!in.has("final/particles/fragment"))
+    throw Error::bad_file("fragsim", in.path(), "dataset /final/particles/fragment is missing");
+  f.fragment = in.read_ints("final/particles/fragment");
+  if (f.fragment.size() != n)
+    throw Error::bad_file("fragsim", in.path(),
+                          fmt::format("dataset /final/particles/fragment has {} values, expected {}", f.fragment.size(), n));
+  if (in.has("final/beams/pairs")) {
+    const auto pr = in.read_ints("final/beams/pairs");
+    const std::size_t m = pr.size() / 2;
+    for (std::size_t b = 0; b < m; ++b) {
+      f.beam_i.push_back(static_cast<std::int32_t>(pr[2 * b]));
+      f.beam_j.push_back(static_cast<std::int32_t>(pr[2 * b + 1]));
+    }
+    for (const auto v : in.read_ints("final/beams/intact")) f.beam_intact.push_back(static_cast<std::uint8_t>(v));
+    f.beam_rest_length = in.read_doubles("final/beams/rest_length");
+    for (const auto v : in.read_ints("final/beams/heal_count")) f.beam_heal_count.push_back(static_cast<std::int32_t>(v));
+    if (f.beam_intact.size() != m || f.beam_rest_length.size() != m || f.beam_heal_count.size() != m)
+      throw Error::bad_file("fragsim", in.path(), fmt::format("the /final/beams columns do not all have {} rows", m));
+  }
+  return f;
+}
+
 std::string run_file_report(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path)) throw Error::missing_file("fragsim", path, "run file");
   if (!is_hdf5_file(path)) throw Error::bad_file("fragsim", path, "not an HDF5 file (expected a fragsim run file)");

@@ -3,6 +3,7 @@
 include(engine.cmake)
 include(sample.cmake)
 include(series.cmake)
+include(render.cmake)
 include(calibration.cmake)
 
 fragkit_add_catch_test(test_sim_sweep

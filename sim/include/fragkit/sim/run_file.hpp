@@ -39,6 +39,12 @@ void write_run_groups(fragkit::H5Writer& out, const Scene& scene, const Packing&
 /// Reads /summary back. Throws fragkit::Error (input_file) if the file is not a run file.
 RunSummary read_run_summary(const fragkit::H5Reader& in);
 
+/// Reads /final back (positions, velocities, orientations, angular velocities, radii, masses,
+/// fragment ids, beams). Throws fragkit::Error (input_file) naming the file and dataset when
+/// the run file has no /final (the scene's output.final_state was false) or a column is
+/// missing or of the wrong length.
+FinalState read_final_state(const fragkit::H5Reader& in);
+
 /// What `fragsim info` prints: scene name, particles and beams, fragments, largest and
 /// second largest masses (absolute and relative), energies (input, final kinetic, broken,
 /// dissipated, energy error), broken/healed beams, steps, time step, run time.

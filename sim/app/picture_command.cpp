@@ -1,0 +1,78 @@
+#include "picture_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "fragkit/error.hpp"
+#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/png_writer.hpp"
+#include "fragkit/sim/render.hpp"
+#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/scene_file.hpp"
+
+namespace fragkit::sim {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PictureOptions {
+  std::string run_file;
+  std::string out;  // empty: run file stem + ".png"
+  std::string view = "side";
+  int width = 1200;
+};
+
+// "smoke   v0 = 75 m/s   23 fragments   M_max/M0 = 0.612"
+std::string caption(const H5Reader& in, const FinalState& f) {
+  std::string name = in.attribute_string("/", "scene_name").value_or("?");
+  std::string v0 = "?";
+  if (in.has("scene")) v0 = fmt::format("{:g}", parse_scene(in.read_string("scene"), in.path().string()).impact.velocity);
+  // fragments and M_max / M0 from the final state's ids and masses (fragment 0 is the largest)
+  const std::int64_t fragments = f.fragment.empty() ? 0 : *std::max_element(f.fragment.begin(), f.fragment.end()) + 1;
+  double m0 = 0.0, m_max = 0.0;
+  for (std::size_t i = 0; i < f.mass.size(); ++i) {
+    m0 += f.mass[i];
+    if (f.fragment[i] == 0) m_max += f.mass[i];
+  }
+  return fmt::format("{}   v0 = {} m/s   {} fragments   M_max/M0 = {:.3f}", name, v0, fragments,
+                     m0 > 0 ? m_max / m0 : 0.0);
+}
+
+void run_picture_command(const PictureOptions& o) {
+  PictureParams p;
+  p.views = picture_views_from_string(o.view);
+  p.width = o.width;
+  if (p.width < 64 || p.width > 20000)
+    throw Error::parameter("fragsim picture", "--width", std::to_string(o.width), "an image width in [64, 20000] px");
+  if (!fs::is_regular_file(o.run_file)) throw Error::missing_file("fragsim picture", o.run_file, "run file");
+  if (!is_hdf5_file(o.run_file))
+    throw Error::bad_file("fragsim picture", o.run_file, "not an HDF5 file (expected a fragsim run file)");
+  const H5Reader in(o.run_file);
+  const FinalState f = read_final_state(in);
+  p.caption = caption(in, f);
+  const Image img = render_picture(f, p);
+  const fs::path out = o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
+  write_png_rgb(out, static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height), img.rgb);
+  std::cout << fmt::format("wrote {} ({} x {} px): {}\n", out.string(), img.width, img.height, p.caption);
+}
+
+}  // namespace
+
+void add_picture_command(CLI::App& app) {
+  auto o = std::make_shared<PictureOptions>();
+  auto* c = app.add_subcommand("picture", "PNG picture of a run's final state: fragments coloured, seen from the side");
+  c->add_option("run", o->run_file, "Run file written by fragsim run (needs output.final_state)")->required();
+  c->add_option("--out,-o", o->out, "PNG to write (default: the run file's name with .png)");
+  c->add_option("--view", o->view, "side (wall at the bottom), top (from above) or both side by side (default side)");
+  c->add_option("--width", o->width, "Image width in pixels (default 1200)");
+  c->callback([o] { run_picture_command(*o); });
+}
+
+}  // namespace fragkit::sim

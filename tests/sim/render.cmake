@@ -1,0 +1,36 @@
+# Pictures of a run's final state (issue 5): rasterizer, PNG encoder, run-file reader, and
+# `fragsim picture` on the command line (bad input named, one line on stderr).
+if(TARGET fragkit_sim)
+  find_package(ZLIB REQUIRED)  # the test's PNG decoder
+  fragkit_add_catch_test(test_sim_render
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render.cpp
+    LIBS fragkit::sim fragkit::table ZLIB::ZLIB)
+endif()
+if(TARGET fragsim)
+  add_test(NAME "fragsim picture: a missing run file is named"
+    COMMAND fragsim picture ${PROJECT_BINARY_DIR}/test-tmp/render/no_such_run.h5)
+  set_tests_properties("fragsim picture: a missing run file is named" PROPERTIES
+    PASS_REGULAR_EXPRESSION "no_such_run.h5' \\(run file\\): file does not exist")
+  add_test(NAME "fragsim picture: a bad --view is named"
+    COMMAND fragsim picture x.h5 --view front)
+  set_tests_properties("fragsim picture: a bad --view is named" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--view = front. Violated constraint: side, top or both")
+  add_test(NAME "fragsim picture: a bad --width is named"
+    COMMAND fragsim picture x.h5 --width 0)
+  set_tests_properties("fragsim picture: a bad --width is named" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--width = 0. Violated constraint: an image width in \\[64, 20000\\] px")
+  add_test(NAME "fragsim picture: exits non-zero on bad input"
+    COMMAND fragsim picture ${PROJECT_BINARY_DIR}/test-tmp/render/no_such_run.h5)
+  set_tests_properties("fragsim picture: exits non-zero on bad input" PROPERTIES WILL_FAIL TRUE)
+endif()
+if(TARGET fragsim)
+  # end to end: a tiny run, then its picture (both views) with the caption from the run file
+  set(_pic ${PROJECT_BINARY_DIR}/test-tmp/render)
+  add_test(NAME "fragsim picture: the picture of a tiny run, caption from the run file"
+    COMMAND sh -c "mkdir -p '${_pic}' && '$<TARGET_FILE:fragsim>' run --set sample.target_particles=60 \
+--set integration.max_time=5e-6 --set output.progress=false --set integration.threads=1 --out '${_pic}/tiny_run.h5' > /dev/null && \
+'$<TARGET_FILE:fragsim>' picture '${_pic}/tiny_run.h5' --view both --width 300 && test -s '${_pic}/tiny_run.png'")
+  set_tests_properties("fragsim picture: the picture of a tiny run, caption from the run file" PROPERTIES
+    PASS_REGULAR_EXPRESSION "wrote .*tiny_run.png \\(300 x [0-9]+ px\\): default   v0 = 75 m/s   [0-9]+ fragments   M_max/M0 = [01]\\.[0-9]+"
+    TIMEOUT 60)
+endif()
