@@ -41,6 +41,9 @@ add_library(fragkit_sim
   src/sweep_file.cpp
   src/series_analysis.cpp
   src/series_fits.cpp
+  # work-precision study (fragsim precision)
+  src/precision.cpp
+  src/precision_output.cpp
   src/snapshot_xdmf.cpp
   # pictures of a run's final state: software rasterizer, caption font, PNG encoder
   src/render.cpp
@@ -61,10 +64,10 @@ endif()
 # F(m) exponent fits in `fragsim analyze` through the fit module's pipeline, when it is built.
 if(TARGET fragkit_fit)
   target_link_libraries(fragkit_sim PRIVATE fragkit::fit)
-  set_source_files_properties(src/series_fits.cpp PROPERTIES COMPILE_DEFINITIONS FRAGKIT_SIM_WITH_FIT)
+  set_source_files_properties(src/series_fits.cpp src/precision.cpp PROPERTIES COMPILE_DEFINITIONS FRAGKIT_SIM_WITH_FIT)
 endif()
 
-add_executable(fragsim app/fragsim.cpp app/series_commands.cpp app/picture_command.cpp
+add_executable(fragsim app/fragsim.cpp app/series_commands.cpp app/precision_command.cpp app/picture_command.cpp
   app/calibrate_command.cpp)
 target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
 target_compile_definitions(fragsim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")

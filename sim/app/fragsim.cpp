@@ -27,6 +27,7 @@
 
 #include "calibrate_command.hpp"
 #include "picture_command.hpp"
+#include "precision_command.hpp"
 #include "series_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -259,6 +260,7 @@ int main(int argc, char** argv) {
   scene->add_flag("--doc", *scene_doc, "List every key with type, default, range, unit and meaning");
 
   add_series_commands(app);
+  add_precision_command(app);
   add_picture_command(app);
   add_calibrate_command(app);
 

@@ -3,6 +3,7 @@
 include(engine.cmake)
 include(sample.cmake)
 include(series.cmake)
+include(precision.cmake)
 include(render.cmake)
 include(calibration.cmake)
 
