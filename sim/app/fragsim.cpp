@@ -122,9 +122,10 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
   std::optional<Restart> restart;
   if (!c.restart.empty()) restart.emplace(read_restart(c.restart));
   const Scene scene = restart ? restart->engine.scene() : load_scene(o);
-  if (scene.output.snapshots)  // refuse rather than silently write no snapshots
+  if (scene.output.snapshots && (!c.checkpoint.empty() || !c.restart.empty()))
     throw Error::parameter("Scene", "output.snapshots", "true",
-                           "false (interval snapshots are not implemented; --xdmf writes the final state)");
+                           "false with --checkpoint or --restart (snapshots are written into the run file as they "
+                           "are taken; those of an interrupted run cannot be continued)");
   if (!xdmf.empty() && fs::absolute(fs::path(xdmf).replace_extension(".h5")).lexically_normal() ==
                            fs::absolute(fs::path(out)).lexically_normal())
     throw Error::parameter("fragsim", "--xdmf", xdmf, "its data file (same name, .h5) differs from --out " + out);
@@ -149,6 +150,8 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
       ResumedRun r = resume_run(std::move(*restart), c.restart, &observer, ctl);
       result = std::move(r.result);
       packing = std::move(r.packing);
+    } else if (scene.output.snapshots) {
+      result = run_impact_to_file(scene, packing, out, &observer);  // snapshots into the run file as taken
     } else {
       result = run_impact(scene, packing, &observer, ctl);
     }
@@ -157,7 +160,7 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
     throw;
   }
   if (printed && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);
-  write_run_file(out, scene, packing, result);
+  if (!scene.output.snapshots) write_run_file(out, scene, packing, result);
   if (!xdmf.empty()) write_final_state_xdmf(result.final_state, xdmf);
   std::cout << run_file_report(out);
 }

@@ -10,6 +10,7 @@
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/packing_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/sim/snapshot_xdmf.hpp"
 
 namespace fragkit::sim {
 
@@ -109,6 +110,7 @@ void write_run_groups(H5Writer& out, const Scene& scene, const Packing& packing,
   dbl("particle_steps_per_second", s.particle_steps_per_second);
   i64("threads", s.threads);
   out.attribute("summary", "integrator", s.integrator);
+  i64("snapshots", s.snapshots);
   out.attribute("/", "program", std::string("fragsim"));
   out.attribute("/", "version", std::string(FRAGKIT_VERSION));
   out.attribute("/", "scene_name", scene.name);
@@ -123,6 +125,30 @@ void write_run_file(const std::filesystem::path& path, const Scene& scene, const
     w.close();
   }
   out.commit();
+}
+
+RunResult run_impact_to_file(const Scene& scene, const Packing& packing, const std::filesystem::path& path,
+                             const RunObserver* observer) {
+  if (!scene.output.snapshots) {
+    RunResult r = run_impact(scene, packing, observer);
+    write_run_file(path, scene, packing, r);
+    return r;
+  }
+  RunResult r;
+  AtomicOutput out(path);
+  {
+    H5Writer w(out.temp_path());
+    SnapshotRecorder rec(w);
+    RunControl control;
+    control.snapshot_sink = rec.sink();
+    r = run_impact(scene, packing, observer, &control);
+    rec.finish();
+    write_run_groups(w, scene, packing, r);
+    w.close();
+  }
+  out.commit();
+  write_snapshot_series_xdmf(snapshot_xdmf_path(path), path);
+  return r;
 }
 
 RunSummary read_run_summary(const H5Reader& in) {
@@ -148,6 +174,7 @@ RunSummary read_run_summary(const H5Reader& in) {
   s.particle_steps_per_second = dbl("particle_steps_per_second");
   s.threads = static_cast<int>(i64("threads"));
   s.integrator = in.attribute_string("summary", "integrator").value_or("");
+  s.snapshots = i64("snapshots");
   return s;
 }
 
@@ -234,6 +261,9 @@ std::string run_file_report(const std::filesystem::path& path) {
                        last("kinetic_translational"), last("kinetic_rotational"), last("beam_elastic"),
                        last("contact_elastic"), last("dissipated"), last("broken_beam_energy"));
   }
+  if (s.snapshots > 0)
+    out += fmt::format("snapshots     {} in /snapshots (ParaView: {})\n", s.snapshots,
+                       snapshot_xdmf_path(path).filename().string());
   out += fmt::format("steps         {}   dt {:.4g} s (stable bound {:.4g} s)   simulated {:.6g} s   stop: {}\n", s.steps,
                      s.time_step, s.stable_time_step, s.simulated_time, to_string(s.stop_reason));
   out += fmt::format("run time      {:.3f} s on {} threads, {:.3g} particle-steps/s, {}\n", s.wall_time, s.threads,

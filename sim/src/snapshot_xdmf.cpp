@@ -12,6 +12,14 @@ namespace fragkit::sim {
 
 namespace {
 
+// One XDMF DataItem pointing at an HDF5 dataset ("file.h5:/group/dataset").
+std::string data_item(const std::string& file, const std::string& ds, const char* type, int precision,
+                      std::size_t rows, std::size_t cols) {
+  const std::string dims = cols > 1 ? fmt::format("{} {}", rows, cols) : fmt::format("{}", rows);
+  return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"{}\" Format=\"HDF\">{}:/{}</DataItem>",
+                     dims, type, precision, file, ds);
+}
+
 void check_size(std::size_t got, std::size_t want, const char* column) {
   if (got != want)
     throw Error::data("snapshot", fmt::format("final state column {} has {} entries, expected {}", column, got, want));
@@ -162,10 +170,7 @@ void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xd
   }
 
   auto item = [&](const char* ds, const char* type, int precision, std::size_t rows, std::size_t cols) {
-    const std::string dims = cols > 1 ? fmt::format("{} {}", rows, cols) : fmt::format("{}", rows);
-    return fmt::format(
-        "<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"{}\" Format=\"HDF\">{}:/{}</DataItem>", dims,
-        type, precision, h5_name, ds);
+    return data_item(h5_name, ds, type, precision, rows, cols);
   };
   std::string x;
   x += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n";
@@ -207,6 +212,118 @@ void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xd
   }
   h5_out.commit();
   xdmf_out.commit();
+}
+
+}  // namespace fragkit::sim
+
+namespace fragkit::sim {
+
+std::string snapshot_dataset(std::int64_t index, const std::string& name) {
+  return fmt::format("{}/{:04d}/{}", kSnapshotGroup, index, name);
+}
+
+std::filesystem::path snapshot_xdmf_path(const std::filesystem::path& run_file) {
+  auto p = run_file;
+  p.replace_filename(run_file.stem().string() + "_snapshots.xdmf");
+  return p;
+}
+
+SnapshotRecorder::SnapshotRecorder(H5Writer& out) : out_(out) {}
+
+SnapshotSink SnapshotRecorder::sink() {
+  return [this](const Snapshot& s) { record(s); };
+}
+
+void SnapshotRecorder::record(const Snapshot& s) {
+  const std::size_t n = s.radius.size(), m = s.beam_state.size();
+  if (time_.empty()) particles_ = n;
+  if (n != particles_)
+    throw Error::data("snapshot", fmt::format("snapshot {} has {} particles, the first had {}", s.index, n, particles_));
+  if (s.position.size() != 3 * n || s.velocity.size() != 3 * n || s.fragment.size() != n || s.beam_pairs.size() != 2 * m)
+    throw Error::data("snapshot", fmt::format("snapshot {}: columns of different lengths (position {}, velocity {}, "
+                                              "fragment {} for {} particles; beam_pairs {} for {} beams)",
+                                              s.index, s.position.size(), s.velocity.size(), s.fragment.size(), n,
+                                              s.beam_pairs.size(), m));
+  const auto index = static_cast<std::int64_t>(time_.size());
+  if (index == 0) out_.write(std::string(kSnapshotGroup) + "/radius", std::span<const double>(s.radius));
+  out_.write(snapshot_dataset(index, "position"), std::span<const double>(s.position), {n, 3});
+  out_.write(snapshot_dataset(index, "velocity"), std::span<const double>(s.velocity), {n, 3});
+  out_.write(snapshot_dataset(index, "fragment"), std::span<const std::int64_t>(s.fragment));
+  out_.write(snapshot_dataset(index, "beam_state"), std::span<const std::uint8_t>(s.beam_state));
+  // Beams are only ever appended (healing of never-bonded pairs), so the pairs change only
+  // with the count: write them again only then.
+  if (static_cast<std::int64_t>(m) != last_pairs_beams_) {
+    out_.write(snapshot_dataset(index, "beam_pairs"), std::span<const std::int32_t>(s.beam_pairs), {m, 2});
+    last_pairs_ = index;
+    last_pairs_beams_ = static_cast<std::int64_t>(m);
+  }
+  time_.push_back(s.time);
+  step_.push_back(s.step);
+  fragments_.push_back(s.fragments);
+  beams_.push_back(static_cast<std::int64_t>(m));
+  pairs_index_.push_back(last_pairs_);
+}
+
+void SnapshotRecorder::finish() {
+  const std::string g = kSnapshotGroup;
+  out_.write(g + "/time", std::span<const double>(time_));
+  out_.write(g + "/step", std::span<const std::int64_t>(step_));
+  out_.write(g + "/fragments", std::span<const std::int64_t>(fragments_));
+  out_.write(g + "/beams", std::span<const std::int64_t>(beams_));
+  out_.write(g + "/pairs_index", std::span<const std::int64_t>(pairs_index_));
+  out_.attribute(g, "count", static_cast<std::int64_t>(time_.size()));
+  out_.attribute(g, "particles", static_cast<std::int64_t>(particles_));
+  out_.attribute(g, "state", std::string("0 broken, 1 intact, 2 intact after healing"));
+}
+
+void write_snapshot_series_xdmf(const std::filesystem::path& xdmf_path, const std::filesystem::path& run_file) {
+  const std::string g = kSnapshotGroup;
+  const H5Reader in(run_file);
+  if (!in.has(g + "/time"))
+    throw Error::bad_file("snapshot", run_file, "no interval snapshots (/snapshots/time; scene output.snapshots = false?)");
+  const auto time = in.read_doubles(g + "/time");
+  const auto beams = in.read_ints(g + "/beams");
+  const auto pairs = in.read_ints(g + "/pairs_index");
+  const std::size_t n = static_cast<std::size_t>(in.attribute_int(g, "particles").value_or(0));
+  if (beams.size() != time.size() || pairs.size() != time.size())
+    throw Error::bad_file("snapshot", run_file, "/snapshots/time, beams and pairs_index differ in length");
+  const std::string file =
+      std::filesystem::proximate(std::filesystem::absolute(run_file), std::filesystem::absolute(xdmf_path).parent_path())
+          .string();
+
+  std::string parts, lines;
+  for (std::size_t k = 0; k < time.size(); ++k) {
+    const auto idx = static_cast<std::int64_t>(k);
+    const auto m = static_cast<std::size_t>(beams[k]);
+    const std::string geometry = fmt::format("    <Geometry GeometryType=\"XYZ\">\n     {}\n    </Geometry>\n",
+                                             data_item(file, snapshot_dataset(idx, "position"), "Float", 8, n, 3));
+    auto attribute = [](const char* name, const char* type, const char* centre, const std::string& item) {
+      return fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"{}\">\n     {}\n    </Attribute>\n",
+                         name, type, centre, item);
+    };
+    const std::string time_tag = fmt::format("    <Time Value=\"{:.17g}\"/>\n", time[k]);
+    parts += fmt::format("   <Grid Name=\"particles_{:04d}\" GridType=\"Uniform\">\n", k) + time_tag;
+    parts += fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+    parts += geometry;
+    parts += attribute("radius", "Scalar", "Node", data_item(file, g + "/radius", "Float", 8, n, 1));
+    parts += attribute("velocity", "Vector", "Node", data_item(file, snapshot_dataset(idx, "velocity"), "Float", 8, n, 3));
+    parts += attribute("fragment", "Scalar", "Node", data_item(file, snapshot_dataset(idx, "fragment"), "Int", 8, n, 1));
+    parts += "   </Grid>\n";
+    if (m == 0) continue;
+    lines += fmt::format("   <Grid Name=\"beams_{:04d}\" GridType=\"Uniform\">\n", k) + time_tag;
+    lines += fmt::format("    <Topology TopologyType=\"Polyline\" NumberOfElements=\"{}\" NodesPerElement=\"2\">\n     {}\n"
+                         "    </Topology>\n",
+                         m, data_item(file, snapshot_dataset(pairs[k], "beam_pairs"), "Int", 4, m, 2));
+    lines += geometry;
+    lines += attribute("state", "Scalar", "Cell", data_item(file, snapshot_dataset(idx, "beam_state"), "UChar", 1, m, 1));
+    lines += "   </Grid>\n";
+  }
+  std::string x = "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n";
+  x += "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" + parts + "  </Grid>\n";
+  if (!lines.empty())
+    x += "  <Grid Name=\"beams\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" + lines + "  </Grid>\n";
+  x += " </Domain>\n</Xdmf>\n";
+  write_file(xdmf_path, x);
 }
 
 }  // namespace fragkit::sim

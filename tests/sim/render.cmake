@@ -1,5 +1,6 @@
 # Pictures of a run's final state (issue 5): rasterizer, PNG encoder, run-file reader, and
-# `fragsim picture` on the command line (bad input named, one line on stderr).
+# `fragsim picture` on the command line (bad input named, one line on stderr); at the end,
+# interval snapshots from `fragsim run` (their library tests are in test_series_snapshot.cpp).
 if(TARGET fragkit_sim)
   find_package(ZLIB REQUIRED)  # the test's PNG decoder
   fragkit_add_catch_test(test_sim_render
@@ -33,4 +34,24 @@ if(TARGET fragsim)
   set_tests_properties("fragsim picture: the picture of a tiny run, caption from the run file" PROPERTIES
     PASS_REGULAR_EXPRESSION "wrote .*tiny_run.png \\(300 x [0-9]+ px\\): default   v0 = 75 m/s   [0-9]+ fragments   M_max/M0 = [01]\\.[0-9]+"
     TIMEOUT 60)
+endif()
+
+# Interval snapshots (issue 4/5): `fragsim run` with output.snapshots writes them into the run
+# file and the XDMF series beside it; with checkpoints they are refused in one line.
+if(TARGET fragsim)
+  set(_snap ${PROJECT_BINARY_DIR}/test-tmp/snapshots)
+  set(_tiny_run --set sample.target_particles=60 --set integration.max_time=5e-6 --set output.progress=false
+                --set integration.threads=1 --set output.snapshots=true --set output.snapshot_interval=1e-6)
+  string(REPLACE ";" " " _tiny_args "${_tiny_run}")
+  add_test(NAME "fragsim run: output.snapshots writes /snapshots and RUN_snapshots.xdmf"
+    COMMAND sh -c "rm -rf '${_snap}' && mkdir -p '${_snap}' && '$<TARGET_FILE:fragsim>' run ${_tiny_args} \
+--out '${_snap}/snap_run.h5' && test -s '${_snap}/snap_run_snapshots.xdmf' && grep -q 'snap_run.h5:/snapshots/0005/position' '${_snap}/snap_run_snapshots.xdmf'")
+  set_tests_properties("fragsim run: output.snapshots writes /snapshots and RUN_snapshots.xdmf" PROPERTIES
+    PASS_REGULAR_EXPRESSION "snapshots +[0-9]+ in /snapshots \\(ParaView: snap_run_snapshots.xdmf\\)" TIMEOUT 60)
+  add_test(NAME "fragsim run: output.snapshots with --checkpoint is refused naming both"
+    COMMAND sh -c "if '$<TARGET_FILE:fragsim>' run ${_tiny_args} --checkpoint '${_snap}/ck.h5' --checkpoint-every 1e-6 \
+--out '${_snap}/refused.h5' 2> '${_snap}/refused.err'; then exit 1; fi; test $(wc -l < '${_snap}/refused.err') -eq 1 && \
+test ! -e '${_snap}/refused.h5' && cat '${_snap}/refused.err'")
+  set_tests_properties("fragsim run: output.snapshots with --checkpoint is refused naming both" PROPERTIES
+    PASS_REGULAR_EXPRESSION "Scene::output.snapshots = true. Violated constraint: false with --checkpoint or --restart")
 endif()

@@ -1,11 +1,16 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
+#include "engine_fixtures.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/simulation.hpp"
 #include "fragkit/sim/snapshot_xdmf.hpp"
 #include "fragkit/sim/sweep.hpp"
 #include "series_fake.hpp"
@@ -117,4 +122,159 @@ TEST_CASE("Snapshot: a sweep with final_state_dir writes one snapshot per impact
   const auto state = in.read_ints("beams/state");
   CHECK(state[78] == 1);  // beam 79-80 joins the two pieces: broken
   CHECK(state[79] == 0);
+}
+
+namespace {
+
+constexpr double kA = 2.2e-4;  // lattice spacing of the test ball [m]
+
+// A ~200-particle ball with Weibull-disordered thresholds hitting the wall at 30 m/s (beams
+// break and heal from the first steps on), 1 thread, about 620 steps;
+// snapshots every ~1/4.4 of the run, so the last one is an extra one.
+Scene snapshot_scene(bool snapshots) {
+  Scene sc;
+  sc.name = "snapshot-test";
+  sc.integration.threads = 1;
+  sc.impact.velocity = 30.0;
+  sc.healing.healing_time = 0.0;  // broken, intact and healed beams
+  sc.breaking.weibull_shape = 3.0;
+  sc.breaking.disorder_seed = 11;
+  sc.integration.max_time = 4e-6;
+  sc.output.progress = false;
+  sc.output.snapshots = snapshots;
+  sc.output.snapshot_interval = 0.9e-6;
+  return sc;
+}
+Packing ball() { return test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5); }
+
+std::vector<double> rows3(const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& c) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a.size(); ++i) out.insert(out.end(), {a[i], b[i], c[i]});
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Snapshot: interval snapshots of an impact go into the run file, the last one is the final state",
+          "[sim][series][snapshot]") {
+  const auto dir = scratch("interval");
+  const Scene sc = snapshot_scene(true);
+  const Packing p = ball();
+  const RunResult r = run_impact_to_file(sc, p, dir / "run.h5");
+  const RunSummary& sum = r.summary;
+  INFO("steps " << sum.steps << ", broken " << sum.broken << ", dt " << sum.time_step);
+  REQUIRE(sum.broken > 0);  // beam states change during the run
+  const std::int64_t k = std::max<std::int64_t>(1, std::llround(sc.output.snapshot_interval / sum.time_step));
+  const std::int64_t expected = sum.steps / k + 1 + (sum.steps % k != 0 ? 1 : 0);
+  REQUIRE(sum.steps % k != 0);  // the case with an extra final snapshot
+  CHECK(sum.snapshots == expected);
+  CHECK(expected >= 5);
+
+  fragkit::H5Reader in(dir / "run.h5");
+  CHECK(in.attribute_int("snapshots", "count") == expected);
+  CHECK(read_run_summary(in).snapshots == expected);
+  const auto step = in.read_ints("snapshots/step");
+  const auto time = in.read_doubles("snapshots/time");
+  REQUIRE(step.size() == static_cast<std::size_t>(expected));
+  for (std::int64_t s = 0; s + 1 < expected; ++s) CHECK(step[s] == s * k);
+  CHECK(step.back() == sum.steps);
+  CHECK(time.front() == 0.0);
+  CHECK(time.back() == sum.simulated_time);
+
+  const std::size_t n = p.size();
+  const FinalState& f = r.final_state;
+  auto ds = [](std::int64_t i, const char* name) { return snapshot_dataset(i, name); };
+  CHECK(in.dims(ds(expected - 1, "position")) == std::vector<std::size_t>{n, 3});
+  CHECK(in.read_doubles(ds(expected - 1, "position")) == rows3(f.x, f.y, f.z));
+  CHECK(in.read_doubles(ds(expected - 1, "velocity")) == rows3(f.vx, f.vy, f.vz));
+  CHECK(in.read_ints(ds(expected - 1, "fragment")) == f.fragment);
+  const auto st = beam_states(f);
+  CHECK(in.read_ints(ds(expected - 1, "beam_state")) == std::vector<std::int64_t>(st.begin(), st.end()));
+  CHECK(in.read_doubles("snapshots/radius") == f.radius);
+  // the first snapshot is the sample placed on the wall, every beam intact, one fragment
+  const Packing placed = place_on_wall(p);
+  const auto x0 = in.read_doubles(ds(0, "position"));
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) CHECK(x0[3 * i + c] == placed.position[i][c]);
+  const auto s0 = in.read_ints(ds(0, "beam_state"));
+  CHECK(std::count(s0.begin(), s0.end(), 1) == static_cast<long>(p.bonds.size()));
+  CHECK(in.read_ints("snapshots/fragments").front() == 1);
+  const auto sl = in.read_ints(ds(expected - 1, "beam_state"));
+  CHECK(std::count(sl.begin(), sl.end(), 0) == std::count(f.beam_intact.begin(), f.beam_intact.end(), 0));
+  CHECK(std::count(sl.begin(), sl.end(), 0) > 0);  // broken beams at the end
+  CHECK(std::count(sl.begin(), sl.end(), 2) > 0);  // and healed ones
+  // beam pairs are stored once while the beam count does not change
+  CHECK(in.has(ds(0, "beam_pairs")));
+  CHECK_FALSE(in.has(ds(1, "beam_pairs")));
+}
+
+TEST_CASE("Snapshot: the XDMF series references existing run-file datasets with their dimensions",
+          "[sim][series][snapshot]") {
+  const auto dir = scratch("interval_xdmf");
+  const RunResult r = run_impact_to_file(snapshot_scene(true), ball(), dir / "run.h5");
+  REQUIRE(fs::exists(dir / "run_snapshots.xdmf"));
+  const std::string x = read(dir / "run_snapshots.xdmf");
+  fragkit::H5Reader in(dir / "run.h5");
+  const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\" NumberType=\"[A-Za-z]+\" Precision=\"[0-9]\" "
+                        "Format=\"HDF\">([^:<]+):/([^<]+)</DataItem>");
+  std::size_t items = 0;
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator(); ++it, ++items) {
+    const std::string dims = (*it)[1], file = (*it)[2], dataset = (*it)[3];
+    INFO(dataset);
+    CHECK(file == "run.h5");
+    REQUIRE(in.has(dataset));
+    std::string want;
+    for (const auto d : in.dims(dataset)) {
+      if (!want.empty()) want += ' ';
+      want += std::to_string(d);
+    }
+    CHECK(dims == want);
+  }
+  const auto count = static_cast<std::size_t>(r.summary.snapshots);
+  // per snapshot: particles (position, radius, velocity, fragment), beams (pairs, position, state)
+  CHECK(items == 7 * count);
+  const std::regex time_tag("<Time Value=\"([^\"]+)\"/>");
+  std::vector<double> times;
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), time_tag); it != std::sregex_iterator(); ++it)
+    times.push_back(std::stod((*it)[1]));
+  REQUIRE(times.size() == 2 * count);  // particles and beams collections
+  const auto t = in.read_doubles("snapshots/time");
+  for (std::size_t k = 0; k < count; ++k) {
+    CHECK(times[k] == t[k]);  // printed with 17 digits: exact
+    CHECK(times[count + k] == t[k]);
+  }
+  CHECK_THAT(x, Catch::Contains("<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
+  CHECK_THAT(x, Catch::Contains("<Grid Name=\"beams\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
+}
+
+TEST_CASE("Snapshot: with output.snapshots false nothing is taken, stored or written", "[sim][series][snapshot]") {
+  const auto dir = scratch("interval_off");
+  const Scene sc = snapshot_scene(false);
+  int calls = 0;
+  RunControl c;
+  c.snapshot_sink = [&](const Snapshot&) { ++calls; };
+  const RunResult r = run_impact(sc, ball(), nullptr, &c);
+  CHECK(calls == 0);
+  CHECK(r.summary.snapshots == 0);
+  run_impact_to_file(sc, ball(), dir / "run.h5");
+  fragkit::H5Reader in(dir / "run.h5");
+  CHECK_FALSE(in.has("snapshots"));
+  CHECK(in.has("final/particles/position"));
+  CHECK_FALSE(fs::exists(dir / "run_snapshots.xdmf"));
+  CHECK_THROWS_WITH(write_snapshot_series_xdmf(dir / "x.xdmf", dir / "run.h5"),
+                    Catch::Contains("run.h5") && Catch::Contains("no interval snapshots"));
+}
+
+TEST_CASE("Snapshot: snapshots without a sink, or with checkpoints, are refused naming output.snapshots",
+          "[sim][series][snapshot]") {
+  const Scene sc = snapshot_scene(true);
+  CHECK_THROWS_WITH(run_impact(sc, ball()),
+                    Catch::Contains("Scene::output.snapshots = true") && Catch::Contains("a snapshot sink"));
+  RunControl c;
+  c.snapshot_sink = [](const Snapshot&) {};
+  c.checkpoint_path = scratch("interval_ck") / "ck.h5";
+  c.checkpoint_every = 1e-6;
+  CHECK_THROWS_WITH(run_impact(sc, ball(), nullptr, &c),
+                    Catch::Contains("Scene::output.snapshots = true") && Catch::Contains("false with checkpoints"));
+  CHECK_FALSE(fs::exists(c.checkpoint_path));
 }

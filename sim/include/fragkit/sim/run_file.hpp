@@ -12,6 +12,7 @@
 //                 wall_force [N]}
 //   /bond_log/{time [s], step, pairs k x 2, position k x 3 [m], kind (0 stretch, 1 bend, 2 heal)}
 //   /summary                    attributes: every RunSummary field
+//   /snapshots                  interval snapshots (output.snapshots; layout in snapshot_xdmf.hpp)
 #pragma once
 
 #include <filesystem>
@@ -35,6 +36,15 @@ void write_run_file(const std::filesystem::path& path, const Scene& scene, const
 /// The same into an open file (for tests and for files holding more than one run).
 void write_run_groups(fragkit::H5Writer& out, const Scene& scene, const Packing& packing,
                       const RunResult& result);
+
+/// Runs one impact and writes its run file at `path`. With the scene's output.snapshots the
+/// file is opened (under its temporary name) before the run and every snapshot is written into
+/// /snapshots as it is taken (none is held in memory), then the other groups; after the file
+/// is in place, the XDMF temporal collection `snapshot_xdmf_path(path)` is written beside it.
+/// Without snapshots this is run_impact + write_run_file. Throws what those throw; a failed
+/// run leaves no run file.
+RunResult run_impact_to_file(const Scene& scene, const Packing& packing, const std::filesystem::path& path,
+                             const RunObserver* observer = nullptr);
 
 /// Reads /summary back. Throws fragkit::Error (input_file) if the file is not a run file.
 RunSummary read_run_summary(const fragkit::H5Reader& in);

@@ -95,6 +95,7 @@ struct RunSummary {
   double particle_steps_per_second = 0.0;  ///< N * steps / wall_time
   int threads = 1;                      ///< OpenMP threads used
   std::string integrator;               ///< "velocity_verlet" or "gear5"
+  std::int64_t snapshots = 0;           ///< interval snapshots taken (0 unless OutputParams::snapshots)
 };
 
 /// Everything a run produces.
@@ -124,11 +125,37 @@ struct RunObserver {
   double interval_seconds = 0.5;         ///< wall time between reports [s]
 };
 
-/// Checkpoints during a run (fragsim run --checkpoint FILE --checkpoint-every SECONDS).
+/// One interval snapshot (OutputParams::snapshots): particles and beams at one instant.
+/// Taken at step 0, every round(snapshot_interval / dt) steps, and after the last step (unless
+/// that step was a snapshot step), so a run of S steps at k steps per snapshot gives
+/// floor(S / k) + 1 snapshots, plus one when S is not a multiple of k; the last one is the
+/// final state.
+struct Snapshot {
+  std::int64_t index = 0;                 ///< 0, 1, 2, ... in time order
+  std::int64_t step = 0;                  ///< step number
+  double time = 0.0;                      ///< simulated time [s]
+  std::vector<double> position;           ///< n x 3, row-major [m]
+  std::vector<double> velocity;           ///< n x 3, row-major [m/s]
+  std::vector<double> radius;             ///< n [m]
+  std::vector<std::int64_t> fragment;     ///< fragment id per particle at this instant (union-find over intact beams, label_fragments)
+  std::int64_t fragments = 0;             ///< number of fragments at this instant
+  std::vector<std::int32_t> beam_pairs;   ///< m x 2 particle indices (beams created by healing appended)
+  std::vector<std::uint8_t> beam_state;   ///< m, BeamState: 0 broken, 1 intact, 2 intact after healing
+};
+
+/// Receives each snapshot as it is taken (on the calling thread, between steps). The object
+/// passed is a buffer the run loop reuses: copy what must outlive the call.
+using SnapshotSink = std::function<void(const Snapshot&)>;
+
+/// Checkpoints during a run (fragsim run --checkpoint FILE --checkpoint-every SECONDS), and
+/// where interval snapshots go.
 struct RunControl {
   std::filesystem::path checkpoint_path;  ///< checkpoint file, replaced atomically each time; empty: none
   double checkpoint_every = 0.0;          ///< simulated time between checkpoints [s]; <= 0: none
   const Packing* packing = nullptr;       ///< input packing stored with the checkpoint (run_impact sets it)
+  /// Receives the snapshots when the scene has output.snapshots (required then; never called
+  /// otherwise). Snapshots are handed over as they are taken, never buffered by the run loop.
+  SnapshotSink snapshot_sink;
 };
 
 /// The run loop's own state between steps, stored in checkpoints next to the engine's.
@@ -164,6 +191,10 @@ Packing place_on_wall(const Packing& packing);
 /// that crosses a multiple of it). resume: continue a run from a checkpoint's progress
 /// (the engine restored from the same checkpoint); the result is bit-identical to the
 /// uninterrupted run's except for wall times.
+/// Snapshots (scene output.snapshots): given to control->snapshot_sink; no buffer exists when
+/// the key is false. Throws fragkit::Error (parameter) naming output.snapshots when snapshots
+/// are asked for without a sink, or together with checkpoints or a resume (the snapshots of
+/// the interrupted part would be lost, so the combination is refused).
 RunResult run_engine(Engine& engine, const RunObserver* observer = nullptr, const RunControl* control = nullptr,
                      const RunProgress* resume = nullptr);
 
