@@ -7,12 +7,14 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "fragkit/error.hpp"
 #include "fragkit/sim/checkpoint.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/fragments.hpp"
+#include "fragkit/sim/snapshot_xdmf.hpp"
 #include "fragkit/sim/stop_rule.hpp"
 
 namespace fragkit::sim {
@@ -63,6 +65,35 @@ void log_events(const Engine& e, BondLog& log) {
   for (const BreakRecord& r : e.last_breaks())
     add(r.beam, r.mode == BreakMode::stretching ? BondEventKind::broken_stretching : BondEventKind::broken_bending);
   for (std::int32_t k : e.last_heals()) add(k, BondEventKind::healed);
+}
+
+// Fills the reused snapshot buffer from the engine's state and hands it to the sink.
+void take_snapshot(const Engine& e, Snapshot& snap, const SnapshotSink& sink) {
+  const ParticleState& s = e.state();
+  const BeamSet& b = e.beams();
+  const std::size_t n = s.size(), m = b.size();
+  snap.step = e.step_count();
+  snap.time = e.time();
+  snap.position.resize(3 * n);
+  snap.velocity.resize(3 * n);
+  snap.radius.assign(s.radius.begin(), s.radius.end());
+  for (std::size_t i = 0; i < n; ++i) {
+    snap.position[3 * i] = s.x[i].x, snap.position[3 * i + 1] = s.x[i].y, snap.position[3 * i + 2] = s.x[i].z;
+    snap.velocity[3 * i] = s.v[i].x, snap.velocity[3 * i + 1] = s.v[i].y, snap.velocity[3 * i + 2] = s.v[i].z;
+  }
+  std::size_t count = 0;
+  snap.fragment = label_fragments(s, b, &count);
+  snap.fragments = static_cast<std::int64_t>(count);
+  snap.beam_pairs.resize(2 * m);
+  snap.beam_state.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    snap.beam_pairs[2 * k] = b.i[k], snap.beam_pairs[2 * k + 1] = b.j[k];
+    const bool healed = k < b.heal_count.size() && b.heal_count[k] > 0;
+    snap.beam_state[k] = static_cast<std::uint8_t>(!b.intact[k] ? BeamState::broken
+                                                                 : (healed ? BeamState::healed : BeamState::intact));
+  }
+  sink(snap);
+  ++snap.index;
 }
 
 double energy_error(const Engine& e, const Energies& en, double e0) {
@@ -177,6 +208,22 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     if (contact) sum.first_contact_time = e.time();
   }
   const bool checkpoints = control && !control->checkpoint_path.empty() && control->checkpoint_every > 0.0;
+  // Snapshots: a buffer and a schedule only when the scene asks for them.
+  std::optional<Snapshot> snap;
+  std::int64_t snapshot_every = 0;
+  if (out.snapshots) {
+    if (checkpoints || resume)
+      throw Error::parameter("Scene", "output.snapshots", "true",
+                             "false with checkpoints or a restart (snapshots are written into the run file as they "
+                             "are taken; those of an interrupted run cannot be continued)");
+    if (!control || !control->snapshot_sink)
+      throw Error::parameter("Scene", "output.snapshots", "true",
+                             "a snapshot sink to write them to (RunControl::snapshot_sink; fragsim run writes them "
+                             "into the run file)");
+    snap.emplace();
+    snapshot_every = std::max<std::int64_t>(1, std::llround(out.snapshot_interval / dt));
+    take_snapshot(e, *snap, control->snapshot_sink);
+  }
   // next multiple of checkpoint_every after the current time
   double next_checkpoint =
       checkpoints ? (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every : 0.0;
@@ -214,6 +261,7 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       energy_guard(e, en, e0);
       if (sample) record_sample(e, en, res.series);
     }
+    if (snap && steps % snapshot_every == 0) take_snapshot(e, *snap, control->snapshot_sink);
     if (checkpoints && e.time() >= next_checkpoint) {
       RunProgress p;
       p.series = res.series;
@@ -251,6 +299,10 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   energy_guard(e, en, e0);
   if (out.time_series && (res.series.step.empty() || res.series.step.back() != e.step_count()))
     record_sample(e, en, res.series);
+  if (snap) {
+    if (snap->step != e.step_count()) take_snapshot(e, *snap, control->snapshot_sink);  // the final state
+    sum.snapshots = snap->index;
+  }
   sum.steps = steps;
   sum.simulated_time = e.time();
   sum.energy_error = energy_error(e, en, e0);
