@@ -55,7 +55,9 @@ struct CalibrationParams {
   double max_strain = 0.03;         ///< stop when |grip strain| reaches this [1]
   /// stop once the stress has fallen below this fraction of its peak after beams broke [1]
   double failure_drop = 0.5;
-  double width_diameters = 8.0;     ///< block width and depth in mean particle diameters [1]
+  /// block width and depth in mean particle diameters [1]. On the default scene the
+  /// interior E of widths 8 and 12 agree within 0.1 %; widths 4 and 5 give 24 % and 8 % more.
+  double width_diameters = 8.0;
   double aspect_ratio = 2.0;        ///< block height / width [1]
   double grip_diameters = 2.0;      ///< thickness of each grip layer in mean diameters [1]
   double local_damping = 0.3;       ///< Cundall local damping alpha, 0 <= alpha < 1 [1]
