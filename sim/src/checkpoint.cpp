@@ -104,7 +104,7 @@ void Engine::save_state(H5Writer& w, const std::string& group) const {
   integer("healed", healed_);
   scalar("wall_force", wall_force_);
   integer("touching_wall", touching_wall_ ? 1 : 0);
-  // particles (rot is recomputed from q with the integrators' own function)
+  // particles
   w.write(g + "particles/radius", s_.radius);
   vec("particles/x", s_.x);
   vec("particles/v", s_.v);
@@ -171,7 +171,6 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   s_.w = c.vectors("particles/w", n);
   s_.f = c.vectors("particles/f", n);
   s_.m = c.vectors("particles/m", n);
-  s_.update_rotations();
   const bool gear_history = c.integer("gear/present") != 0;
   for (int k = 0; k < 5; ++k) {
     g_[k] = gear_history ? c.vectors("gear/g" + std::to_string(k + 1), n) : std::vector<V3>{};

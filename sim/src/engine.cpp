@@ -40,7 +40,6 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
       throw Error::data("fragsim", "packing radius[" + std::to_string(i) + "] = " +
                                        format_g(packing.radius[i]) + ", expected a finite value > 0");
   s_ = make_state(packing, scene.sample.density);
-  s_.update_rotations();
   mat_ = {scene.beam.youngs_modulus, scene.beam.shear_modulus, scene.beam.diameter_ratio};
   law_ = ContactLaw::from_scene(scene.contact, scene.wall);
   healing_ = scene.healing.healing_time.has_value();
@@ -107,7 +106,6 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
 }
 
 void Engine::refresh() {
-  s_.update_rotations();
   nl_.build(s_);
   last_breaks_.clear();
   compute_forces();
@@ -450,7 +448,7 @@ std::size_t cap(const std::vector<T>& v) {
 }  // namespace
 
 std::size_t Engine::memory_bytes() const {
-  std::size_t m = cap(s_.x) + cap(s_.v) + cap(s_.q) + cap(s_.w) + cap(s_.rot) + cap(s_.radius) + cap(s_.mass) +
+  std::size_t m = cap(s_.x) + cap(s_.v) + cap(s_.q) + cap(s_.w) + cap(s_.radius) + cap(s_.mass) +
                   cap(s_.inertia) + cap(s_.inv_mass) + cap(s_.inv_inertia) + cap(s_.f) + cap(s_.m);
   m += cap(b_.i) + cap(b_.j) + cap(b_.rest_length) + cap(b_.frame_i) + cap(b_.frame_j) + cap(b_.intact) +
        cap(b_.threshold_strain) + cap(b_.threshold_bending) + cap(b_.broken_step) + cap(b_.pressed_time) +

@@ -35,7 +35,6 @@ void Engine::step_verlet() {
     s.x[i] += dt * s.v[i];
     s.w[i] += (h * s.inv_inertia[i]) * s.m[i];
     s.q[i] = normalized(mul(quat_from_rotation_vector(dt * s.w[i]), s.q[i]));
-    s.rot[i] = rotation_matrix(s.q[i]);
   }
   heal();
   compute_forces();
@@ -94,7 +93,6 @@ void Engine::step_gear() {
     h3[i] += 4.0 * h4[i] + 10.0 * h5[i];
     h4[i] += 5.0 * h5[i];
     s.w[i] = inv_dt * h1[i];
-    s.rot[i] = rotation_matrix(s.q[i]);
   }
   heal();
   compute_forces();
@@ -118,7 +116,6 @@ void Engine::step_gear() {
     h4[i] += a4 * e;
     h5[i] += a5 * e;
     s.w[i] = inv_dt * h1[i];
-    s.rot[i] = rotation_matrix(s.q[i]);
     bad = bad || !finite3(s.x[i]) || !finite3(s.v[i]) || !finite3(s.w[i]);
   }
   check_finite(bad);

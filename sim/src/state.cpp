@@ -11,7 +11,6 @@ void ParticleState::add(V3 position, double r, double density) {
   v.push_back({});
   q.push_back({});
   w.push_back({});
-  rot.push_back({});
   radius.push_back(r);
   mass.push_back(mass_kg);
   inertia.push_back(j);
@@ -19,10 +18,6 @@ void ParticleState::add(V3 position, double r, double density) {
   inv_inertia.push_back(1.0 / j);
   f.push_back({});
   m.push_back({});
-}
-
-void ParticleState::update_rotations() {
-  for (std::size_t i = 0; i < q.size(); ++i) rot[i] = rotation_matrix(q[i]);
 }
 
 double ParticleState::total_mass() const {

@@ -64,7 +64,7 @@ class Engine {
   Energies energies() const;
 
   /// After changing the state from outside (positions, velocities, orientations): refresh
-  /// rotation matrices, neighbour list and forces, and restart the integrator history.
+  /// the neighbour list and forces, and restart the integrator history.
   void refresh();
   /// Sets dt [s] without the stability check (tests of the blow-up guard).
   void set_time_step(double dt);

@@ -1,6 +1,7 @@
 // Structure-of-arrays particle state of the engine: one entry per particle in every
 // column. Spheres: isotropic moment of inertia J = (2/5) m r^2, so angular velocities
-// are kept in the world frame.
+// are kept in the world frame. Rotation matrices are not cached: the beams compose q with
+// their rest frames (beam.hpp); rotation_matrix(q[i]) gives one when needed.
 #pragma once
 
 #include <cstddef>
@@ -17,7 +18,6 @@ struct ParticleState {
   std::vector<V3> v;              ///< velocity [m/s]
   std::vector<Quat> q;            ///< orientation (body -> world) [1]
   std::vector<V3> w;              ///< angular velocity, world frame [rad/s]
-  std::vector<M33> rot;           ///< cached rotation matrix of q (kept in sync by the integrators)
   std::vector<double> radius;     ///< [m]
   std::vector<double> mass;       ///< [kg]
   std::vector<double> inertia;    ///< moment of inertia (2/5) m r^2 [kg m^2]
@@ -29,8 +29,6 @@ struct ParticleState {
   std::size_t size() const { return x.size(); }
   /// Appends a particle at rest with identity orientation.
   void add(V3 position, double radius_m, double density_kg_m3);
-  /// Recomputes rot from q for every particle.
-  void update_rotations();
   /// Total mass [kg].
   double total_mass() const;
 };
