@@ -1,10 +1,20 @@
 // Engine step throughput: particle-steps/s and beam updates/s for N = 1e3 ... 1e5 on 1
-// and 2 threads. The sample is an FCC lattice ball with 3 % jitter (12 neighbours, ~6
-// beams per particle, like a Delaunay-bonded dense packing), at rest with small random
-// velocities so contacts and the neighbour list do real work.
+// and 2 threads, and the engine's memory per particle. The sample is an FCC lattice ball
+// with 3 % jitter (12 neighbours, ~6 beams per particle, like a Delaunay-bonded dense
+// packing), at rest with small random velocities so contacts and the neighbour list do
+// real work. On a shared machine compare CPU time as well as real time.
+//
+// Separate mode, run once (minutes): bench_sim_step --full-impact [N] [threads] packs the
+// default scene's sample with sample.target_particles = N (default 24 000) and runs one
+// default impact to its stop rule; prints the packing time, the run's wall time, steps,
+// particle-steps/s, fragments and energy error.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -12,7 +22,10 @@
 
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/packing.hpp"
+#include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/scene.hpp"
+#include "fragkit/sim/scene_file.hpp"
+#include "fragkit/sim/simulation.hpp"
 
 using namespace fragkit::sim;
 
@@ -92,6 +105,48 @@ BENCHMARK(BM_Step)
     ->Args({24000, 2, 1})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0);
+    ->MinTime(1.0)
+    ->MeasureProcessCPUTime();
 
-BENCHMARK_MAIN();
+namespace {
+
+int full_impact(int argc, char** argv) {
+  Scene sc = default_scene();
+  sc.sample.target_particles = argc > 2 ? std::atoll(argv[2]) : 24000;
+  sc.integration.threads = argc > 3 ? std::atoi(argv[3]) : 0;
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  PackReport pack;
+  const Packing p = load_sample(sc.sample, &pack, sc.integration.threads);
+  const double pack_s = std::chrono::duration<double>(clock::now() - t0).count();
+  const RunResult r = run_impact(sc, p);
+  const RunSummary& m = r.summary;
+  std::printf(
+      "full default impact: N = %lld particles, %lld beams, threads %d, %s\n"
+      "  packing %.1f s (box %zu spheres, bonding %.1f s)\n"
+      "  run %.1f s wall: %lld steps of %.3g s (%.3g s simulated, stop: %s), %.3g particle-steps/s\n"
+      "  %lld beams broken, %zu fragments, energy error %.2e\n",
+      static_cast<long long>(m.particles), static_cast<long long>(m.beams_initial), m.threads,
+      m.integrator.c_str(), pack_s, pack.box_particles, pack.bond_seconds, m.wall_time,
+      static_cast<long long>(m.steps), m.time_step, m.simulated_time, to_string(m.stop_reason),
+      m.particle_steps_per_second, static_cast<long long>(m.broken), r.fragments.mass.size(), m.energy_error);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--full-impact") {
+    try {
+      return full_impact(argc, argv);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 1;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
