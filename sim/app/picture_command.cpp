@@ -15,6 +15,7 @@
 #include "fragkit/sim/render.hpp"
 #include "fragkit/sim/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/sim/snapshot_xdmf.hpp"
 
 namespace fragkit::sim {
 
@@ -27,10 +28,11 @@ struct PictureOptions {
   std::string out;  // empty: run file stem + ".png"
   std::string view = "side";
   int width = 1200;
+  long long snapshot = -1;  // < 0: the final state
 };
 
-// "smoke   v0 = 75 m/s   23 fragments   M_max/M0 = 0.612"
-std::string caption(const H5Reader& in, const FinalState& f) {
+// "smoke   v0 = 75 m/s   23 fragments   M_max/M0 = 0.612" (with "t = 12.5 us" for a snapshot)
+std::string caption(const H5Reader& in, const FinalState& f, double snapshot_time) {
   std::string name = in.attribute_string("/", "scene_name").value_or("?");
   std::string v0 = "?";
   if (in.has("scene")) v0 = fmt::format("{:g}", parse_scene(in.read_string("scene"), in.path().string()).impact.velocity);
@@ -41,7 +43,8 @@ std::string caption(const H5Reader& in, const FinalState& f) {
     m0 += f.mass[i];
     if (f.fragment[i] == 0) m_max += f.mass[i];
   }
-  return fmt::format("{}   v0 = {} m/s   {} fragments   M_max/M0 = {:.3f}", name, v0, fragments,
+  const std::string when = snapshot_time >= 0 ? fmt::format("   t = {:.4g} us", snapshot_time * 1e6) : "";
+  return fmt::format("{}   v0 = {} m/s{}   {} fragments   M_max/M0 = {:.3f}", name, v0, when, fragments,
                      m0 > 0 ? m_max / m0 : 0.0);
 }
 
@@ -55,8 +58,9 @@ void run_picture_command(const PictureOptions& o) {
   if (!is_hdf5_file(o.run_file))
     throw Error::bad_file("fragsim picture", o.run_file, "not an HDF5 file (expected a fragsim run file)");
   const H5Reader in(o.run_file);
-  const FinalState f = read_final_state(in);
-  p.caption = caption(in, f);
+  double t = -1.0;
+  const FinalState f = o.snapshot < 0 ? read_final_state(in) : read_snapshot_state(in, o.snapshot, &t);
+  p.caption = caption(in, f, t);
   const Image img = render_picture(f, p);
   const fs::path out = o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
   write_png_rgb(out, static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height), img.rgb);
@@ -72,6 +76,8 @@ void add_picture_command(CLI::App& app) {
   c->add_option("--out,-o", o->out, "PNG to write (default: the run file's name with .png)");
   c->add_option("--view", o->view, "side (wall at the bottom), top (from above) or both side by side (default side)");
   c->add_option("--width", o->width, "Image width in pixels (default 1200)");
+  c->add_option("--snapshot", o->snapshot,
+                "Draw interval snapshot K (0 = the start; needs output.snapshots) instead of the final state");
   c->callback([o] { run_picture_command(*o); });
 }
 

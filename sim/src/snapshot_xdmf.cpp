@@ -276,6 +276,35 @@ void SnapshotRecorder::finish() {
   out_.attribute(g, "state", std::string("0 broken, 1 intact, 2 intact after healing"));
 }
 
+FinalState read_snapshot_state(const H5Reader& in, std::int64_t index, double* time) {
+  const std::string g = kSnapshotGroup;
+  if (!in.has(g + "/time"))
+    throw Error::bad_file("snapshot", in.path(), "no interval snapshots (/snapshots/time; scene output.snapshots = false?)");
+  const auto times = in.read_doubles(g + "/time");
+  const auto count = static_cast<std::int64_t>(times.size());
+  if (index < 0 || index >= count)
+    throw Error::parameter("snapshot", "index", std::to_string(index),
+                           fmt::format("in [0, {}] (the run file holds {} snapshots)", count - 1, count));
+  const auto pos = in.read_doubles(snapshot_dataset(index, "position"));
+  const auto vel = in.read_doubles(snapshot_dataset(index, "velocity"));
+  FinalState f;
+  f.radius = in.read_doubles(g + "/radius");
+  f.fragment = in.read_ints(snapshot_dataset(index, "fragment"));
+  const std::size_t n = f.radius.size();
+  if (pos.size() != 3 * n || vel.size() != 3 * n || f.fragment.size() != n)
+    throw Error::bad_file("snapshot", in.path(), fmt::format("snapshot {} does not hold {} particles", index, n));
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    f.x.push_back(pos[3 * i]), f.y.push_back(pos[3 * i + 1]), f.z.push_back(pos[3 * i + 2]);
+    f.vx.push_back(vel[3 * i]), f.vy.push_back(vel[3 * i + 1]), f.vz.push_back(vel[3 * i + 2]);
+    f.mass.push_back(f.radius[i] * f.radius[i] * f.radius[i]);
+    total += f.mass.back();
+  }
+  for (double& m : f.mass) m /= total;
+  if (time) *time = times[static_cast<std::size_t>(index)];
+  return f;
+}
+
 void write_snapshot_series_xdmf(const std::filesystem::path& xdmf_path, const std::filesystem::path& run_file) {
   const std::string g = kSnapshotGroup;
   const H5Reader in(run_file);

@@ -47,11 +47,20 @@ if(TARGET fragsim)
     COMMAND sh -c "rm -rf '${_snap}' && mkdir -p '${_snap}' && '$<TARGET_FILE:fragsim>' run ${_tiny_args} \
 --out '${_snap}/snap_run.h5' && test -s '${_snap}/snap_run_snapshots.xdmf' && grep -q 'snap_run.h5:/snapshots/0005/position' '${_snap}/snap_run_snapshots.xdmf'")
   set_tests_properties("fragsim run: output.snapshots writes /snapshots and RUN_snapshots.xdmf" PROPERTIES
-    PASS_REGULAR_EXPRESSION "snapshots +[0-9]+ in /snapshots \\(ParaView: snap_run_snapshots.xdmf\\)" TIMEOUT 60)
+    PASS_REGULAR_EXPRESSION "snapshots +[0-9]+ in /snapshots \\(ParaView: snap_run_snapshots.xdmf\\)" TIMEOUT 60
+    FIXTURES_SETUP snapshot_run)
   add_test(NAME "fragsim run: output.snapshots with --checkpoint is refused naming both"
-    COMMAND sh -c "if '$<TARGET_FILE:fragsim>' run ${_tiny_args} --checkpoint '${_snap}/ck.h5' --checkpoint-every 1e-6 \
---out '${_snap}/refused.h5' 2> '${_snap}/refused.err'; then exit 1; fi; test $(wc -l < '${_snap}/refused.err') -eq 1 && \
-test ! -e '${_snap}/refused.h5' && cat '${_snap}/refused.err'")
+    COMMAND sh -c "mkdir -p '${_snap}-refused' && cd '${_snap}-refused' && rm -f refused.h5 && \
+if '$<TARGET_FILE:fragsim>' run ${_tiny_args} --checkpoint ck.h5 --checkpoint-every 1e-6 --out refused.h5 2> refused.err; \
+then exit 1; fi; test $(wc -l < refused.err) -eq 1 && test ! -e refused.h5 && test ! -e ck.h5 && cat refused.err")
   set_tests_properties("fragsim run: output.snapshots with --checkpoint is refused naming both" PROPERTIES
     PASS_REGULAR_EXPRESSION "Scene::output.snapshots = true. Violated constraint: false with --checkpoint or --restart")
+endif()
+if(TARGET fragsim)
+  add_test(NAME "fragsim picture --snapshot: draws snapshot 2 of the snapshot run, refuses one past the last"
+    COMMAND sh -c "'$<TARGET_FILE:fragsim>' picture '${_snap}/snap_run.h5' --snapshot 2 --width 200 && \
+if '$<TARGET_FILE:fragsim>' picture '${_snap}/snap_run.h5' --snapshot 99 --width 200; then exit 1; fi")
+  set_tests_properties("fragsim picture --snapshot: draws snapshot 2 of the snapshot run, refuses one past the last"
+    PROPERTIES FIXTURES_REQUIRED snapshot_run
+    PASS_REGULAR_EXPRESSION "snap_run.png \\(200 x [0-9]+ px\\): default   v0 = 75 m/s   t = [0-9.]+ us.*snapshot::index = 99. Violated constraint: in \\[0, [0-9]+\\]")
 endif()

@@ -9,6 +9,7 @@
 #include "engine_fixtures.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/render.hpp"
 #include "fragkit/sim/run_file.hpp"
 #include "fragkit/sim/simulation.hpp"
 #include "fragkit/sim/snapshot_xdmf.hpp"
@@ -277,4 +278,37 @@ TEST_CASE("Snapshot: snapshots without a sink, or with checkpoints, are refused 
   CHECK_THROWS_WITH(run_impact(sc, ball(), nullptr, &c),
                     Catch::Contains("Scene::output.snapshots = true") && Catch::Contains("false with checkpoints"));
   CHECK_FALSE(fs::exists(c.checkpoint_path));
+}
+
+TEST_CASE("Snapshot: read_snapshot_state gives a snapshot back for fragsim picture; the last draws as the final state",
+          "[sim][series][snapshot]") {
+  const auto dir = scratch("interval_read");
+  const RunResult r = run_impact_to_file(snapshot_scene(true), ball(), dir / "run.h5");
+  const fragkit::H5Reader in(dir / "run.h5");
+  const std::int64_t last = r.summary.snapshots - 1;
+  double t = -1.0;
+  const FinalState s = read_snapshot_state(in, last, &t);
+  const FinalState& f = r.final_state;
+  CHECK(t == r.summary.simulated_time);
+  CHECK(s.x == f.x);
+  CHECK(s.y == f.y);
+  CHECK(s.z == f.z);
+  CHECK(s.vz == f.vz);
+  CHECK(s.radius == f.radius);
+  CHECK(s.fragment == f.fragment);
+  double total = 0.0;
+  for (std::size_t i = 0; i < s.mass.size(); ++i) {
+    total += s.mass[i];
+    CHECK(s.mass[i] / s.mass[0] == Approx(std::pow(s.radius[i] / s.radius[0], 3)).epsilon(1e-12));
+  }
+  CHECK(total == Approx(1.0).epsilon(1e-12));
+  PictureParams p;
+  p.width = 300;
+  p.views = PictureViews::both;
+  CHECK(render_picture(s, p).rgb == render_picture(f, p).rgb);
+  CHECK(read_snapshot_state(in, 0).fragment == std::vector<std::int64_t>(f.x.size(), 0));  // one piece at the start
+  CHECK_THROWS_WITH(read_snapshot_state(in, last + 1),
+                    Catch::Contains("snapshot::index = " + std::to_string(last + 1)) &&
+                        Catch::Contains("in [0, " + std::to_string(last) + "]"));
+  CHECK_THROWS_WITH(read_snapshot_state(in, -1), Catch::Contains("snapshot::index = -1"));
 }

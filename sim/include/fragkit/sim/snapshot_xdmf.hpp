@@ -17,6 +17,7 @@
 
 namespace fragkit {
 class H5Writer;
+class H5Reader;
 }
 
 namespace fragkit::sim {
@@ -76,6 +77,13 @@ class SnapshotRecorder {
 
 /// The name of a snapshot dataset: "snapshots/0007/position" for (7, "position").
 std::string snapshot_dataset(std::int64_t index, const std::string& name);
+
+/// Snapshot `index` of a run file as a FinalState: x, y, z [m], vx, vy, vz [m/s], radius [m],
+/// fragment filled; mass [kg] proportional to radius^3 (one density per sample) scaled so the
+/// masses sum to 1; orientations, angular velocities and beams left empty. *time receives the
+/// snapshot's simulated time [s] when not null. Throws fragkit::Error: (input_file) naming the
+/// file when it holds no snapshots, (parameter) when index is not in [0, count - 1].
+FinalState read_snapshot_state(const fragkit::H5Reader& in, std::int64_t index, double* time = nullptr);
 
 /// `<run file stem>_snapshots.xdmf` beside the run file.
 std::filesystem::path snapshot_xdmf_path(const std::filesystem::path& run_file);
