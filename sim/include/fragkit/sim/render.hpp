@@ -51,8 +51,9 @@ struct Camera {
 
 /// Per-particle colours from fragment ids (ids numbered by decreasing mass, as
 /// label_fragments): id 0 kLargestFragmentColour, fragments of one particle kDebrisColour,
-/// every other fragment its own hue (golden-ratio steps around the colour wheel, so two ids
-/// never share a colour). Throws fragkit::Error (data) for a negative id.
+/// every other fragment its own hue (golden-ratio steps around the colour wheel, so ids close
+/// in rank, i.e. in mass, get clearly different colours; with hundreds of fragments two far
+/// apart in rank may look alike). Throws fragkit::Error (data) for a negative id.
 std::vector<Rgb> fragment_colours(const std::vector<std::int64_t>& fragment);
 
 /// Refuses what cannot be drawn, throwing fragkit::Error (data) naming the column or particle:
