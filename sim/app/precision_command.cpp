@@ -1,3 +1,5 @@
+// fragsim precision: parses the options into a Scene and PrecisionParams, runs the
+// work-precision study (precision.hpp), writes its tables, report and plot.
 #include "precision_command.hpp"
 
 #include <fmt/format.h>
@@ -28,6 +30,8 @@ struct PrecisionOptions {
   double velocity = 0;   // 0: the scene's
   long long seed = -1;   // < 0: the scene's
   int fit_bootstrap = 0;
+  bool no_chaos = false;
+  double chaos_perturbation = 1e-6;
   bool no_plots = false;
   bool quiet = false;
 };
@@ -51,6 +55,10 @@ void run_precision_command(const PrecisionOptions& o) {
   p.particles = parse_particle_list(o.particles, "--particles");
   p.realizations = o.realizations;
   p.noise_seeds = o.noise_seeds;
+  p.chaos_probe = !o.no_chaos;
+  p.chaos_perturbation = o.chaos_perturbation;
+  if (!(p.chaos_perturbation > 0 && p.chaos_perturbation <= 0.01))
+    throw Error::parameter("fragsim precision", "--chaos-perturbation", p.chaos_perturbation, "0 < value <= 0.01");
   p.fit_bootstrap = o.fit_bootstrap;
   if (p.realizations < 0 || p.realizations == 1 || p.realizations > 10000)
     throw Error::parameter("fragsim precision", "--realizations", std::to_string(p.realizations),
@@ -102,6 +110,10 @@ void add_precision_command(CLI::App& app) {
                 "K impacts (packing seeds) pooled k = 1..K for the error of tau; 0 = off (default 8)");
   c->add_option("--noise-seeds", o->noise_seeds,
                 "Packing seeds run at the reference dt for the noise floor (default 3)");
+  c->add_flag("--no-chaos-probe", o->no_chaos,
+              "Skip the rerun of the reference on another thread count (the chaos-only difference)");
+  c->add_option("--chaos-perturbation", o->chaos_perturbation,
+                "Relative change of the impact velocity in the chaos probe (default 1e-6)");
   c->add_option("--velocity", o->velocity, "Impact speed of every run [m/s] (default: the scene's impact.velocity)");
   c->add_option("--seed", o->seed, "Packing seed of the base sample (default: the scene's sample.seed)");
   c->add_option("--fit-bootstrap", o->fit_bootstrap, "Bootstrap resamples per tau fit (default 0: Fisher errors)");

@@ -127,6 +127,8 @@ void PrecisionParams::validate() const {
   if (realizations < 0 || realizations == 1 || realizations > 10000)
     throw Error::parameter(kOwner, "realizations", std::to_string(realizations),
                            "0 (off) or 2 <= realizations <= 10000");
+  if (!(chaos_perturbation > 0 && chaos_perturbation <= 0.01))
+    throw Error::parameter(kOwner, "chaos_perturbation", chaos_perturbation, "0 < chaos_perturbation <= 0.01");
   if (fit_bootstrap < 0)
     throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap), "fit_bootstrap >= 0");
   if (!dt_axis && particles.empty() && realizations == 0)
@@ -208,7 +210,9 @@ PrecisionRun record(const Scene& s, const RunnerResult& rr, int bootstrap) {
   r.integrator = to_string(s.integration.integrator);
   r.safety = s.integration.safety;
   r.seed = s.sample.seed;
+  r.velocity = s.impact.velocity;
   const RunSummary& m = rr.result.summary;
+  r.threads = m.threads;
   r.particles = m.particles;
   r.time_step_s = m.time_step;
   r.simulated_time_s = m.simulated_time;
@@ -255,6 +259,8 @@ struct Study {
         r.integrator = to_string(s.integration.integrator);
         r.safety = s.integration.safety;
         r.seed = s.sample.seed;
+        r.threads = s.integration.threads;
+        r.velocity = s.impact.velocity;
         r.particles = s.sample.target_particles;
         r.stop_reason = "blow-up";
         r.error = e.what();
@@ -281,7 +287,7 @@ PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
   out.base_safety = scene.integration.safety;
   Study st{p, runner, progress, {}, 0, 0};
   const bool dt_axis = !p.safety.empty();
-  st.total = static_cast<int>(p.safety.size() * p.integrators.size() + (dt_axis ? p.noise_seeds : 0) +
+  st.total = static_cast<int>(p.safety.size() * p.integrators.size() + (dt_axis ? p.noise_seeds + p.chaos_probe : 0) +
                               p.particles.size() + static_cast<std::size_t>(p.realizations));
 
   if (dt_axis) {
@@ -304,6 +310,14 @@ PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
       sc.integration.time_step.reset();
       sc.sample.seed = scene.sample.seed + static_cast<std::uint64_t>(k);
       out.noise_runs.push_back(st.run("noise", sc));
+    }
+    if (p.chaos_probe) {
+      Scene sc = scene;
+      sc.integration.integrator = ref;
+      sc.integration.safety = out.reference_safety;
+      sc.integration.time_step.reset();
+      sc.impact.velocity = scene.impact.velocity * (1 + p.chaos_perturbation);
+      out.chaos_runs.push_back(st.run("chaos", sc));
     }
   }
   for (auto n : p.particles) {

@@ -32,6 +32,10 @@ if(TARGET fragsim)
                    --realizations 0 --out ${_ptmp})
   set_tests_properties("precision: refuses all axes off" PROPERTIES
     PASS_REGULAR_EXPRESSION "at least one axis on")
+  add_test(NAME "precision: refuses a negative velocity, naming --velocity"
+           COMMAND $<TARGET_FILE:fragsim> precision --velocity=-5 --out ${_ptmp})
+  set_tests_properties("precision: refuses a negative velocity, naming --velocity" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--velocity = -5.*impact speed > 0 m/s")
   add_test(NAME "precision: bad input exits non-zero"
            COMMAND $<TARGET_FILE:fragsim> precision --velocity -5 --out ${_ptmp})
   set_tests_properties("precision: bad input exits non-zero" PROPERTIES WILL_FAIL TRUE)

@@ -37,7 +37,8 @@ PrecisionRunner ball_runner(int* calls = nullptr) {
 
 // A fake run with exact results: M_max/M0 = 0.3 + 0.5 safety + 0.01 seed (Gear: + 0.001),
 // energy error = 1e-3 safety^2, 10 + seed fragments (the largest, then equal small ones),
-// wall time 1 / safety (Gear: 0.9 / safety).
+// wall time 1 / safety (Gear: 0.9 / safety); at a velocity other than 75 m/s (the chaos probe)
+// M_max is 0.002 larger.
 PrecisionRunner fake_runner(int* calls, double blow_up_safety = -1) {
   return [calls, blow_up_safety](const Scene& s) {
     ++*calls;
@@ -45,7 +46,8 @@ PrecisionRunner fake_runner(int* calls, double blow_up_safety = -1) {
     if (safety == blow_up_safety) throw fragkit::Error::numerical("run", "blow-up at step 7: particle 3 energy");
     if (safety == 0.9) throw fragkit::Error::parameter("IntegrationParams", "safety", 0.9, "fake refusal");
     const bool gear = s.integration.integrator == Integrator::gear5;
-    const double m_max = 0.3 + 0.5 * safety + 0.01 * static_cast<double>(s.sample.seed) + (gear ? 0.001 : 0.0);
+    const double m_max = 0.3 + 0.5 * safety + 0.01 * static_cast<double>(s.sample.seed) + (gear ? 0.001 : 0.0) +
+                         (s.impact.velocity != 75.0 ? 0.002 : 0.0);
     const int n = 10 + static_cast<int>(s.sample.seed);
     RunnerResult rr;
     auto& t = rr.result.fragments;
@@ -59,6 +61,7 @@ PrecisionRunner fake_runner(int* calls, double blow_up_safety = -1) {
     }
     auto& sum = rr.result.summary;
     sum.particles = s.sample.target_particles;
+    sum.threads = s.integration.threads == 0 ? 2 : s.integration.threads;
     sum.steps = static_cast<std::int64_t>(100 / safety);
     sum.time_step = 1e-9 * safety;
     sum.wall_time = (gear ? 0.9 : 1.0) / safety;
@@ -133,15 +136,16 @@ TEST_CASE("Precision: one row per setting; a scene met again is run once and mar
                                                 [&](const std::string&, const PrecisionRun&, int done, int total) {
                                                   ++reports;
                                                   CHECK(done == reports);
-                                                  CHECK(total == 12);
+                                                  CHECK(total == 13);
                                                 });
   CHECK(st.dt_runs.size() == 4);
   CHECK(st.noise_runs.size() == 3);
   CHECK(st.n_runs.size() == 2);
   CHECK(st.realization_runs.size() == 3);
   CHECK(st.realizations.size() == 3);
-  // unique scenes: 4 dt + noise seeds 2, 3 + N = 500 + realization seeds 2, 3 at safety 0.2
-  CHECK(calls == 9);
+  // unique scenes: 4 dt + noise seeds 2, 3 + chaos probe + N = 500 + realization seeds 2, 3 at safety 0.2
+  CHECK(calls == 10);
+  REQUIRE(st.chaos_runs.size() == 1);
   CHECK(st.noise_runs[0].reused);       // = the dt reference (Verlet 0.1, seed 1)
   CHECK(st.n_runs[1].reused);           // N = 2000 = the dt run Verlet 0.2
   CHECK(st.realization_runs[0].reused); // seed 1 = the same
@@ -153,7 +157,7 @@ TEST_CASE("Precision: one row per setting; a scene met again is run once and mar
 
   // errors against the reference, exact on the fake: M_max differs by the safety difference
   const PrecisionRun& ref = dt_reference(st);
-  const RunErrors e = run_errors(st.dt_runs[1], ref, st.noise_runs);  // Verlet 0.2
+  const RunErrors e = run_errors(st.dt_runs[1], ref, st.noise_runs, st.chaos_runs);  // Verlet 0.2
   CHECK(e.m_max.error == Approx(0.05));
   CHECK(e.m_max.floor == Approx(0.01));  // seeds 1, 2, 3: M_max steps of 0.01, std 0.01
   CHECK(e.m_max.above_floor);            // 0.05 > 2 x 0.01
@@ -161,25 +165,31 @@ TEST_CASE("Precision: one row per setting; a scene met again is run once and mar
   CHECK(e.fragments_rel.error == Approx(0.0));
   CHECK(e.fragments_rel.floor == Approx(1.0 / 11.0));
   CHECK_FALSE(e.fragments_rel.above_floor);
-  const RunErrors g = run_errors(st.dt_runs[2], ref, st.noise_runs);  // Gear 0.1: +0.001 only
+  const RunErrors g = run_errors(st.dt_runs[2], ref, st.noise_runs, st.chaos_runs);  // Gear 0.1: +0.001 only
   CHECK(g.m_max.error == Approx(0.001));
   CHECK_FALSE(g.m_max.above_floor);
+  CHECK(g.m_max.chaos == Approx(0.002));  // the perturbed rerun of the reference
+  CHECK(g.m_max.error < g.m_max.chaos);   // Gear's 0.001 is below the chaos difference
+  CHECK(e.m_max.error > e.m_max.chaos);
 
   const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "precision-rows";
   fs::remove_all(dir);
   write_precision_outputs(st, p, dir, false);
   CHECK(data_lines(dir / "precision_dt.csv") == 4);
-  CHECK(data_lines(dir / "precision_noise.csv") == 3);
+  CHECK(data_lines(dir / "precision_noise.csv") == 4);  // 3 seeds + the chaos probe
   CHECK(data_lines(dir / "precision_n.csv") == 2);
   CHECK(data_lines(dir / "precision_realizations.csv") == 3);
   const std::string dt = read(dir / "precision_dt.csv");
   CHECK_THAT(dt, Catch::StartsWith("integrator,safety,seed,particles,time_step_s,steps,simulated_time_s"));
   CHECK_THAT(dt, Catch::Contains("wall_time_s"));
-  CHECK_THAT(dt, Catch::Contains(",4e-05,m_max,0\n"));  // Verlet 0.2: M_max beyond the floor, M_2nd not
+  CHECK_THAT(dt, Catch::Contains(",4e-05,m_max,0,2,75\n"));  // Verlet 0.2: M_max beyond the floor, M_2nd not
   const std::string md = read(dir / "precision.md");
   // Gear 0.1 is the cheapest within the floor (both 0.2 runs are off in M_max)
   CHECK_THAT(md, Catch::Contains("**Recommended: gear5 at safety 0.1**"));
   CHECK_THAT(md, Catch::Contains("Energy error of each integrator at the scene's safety 0.2"));
+  CHECK_THAT(md, Catch::Contains("Chaos probe: the reference rerun with the impact velocity changed by a relative 1e-06 "
+                                 "(v0 = 75.000075 m/s"));
+  CHECK(st.chaos_runs[0].velocity == 75.0 * (1 + 1e-6));
 }
 
 TEST_CASE("Precision: a blown-up run is a row with its message; other errors propagate", "[sim][precision]") {
@@ -193,7 +203,7 @@ TEST_CASE("Precision: a blown-up run is a row with its message; other errors pro
   const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "precision-blowup";
   fs::remove_all(dir);
   write_precision_outputs(st, only_dt({0.1, 0.8}, {Integrator::velocity_verlet}), dir, false);
-  CHECK_THAT(read(dir / "precision.md"), Catch::Contains("| velocity_verlet | 0.8 | | | | | | | | | blow-up |"));
+  CHECK_THAT(read(dir / "precision.md"), Catch::Contains("| velocity_verlet | 0.8 | | | | | | | | | blow-up | run: blow-up at step 7"));
   // the reference itself failing is named
   calls = 0;
   const PrecisionStudy bad =
@@ -280,6 +290,9 @@ TEST_CASE("Precision: bad options are refused with messages naming them", "[sim]
   p = PrecisionParams{};
   p.integrators.clear();
   CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::integrators") && Contains("the dt axis needs both"));
+  p = PrecisionParams{};
+  p.chaos_perturbation = 0.5;
+  CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::chaos_perturbation = 0.5"));
   p = PrecisionParams{};
   p.particles = {500, 500};
   CHECK_THROWS_WITH(p.validate(), Contains("no particle count repeated"));

@@ -21,14 +21,22 @@ struct PrecisionParams {
   std::vector<double> safety = {0.1, 0.2, 0.4, 0.8};  ///< integration.safety values of the dt axis [1], each in (0, 1]
   std::vector<Integrator> integrators = {Integrator::velocity_verlet, Integrator::gear5};  ///< dt axis integrators
   int noise_seeds = 3;  ///< packing seeds (sample.seed + s, s < noise_seeds) run at the reference dt: the noise floor
+  /// rerun the reference with impact.velocity x (1 + chaos_perturbation): same packing and
+  /// dt, a physically irrelevant change of the initial state, so its difference from the
+  /// reference is the trajectory chaos alone (a thread-count change was tried first: the
+  /// engine gives bit-identical results on 1 and 2 threads, so it probes nothing)
+  bool chaos_probe = true;
+  double chaos_perturbation = 1e-6;  ///< relative change of the impact velocity in the chaos probe [1], in (0, 0.01]
   std::vector<std::int64_t> particles = {500, 1000, 2000, 4000};  ///< sample.target_particles of the N axis
   int realizations = 8;  ///< K impacts (packing seeds) of the realizations axis; 0 = off
   int fit_bootstrap = 0; ///< bootstrap resamples of each tau fit (0: Fisher errors)
 
   /// Throws fragkit::Error (parameter) "PrecisionParams::<field> = <value>. Violated
-  /// constraint: ..." for a safety outside (0, 1] or repeated, a repeated integrator,
+  /// constraint: ..." for a safety outside (0, 1] or repeated, a repeated integrator, safety
+  /// without integrators or the reverse,
   /// noise_seeds < 2 (or > 100) with the dt axis on, particles < 2 or repeated,
   /// realizations < 0 or > 10000 (or == 1: one realization has no curve), fit_bootstrap < 0,
+  /// chaos_perturbation outside (0, 0.01],
   /// or all axes off.
   void validate() const;
 };
@@ -63,12 +71,14 @@ struct PrecisionRun {
   double safety = 0;               ///< integration.safety [1]
   std::int64_t particles = 0;      ///< N of the packing (as packed)
   std::uint64_t seed = 0;          ///< sample.seed
+  int threads = 0;                 ///< OpenMP threads the run used
+  double velocity = 0;             ///< impact.velocity [m/s]
   double time_step_s = 0;          ///< dt used [s]
   double simulated_time_s = 0;     ///< [s]
   std::int64_t steps = 0;
   std::string stop_reason;         ///< "quiet", "max_time" or "blow-up" (then only the error is kept)
   double wall_time_s = 0;          ///< step-loop wall time [s]
-  double pack_time_s = 0;          ///< packing + bonding wall time [s] (0 when the packing was reused)
+  double pack_time_s = 0;          ///< packing + bonding wall time of this run's sample [s] (measured once per sample)
   std::int64_t fragments = 0;
   double m_max_rel = 0, m_2nd_rel = 0;  ///< M_max/M0, M_2nd/M0 [1]
   double energy_error = 0;         ///< RunSummary::energy_error at the end [1]
@@ -92,6 +102,7 @@ struct RealizationRow {
 struct PrecisionStudy {
   std::vector<PrecisionRun> dt_runs;     ///< per integrator, per safety (seed = base)
   std::vector<PrecisionRun> noise_runs;  ///< reference integrator and dt, seeds base .. base + noise_seeds - 1
+  std::vector<PrecisionRun> chaos_runs;  ///< the reference rerun with a perturbed impact velocity (chaos_probe; empty if off)
   std::vector<PrecisionRun> n_runs;      ///< per N, at the scene's integrator and safety
   std::vector<PrecisionRun> realization_runs;  ///< the sweep's impacts (packing seeds base + r)
   std::vector<RealizationRow> realizations;
@@ -131,6 +142,7 @@ struct QuantityError {
   double floor = 0;       ///< sample standard deviation over the noise seeds (NaN if unknown)
   bool defined = false;   ///< both values usable
   bool above_floor = false;  ///< error > 2 x floor
+  double chaos = 0;       ///< |chaos rerun - reference| of this quantity (NaN if unknown)
 };
 
 /// Errors of a run against a reference run, with floors from the noise runs (may be empty).
@@ -141,7 +153,9 @@ struct RunErrors {
   QuantityError tau;            ///< |tau - tau_ref| [1]
   QuantityError energy;         ///< |energy_error| [1]
 };
-RunErrors run_errors(const PrecisionRun& run, const PrecisionRun& reference, const std::vector<PrecisionRun>& noise);
+/// chaos: the chaos reruns of the reference (may be empty).
+RunErrors run_errors(const PrecisionRun& run, const PrecisionRun& reference, const std::vector<PrecisionRun>& noise,
+                     const std::vector<PrecisionRun>& chaos = {});
 
 /// The reference of the dt axis: the smallest safety of velocity Verlet (else of the first
 /// integrator). Throws fragkit::Error (data) when the dt axis is empty or the reference failed.
