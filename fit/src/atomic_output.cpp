@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <fstream>
 #include <string>
 #include <system_error>
 
@@ -39,6 +40,17 @@ void AtomicOutput::commit() {
   std::filesystem::rename(temp_, final_, ec);
   if (ec) throw Error::output("output", final_, "rename failed: " + ec.message());
   committed_ = true;
+}
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view text, std::string_view who) {
+  AtomicOutput out(path);
+  {
+    std::ofstream os(out.temp_path(), std::ios::binary);
+    os.write(text.data(), static_cast<std::streamsize>(text.size()));
+    os.close();
+    if (!os) throw Error::output(who, path, "write failed");
+  }
+  out.commit();
 }
 
 }  // namespace fragkit

@@ -33,14 +33,7 @@ struct CalibrateOptions {
 };
 
 void write_text(const fs::path& path, const std::string& text) {
-  AtomicOutput out(path);
-  {
-    std::ofstream f(out.temp_path());
-    f << text;
-    f.flush();
-    if (!f) throw Error::output("fragsim calibrate", path, "write failed");
-  }
-  out.commit();
+  write_file_atomically(path, text, "fragsim calibrate");
 }
 
 // Stresses [MPa] against grip strain, and lateral strain on the right axis.

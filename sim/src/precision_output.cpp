@@ -63,14 +63,7 @@ std::string above_list(const RunErrors& e) {
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text, std::vector<std::filesystem::path>& files) {
-  AtomicOutput out(path);
-  {
-    std::ofstream os(out.temp_path(), std::ios::binary);
-    os << text;
-    os.close();
-    if (!os) throw Error::output("fragsim precision", path, "write failed");
-  }
-  out.commit();
+  write_file_atomically(path, text, "fragsim precision");
   files.push_back(path);
 }
 

@@ -35,14 +35,7 @@ std::map<double, int> realizations_by_velocity(const SweepFile& f) {
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text, std::vector<std::filesystem::path>& files) {
-  AtomicOutput out(path);
-  {
-    std::ofstream os(out.temp_path(), std::ios::binary);
-    os << text;
-    os.close();
-    if (!os) throw Error::output("fragsim analyze", path, "write failed");
-  }
-  out.commit();
+  write_file_atomically(path, text, "fragsim analyze");
   files.push_back(path);
 }
 

@@ -60,14 +60,7 @@ void check_state(const FinalState& s) {
 }
 
 void write_file(const std::filesystem::path& path, const std::string& text) {
-  AtomicOutput out(path);
-  {
-    std::ofstream os(out.temp_path(), std::ios::binary);
-    os << text;
-    os.close();
-    if (!os) throw Error::output("snapshot", path, "write failed");
-  }
-  out.commit();
+  write_file_atomically(path, text, "snapshot");
 }
 
 template <class F>

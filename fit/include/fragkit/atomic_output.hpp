@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string_view>
 
 namespace fragkit {
 
@@ -28,5 +29,9 @@ class AtomicOutput {
   std::filesystem::path temp_;
   bool committed_ = false;
 };
+
+/// Writes `text` to `path` through an AtomicOutput (binary, exactly these bytes). Throws
+/// fragkit::Error (output) from `who`, naming the path, when writing or renaming fails.
+void write_file_atomically(const std::filesystem::path& path, std::string_view text, std::string_view who);
 
 }  // namespace fragkit
