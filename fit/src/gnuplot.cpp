@@ -3,7 +3,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <memory>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 
 namespace fragkit {
@@ -46,6 +48,33 @@ void run_gnuplot(const std::filesystem::path& script, std::string_view who, cons
   std::filesystem::remove(log);
   if (rc != 0)
     throw Error::output(who, target, "gnuplot failed on " + abs.string() + ": " + text.substr(0, 2000));
+}
+
+std::vector<std::filesystem::path> write_and_run_gnuplot(const std::filesystem::path& dir,
+                                                         const std::string& script_name,
+                                                         const std::function<std::string(const PlotTarget&)>& build,
+                                                         std::string_view who) {
+  std::vector<std::filesystem::path> outputs;
+  const std::string saved = build([&](const std::string& name) {
+    outputs.push_back(dir / name);
+    return outputs.back().string();
+  });
+  if (outputs.empty()) throw Error::output(who, dir / script_name, "the gnuplot script names no output file");
+  std::vector<std::unique_ptr<AtomicOutput>> temps;
+  const std::string run = build([&](const std::string& name) {
+    temps.push_back(std::make_unique<AtomicOutput>(dir / name));
+    return std::filesystem::absolute(temps.back()->temp_path()).string();  // gnuplot runs in dir
+  });
+  write_file_atomically(dir / script_name, saved, who);
+  AtomicOutput run_script(dir / script_name);
+  write_file_atomically(run_script.temp_path(), run, who);
+  run_gnuplot(run_script.temp_path(), who, outputs.front());
+  std::vector<std::filesystem::path> files{dir / script_name};
+  for (auto& t : temps) {
+    t->commit();
+    files.push_back(t->final_path());
+  }
+  return files;
 }
 
 }  // namespace fragkit

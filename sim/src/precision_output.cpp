@@ -6,7 +6,6 @@
 #include <array>
 #include <cmath>
 #include <fstream>
-#include <memory>
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
@@ -460,15 +459,7 @@ std::vector<std::filesystem::path> write_precision_outputs(const PrecisionStudy&
     throw Error::output("fragsim precision", dir / "precision.png",
                         "gnuplot was not found on PATH (tables were written; install gnuplot or pass --no-plots)");
 
-  std::vector<std::unique_ptr<AtomicOutput>> outs;
-  auto script = [&](bool temporary) {
-    outs.clear();
-    auto target = [&](const std::string& name) {
-      const auto final_path = dir / name;
-      if (!temporary) return final_path.string();
-      outs.push_back(std::make_unique<AtomicOutput>(final_path));
-      return std::filesystem::absolute(outs.back()->temp_path()).string();
-    };
+  auto script = [&](const PlotTarget& target) {
     std::string g = "# work-precision plot written by fragsim precision\n";
     for (std::size_t i = 0; i < panels.size(); ++i)
       for (std::size_t c = 0; c < panels[i].curves.size(); ++c) {
@@ -500,18 +491,7 @@ std::vector<std::filesystem::path> write_precision_outputs(const PrecisionStudy&
     }
     return g;
   };
-  write_text(dir / "precision.gnuplot", script(false), files);
-  const std::string run_script = script(true);
-  AtomicOutput script_tmp(dir / "precision.run.gnuplot");
-  {
-    std::ofstream os(script_tmp.temp_path(), std::ios::binary);
-    os << run_script;
-  }
-  run_gnuplot(script_tmp.temp_path(), "fragsim precision", dir / "precision.png");
-  for (auto& o : outs) {
-    o->commit();
-    files.push_back(o->final_path());
-  }
+  for (auto& f : write_and_run_gnuplot(dir, "precision.gnuplot", script, "fragsim precision")) files.push_back(f);
   return files;
 }
 
