@@ -45,6 +45,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   healing_ = scene.healing.healing_time.has_value();
   healing_time_ = scene.healing.healing_time.value_or(0.0);
   any_touching_ = healing_ && scene.healing.any_touching_pair;
+  pressed_below_rest_ = healing_ && scene.healing.pressed_below_rest_length;
   eps_th_ = scene.breaking.threshold_strain;
   theta_th_ = scene.breaking.threshold_bending_deg * std::numbers::pi / 180.0;
   disorder_ = scene.breaking.weibull_shape > 0.0;
@@ -171,8 +172,9 @@ void Engine::heal() {
       continue;
     }
     const std::int32_t i = b_.i[k], j = b_.j[k];
-    const double overlap = s_.radius[i] + s_.radius[j] - norm(s_.x[j] - s_.x[i]);
-    if (overlap > 0.0) {
+    // pressed: overlapping, or (pressed_below_rest_length) closer than the last rest length
+    const double contact = pressed_below_rest_ ? b_.rest_length[k] : s_.radius[i] + s_.radius[j];
+    if (norm(s_.x[j] - s_.x[i]) < contact) {
       b_.pressed_time[k] += dt_;
       // Healing, paper: pressed longer than t_h -> new undeformed beam (zero force)
       if (b_.pressed_time[k] >= healing_time_) {
@@ -204,6 +206,7 @@ void Engine::discover_touching_pairs() {
     b_.add(s_, mat_, i, j, true);
     const std::size_t k = b_.size() - 1;
     b_.intact[k] = 0;  // a candidate: it carries load only once it heals
+    if (pressed_below_rest_) b_.rest_length[k] = rr;  // never bonded: pressed = overlapping
     b_.broken_step[k] = step_;
     if (disorder_) {
       b_.threshold_strain.push_back(eps_th_);

@@ -116,6 +116,7 @@ std::vector<SceneKey> make_keys() {
   // [healing]
   k.push_back(key("healing", "healing_time", &S::healing, &HealingParams::healing_time, non_negative, "s", "t_h: pressed pairs without a beam get a new one after this time; absent = brittle"));
   k.push_back(key("healing", "any_touching_pair", &S::healing, &HealingParams::any_touching_pair, any_bool, "", "true: any touching pair may heal; false: only pairs whose beam broke"));
+  k.push_back(key("healing", "pressed_below_rest_length", &S::healing, &HealingParams::pressed_below_rest_length, any_bool, "", "pressed means: true = closer than the last beam's rest length l0 (never bonded: r_i + r_j); false = overlapping"));
   // [contact]
   k.push_back(key("contact", "youngs_modulus", &S::contact, &ContactParams::youngs_modulus, positive, "Pa", "particle Young's modulus for Hertz contacts"));
   k.push_back(key("contact", "poisson_ratio", &S::contact, &ContactParams::poisson_ratio, Range{-1, 0.5, true, true}, "1", "particle Poisson ratio"));

@@ -110,3 +110,43 @@ TEST_CASE("Healing: any_touching_pair bonds two unbonded pressed particles", "[s
   for (int k = 0; k < 10; ++k) f.step();
   CHECK(f.beams().size() == 0);
 }
+
+TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap once compressed; overlap does not",
+          "[sim][healing]") {
+  // A beam across a gap (rest length 2.1 r, particles not touching) breaks in bending; then
+  // the pair approaches by 1 % of r: closer than l0 but still apart.
+  for (const bool below_rest : {false, true}) {
+    Scene sc = spinning_scene();
+    sc.healing.healing_time = 0.0;
+    sc.healing.pressed_below_rest_length = below_rest;
+    Packing p;
+    p.position = {{0, 0, 1e-2}, {2.1 * kR, 0, 1e-2}};
+    p.radius = {kR, kR};
+    p.bonds = {{0, 1}};
+    Engine e(sc, p);
+    e.mutable_state().w[0] = {0, 0, 1e6};
+    e.mutable_state().w[1] = {0, 0, 1e6};
+    e.refresh();
+    REQUIRE(step_until(e, 200000, [](const Engine& x) { return x.broken() > 0; }) > 0);
+    const double d_break = e.state().x[1].x - e.state().x[0].x;
+    const int steps = 100;
+    const double u = 0.005 * kR / (steps * e.time_step());  // closes the distance by 0.01 r in `steps`
+    e.mutable_state().v[0] = {u, 0, 0};
+    e.mutable_state().v[1] = {-u, 0, 0};
+    for (int k = 0; k < steps && e.healed() == 0; ++k) e.step();
+    const double d = e.state().x[1].x - e.state().x[0].x;
+    CHECK(d > 2.0 * kR);  // never touching
+    if (below_rest) {
+      CHECK(d_break == Approx(2.1 * kR).epsilon(0.02));  // at the break: about the rest length
+      REQUIRE(e.healed() == 1);
+      CHECK(e.beams().intact[0] == 1);
+      // undeformed at insertion: l0 is the distance then, at most one step's approach 2 u dt away
+      CHECK(std::abs(e.beams().rest_length[0] - d) <= 2.0 * u * e.time_step() * (1 + 1e-9));
+      CHECK(e.beams().rest_length[0] < 2.1 * kR);
+      CHECK(e.energies().beam_elastic < 1e-25);
+    } else {
+      CHECK(e.healed() == 0);
+      CHECK(e.beams().intact[0] == 0);
+    }
+  }
+}

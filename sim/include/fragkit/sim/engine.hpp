@@ -140,6 +140,7 @@ class Engine {
   bool healing_ = false;
   double healing_time_ = 0.0;
   bool any_touching_ = false;
+  bool pressed_below_rest_ = false;  // healing.pressed_below_rest_length
   bool disorder_ = false;
   double eps_th_ = 0.02;
   double theta_th_ = 0.0;  // [rad]

@@ -46,6 +46,10 @@ struct BreakingParams {
 struct HealingParams {
   std::optional<double> healing_time;   ///< t_h [s]; absent = brittle (no healing at all)
   bool any_touching_pair = false;       ///< false: only pairs whose beam broke may heal
+  /// What "pressed" means: false = the particles overlap (DESIGN §3); true = closer than the
+  /// rest length l0 of the pair's last beam (pairs that never had one: closer than r_i + r_j),
+  /// so a broken Delaunay beam across a gap heals once compressed.
+  bool pressed_below_rest_length = false;
 };
 
 /// Hertz contacts between overlapping particles (bonded or not) and with the wall.
