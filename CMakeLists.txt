@@ -20,6 +20,17 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 add_compile_options(-Wall -Wextra)
 
+# Tuned for the build machine's CPU by default (FMA, AVX2, AVX-512 where present: the
+# engine's beam kernel runs 4 beams a vector). OFF gives a portable x86-64 build.
+option(FRAGKIT_NATIVE "Compile with -march=native (when the compiler accepts it)" ON)
+if(FRAGKIT_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native FRAGKIT_HAVE_MARCH_NATIVE)
+  if(FRAGKIT_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
+
 # The fragment table (HDF5 + CSV + text, no GSL) and the error type are the meeting
 # point of all modules; they live in fit/ but form their own target, fragkit::table.
 find_package(HDF5 REQUIRED COMPONENTS C)

@@ -11,6 +11,8 @@ find_package(MPI COMPONENTS CXX)
 set(_engine
   src/state.cpp
   src/beam.cpp
+  src/beam_block.cpp
+  src/contact_block.cpp
   src/contact.cpp
   src/time_step.cpp
   src/engine.cpp

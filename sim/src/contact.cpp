@@ -1,5 +1,7 @@
 #include "fragkit/sim/contact.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,7 +20,7 @@ ContactLaw ContactLaw::from_scene(const ContactParams& c, const WallParams& w) {
   return law;
 }
 
-void NeighbourList::build(const ParticleState& s) {
+void NeighbourList::build(const ParticleState& s, int threads) {
   const std::size_t n = s.size();
   ++builds_;
   x_ref_.assign(s.x.begin(), s.x.end());
@@ -69,31 +71,60 @@ void NeighbourList::build(const ParticleState& s) {
     for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::int32_t>(i);
     fill.clear();
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t c = cell_of_[i];
-    const std::int64_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    for (std::int64_t dz = -1; dz <= 1; ++dz) {
-      const std::int64_t z = cz + dz;
-      if (z < 0 || z >= nz) continue;
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        const std::int64_t y = cy + dy;
-        if (y < 0 || y >= ny) continue;
-        for (std::int64_t dx = -1; dx <= 1; ++dx) {
-          const std::int64_t x = cx + dx;
-          if (x < 0 || x >= nx) continue;
-          const std::int64_t cc = (z * ny + y) * nx + x;
-          for (std::int32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+  // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j)
+  auto search = [&](std::size_t first, std::size_t last, auto&& emit) {
+    for (std::size_t i = first; i < last; ++i) {
+      const std::int64_t c = cell_of_[i];
+      const std::int64_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+      const V3 xi = s.x[i];
+      for (std::int64_t dz = -1; dz <= 1; ++dz) {
+        const std::int64_t z = cz + dz;
+        if (z < 0 || z >= nz) continue;
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          const std::int64_t y = cy + dy;
+          if (y < 0 || y >= ny) continue;
+          // the three cells x-1 .. x+1 of this row are consecutive in sorted_
+          const std::int64_t row = (z * ny + y) * nx;
+          const std::int32_t k0 = cell_start_[row + std::max<std::int64_t>(cx - 1, 0)];
+          const std::int32_t k1 = cell_start_[row + std::min<std::int64_t>(cx + 1, nx - 1) + 1];
+          for (std::int32_t k = k0; k < k1; ++k) {
             const std::int32_t j = sorted_[k];
             if (j <= static_cast<std::int32_t>(i)) continue;
             const double cut = s.radius[i] + s.radius[j] + skin_;
-            if (norm2(s.x[j] - s.x[i]) < cut * cut) {
-              pi_.push_back(static_cast<std::int32_t>(i));
-              pj_.push_back(j);
-            }
+            if (norm2(s.x[j] - xi) < cut * cut) emit(static_cast<std::int32_t>(i), j);
           }
         }
       }
     }
+  };
+  auto to_list = [this](std::int32_t i, std::int32_t j) {
+    pi_.push_back(i);
+    pj_.push_back(j);
+  };
+  const int nt = threads > 1 && n >= 1024 ? threads : 1;
+  if (nt == 1) {
+    search(0, n, to_list);
+    return;
+  }
+  // ranges 1.. into their own buffers, appended after range 0's pairs: the serial order
+  range_pairs_.resize(static_cast<std::size_t>(nt));
+#pragma omp parallel num_threads(nt)
+  for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+    const std::size_t first = n * t / nt, last = n * (t + 1) / nt;
+    if (t == 0) {
+      search(first, last, to_list);
+    } else {
+      auto& buf = range_pairs_[t];
+      buf.clear();
+      search(first, last, [&buf](std::int32_t i, std::int32_t j) {
+        buf.push_back(i);
+        buf.push_back(j);
+      });
+    }
+  }
+  for (int t = 1; t < nt; ++t) {
+    const auto& buf = range_pairs_[t];
+    for (std::size_t p = 0; p < buf.size(); p += 2) to_list(buf[p], buf[p + 1]);
   }
 }
 

@@ -10,6 +10,8 @@
 #include <string>
 
 #include "fragkit/error.hpp"
+#include "fragkit/sim/beam_block.hpp"
+#include "fragkit/sim/contact_block.hpp"
 
 namespace fragkit::sim {
 namespace {
@@ -107,7 +109,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
 }
 
 void Engine::refresh() {
-  nl_.build(s_);
+  nl_.build(s_, threads_);
   last_breaks_.clear();
   compute_forces();
   remove_broken_loads();
@@ -118,7 +120,11 @@ void Engine::remove_broken_loads() {
   const double c2 = 0.5 * dt_ * dt_;
   const bool gear_history = gear_ && !g_[1].empty();
   for (const BreakRecord& r : last_breaks_) {
-    const BeamLoads L = beam_loads<false>(b_, r.beam, s_);
+    // the block kernel, as in compute_forces: exactly the loads that were added
+    const std::int32_t idx[kBeamLanes] = {r.beam, r.beam, r.beam, r.beam};
+    BeamBlock blk;
+    beam_block_loads(b_, idx, s_, blk);
+    const BeamLoads L = blk.loads(0);
     const std::int32_t i = b_.i[r.beam], j = b_.j[r.beam];
     s_.f[i] += L.f_j;
     s_.f[j] -= L.f_j;
@@ -230,7 +236,6 @@ void Engine::build_partition() {
   for (int t = 0; t <= threads_; ++t) part_[t] = static_cast<std::int32_t>(n * t / threads_);
   own_beams_.assign(threads_, {});
   cross_beams_.assign(threads_, {});
-  for (auto& v : own_beams_) v.reserve(b_.size() / threads_ + 16);
   for (std::size_t k = 0; k < b_.size(); ++k) add_to_partition(static_cast<std::int32_t>(k));
   pair_lo_.assign(static_cast<std::size_t>(threads_) + 1, 0);
   cross_pairs_.assign(threads_, {});
@@ -239,7 +244,11 @@ void Engine::build_partition() {
 
 void Engine::add_to_partition(std::int32_t k) {
   const int ti = owner(b_.i[k]), tj = owner(b_.j[k]);
-  own_beams_[ti].push_back(k);
+  auto& runs = own_beams_[ti];  // packers order beams by i: one run per range, unless healing appends
+  if (!runs.empty() && runs.back().first + runs.back().count == k)
+    ++runs.back().count;
+  else
+    runs.push_back({k, 1});
   if (tj != ti) cross_beams_[tj].push_back(k);
 }
 
@@ -257,56 +266,6 @@ void Engine::split_pairs() {
     }
   split_builds_ = nl_.builds();
 }
-
-namespace {
-
-/// Loads of one contact pair: Hertz + normal damping + friction (contact.hpp).
-struct PairLoads {
-  V3 f_j, m_i, m_j;     // force on j (i gets -f_j), torques [N], [N m]
-  double power = 0.0;   // dissipated power [W]
-  bool touching = false;
-};
-
-inline PairLoads pair_loads(const ParticleState& s, const ContactLaw& law, bool friction, std::int32_t i,
-                            std::int32_t j) {
-  PairLoads out;
-  const V3 r = s.x[j] - s.x[i];
-  const double rsum = s.radius[i] + s.radius[j];
-  const double d2 = norm2(r);
-  if (d2 >= rsum * rsum) return out;
-  out.touching = true;
-  const double d = std::sqrt(d2);
-  const double xi = rsum - d;
-  const V3 nrm = (1.0 / d) * r;
-  const double r_eff = s.radius[i] * s.radius[j] / rsum;
-  const double m_eff = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
-  double fn = hertz_force(law.e_star_pair, r_eff, xi);  // Hertz, Johnson §4
-  const V3 vrel = s.v[j] - s.v[i];
-  const double vn = dot(vrel, nrm);
-  const double gamma_n = law.normal_damping;
-  if (gamma_n > 0.0) {
-    fn -= gamma_n * m_eff * vn;
-    out.power += gamma_n * m_eff * vn * vn;
-  }
-  out.f_j = fn * nrm;
-  if (friction) {
-    // relative velocity of the contact point, tangential part
-    const V3 vc = vrel + cross(s.w[j], (-s.radius[j]) * nrm) - cross(s.w[i], s.radius[i] * nrm);
-    const V3 vt = vc - dot(vc, nrm) * nrm;
-    const double vt_abs = norm(vt);
-    if (vt_abs > 0.0) {
-      const double ft = std::min(law.friction * std::abs(fn), law.tangential_damping * m_eff * vt_abs);
-      const V3 ftj = (-ft / vt_abs) * vt;
-      out.f_j += ftj;
-      out.m_j = cross((-s.radius[j]) * nrm, ftj);
-      out.m_i = cross(s.radius[i] * nrm, -ftj);
-      out.power += ft * vt_abs;
-    }
-  }
-  return out;
-}
-
-}  // namespace
 
 void Engine::compute_forces() {
   const std::size_t n = s_.size();
@@ -333,7 +292,7 @@ void Engine::compute_forces() {
       for (int t = 0; t < nt; ++t) rebuild = rebuild || partial_[t * kPad + 3] > 0.0;
     }
   }
-  if (rebuild) nl_.build(s_);
+  if (rebuild) nl_.build(s_, threads_);
   if (split_builds_ != nl_.builds()) split_pairs();
   const std::int32_t* pi = nl_.first().data();
   const std::int32_t* pj = nl_.second().data();
@@ -352,50 +311,94 @@ void Engine::compute_forces() {
     auto& brk = breaks_tl_[t];
     double p_diss = 0.0;  // dissipated power [W]
 
-    for (const std::int32_t k : own_beams_[t]) {
-      if (!b_.intact[k]) continue;
-      const BeamLoads L = beam_loads<false>(b_, k, s_);
-      const double et = disorder_ ? b_.threshold_strain[k] : eps_th_;
-      const double tt = disorder_ ? b_.threshold_bending[k] : theta_th_;
-      const BreakMode mode = breaking_test(L, et, tt);  // paper Eq. (1)
-      // a beam that breaks still acts up to this instant (its loads are removed by
-      // remove_broken_loads after the velocity update, so a break costs no O(dt) energy
-      // error); it is marked broken after this loop, as the range owning j reads it too
-      if (mode != BreakMode::none) brk.push_back({k, mode, beam_loads<true>(b_, k, s_).energy});
-      const std::int32_t i = b_.i[k], j = b_.j[k];
-      F[i] -= L.f_j;
-      M[i] += L.m_i;
-      if (j < hi) {  // j > i >= lo
-        F[j] += L.f_j;
-        M[j] += L.m_j;
+    // beams in blocks of kBeamLanes intact ones (beam_block.hpp), loads added in list order
+    std::int32_t idx[kBeamLanes];
+    BeamBlock blk;
+    int fill = 0;
+    auto own_block = [&] {
+      for (int l = fill; l < kBeamLanes; ++l) idx[l] = idx[0];  // pad a short last block
+      beam_block_loads(b_, idx, s_, blk);
+      for (int l = 0; l < fill; ++l) {
+        const std::int32_t k = idx[l];
+        const BeamLoads L = blk.loads(l);
+        const double et = disorder_ ? b_.threshold_strain[k] : eps_th_;
+        const double tt = disorder_ ? b_.threshold_bending[k] : theta_th_;
+        const BreakMode mode = breaking_test(L, et, tt);  // paper Eq. (1)
+        // a beam that breaks still acts up to this instant (its loads are removed by
+        // remove_broken_loads after the velocity update, so a break costs no O(dt) energy
+        // error); it is marked broken after this loop, as the range owning j reads it too
+        if (mode != BreakMode::none) brk.push_back({k, mode, beam_loads<true>(b_, k, s_).energy});
+        const std::int32_t i = b_.i[k], j = b_.j[k];
+        F[i] -= L.f_j;
+        M[i] += L.m_i;
+        if (j < hi) {  // j > i >= lo
+          F[j] += L.f_j;
+          M[j] += L.m_j;
+        }
       }
-    }
+      fill = 0;
+    };
+    for (const BeamRun& run : own_beams_[t])
+      for (std::int32_t k = run.first; k < run.first + run.count; ++k) {
+        if (!b_.intact[k]) continue;
+        idx[fill++] = k;
+        if (fill == kBeamLanes) own_block();
+      }
+    if (fill > 0) own_block();
+    auto cross_block = [&] {
+      for (int l = fill; l < kBeamLanes; ++l) idx[l] = idx[0];
+      beam_block_loads(b_, idx, s_, blk);
+      for (int l = 0; l < fill; ++l) {
+        const std::int32_t j = b_.j[idx[l]];
+        F[j] += blk.f_j(l);
+        M[j] += blk.m_j(l);
+      }
+      fill = 0;
+    };
     for (const std::int32_t k : cross_beams_[t]) {
       if (!b_.intact[k]) continue;
-      const BeamLoads L = beam_loads<false>(b_, k, s_);
-      const std::int32_t j = b_.j[k];
-      F[j] += L.f_j;
-      M[j] += L.m_j;
+      idx[fill++] = k;
+      if (fill == kBeamLanes) cross_block();
     }
+    if (fill > 0) cross_block();
 
-    for (std::int64_t p = pair_lo_[t]; p < pair_lo_[t + 1]; ++p) {
-      const std::int32_t i = pi[p], j = pj[p];
-      const PairLoads C = pair_loads(s_, law_, friction_, i, j);
-      if (!C.touching) continue;
-      p_diss += C.power;
-      F[i] -= C.f_j;
-      M[i] += C.m_i;
-      if (j < hi) {
-        F[j] += C.f_j;
-        M[j] += C.m_j;
+    // contact pairs in blocks of kPairLanes consecutive pairs (contact_block.hpp), loads
+    // of the touching ones added in pair order
+    PairBlock pb;
+    for (std::int64_t p0 = pair_lo_[t]; p0 < pair_lo_[t + 1]; p0 += kPairLanes) {
+      const int count = static_cast<int>(std::min<std::int64_t>(kPairLanes, pair_lo_[t + 1] - p0));
+      std::int32_t bi[kPairLanes], bj[kPairLanes];
+      for (int l = 0; l < kPairLanes; ++l) {
+        const std::int64_t p = l < count ? p0 + l : p0;  // pad a short last block
+        bi[l] = pi[p], bj[l] = pj[p];
+      }
+      pair_block_loads(s_, law_, friction_, bi, bj, pb);
+      for (int l = 0; l < count; ++l) {
+        if (!pb.touching[l]) continue;
+        const std::int32_t i = bi[l], j = bj[l];
+        p_diss += pb.power[l];
+        F[i] -= pb.f_j(l);
+        M[i] += pb.m_i(l);
+        if (j < hi) {
+          F[j] += pb.f_j(l);
+          M[j] += pb.m_j(l);
+        }
       }
     }
-    for (const std::int32_t p : cross_pairs_[t]) {
-      const std::int32_t i = pi[p], j = pj[p];
-      const PairLoads C = pair_loads(s_, law_, friction_, i, j);
-      if (!C.touching) continue;
-      F[j] += C.f_j;
-      M[j] += C.m_j;
+    const auto& cp = cross_pairs_[t];
+    for (std::size_t c0 = 0; c0 < cp.size(); c0 += kPairLanes) {
+      const int count = static_cast<int>(std::min<std::size_t>(kPairLanes, cp.size() - c0));
+      std::int32_t bi[kPairLanes], bj[kPairLanes];
+      for (int l = 0; l < kPairLanes; ++l) {
+        const std::int32_t p = cp[l < count ? c0 + l : c0];
+        bi[l] = pi[p], bj[l] = pj[p];
+      }
+      pair_block_loads(s_, law_, friction_, bi, bj, pb);
+      for (int l = 0; l < count; ++l) {
+        if (!pb.touching[l]) continue;
+        F[bj[l]] += pb.f_j(l);
+        M[bj[l]] += pb.m_j(l);
+      }
     }
 
     double wall = 0.0;

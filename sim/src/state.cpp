@@ -20,6 +20,20 @@ void ParticleState::add(V3 position, double r, double density) {
   m.push_back({});
 }
 
+void ParticleState::reserve(std::size_t n) {
+  x.reserve(n);
+  v.reserve(n);
+  q.reserve(n);
+  w.reserve(n);
+  radius.reserve(n);
+  mass.reserve(n);
+  inertia.reserve(n);
+  inv_mass.reserve(n);
+  inv_inertia.reserve(n);
+  f.reserve(n);
+  m.reserve(n);
+}
+
 double ParticleState::total_mass() const {
   double s = 0.0;
   for (double mi : mass) s += mi;
@@ -29,7 +43,7 @@ double ParticleState::total_mass() const {
 ParticleState make_state(const Packing& packing, double density) {
   ParticleState s;
   const std::size_t n = packing.size();
-  s.x.reserve(n);
+  s.reserve(n);  // every column exactly n: no growth slack (up to 2x) in the engine's largest arrays
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = packing.position[i];
     s.add({p[0], p[1], p[2]}, packing.radius[i], density);

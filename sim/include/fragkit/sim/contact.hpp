@@ -60,8 +60,10 @@ class NeighbourList {
   double skin() const { return skin_; }
 
   /// Builds the list for the current positions (reuses its buffers). Pairs (i, j) have
-  /// i < j and come in ascending order of i (the engine's work split relies on it).
-  void build(const ParticleState& s);
+  /// i < j and come in ascending order of i (the engine's work split relies on it). With
+  /// threads > 1 the pair search runs on contiguous ranges of i in parallel; the list is
+  /// the same (same pairs, same order) for every thread count.
+  void build(const ParticleState& s, int threads = 1);
   /// True when some particle moved more than skin/2 relative to the mean displacement.
   bool needs_rebuild(const ParticleState& s) const;
   /// The two passes of needs_rebuild over the particles [lo, hi), for a parallel check:
@@ -88,9 +90,10 @@ class NeighbourList {
   }
   /// Heap memory of the list and its grid [bytes].
   std::size_t memory_bytes() const {
-    return (pi_.capacity() + pj_.capacity() + cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity()) *
-               sizeof(std::int32_t) +
-           x_ref_.capacity() * sizeof(V3);
+    std::size_t m = (pi_.capacity() + pj_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
+                     sorted_.capacity()) * sizeof(std::int32_t) + x_ref_.capacity() * sizeof(V3);
+    for (const auto& v : range_pairs_) m += v.capacity() * sizeof(std::int32_t);
+    return m;
   }
 
  private:
@@ -98,6 +101,7 @@ class NeighbourList {
   std::vector<std::int32_t> pi_, pj_;
   std::vector<V3> x_ref_;
   std::vector<std::int32_t> cell_of_, cell_start_, sorted_;
+  std::vector<std::vector<std::int32_t>> range_pairs_;  // parallel build: (i, j) of ranges 1.. in turn
   std::int64_t builds_ = 0;
 };
 

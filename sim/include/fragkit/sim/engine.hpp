@@ -149,7 +149,10 @@ class Engine {
 
   // owner-computes split (engine.cpp): range t = particles [part_[t], part_[t+1])
   std::vector<std::int32_t> part_;
-  std::vector<std::vector<std::int32_t>> own_beams_;    // per range: beams with i in it
+  struct BeamRun {  // beams first .. first + count - 1
+    std::int32_t first, count;
+  };
+  std::vector<std::vector<BeamRun>> own_beams_;         // per range: beams with i in it, as runs (ascending)
   std::vector<std::vector<std::int32_t>> cross_beams_;  // per range: beams with only j in it
   std::vector<std::int64_t> pair_lo_;                   // per range: first pair with i in it
   std::vector<std::vector<std::int32_t>> cross_pairs_;  // per range: pairs with only j in it

@@ -27,6 +27,8 @@ struct ParticleState {
   std::vector<V3> m;              ///< total torque of the last evaluation, world frame [N m]
 
   std::size_t size() const { return x.size(); }
+  /// Reserves room for n particles in every column.
+  void reserve(std::size_t n);
   /// Appends a particle at rest with identity orientation.
   void add(V3 position, double radius_m, double density_kg_m3);
   /// Total mass [kg].

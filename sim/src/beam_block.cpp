@@ -1,0 +1,101 @@
+// Block evaluation of the beam loads (beam_block.hpp): gather into 4-lane vectors
+// (simd4.hpp), the lines of beam_loads (beam.hpp; formulas in its file comment) on them.
+// One out-of-line function, so every block of every caller runs the same machine code.
+#include "fragkit/sim/beam_block.hpp"
+
+#include <numbers>
+
+#include "simd4.hpp"
+
+namespace fragkit::sim {
+
+using namespace simd4;
+
+void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out) {
+  constexpr int W = kBeamLanes;
+  // gather: bond vector, end orientations, rest frames, radii, rest length
+  W3 r;
+  WQ qi, qj, fi, fj;
+  std::int32_t pi[W], pj[W];
+  for (int l = 0; l < W; ++l) pi[l] = b.i[k[l]], pj[l] = b.j[k[l]];
+  const vd l0 = {b.rest_length[k[0]], b.rest_length[k[1]], b.rest_length[k[2]], b.rest_length[k[3]]};
+  const vd ri = {s.radius[pi[0]], s.radius[pi[1]], s.radius[pi[2]], s.radius[pi[3]]};
+  const vd rj = {s.radius[pj[0]], s.radius[pj[1]], s.radius[pj[2]], s.radius[pj[3]]};
+#if defined(__AVX__)
+  // four 4-double rows (one per beam) transposed into lanes in registers; a lane-by-lane
+  // fill through memory would stall on store forwarding
+  auto quats = [&](const Quat* q, const std::int32_t* idx, WQ& dst) {
+    transpose(_mm256_loadu_pd(&q[idx[0]].w), _mm256_loadu_pd(&q[idx[1]].w), _mm256_loadu_pd(&q[idx[2]].w),
+              _mm256_loadu_pd(&q[idx[3]].w), dst.w, dst.x, dst.y, dst.z);
+  };
+  quats(s.q.data(), pi, qi);
+  quats(s.q.data(), pj, qj);
+  const std::int32_t kk[W] = {k[0], k[1], k[2], k[3]};
+  quats(b.frame_i.data(), kk, fi);
+  quats(b.frame_j.data(), kk, fj);
+  // x_j - x_i as (x, y, z, 0) rows
+  __m256d d[W];
+  for (int l = 0; l < W; ++l) d[l] = _mm256_sub_pd(load_row(s.x[pj[l]]), load_row(s.x[pi[l]]));
+  vd unused;
+  transpose(d[0], d[1], d[2], d[3], r.x, r.y, r.z, unused);
+#else
+  for (int l = 0; l < W; ++l) {
+    const V3 dd = s.x[pj[l]] - s.x[pi[l]];
+    r.x[l] = dd.x, r.y[l] = dd.y, r.z[l] = dd.z;
+    const Quat a = s.q[pi[l]], c = s.q[pj[l]], e = b.frame_i[k[l]], g = b.frame_j[k[l]];
+    qi.w[l] = a.w, qi.x[l] = a.x, qi.y[l] = a.y, qi.z[l] = a.z;
+    qj.w[l] = c.w, qj.x[l] = c.x, qj.y[l] = c.y, qj.z[l] = c.z;
+    fi.w[l] = e.w, fi.x[l] = e.x, fi.y[l] = e.y, fi.z[l] = e.z;
+    fj.w[l] = g.w, fj.x[l] = g.x, fj.y[l] = g.y, fj.z[l] = g.z;
+  }
+#endif
+  // beam_stiffness (beam.hpp): d = ratio (r_i + r_j), A = pi d^2/4, I = pi d^4/64, J = 2 I
+  const BeamMaterial& mat = b.material;
+  const vd dia = mat.diameter_ratio * (ri + rj);
+  const vd d2 = dia * dia;
+  const vd area = std::numbers::pi * d2 / 4.0;
+  const vd second_moment = std::numbers::pi * d2 * d2 / 64.0;
+  const vd axial = mat.youngs_modulus * area / l0;
+  const vd bending = mat.youngs_modulus * second_moment / l0;
+  const vd twist_k = mat.shear_modulus * 2.0 * second_moment / l0;
+  // beam_loads (beam.hpp), line by line
+  const vd l2 = dot(r, r);
+  const vd inv_l = 1.0 / vsqrt(l2);
+  const vd len = l2 * inv_l;
+  const W3 rh = inv_l * r;
+  W3 ti, tj, ai, aj;
+  frame_axes(mul(qi, fi), ti, ai);
+  frame_axes(mul(qj, fj), tj, aj);
+  const W3 th_i = cross(rh, ti);
+  const W3 th_j = cross(rh, tj);
+  const W3 gi = bending * (4.0 * th_i + 2.0 * th_j);
+  const W3 gj = bending * (2.0 * th_i + 4.0 * th_j);
+  const vd ci = dot(ti, rh), cj = dot(tj, rh);
+  W3 m_i = dot(ti, gi) * rh - ci * gi;
+  W3 m_j = dot(tj, gj) * rh - cj * gj;
+  const W3 h = cross(ti, gi) + cross(tj, gj);
+  const W3 ph = h - dot(h, rh) * rh;
+  const vd dl = len - l0;
+  const W3 f_j = (-axial * dl) * rh - inv_l * ph;
+  // twist, its branch as a select: no torque where the projected references degenerate
+  const vd alpha = dot(ai, rh), beta = dot(aj, rh);
+  const vd npp2 = (1.0 - alpha * alpha) * (1.0 - beta * beta);
+  const auto twist = npp2 > 1e-24;
+  const vd one = {1.0, 1.0, 1.0, 1.0}, zero = {0.0, 0.0, 0.0, 0.0};
+  const vd inv_npp = 1.0 / vsqrt(twist ? npp2 : one);
+  const vd sin_phi = dot(rh, cross(ai, aj)) * inv_npp;
+  const W3 mt = ((twist ? twist_k : zero) * sin_phi) * rh;
+  m_i = m_i + mt;
+  m_j = m_j - mt;
+  const vd strain = dl / l0, s2i = dot(th_i, th_i), s2j = dot(th_j, th_j);
+  for (int l = 0; l < W; ++l) {
+    out.fx[l] = f_j.x[l], out.fy[l] = f_j.y[l], out.fz[l] = f_j.z[l];
+    out.mix[l] = m_i.x[l], out.miy[l] = m_i.y[l], out.miz[l] = m_i.z[l];
+    out.mjx[l] = m_j.x[l], out.mjy[l] = m_j.y[l], out.mjz[l] = m_j.z[l];
+    out.strain[l] = strain[l];
+    out.sin2_i[l] = s2i[l], out.cos_i[l] = ci[l];
+    out.sin2_j[l] = s2j[l], out.cos_j[l] = cj[l];
+  }
+}
+
+}  // namespace fragkit::sim
