@@ -51,6 +51,8 @@ add_library(fragkit_sim
   src/render.cpp
   src/render_font.cpp
   src/png_writer.cpp
+  # morphology of a final state: flattening, contact zone, meridional cracks (fragsim info)
+  src/morphology.cpp
   # calibration: virtual uniaxial test of a bonded block
   src/calibration.cpp)
 add_library(fragkit::sim ALIAS fragkit_sim)

@@ -18,6 +18,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/checkpoint.hpp"
+#include "fragkit/sim/morphology.hpp"
 #include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/packing_file.hpp"
 #include "fragkit/sim/run_file.hpp"
@@ -199,23 +200,43 @@ void pack_command(const SceneOptions& o, const std::string& out) {
       2 * p.bounding_radius(), how);
 }
 
-void info_command(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw Error::missing_file("fragsim", path, "run or packing file");
-  if (!is_hdf5_file(path)) throw Error::bad_file("fragsim", path, "not an HDF5 file (expected a fragsim run or packing file)");
-  bool is_run = false;
-  {
-    const H5Reader in(path);
-    is_run = in.has("summary");
+void info_command(const std::vector<std::string>& paths, const std::string& morphology_csv) {
+  std::vector<MorphologyRow> rows;
+  for (const std::string& path : paths) {
+    if (&path != &paths.front()) std::cout << "\n";  // a blank line between files
+    if (!fs::is_regular_file(path)) throw Error::missing_file("fragsim", path, "run or packing file");
+    if (!is_hdf5_file(path))
+      throw Error::bad_file("fragsim", path, "not an HDF5 file (expected a fragsim run or packing file)");
+    bool is_run = false, has_final = false;
+    {
+      const H5Reader in(path);
+      is_run = in.has("summary");
+      has_final = in.has("final/particles/position");
+    }
+    if (is_run) {
+      std::cout << run_file_report(path);
+      if (has_final) {
+        rows.push_back(read_morphology(path));
+        std::cout << morphology_report(rows.back().morphology);
+      } else {
+        std::cout << "morphology    (no final state in the run file: output.final_state = false)\n";
+        if (!morphology_csv.empty())
+          throw Error::bad_file("fragsim", path, "no final state (/final) for --morphology-csv " + morphology_csv);
+      }
+      continue;
+    }
+    if (!morphology_csv.empty())
+      throw Error::bad_file("fragsim", path, "a packing file, not a run file (--morphology-csv needs run files)");
+    const Packing p = read_packing_hdf5(path);
+    std::cout << fmt::format("packing file   {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\n"
+                             "solid fraction {:.4f} (bounding sphere), {:.4f} (core)\n",
+                             path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
+                             p.core_solid_fraction());
   }
-  if (is_run) {
-    std::cout << run_file_report(path);
-    return;
+  if (!morphology_csv.empty()) {
+    write_morphology_csv(morphology_csv, rows);
+    std::cout << fmt::format("wrote {} ({} runs)\n", morphology_csv, rows.size());
   }
-  const Packing p = read_packing_hdf5(path);
-  std::cout << fmt::format("packing file   {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\n"
-                           "solid fraction {:.4f} (bounding sphere), {:.4f} (core)\n",
-                           path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
-                           p.core_solid_fraction());
 }
 
 // One line on stderr, prefixed "fragsim: " unless the message already names it.
@@ -252,9 +273,16 @@ int main(int argc, char** argv) {
   add_scene_options(pack, *pack_opt);
   pack->add_option("--out,-o", *pack_out, "Packing file to write (HDF5)")->required();
 
-  auto info_path = std::make_shared<std::string>();
-  auto* info = app.add_subcommand("info", "Summarise a run file (or a packing file)");
-  info->add_option("file", *info_path, "Run file written by fragsim run")->required();
+  auto info_paths = std::make_shared<std::vector<std::string>>();
+  auto info_csv = std::make_shared<std::string>();
+  auto* info = app.add_subcommand(
+      "info", "Summarise run files (or packing files): fragments, energies, run time, and the final state's "
+              "morphology (flattening 1 - h/D of the largest fragment, its lateral extent / D, the contact-zone "
+              "radius / R0 now and initially, and the meridional share of the broken beams above the contact zone "
+              "against the isotropic 0.134; definitions in sim/include/fragkit/sim/morphology.hpp)");
+  info->add_option("file", *info_paths, "Run file(s) written by fragsim run, or a packing file")->required();
+  info->add_option("--morphology-csv", *info_csv,
+                   "Also write one CSV line of morphology (SI units; columns named with units) per run file");
 
   auto scene_opt = std::make_shared<SceneOptions>();
   auto scene_doc = std::make_shared<bool>(false);
@@ -277,7 +305,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*pack) pack_command(*pack_opt, *pack_out);
-    else if (*info) info_command(*info_path);
+    else if (*info) info_command(*info_paths, *info_csv);
     else if (*scene) std::cout << (*scene_doc ? scene_documentation() : scene_to_toml(load_scene(*scene_opt)));
     else if (*run || app.get_subcommands().empty()) run_command(*run_opt, *run_ckpt, *run_out, *run_xdmf);
   } catch (const std::exception& e) {

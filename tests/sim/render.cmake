@@ -64,3 +64,28 @@ if '$<TARGET_FILE:fragsim>' picture '${_snap}/snap_run.h5' --snapshot 99 --width
     PROPERTIES FIXTURES_REQUIRED snapshot_run
     PASS_REGULAR_EXPRESSION "snap_run.png \\(200 x [0-9]+ px\\): default   v0 = 75 m/s   t = [0-9.]+ us.*snapshot::index = 99. Violated constraint: in \\[0, [0-9]+\\]")
 endif()
+
+# Morphology of a final state (issue 5, paper Fig. 1): flattening, contact zone, meridional cracks.
+if(TARGET fragkit_sim)
+  fragkit_add_catch_test(test_sim_morphology
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_morphology.cpp
+    LIBS fragkit::sim fragkit::table)
+endif()
+if(TARGET fragsim)
+  # `fragsim info` prints the morphology of a run and writes its CSV line; a packing file has none
+  set(_morph ${PROJECT_BINARY_DIR}/test-tmp/morphology-cli)
+  add_test(NAME "fragsim info: morphology lines and --morphology-csv of a tiny run"
+    COMMAND sh -c "rm -rf '${_morph}' && mkdir -p '${_morph}' && '$<TARGET_FILE:fragsim>' run --set sample.target_particles=60 \
+--set integration.max_time=5e-6 --set output.progress=false --set integration.threads=1 --out '${_morph}/run.h5' > /dev/null && \
+'$<TARGET_FILE:fragsim>' info '${_morph}/run.h5' '${_morph}/run.h5' --morphology-csv '${_morph}/m.csv' && \
+test $(wc -l < '${_morph}/m.csv') -eq 3 && head -1 '${_morph}/m.csv' | grep -q '^run_file,scene,impact_velocity_m_s,'")
+  set_tests_properties("fragsim info: morphology lines and --morphology-csv of a tiny run" PROPERTIES
+    PASS_REGULAR_EXPRESSION "morphology    largest fragment \\([0-9]+ particles\\): flattening 1 - h/D = .*contact zone.*wrote .*m.csv \\(2 runs\\)"
+    TIMEOUT 60)
+  add_test(NAME "fragsim info --morphology-csv: a packing file is refused naming it"
+    COMMAND sh -c "mkdir -p '${_morph}-pack' && '$<TARGET_FILE:fragsim>' pack --set sample.target_particles=60 \
+--set integration.threads=1 --out '${_morph}-pack/p.h5' > /dev/null && \
+if '$<TARGET_FILE:fragsim>' info '${_morph}-pack/p.h5' --morphology-csv '${_morph}-pack/m.csv'; then exit 1; fi; test ! -e '${_morph}-pack/m.csv'")
+  set_tests_properties("fragsim info --morphology-csv: a packing file is refused naming it" PROPERTIES
+    PASS_REGULAR_EXPRESSION "p.h5.*a packing file, not a run file \\(--morphology-csv needs run files\\)" TIMEOUT 60)
+endif()
