@@ -29,6 +29,7 @@ struct PictureOptions {
   std::string view = "side";
   int width = 1200;
   long long snapshot = -1;  // < 0: the final state
+  double frame_mass = 0.98; // PictureParams::frame_mass_fraction
 };
 
 // "smoke   v0 = 75 m/s   23 fragments   M_max/M0 = 0.612" (with "t = 12.5 us" for a snapshot)
@@ -52,6 +53,9 @@ void run_picture_command(const PictureOptions& o) {
   PictureParams p;
   p.views = picture_views_from_string(o.view);
   p.width = o.width;
+  if (!(o.frame_mass > 0.0 && o.frame_mass <= 1.0))
+    throw Error::parameter("fragsim picture", "--frame-mass", o.frame_mass, "a mass fraction in (0, 1]");
+  p.frame_mass_fraction = o.frame_mass;
   if (p.width < 64 || p.width > 20000)
     throw Error::parameter("fragsim picture", "--width", std::to_string(o.width), "an image width in [64, 20000] px");
   if (!fs::is_regular_file(o.run_file)) throw Error::missing_file("fragsim picture", o.run_file, "run file");
@@ -61,10 +65,13 @@ void run_picture_command(const PictureOptions& o) {
   double t = -1.0;
   const FinalState f = o.snapshot < 0 ? read_final_state(in) : read_snapshot_state(in, o.snapshot, &t);
   p.caption = caption(in, f, t);
-  const Image img = render_picture(f, p);
+  std::int64_t outside = 0;
+  const Image img = render_picture(f, p, &outside);
   const fs::path out = o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
   write_png_rgb(out, static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height), img.rgb);
-  std::cout << fmt::format("wrote {} ({} x {} px): {}\n", out.string(), img.width, img.height, p.caption);
+  std::cout << fmt::format("wrote {} ({} x {} px): {}{}\n", out.string(), img.width, img.height, p.caption,
+                           outside > 0 ? fmt::format("   {} particle{} outside the frame", outside, outside == 1 ? "" : "s")
+                                       : "");
 }
 
 }  // namespace
@@ -76,6 +83,10 @@ void add_picture_command(CLI::App& app) {
   c->add_option("--out,-o", o->out, "PNG to write (default: the run file's name with .png)");
   c->add_option("--view", o->view, "side (wall at the bottom), top (from above) or both side by side (default side)");
   c->add_option("--width", o->width, "Image width in pixels (default 1200)");
+  c->add_option("--frame-mass", o->frame_mass,
+                "Frame the box holding this central mass fraction along each image axis, widened to the whole "
+                "largest fragment (default 0.98; 1 frames every particle); the caption counts the particles left "
+                "outside");
   c->add_option("--snapshot", o->snapshot,
                 "Draw interval snapshot K (0 = the start; needs output.snapshots) instead of the final state");
   c->callback([o] { run_picture_command(*o); });

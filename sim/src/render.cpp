@@ -205,7 +205,58 @@ double scale_bar_length(double max_length) {
   return decade * 1e-3;
 }
 
-Image render_picture(const FinalState& s, const PictureParams& p) {
+namespace {
+
+// Mass-weighted quantile q of `value` (the first value, in ascending order, at which the
+// cumulative mass reaches q of the total).
+double weighted_quantile(std::vector<std::pair<double, double>> value_mass, double q) {
+  std::sort(value_mass.begin(), value_mass.end());
+  double total = 0.0;
+  for (const auto& vm : value_mass) total += vm.second;
+  double cum = 0.0;
+  for (const auto& [v, m] : value_mass) {
+    cum += m;
+    if (cum >= q * total) return v;
+  }
+  return value_mass.back().first;
+}
+
+}  // namespace
+
+PictureFrame picture_frame(const FinalState& s, View view, double fraction) {
+  check_render_input(s);
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw Error::parameter("PictureParams", "frame_mass_fraction", fraction, "in (0, 1]");
+  constexpr double kMax = std::numeric_limits<double>::max();
+  PictureFrame all{kMax, -kMax, kMax, -kMax}, largest = all;
+  std::vector<std::pair<double, double>> ulo, uhi, vlo, vhi;
+  const bool masses = s.mass.size() == s.x.size();
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const ViewPoint c = to_view(view, s.x[i], s.y[i], s.z[i]);
+    const double r = s.radius[i];
+    all.u0 = std::min(all.u0, c.u - r), all.u1 = std::max(all.u1, c.u + r);
+    all.v0 = std::min(all.v0, c.v - r), all.v1 = std::max(all.v1, c.v + r);
+    if (s.fragment[i] == 0) {
+      largest.u0 = std::min(largest.u0, c.u - r), largest.u1 = std::max(largest.u1, c.u + r);
+      largest.v0 = std::min(largest.v0, c.v - r), largest.v1 = std::max(largest.v1, c.v + r);
+    }
+    const double m = masses ? s.mass[i] : r * r * r;  // without masses: one density
+    ulo.emplace_back(c.u - r, m), uhi.emplace_back(c.u + r, m);
+    vlo.emplace_back(c.v - r, m), vhi.emplace_back(c.v + r, m);
+  }
+  PictureFrame f = all;
+  if (fraction < 1.0) {
+    const double q = 0.5 * (1.0 - fraction);
+    f.u0 = std::min(weighted_quantile(std::move(ulo), q), largest.u0);
+    f.u1 = std::max(weighted_quantile(std::move(uhi), 1.0 - q), largest.u1);
+    f.v0 = std::min(weighted_quantile(std::move(vlo), q), largest.v0);
+    f.v1 = std::max(weighted_quantile(std::move(vhi), 1.0 - q), largest.v1);
+  }
+  if (view == View::side) f.v0 = std::min(f.v0, 0.0);  // the wall stays in the frame
+  return f;
+}
+
+Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* outside) {
   if (p.width < 64 || p.width > 20000)
     throw Error::parameter("PictureParams", "width", std::to_string(p.width), "an image width in [64, 20000] px");
   check_render_input(s);
@@ -223,15 +274,8 @@ Image render_picture(const FinalState& s, const PictureParams& p) {
   };
   std::vector<Extent> ext;
   for (const View v : views) {
-    Extent e{std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(),
-             std::numeric_limits<double>::max(), -std::numeric_limits<double>::max()};
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      const ViewPoint c = to_view(v, s.x[i], s.y[i], s.z[i]);
-      e.u0 = std::min(e.u0, c.u - s.radius[i]), e.u1 = std::max(e.u1, c.u + s.radius[i]);
-      e.v0 = std::min(e.v0, c.v - s.radius[i]), e.v1 = std::max(e.v1, c.v + s.radius[i]);
-    }
-    if (v == View::side) e.v0 = std::min(e.v0, 0.0);  // the wall stays in the frame
-    ext.push_back(e);
+    const PictureFrame f = picture_frame(s, v, p.frame_mass_fraction);
+    ext.push_back({f.u0, f.u1, f.v0, f.v1});
   }
   // one scale for all panels; a panel is at most as high as it is wide
   double ppm = std::numeric_limits<double>::max();
@@ -245,11 +289,7 @@ Image render_picture(const FinalState& s, const PictureParams& p) {
     panel_h = std::max(panel_h, static_cast<int>(std::ceil((ext[k].v1 - ext[k].v0) * ppm)) + 2 * margin +
                                     (views[k] == View::side ? wall_px : 0));
 
-  const int ts = std::clamp(p.width / 400, 1, 5);  // text scale
-  const int line = (detail::kGlyphHeight + 4) * ts;
-  const int strip = margin / 2 + line * (p.caption.empty() ? 1 : 2) + margin / 2;
-  Image img = blank(p.width, panel_h + strip);
-
+  std::vector<Camera> cams;
   for (std::size_t k = 0; k < views.size(); ++k) {
     Camera cam;
     cam.view = views[k];
@@ -257,14 +297,38 @@ Image render_picture(const FinalState& s, const PictureParams& p) {
     cam.width = panel_w;
     cam.height = panel_h;
     cam.left = 0.5 * (ext[k].u0 + ext[k].u1) - 0.5 * panel_w / ppm;
+    cam.top = views[k] == View::side ? ext[k].v1 + margin / ppm : 0.5 * (ext[k].v0 + ext[k].v1) + 0.5 * panel_h / ppm;
+    cams.push_back(cam);
+  }
+  // particles whose centre lies outside a drawn panel (the side panel's wall band excluded)
+  std::int64_t out_count = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    bool out = false;
+    for (const Camera& cam : cams) {
+      const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
+      const double bottom = cam.top - cam.height / ppm;
+      out = out || c.u < cam.left || c.u > cam.left + cam.width / ppm || c.v > cam.top || c.v < bottom;
+    }
+    out_count += out;
+  }
+  if (outside) *outside = out_count;
+  std::string caption = p.caption;
+  if (out_count > 0)
+    caption += fmt::format("{}{} particle{} outside the frame", caption.empty() ? "" : "   ", out_count,
+                           out_count == 1 ? "" : "s");
+
+  const int ts = std::clamp(p.width / 400, 1, 5);  // text scale
+  const int line = (detail::kGlyphHeight + 4) * ts;
+  const int strip = margin / 2 + line * (caption.empty() ? 1 : 2) + margin / 2;
+  Image img = blank(p.width, panel_h + strip);
+
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const Camera& cam = cams[k];
     const int ox = static_cast<int>(k) * panel_w;
     if (views[k] == View::side) {
-      cam.top = ext[k].v1 + margin / ppm;
       const int wall_row = static_cast<int>(std::lround(cam.top * ppm));  // pixel row of z = 0
       fill(img, ox, wall_row, ox + panel_w, std::min(panel_h, wall_row + wall_px), kWallColour);
       fill(img, ox, wall_row, ox + panel_w, wall_row + std::max(1, wall_px / 4), kWallEdge);
-    } else {
-      cam.top = 0.5 * (ext[k].v0 + ext[k].v1) + 0.5 * panel_h / ppm;
     }
     draw_spheres(img, ox, 0, cam, s, colour);
     if (views.size() > 1) {
@@ -284,10 +348,10 @@ Image render_picture(const FinalState& s, const PictureParams& p) {
   fill(img, margin + bar_px - std::max(1, ts), mid - 2 * thick, margin + bar_px, mid + 2 * thick, kInk);
   draw_text(img, margin + bar_px + 3 * ts * detail::kGlyphAdvance / 2, y_bar, ts, fmt::format("{:g} mm", bar_m * 1e3),
             kInk);
-  if (!p.caption.empty()) {
+  if (!caption.empty()) {
     int cs = ts;  // shrink the caption's text until it fits
-    while (cs > 1 && text_width(p.caption, cs) > p.width - 2 * margin) --cs;
-    std::string cap = p.caption;
+    while (cs > 1 && text_width(caption, cs) > p.width - 2 * margin) --cs;
+    std::string cap = caption;
     const std::size_t fit = static_cast<std::size_t>(std::max(0, (p.width - 2 * margin) / (detail::kGlyphAdvance * cs)));
     if (cap.size() > fit) cap = cap.substr(0, fit);
     draw_text(img, margin, y_bar + line, cs, cap, kInk);

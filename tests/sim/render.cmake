@@ -89,3 +89,9 @@ if '$<TARGET_FILE:fragsim>' info '${_morph}-pack/p.h5' --morphology-csv '${_morp
   set_tests_properties("fragsim info --morphology-csv: a packing file is refused naming it" PROPERTIES
     PASS_REGULAR_EXPRESSION "p.h5.*a packing file, not a run file \\(--morphology-csv needs run files\\)" TIMEOUT 60)
 endif()
+if(TARGET fragsim)
+  add_test(NAME "fragsim picture: a bad --frame-mass is named"
+    COMMAND fragsim picture x.h5 --frame-mass 1.5)
+  set_tests_properties("fragsim picture: a bad --frame-mass is named" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--frame-mass = 1.5. Violated constraint: a mass fraction in \\(0, 1\\]")
+endif()

@@ -299,3 +299,65 @@ TEST_CASE("Run file: read_final_state returns what the run file holds, or names 
   CHECK_THROWS_WITH(read_final_state(fragkit::H5Reader(empty)),
                     Contains("no_final.h5") && Contains("no final state") && Contains("output.final_state = false"));
 }
+
+TEST_CASE("Render: framing holds the central 98 % of the mass and all of the largest fragment; debris outside is counted",
+          "[sim][render]") {
+  // a 7 x 7 x 7 block of spheres (fragment 0) on the wall, and one debris particle 10 cm away
+  std::vector<std::array<double, 3>> x;
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j < 7; ++j)
+      for (int i = 0; i < 7; ++i) x.push_back({(i - 3) * 2e-4, (j - 3) * 2e-4, 1e-4 + k * 2e-4});
+  const FinalState ball = spheres(x, 1e-4, std::vector<std::int64_t>(x.size(), 0));
+  std::vector<std::array<double, 3>> xd = x;
+  xd.push_back({0.1, 0.0, 0.05});
+  std::vector<std::int64_t> fd(x.size(), 0);
+  fd.push_back(1);
+  const FinalState debris = spheres(xd, 1e-4, fd);
+
+  const PictureFrame f = picture_frame(debris, View::side, 0.98);
+  CHECK(f.u0 == Approx(-3 * 2e-4 - 1e-4));
+  CHECK(f.u1 == Approx(3 * 2e-4 + 1e-4));
+  CHECK(f.v0 == 0.0);
+  CHECK(f.v1 == Approx(1e-4 + 6 * 2e-4 + 1e-4));
+  CHECK(picture_frame(debris, View::side, 1.0).u1 == Approx(0.1 + 1e-4));
+
+  PictureParams p;
+  p.width = 400;
+  p.views = PictureViews::both;
+  p.caption = "block";
+  std::int64_t out_ball = -1, out_debris = -1, out_all = -1;
+  const Image a = render_picture(ball, p, &out_ball);
+  const Image b = render_picture(debris, p, &out_debris);
+  CHECK(out_ball == 0);
+  CHECK(out_debris == 1);
+  REQUIRE(a.height == b.height);
+  // the panels are pixel for pixel those of the block alone (only the caption line differs)
+  bool same = true;
+  for (int y = 0; y < a.height / 2; ++y)
+    for (int xx = 0; xx < a.width; ++xx) same = same && a.pixel(xx, y) == b.pixel(xx, y);
+  CHECK(same);
+  CHECK(a.rgb != b.rgb);  // "1 particle outside the frame" in the caption
+
+  // framing every particle: nothing outside, and the block shrinks to a few pixels
+  p.frame_mass_fraction = 1.0;
+  const Image c = render_picture(debris, p, &out_all);
+  CHECK(out_all == 0);
+  auto inked = [](const Image& img) {
+    std::size_t n = 0;
+    for (int y = 0; y < img.height / 2; ++y)
+      for (int xx = 0; xx < img.width; ++xx) n += img.pixel(xx, y) != kBackgroundColour;
+    return n;
+  };
+  CHECK(inked(c) < inked(a) / 4);
+
+  // debris of the largest fragment itself is always framed
+  FinalState one = debris;
+  one.fragment.back() = 0;
+  std::int64_t out_one = -1;
+  render_picture(one, PictureParams{}, &out_one);
+  CHECK(out_one == 0);
+  CHECK(picture_frame(one, View::top, 0.98).u1 == Approx(0.1 + 1e-4));
+
+  p.frame_mass_fraction = 0.0;
+  CHECK_THROWS_WITH(render_picture(debris, p), Contains("PictureParams::frame_mass_fraction = 0") && Contains("in (0, 1]"));
+}

@@ -79,14 +79,32 @@ struct PictureParams {
   int width = 1200;                      ///< image width [px], in [64, 20000] (both: two panels side by side)
   PictureViews views = PictureViews::side;
   std::string caption;                   ///< caption line under the picture (empty: none)
+  /// Framing: each panel shows the box holding this central fraction of the mass along each of
+  /// its two axes (mass-weighted quantiles (1 - f)/2 and (1 + f)/2 of the particles' near and far
+  /// edges), widened to hold all of the largest fragment (id 0), so far-flying debris does not
+  /// shrink the sample; 1 frames every particle. In (0, 1] [1].
+  double frame_mass_fraction = 0.98;
 };
 
+/// A panel's frame: world extent along the view's image right (u) and up (v) axes [m].
+struct PictureFrame {
+  double u0 = 0, u1 = 0;  ///< [m]
+  double v0 = 0, v1 = 0;  ///< [m]
+};
+
+/// The frame render_picture fits into a panel of `view` (PictureParams::frame_mass_fraction;
+/// the side view's frame always reaches down to the wall z = 0). Throws fragkit::Error (data)
+/// as check_render_input, (parameter) for a fraction outside (0, 1].
+PictureFrame picture_frame(const FinalState& state, View view, double frame_mass_fraction);
+
 /// The picture of a final state: the panels (side view with the wall drawn at z = 0, top
-/// view) framed on the particles' extent at one common scale (each panel at most as high as
-/// it is wide), a scale bar of 1, 2 or 5 x 10^k mm with its label and the caption below.
-/// Colours from fragment_colours. Throws fragkit::Error as render_spheres and (parameter)
-/// for a width outside [64, 20000].
-Image render_picture(const FinalState& state, const PictureParams& params);
+/// view), each centred on its picture_frame at one common scale (each panel at most as high
+/// as it is wide), a scale bar of 1, 2 or 5 x 10^k mm with its label and the caption below.
+/// Particles whose centre falls outside a drawn panel are counted: the caption then ends in
+/// "   K particles outside the frame" and `*outside` (when not null) receives K (0 when all
+/// are in). Colours from fragment_colours. Throws fragkit::Error as render_spheres and
+/// (parameter) for a width outside [64, 20000] or a frame_mass_fraction outside (0, 1].
+Image render_picture(const FinalState& state, const PictureParams& params, std::int64_t* outside = nullptr);
 
 /// The scale bar length render_picture picks: the largest 1, 2 or 5 x 10^k mm not above
 /// `max_length` [m]. Returns [m].
