@@ -27,6 +27,7 @@ if(FRAGKIT_WITH_FIT)
     src/bootstrap.cpp
     src/binned.cpp
     src/pipeline.cpp
+    src/xmin_stability.cpp
     src/plot.cpp
     src/commands.cpp)
   add_library(fragkit::fit ALIAS fragkit_fit)

@@ -132,8 +132,20 @@ void add_series_commands(CLI::App& app) {
                       "Bootstrap resamples for the exponent's confidence interval (default 0: Fisher errors)");
   analyze->add_flag("--fit-exclude-largest", ao->fit_exclude_largest,
                     "Leave each impact's largest fragment out of the F(m) fits");
-  analyze->callback([ao, files, no_plots, no_fits] {
+  auto mass_unit = std::make_shared<std::string>("auto");
+  analyze->add_option("--mass-unit", *mass_unit,
+                      "Variable of the F(m) fits: particles (k = n_particles, discrete estimators), mass (m/M0, "
+                      "continuous) or auto (default: particles when the table has n_particles, as simulation "
+                      "tables do)");
+  analyze->add_option("--kmin-floor", ao->kmin_floor,
+                      "Smallest xmin the KS scan may choose, in particles (default 2: above the single-particle "
+                      "debris peak; 1 = no floor)");
+  auto no_stability = std::make_shared<bool>(false);
+  analyze->add_flag("--no-stability", *no_stability, "No xmin-stability tables and plots");
+  analyze->callback([ao, files, no_plots, no_fits, mass_unit, no_stability] {
     AnalysisParams p = *ao;
+    p.mass_unit = parse_mass_unit(*mass_unit);
+    p.stability = !*no_stability;
     p.plots = !*no_plots;
     p.fits = !*no_fits;
     p.validate();

@@ -56,6 +56,8 @@ void AnalysisParams::validate() const {
   if (bootstrap < 0) throw Error::parameter(kOwner, "bootstrap", std::to_string(bootstrap), "bootstrap >= 0");
   if (fit_bootstrap < 0)
     throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap), "fit_bootstrap >= 0");
+  if (kmin_floor < 1 || kmin_floor > 1000000)
+    throw Error::parameter(kOwner, "kmin_floor", std::to_string(kmin_floor), "1 <= kmin_floor <= 1000000 [particles]");
 }
 
 // Distribution of the angle Phi between fragment velocities and the impact direction, paper Fig. 4.
@@ -237,9 +239,20 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     if (rep.fits.available) {
       write_text(dir / "mass_fits.csv", rep.fits.csv, rep.files);
       write_text(dir / "mass_fits.txt", rep.fits.report, rep.files);
-      const auto& last = rep.fits.rows.back();
-      rep.fit_status = fmt::format("F(m) at and above v_c ({} datasets): {} tau = {:.4g} +- {:.2g} ({})",
-                                   rep.fits.rows.size(), last.dataset, last.tau, last.tau_err, last.verdict);
+      write_text(dir / "mass_fit_summary.csv", source + rep.fits.summary_csv, rep.files);
+      if (p.stability) {
+        write_text(dir / "xmin_stability.csv", rep.fits.stability_csv, rep.files);
+        write_text(dir / "xmin_stability_verdicts.csv", rep.fits.stability_verdicts_csv, rep.files);
+      }
+      if (!rep.fits.rows.empty()) {
+        const auto& last = rep.fits.rows.back();
+        rep.fit_status = fmt::format("F(m) at and above v_c ({} datasets, in {}): {} tau = {:.4g} +- {:.2g} ({}){}",
+                                     rep.fits.rows.size(), last.unit, last.dataset, last.tau, last.tau_err,
+                                     last.verdict,
+                                     last.stability.empty() ? "" : "; xmin stability: " + last.stability);
+      } else {
+        rep.fit_status = "F(m) exponent fits: no fragments at or above v_c";
+      }
     } else {
       rep.fit_status = "F(m) exponent fits not run: fragkit was built without the fit module "
                        "(FRAGKIT_WITH_FIT=OFF); run `fragfit fit` on the sweep file (it reads /fragments)";
@@ -319,6 +332,12 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     o->commit();
     rep.files.push_back(o->final_path());
   }
+  // xmin-stability plots, one per fitted dataset
+  for (const auto& sp : rep.fits.stability_plots)
+    for (auto& path : write_and_run_gnuplot(
+             dir, sp.stem + ".gp", [&](const PlotTarget& target) { return sp.script(target(sp.stem + ".png")); },
+             "fragsim analyze"))
+      rep.files.push_back(path);
   return rep;
 }
 

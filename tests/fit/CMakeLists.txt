@@ -6,3 +6,7 @@ if(FRAGKIT_WITH_FIT)
     SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp
     LIBS fragkit::fit fragkit::table)
 endif()
+if(FRAGKIT_WITH_FIT)
+  # smallest-xmin floor and the xmin-stability diagnostic (debris peak of the simulations)
+  fragkit_add_catch_test(test_fit_stability SOURCES test_fit_stability.cpp LIBS fragkit::fit fragkit::table)
+endif()

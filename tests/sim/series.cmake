@@ -10,6 +10,15 @@ if(TARGET fragkit_sim)
     target_compile_definitions(test_sim_series PRIVATE FRAGKIT_SIM_WITH_FIT)
   endif()
 
+  # F(m) fits in particles / m/M0, kmin floor, xmin stability; runs fragsim analyze itself
+  if(TARGET fragkit_fit)
+    fragkit_add_catch_test(test_sim_series_fits
+      SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_series_fits.cpp
+      LIBS fragkit::sim fragkit::fit fragkit::table)
+    target_compile_definitions(test_sim_series_fits PRIVATE FRAGKIT_SIM_WITH_FIT FRAGKIT_FRAGSIM="$<TARGET_FILE:fragsim>")
+    add_dependencies(test_sim_series_fits fragsim)
+  endif()
+
   set(_cli fragsim)  # the command-line tests run the program itself
   # a sweep-file comparison (all columns but the wall times)
   add_executable(series_compare ${CMAKE_CURRENT_LIST_DIR}/series_compare.cpp)
