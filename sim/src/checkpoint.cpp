@@ -112,9 +112,9 @@ void Engine::save_state(H5Writer& w, const std::string& group) const {
   vec("particles/w", s_.w);
   vec("particles/f", s_.f);  // Verlet's first half kick uses the last loads
   vec("particles/m", s_.m);
-  const bool gear_history = gear_ && !g_[0].empty();
+  const bool gear_history = gear_ && !g_[1].empty();
   integer("gear/present", gear_history ? 1 : 0);
-  for (int k = 0; gear_history && k < 5; ++k) {
+  for (int k = 1; gear_history && k < 5; ++k) {  // g2..g5 (the first is v, w)
     vec("gear/g" + std::to_string(k + 1), g_[k]);
     vec("gear/h" + std::to_string(k + 1), h_[k]);
   }
@@ -172,7 +172,9 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   s_.f = c.vectors("particles/f", n);
   s_.m = c.vectors("particles/m", n);
   const bool gear_history = c.integer("gear/present") != 0;
-  for (int k = 0; k < 5; ++k) {
+  g_[0] = {};
+  h_[0] = {};
+  for (int k = 1; k < 5; ++k) {
     g_[k] = gear_history ? c.vectors("gear/g" + std::to_string(k + 1), n) : std::vector<V3>{};
     h_[k] = gear_history ? c.vectors("gear/h" + std::to_string(k + 1), n) : std::vector<V3>{};
   }

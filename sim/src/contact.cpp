@@ -114,17 +114,23 @@ void NeighbourList::build(const ParticleState& s, int threads) {
     if (t == 0) {
       search(first, last, to_list);
     } else {
+      // j of each pair, preceded by -(i + 1) where i changes: ~4 bytes a pair
       auto& buf = range_pairs_[t];
       buf.clear();
-      search(first, last, [&buf](std::int32_t i, std::int32_t j) {
-        buf.push_back(i);
+      std::int32_t current = -1;
+      search(first, last, [&buf, &current](std::int32_t i, std::int32_t j) {
+        if (i != current) buf.push_back(-(i + 1)), current = i;
         buf.push_back(j);
       });
     }
   }
   for (int t = 1; t < nt; ++t) {
-    const auto& buf = range_pairs_[t];
-    for (std::size_t p = 0; p < buf.size(); p += 2) to_list(buf[p], buf[p + 1]);
+    std::int32_t i = 0;
+    for (const std::int32_t v : range_pairs_[t])
+      if (v < 0)
+        i = -v - 1;
+      else
+        to_list(i, v);
   }
 }
 

@@ -7,6 +7,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_integrator.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_contact.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_contact_block.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_neighbour_list.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_energy.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_healing.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_fragments.cpp

@@ -163,7 +163,9 @@ class Engine {
   std::vector<std::int32_t> last_heals_;
   std::vector<std::int32_t> broken_list_;                // healing candidates
   std::unordered_map<std::uint64_t, std::int32_t> pair_beam_;  // any_touching_pair only
-  std::vector<V3> g_[5], h_[5];  // Gear scaled derivatives 1..5: translation, rotation
+  // Gear scaled derivatives k = 2..5 in [k - 1] (translation, rotation); [0] stays empty:
+  // the first, dt v and dt w, is carried by v and w (48 bytes a particle less)
+  std::vector<V3> g_[5], h_[5];
 
   double dissipated_ = 0.0;
   double broken_energy_ = 0.0;
