@@ -20,6 +20,14 @@ std::string data_item(const std::string& file, const std::string& ds, const char
                      dims, type, precision, file, ds);
 }
 
+// 0, 1, ..., n - 1: the connectivity of a Polyvertex topology. Xdmf3 (ParaView's default
+// Xdmf3ReaderS) makes no cells from a Polyvertex without it, so nothing would be drawn.
+std::vector<std::int32_t> vertex_ids(std::size_t n) {
+  std::vector<std::int32_t> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::int32_t>(i);
+  return v;
+}
+
 void check_size(std::size_t got, std::size_t want, const char* column) {
   if (got != want)
     throw Error::data("snapshot", fmt::format("final state column {} has {} entries, expected {}", column, got, want));
@@ -155,6 +163,7 @@ void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xd
     w.write("particles/velocity", vel, {n, 3});
     w.write("particles/radius", s.radius);
     w.write("particles/fragment", s.fragment);
+    w.write("particles/vertex", vertex_ids(n));
     w.write("beams/connectivity", conn, {m, 2});
     w.write("beams/state", beam_states(s));
     w.write("beams/heal_count", heal);
@@ -168,7 +177,9 @@ void write_final_state_xdmf(const FinalState& s, const std::filesystem::path& xd
   std::string x;
   x += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n";
   x += "  <Grid Name=\"particles\" GridType=\"Uniform\">\n";
-  x += fmt::format("   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+  x += fmt::format("   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n    {}\n"
+                   "   </Topology>\n",
+                   n, item("particles/vertex", "Int", 4, n, 1));
   x += fmt::format("   <Geometry GeometryType=\"XYZ\">\n    {}\n   </Geometry>\n",
                    item("particles/position", "Float", 8, n, 3));
   x += fmt::format("   <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n    {}\n   </Attribute>\n",
@@ -238,7 +249,11 @@ void SnapshotRecorder::record(const Snapshot& s) {
                                               s.index, s.position.size(), s.velocity.size(), s.fragment.size(), n,
                                               s.beam_pairs.size(), m));
   const auto index = static_cast<std::int64_t>(time_.size());
-  if (index == 0) out_.write(std::string(kSnapshotGroup) + "/radius", std::span<const double>(s.radius));
+  if (index == 0) {
+    out_.write(std::string(kSnapshotGroup) + "/radius", std::span<const double>(s.radius));
+    const auto ids = vertex_ids(n);
+    out_.write(std::string(kSnapshotGroup) + "/vertex", std::span<const std::int32_t>(ids));
+  }
   out_.write(snapshot_dataset(index, "position"), std::span<const double>(s.position), {n, 3});
   out_.write(snapshot_dataset(index, "velocity"), std::span<const double>(s.velocity), {n, 3});
   out_.write(snapshot_dataset(index, "fragment"), std::span<const std::int64_t>(s.fragment));
@@ -312,6 +327,15 @@ void write_snapshot_series_xdmf(const std::filesystem::path& xdmf_path, const st
   const std::string file =
       std::filesystem::proximate(std::filesystem::absolute(run_file), std::filesystem::absolute(xdmf_path).parent_path())
           .string();
+  // Polyvertex connectivity: /snapshots/vertex (run files written before it existed: inline ids)
+  std::string vertices;
+  if (in.has(g + "/vertex")) {
+    vertices = data_item(file, g + "/vertex", "Int", 4, n, 1);
+  } else {
+    vertices = fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"Int\" Precision=\"4\" Format=\"XML\">", n);
+    for (std::size_t i = 0; i < n; ++i) vertices += fmt::format("{}{}", i ? " " : "", i);
+    vertices += "</DataItem>";
+  }
 
   std::string parts, lines;
   for (std::size_t k = 0; k < time.size(); ++k) {
@@ -325,7 +349,9 @@ void write_snapshot_series_xdmf(const std::filesystem::path& xdmf_path, const st
     };
     const std::string time_tag = fmt::format("    <Time Value=\"{:.17g}\"/>\n", time[k]);
     parts += fmt::format("   <Grid Name=\"particles_{:04d}\" GridType=\"Uniform\">\n", k) + time_tag;
-    parts += fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+    parts += fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n"
+                         "     {}\n    </Topology>\n",
+                         n, vertices);
     parts += geometry;
     parts += attribute("radius", "Scalar", "Node", data_item(file, g + "/radius", "Float", 8, n, 1));
     parts += attribute("velocity", "Vector", "Node", data_item(file, snapshot_dataset(idx, "velocity"), "Float", 8, n, 3));

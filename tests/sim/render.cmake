@@ -95,3 +95,24 @@ if(TARGET fragsim)
   set_tests_properties("fragsim picture: a bad --frame-mass is named" PROPERTIES
     PASS_REGULAR_EXPRESSION "--frame-mass = 1.5. Violated constraint: a mass fraction in \\(0, 1\\]")
 endif()
+
+# ParaView check (issue 5): a real XDMF reader (ParaView's python3-paraview, or VTK built with its
+# Xdmf modules) opens the snapshot series and the final-state file of a tiny run and must give
+# the run file's points, arrays and time steps; SKIPPED (exit 77) when no reader or no h5py is
+# installed (CI installs neither), never passed silently.
+if(TARGET fragsim)
+  find_program(FRAGKIT_XDMF_CHECK_PYTHON python3 HINTS /usr/bin NO_DEFAULT_PATH)
+  find_program(FRAGKIT_XDMF_CHECK_PYTHON python3)
+  set(_xc ${PROJECT_BINARY_DIR}/test-tmp/xdmf-check)
+  if(FRAGKIT_XDMF_CHECK_PYTHON)
+    set(_xc_py "'${FRAGKIT_XDMF_CHECK_PYTHON}' '${CMAKE_CURRENT_LIST_DIR}/xdmf_vtk_check.py' '${_xc}/run.h5' '${_xc}/run_snapshots.xdmf' '${_xc}/final.xdmf'")
+  else()
+    set(_xc_py "echo 'xdmf check SKIPPED: no python3'; exit 77")
+  endif()
+  add_test(NAME "fragsim XDMF: a real reader (ParaView/VTK) gives the run file's points, arrays and time steps"
+    COMMAND sh -c "rm -rf '${_xc}' && mkdir -p '${_xc}' && '$<TARGET_FILE:fragsim>' run --set sample.target_particles=60 \
+--set integration.max_time=5e-6 --set output.progress=false --set integration.threads=1 --set output.snapshots=true \
+--set output.snapshot_interval=1e-6 --out '${_xc}/run.h5' --xdmf '${_xc}/final.xdmf' > /dev/null && ${_xc_py}")
+  set_tests_properties("fragsim XDMF: a real reader (ParaView/VTK) gives the run file's points, arrays and time steps"
+    PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+endif()

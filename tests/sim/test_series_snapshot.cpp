@@ -67,6 +67,10 @@ TEST_CASE("Snapshot: XDMF + HDF5 of a final state with particles and beam states
   CHECK(in.read_ints("beams/state") == std::vector<std::int64_t>{0, 2});  // broken, healed
   const auto x = read(dir / "final.xdmf");
   CHECK_THAT(x, Catch::Contains("TopologyType=\"Polyvertex\" NumberOfElements=\"3\""));
+  // the vertex connectivity without which Xdmf3 readers (ParaView's default) make no cells
+  CHECK(in.read_ints("particles/vertex") == std::vector<std::int64_t>{0, 1, 2});
+  CHECK_THAT(x, Catch::Contains("NodesPerElement=\"1\">\n    <DataItem Dimensions=\"3\" NumberType=\"Int\" "
+                                "Precision=\"4\" Format=\"HDF\">final.h5:/particles/vertex</DataItem>"));
   CHECK_THAT(x, Catch::Contains("TopologyType=\"Polyline\" NumberOfElements=\"2\" NodesPerElement=\"2\""));
   CHECK_THAT(x, Catch::Contains("Dimensions=\"3 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
                                 "final.h5:/particles/position<"));
@@ -232,8 +236,9 @@ TEST_CASE("Snapshot: the XDMF series references existing run-file datasets with 
     CHECK(dims == want);
   }
   const auto count = static_cast<std::size_t>(r.summary.snapshots);
-  // per snapshot: particles (position, radius, velocity, fragment), beams (pairs, position, state)
-  CHECK(items == 7 * count);
+  // per snapshot: particles (vertex ids, position, radius, velocity, fragment), beams (pairs,
+  // position, state)
+  CHECK(items == 8 * count);
   const std::regex time_tag("<Time Value=\"([^\"]+)\"/>");
   std::vector<double> times;
   for (auto it = std::sregex_iterator(x.begin(), x.end(), time_tag); it != std::sregex_iterator(); ++it)

@@ -30,7 +30,8 @@ std::vector<std::uint8_t> beam_states(const FinalState& s);
 
 /// Writes `xdmf_path` and, beside it, the HDF5 data file (same stem, ".h5"), each atomically.
 /// HDF5 layout: particles/position (N x 3) [m], particles/velocity (N x 3) [m/s],
-/// particles/radius [m], particles/fragment, beams/connectivity (M x 2, 0-based particle
+/// particles/radius [m], particles/fragment, particles/vertex (0 ... N - 1: the Polyvertex
+/// connectivity, without which Xdmf3 readers make no cells), beams/connectivity (M x 2, 0-based particle
 /// indices), beams/state (BeamState), beams/heal_count. Throws fragkit::Error (data) when the
 /// final state is empty or its columns have different lengths, naming the column.
 void write_final_state_xdmf(const FinalState& state, const std::filesystem::path& xdmf_path);
@@ -43,7 +44,8 @@ void write_final_state_xdmf(const FinalState& state, const std::filesystem::path
 void write_final_state_vtp(const FinalState& state, const std::filesystem::path& stem);
 
 /// Group of the interval snapshots in a run file. Layout:
-///   /snapshots/radius (n) [m]                       written with the first snapshot
+///   /snapshots/radius (n) [m], vertex (n: 0 ... n-1, the particles' Polyvertex connectivity)
+///                                                   written with the first snapshot
 ///   /snapshots/NNNN/{position n x 3 [m], velocity n x 3 [m/s], fragment (n),
 ///                    beam_state (m, BeamState)}     NNNN = index, 4 digits or more
 ///   /snapshots/NNNN/beam_pairs (m x 2)              only when m differs from the last written pairs
