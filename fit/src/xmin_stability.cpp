@@ -220,17 +220,26 @@ std::string stability_gnuplot_script(const StabilityTable& t, const std::string&
                          num(r.fit.tau_err));
     g += "EOD\n";
   }
+  std::string refs;  // each model's reference rung (where its verdict starts)
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    const double shift = std::pow(1.04, static_cast<double>(k) - 0.5 * (models.size() - 1.0));
+    if (std::isfinite(verdicts[k]->xmin_ref))
+      refs += fmt::format("{} {}\n", num(verdicts[k]->xmin_ref / t.unit * shift), num(verdicts[k]->tau_ref));
+  }
+  if (!refs.empty()) g += "$ref << EOD\n" + refs + "EOD\n";
   g += fmt::format("set terminal {} size 900,600 enhanced font ',12'\n", gnuplot_png_terminal());
   g += fmt::format("set output {}\n", shell_quote(output));
   g += "set logscale x\nset key outside right top\nset grid\n";
   g += fmt::format("set xlabel {}\nset ylabel 'tau (fit from x_{{min}} up)'\n", shell_quote(x_label));
-  g += fmt::format("set title {}\n", shell_quote(t.dataset + ": tau against a fixed x_{min}"));
+  g += fmt::format("set title {} noenhanced\n", shell_quote(t.dataset + ": tau against a fixed lower end"));
   g += "plot ";
   for (std::size_t k = 0; k < models.size(); ++k) {
     const StabilityVerdict& v = *verdicts[k];
     g += fmt::format("{}$m{} using 1:2:3 with yerrorlines pt {} title {}", k ? ", \\\n     " : "", k,
                      5 + 2 * k, shell_quote(fmt::format("{} ({})", to_string(v.model), to_string(v.verdict))));
   }
+  if (!refs.empty())
+    g += ", \\\n     $ref using 1:2 with points pt 6 ps 2.5 lc rgb 'black' title 'reference x_{min}'";
   g += "\nset output\n";
   return g;
 }

@@ -228,6 +228,9 @@ TEST_CASE("Stability: CSV rows and the plot", "[fit][stability]") {
   CHECK_THAT(csv, Catch::StartsWith("\"d\",powerlaw,1,1,"));
   CHECK_THAT(stability_csv_header(), Catch::StartsWith("dataset,model,xmin,xmin_unit,tau"));
   CHECK_THAT(stability_verdict_csv_rows(t), Catch::Contains("\"d\",truncated,"));
+  const std::string gp = stability_gnuplot_script(t, "out.png", "k");
+  CHECK_THAT(gp, Catch::Contains("$m1 using 1:2:3 with yerrorlines") && Catch::Contains("title 'truncated (") &&
+                     Catch::Contains("$ref using 1:2") && Catch::Contains("noenhanced"));
   if (fragkit::gnuplot_available()) {
     const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "fit_stability";
     fs::remove_all(dir);
