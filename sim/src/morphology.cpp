@@ -281,8 +281,9 @@ std::string morphology_report(const Morphology& m) {
   out += fmt::format("              contact zone (within d = {:.3g} m of its lowest point): {} particles, radius "
                      "{:.4f} R0 (initially {:.4f} R0)\n",
                      m.mean_particle_diameter, m.contact_particles, m.contact_ratio, m.contact_ratio_initial);
-  out += fmt::format("              lowest point {:.4g} m above the wall, v_z {:+.4g} m/s, tilt {:.3g} deg\n",
-                     m.lowest_point, m.velocity_z, m.tilt_deg);
+  out += fmt::format("              lowest point {:.4g} m above the wall, v_z {:+.4g} m/s, tilt {:.3g} deg{}\n",
+                     m.lowest_point, m.velocity_z, m.tilt_deg,
+                     m.lowest_point < 0 ? " (still pressed on the wall: not the permanent shape)" : "");
   if (m.cracks == 0) {
     out += fmt::format("cracks        none above the contact zone ({} beams there)\n", m.region_beams);
   } else {

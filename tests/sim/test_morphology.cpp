@@ -152,6 +152,8 @@ TEST_CASE("Morphology: an unbroken, undeformed sphere has flattening 0 and no cr
   CHECK(m.tilt_deg == Approx(0.0).margin(1e-9));
   CHECK(m.region_beams > 0);
   CHECK(morphology_report(m).find("cracks        none above the contact zone") != std::string::npos);
+  // the lattice ball is centred on the origin, so it reaches below the wall plane z = 0
+  CHECK(morphology_report(m).find("(still pressed on the wall: not the permanent shape)") != std::string::npos);
 }
 
 TEST_CASE("Morphology: a lattice ball squashed by a factor f gives the lattice's flattening and contact zone",
@@ -164,14 +166,14 @@ TEST_CASE("Morphology: a lattice ball squashed by a factor f gives the lattice's
     const double zmin = -kA * n;
     for (std::size_t i = 0; i < p.size(); ++i) {
       f.x[i] *= s, f.y[i] *= s;
-      f.z[i] = zmin + f_z * (f.z[i] - zmin) + 1e-3;  // squashed onto its bottom and lifted 1 mm
+      f.z[i] = zmin + f_z * (f.z[i] - zmin) + 2e-3;  // squashed onto its bottom and lifted 2 mm
     }
     const Morphology m = measure_morphology(f, p);
     const double span = kA * 2 * n, D = span + 2 * kR;
     CHECK(m.height == Approx(f_z * span + 2 * kR).epsilon(1e-12));
     CHECK(m.flattening == Approx(1.0 - (f_z * span + 2 * kR) / D).epsilon(1e-12));
     CHECK(m.lateral_ratio == Approx((s * span + 2 * kR) / D).epsilon(1e-12));
-    CHECK(m.lowest_point == Approx(1e-3 + zmin - kR).epsilon(1e-12));
+    CHECK(m.lowest_point == Approx(2e-3 + zmin - kR).epsilon(1e-12));
     // contact zone: layers whose bottoms lie within d = 2r of the lowest: layer -n (one site)
     // and, with the squashed spacing f kA < 2r, layer -n + 1 (i^2 + j^2 <= 2n - 1)
     int max_ij2 = 0, sites = 1;
@@ -185,6 +187,7 @@ TEST_CASE("Morphology: a lattice ball squashed by a factor f gives the lattice's
     // initially only the single lowest site lies within one diameter of the bottom
     CHECK(m.contact_radius_initial == Approx(kR).epsilon(1e-12));
     CHECK(m.tilt_deg == Approx(0.0).margin(1e-6));
+    CHECK(morphology_report(m).find("still pressed") == std::string::npos);  // lifted off the wall
 
     // the same squashed ball tumbling: rotated 40 deg about x and moved; measured in its body frame
     const double t = 40 * std::numbers::pi / 180;

@@ -108,7 +108,8 @@ struct MorphologyRow {
 MorphologyRow read_morphology(const std::filesystem::path& run_file, const MorphologyParams& params = {});
 
 /// What `fragsim info` prints under the run summary: the lines "morphology ..." (flattening,
-/// lateral extent, contact zone now and initially, tilt, rebound) and "cracks ..." (count,
+/// lateral extent, contact zone now and initially, tilt, rebound; flagged when the fragment
+/// still overlaps the wall) and "cracks ..." (count,
 /// meridional share with its error against 0.134 and the region's beams, modes).
 std::string morphology_report(const Morphology& m);
 
