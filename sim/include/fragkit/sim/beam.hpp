@@ -85,7 +85,9 @@ struct BeamLoads {
 };
 
 /// Evaluates beam k at the current state (see the file comment for the formulas); uses
-/// positions, orientations q and radii of its two particles and b.material.
+/// positions, orientations q and radii of its two particles and b.material. The engine's
+/// force loop runs beam_block_loads (beam_block.hpp, four beams a vector); this is its
+/// scalar reference.
 template <bool kEnergy>
 [[gnu::always_inline]] inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s) {
   const std::int32_t i = b.i[k], j = b.j[k];

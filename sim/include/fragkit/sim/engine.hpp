@@ -5,7 +5,9 @@
 // contiguous particle range [n t/T, n (t+1)/T) and writes only its particles' loads;
 // a beam or contact pair with ends in two ranges is evaluated by both owners, each adding
 // its own end. No atomics, no per-thread force buffers, results deterministic for a fixed
-// thread count (and with 1 thread in plain beam, pair order). Particles that are near in
+// thread count (and with 1 thread in plain beam, pair order). Beams and contact pairs are
+// evaluated four at a time, one per SIMD lane (beam_block.hpp, contact_block.hpp), their
+// loads added in list order; a beam or pair gets the same bits in any block and lane. Particles that are near in
 // space should be near in index (the packers sort them), so few beams cross ranges. The
 // step loop allocates nothing (except when healing creates beams for never-bonded pairs,
 // healing.any_touching_pair, or the neighbour list outgrows its capacity). On a machine
