@@ -63,7 +63,7 @@ TEST_CASE("Stability: the ladder is 1, 2, 3, 5, 8, 13, 20, ... times the unit", 
   CHECK(h.back() == Approx(4));
 }
 
-TEST_CASE("Floor: a debris spike of single particles traps the KS scan at k = 1; a floor of 2 "
+TEST_CASE("Floor: a debris spike of single particles traps the KS scan at k = 1, a floor of 2 "
           "recovers tau", "[fit][stability]") {
   // 300 power-law fragments (tau = 1.9; about 130 with k >= 2) and 3000 extra singles: 96 %
   // of all fragments single, a tail of ~100 as in the N = 2000 impacts at one velocity.

@@ -118,6 +118,11 @@ TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and pl
       CHECK(fs::file_size(dir / "out" / (std::string(name) + ext)) > 1000);
     }
   CHECK(fs::exists(dir / "out" / "plots.gp"));
+#ifdef FRAGKIT_SIM_WITH_FIT
+  // the xmin-stability plot of each fitted dataset (rung k = 1 of the fake's fragments is fitted)
+  CHECK(fs::exists(dir / "out" / "xmin_stability_at_and_above_vc.gp"));
+  CHECK(fs::file_size(dir / "out" / "xmin_stability_at_and_above_vc.png") > 1000);
+#endif
   for (const auto& e : fs::directory_iterator(dir / "out"))
     CHECK_THAT(e.path().filename().string(), !Catch::Contains(".tmp"));  // no temporaries left
 }

@@ -13,7 +13,6 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/fit/generate.hpp"
-#include "fragkit/gnuplot.hpp"
 #include "fragkit/sim/series_analysis.hpp"
 #include "fragkit/sim/sweep_file.hpp"
 #include "series_fake.hpp"
@@ -122,7 +121,7 @@ TEST_CASE("Series fits: particle_mass_spread measures mass / (k x mean particle 
 }
 
 #ifdef FRAGKIT_SIM_WITH_FIT
-TEST_CASE("Series fits: in particles the floor recovers tau above the debris peak; the k = 1 rung shows the peak",
+TEST_CASE("Series fits: in particles the floor recovers tau above the debris peak, the k = 1 rung shows the peak",
           "[sim][series]") {
   const fs::path dir = debris_sweep("particles", 0.0);
   AnalysisParams p;
@@ -217,7 +216,8 @@ TEST_CASE("Series fits: fragsim analyze --mass-unit particles end to end", "[sim
   const std::string exe = FRAGKIT_FRAGSIM;
   const fs::path out = dir / "analysis", log = dir / "stdout.txt", err = dir / "stderr.txt";
   const std::string cmd = "'" + exe + "' analyze '" + (dir / "sweep.h5").string() + "' --out '" + out.string() +
-                          "' --mass-unit particles --kmin-floor 2 --bootstrap 10 > '" + log.string() + "' 2> '" +
+                          "' --mass-unit particles --kmin-floor 2 --bootstrap 10 --no-plots > '" + log.string() +
+                          "' 2> '" +
                           err.string() + "'";
   REQUIRE(run(cmd) == 0);
   const std::string text = read(log);
@@ -232,8 +232,7 @@ TEST_CASE("Series fits: fragsim analyze --mass-unit particles end to end", "[sim
   CHECK(std::stod(row[8]) >= 2);
   CHECK(row[13] == "plateau");
   CHECK(fs::exists(out / "xmin_stability.csv"));
-  CHECK(fs::exists(out / "xmin_stability_at_and_above_vc.gp"));
-  if (fragkit::gnuplot_available()) CHECK(fs::file_size(out / "xmin_stability_at_and_above_vc.png") > 1000);
+  CHECK_FALSE(fs::exists(out / "xmin_stability_at_and_above_vc.png"));  // --no-plots (plots: test_series_analysis)
   for (const auto& e : fs::directory_iterator(out))
     CHECK_THAT(e.path().filename().string(), !Catch::Contains(".tmp"));
 
