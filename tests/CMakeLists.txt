@@ -12,8 +12,10 @@ function(fragkit_add_catch_test name)
   target_compile_definitions(${name} PRIVATE
     FRAGKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data-samples"
     FRAGKIT_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp")
-  catch_discover_tests(${name} TEST_SPEC "~[slow]" TEST_PREFIX "${name}: ")
-  catch_discover_tests(${name} TEST_SPEC "[slow]" TEST_PREFIX "${name} (slow): "
+  # -w NoTests: a ctest test whose filter matches no case fails (Catch2 v2 exits 0 otherwise);
+  # catch_discover_tests splits names at ';', so test case names must not contain one.
+  catch_discover_tests(${name} TEST_SPEC "~[slow]" TEST_PREFIX "${name}: " EXTRA_ARGS -w NoTests)
+  catch_discover_tests(${name} TEST_SPEC "[slow]" TEST_PREFIX "${name} (slow): " EXTRA_ARGS -w NoTests
                        PROPERTIES LABELS slow)
 endfunction()
 

@@ -106,7 +106,7 @@ TEST_CASE("Cutoff power law on a pure sample: lambda near 0 and tau equal to the
   CHECK(c.log_likelihood >= p.log_likelihood - 1e-6);  // nested: never worse
 }
 
-TEST_CASE("Discrete power law: zeta MLE recovers tau; the continuous formula is biased",
+TEST_CASE("Discrete power law: zeta MLE recovers tau, the continuous formula is biased",
           "[fit][estimators]") {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     Sample s = sample("powerlaw", 3000, 2.5, seed, 0, 0, true);
@@ -244,7 +244,7 @@ TEST_CASE("Generator: the same seed gives the same sample", "[fit][generate]") {
 #include "fragkit/fit/alternatives.hpp"
 #include "fragkit/fit/binned.hpp"
 
-TEST_CASE("Vuong: a model against itself gives R = 0; the true model wins against a wrong one",
+TEST_CASE("Vuong: a model against itself gives R = 0, the true model wins against a wrong one",
           "[fit][tests]") {
   Sample s = sample("powerlaw", 3000, 2.0, 31);
   ModelFit p = fit_powerlaw(s, 1.0);

@@ -46,7 +46,7 @@ TEST_CASE("Auto: a pure power-law sample gets the pure model with a reason", "[f
   CHECK(std::abs(d.binned_fit.tau - 1.9) < 0.15);  // the literature number, for comparison
 }
 
-TEST_CASE("Auto: tau = 1.0 with a hard upper cutoff gets the truncated model; pure does not apply",
+TEST_CASE("Auto: tau = 1.0 with a hard upper cutoff gets the truncated model, pure does not apply",
           "[fit][pipeline]") {
   GeneratorSpec g;
   g.kind = "truncated";

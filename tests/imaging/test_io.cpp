@@ -42,7 +42,7 @@ TEST_CASE("IO: 16-bit TIFF and PNG are read without losing depth", "[imaging][io
   }
 }
 
-TEST_CASE("IO: resolution from PNG pHYs, TIFF tag and JPEG JFIF; --dpi overrides", "[imaging][io]") {
+TEST_CASE("IO: resolution from PNG pHYs, TIFF tag and JPEG JFIF, --dpi overrides", "[imaging][io]") {
   const GreyImage img = small_scan(8);
   write_png(img, tmp_dir() / "r.png", 600);
   write_tiff(img, tmp_dir() / "r.tif", 2400, false);

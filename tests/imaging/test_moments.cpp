@@ -150,7 +150,7 @@ TEST_CASE("Components: fill_holes adds the enclosed background of a ring", "[ima
   CHECK(analyze_image(binary_image(41, 41, ring), 600, p).fragments.at(0).area_px == static_cast<std::int64_t>(dd.n));
 }
 
-TEST_CASE("Split: two overlapping discs become two pieces, area conserved; an ellipse stays whole", "[imaging][split]") {
+TEST_CASE("Split: two overlapping discs become two pieces, area conserved, an ellipse stays whole", "[imaging][split]") {
   const auto pair = [](int x, int y) {
     return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 18 * 18 || (x - 58) * (x - 58) + (y - 32) * (y - 32) <= 14 * 14;
   };

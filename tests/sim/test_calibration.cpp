@@ -104,7 +104,7 @@ TEST_CASE("Calibration: E_macro scales linearly with the beam modulus and as dia
   CHECK(r.youngs_modulus == Approx(lattice_modulus(sc)).epsilon(1e-4));
 }
 
-TEST_CASE("Calibration: compression follows beams + Hertz exactly; E equals tension's at small strain",
+TEST_CASE("Calibration: compression follows beams + Hertz exactly, E equals tension's at small strain",
           "[sim][calibration]") {
   const Scene sc = lattice_scene();
   const Packing block = cubic_block(3, 3, 9);

@@ -83,7 +83,7 @@ TEST_CASE("Fragments: v0 = 1 m/s bounces without breaking: one fragment of the w
   CHECK(r.final_state.x.size() == p.size());
 }
 
-TEST_CASE("Fragments: v0 = 500 m/s shatters without NaN; masses add up to the sphere", "[sim][fragments]") {
+TEST_CASE("Fragments: v0 = 500 m/s shatters without NaN, masses add up to the sphere", "[sim][fragments]") {
   Scene sc = impact_scene(500.0);
   sc.integration.max_time = 1e-5;
   const Packing p = ball(3);

@@ -111,7 +111,7 @@ TEST_CASE("Healing: any_touching_pair bonds two unbonded pressed particles", "[s
   CHECK(f.beams().size() == 0);
 }
 
-TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap once compressed; overlap does not",
+TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap once compressed, overlap does not",
           "[sim][healing]") {
   // A beam across a gap (rest length 2.1 r, particles not touching) breaks in bending; then
   // the pair approaches by 1 % of r: closer than l0 but still apart.

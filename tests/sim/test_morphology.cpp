@@ -259,7 +259,7 @@ TEST_CASE("Morphology: random bond directions give the isotropic share 1 - cos 3
   }
 }
 
-TEST_CASE("Morphology: cracks are broken beams above the contact zone; modes from the last break in the bond log",
+TEST_CASE("Morphology: cracks are broken beams above the contact zone, modes from the last break in the bond log",
           "[sim][morphology]") {
   Packing p = lattice_ball(3);
   bond_neighbours(p);
@@ -300,7 +300,7 @@ TEST_CASE("Morphology: cracks are broken beams above the contact zone; modes fro
   CHECK(measure_morphology(f, p, &log).cracks == above + (last_up ? 1 : 0));
 }
 
-TEST_CASE("Morphology: the largest fragment is fragment 0; debris elsewhere changes neither h nor the lateral extent",
+TEST_CASE("Morphology: the largest fragment is fragment 0, debris elsewhere changes neither h nor the lateral extent",
           "[sim][morphology]") {
   const Packing p = lattice_ball(3);
   FinalState f = at_rest(p);
@@ -352,7 +352,7 @@ TEST_CASE("Morphology: bad input is refused naming what is wrong", "[sim][morpho
   }
 }
 
-TEST_CASE("Morphology: read_morphology of a run file equals measure_morphology of its final state; CSV row",
+TEST_CASE("Morphology: read_morphology of a run file equals measure_morphology of its final state, CSV row",
           "[sim][morphology]") {
   Scene scene = default_scene();
   scene.sample.target_particles = 60;

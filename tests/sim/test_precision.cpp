@@ -122,7 +122,7 @@ TEST_CASE("Precision: velocity Verlet's energy error falls ~4x per halved dt in 
   CHECK(e2 / e1 == Approx(4.0).margin(0.8));
 }
 
-TEST_CASE("Precision: one row per setting; a scene met again is run once and marked reused", "[sim][precision]") {
+TEST_CASE("Precision: one row per setting, a scene met again is run once and marked reused", "[sim][precision]") {
   Scene sc = default_scene();  // velocity Verlet, safety 0.2, N = 2000, seed 1
   PrecisionParams p;
   p.safety = {0.1, 0.2};
@@ -192,7 +192,7 @@ TEST_CASE("Precision: one row per setting; a scene met again is run once and mar
   CHECK(st.chaos_runs[0].velocity == 75.0 * (1 + 1e-6));
 }
 
-TEST_CASE("Precision: a blown-up run is a row with its message; other errors propagate", "[sim][precision]") {
+TEST_CASE("Precision: a blown-up run is a row with its message, other errors propagate", "[sim][precision]") {
   Scene sc = default_scene();
   int calls = 0;
   const PrecisionStudy st =

@@ -167,7 +167,7 @@ TEST_CASE("Render: Lambert shading is brightest towards the light (upper left) a
   CHECK(dark == Approx(0.35 * kLargestFragmentColour[0]).margin(1.0));
 }
 
-TEST_CASE("Render: fragments get their own colours; the largest is grey, single particles dark", "[sim][render]") {
+TEST_CASE("Render: fragments get their own colours, the largest is grey, single particles dark", "[sim][render]") {
   const std::vector<std::int64_t> frag = {0, 0, 1, 1, 2, 2, 3, 4, 5, 5, 6, 6};
   const auto c = fragment_colours(frag);
   CHECK(c[0] == kLargestFragmentColour);
@@ -300,7 +300,7 @@ TEST_CASE("Run file: read_final_state returns what the run file holds, or names 
                     Contains("no_final.h5") && Contains("no final state") && Contains("output.final_state = false"));
 }
 
-TEST_CASE("Render: framing holds the central 98 % of the mass and all of the largest fragment; debris outside is counted",
+TEST_CASE("Render: framing holds the central 98 % of the mass and all of the largest fragment, debris outside is counted",
           "[sim][render]") {
   // a 7 x 7 x 7 block of spheres (fragment 0) on the wall, and one debris particle 10 cm away
   std::vector<std::array<double, 3>> x;

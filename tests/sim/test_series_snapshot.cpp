@@ -285,7 +285,7 @@ TEST_CASE("Snapshot: snapshots without a sink, or with checkpoints, are refused 
   CHECK_FALSE(fs::exists(c.checkpoint_path));
 }
 
-TEST_CASE("Snapshot: read_snapshot_state gives a snapshot back for fragsim picture; the last draws as the final state",
+TEST_CASE("Snapshot: read_snapshot_state gives a snapshot back for fragsim picture, the last draws as the final state",
           "[sim][series][snapshot]") {
   const auto dir = scratch("interval_read");
   const RunResult r = run_impact_to_file(snapshot_scene(true), ball(), dir / "run.h5");

@@ -110,7 +110,7 @@ TEST_CASE("Sweep: invalid parameters name the field and the rule", "[sim][series
              Catch::Contains("SweepParams::vary = grain") && Catch::Contains("packing, disorder"));
 }
 
-TEST_CASE("Sweep: one table with a sample id and name per impact; each packing built once", "[sim][series]") {
+TEST_CASE("Sweep: one table with a sample id and name per impact, each packing built once", "[sim][series]") {
   series_fake::Counters c;
   Scene scene;
   const auto p = params_3x2();
@@ -232,7 +232,7 @@ TEST_CASE("Sweep: 4 worker threads write the same sweep file as 1 (except wall t
   CHECK(a.critical.v_c_err == b.critical.v_c_err);
 }
 
-TEST_CASE("Sweep file: impacts, aggregates with per-impact M0, scene; fragfit reads /fragments", "[sim][series]") {
+TEST_CASE("Sweep file: impacts, aggregates with per-impact M0, scene, fragfit reads /fragments", "[sim][series]") {
   const auto dir = scratch("file");
   series_fake::Counters c;
   Scene scene;
