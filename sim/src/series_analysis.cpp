@@ -5,9 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
-#include <memory>
 #include <numbers>
 
 #include "fragkit/atomic_output.hpp"
@@ -267,18 +265,10 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
                         "gnuplot was not found on PATH (tables were written; install gnuplot, e.g. `apt-get install "
                         "gnuplot-nox`, or pass --no-plots)");
 
-  // One script, saved beside the plots with their final names; run on temporary names.
-  std::vector<std::unique_ptr<AtomicOutput>> outs;
+  // One script, saved beside the plots with their final names (write_and_run_gnuplot).
   // a log-scale curve without any positive point is a gnuplot error: leave it out
   const bool any_2nd = std::any_of(agg.begin(), agg.end(), [](const VelocityAverage& a) { return a.m_2nd_mean > 0; });
-  auto script = [&](bool temporary) {
-    outs.clear();
-    auto target = [&](const std::string& name) {
-      const auto final_path = dir / name;
-      if (!temporary) return final_path.string();
-      outs.push_back(std::make_unique<AtomicOutput>(final_path));
-      return std::filesystem::absolute(outs.back()->temp_path()).string();  // gnuplot runs in the script's folder
-    };
+  auto script = [&](const PlotTarget& target) {
     std::string g = "# gnuplot script written by fragsim analyze\nset key top right\n";
     g += "$largest << EOD\n";
     for (const auto& a : agg)
@@ -320,18 +310,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     }
     return g;
   };
-  write_text(dir / "plots.gp", script(false), rep.files);
-  const std::string run_script = script(true);
-  AtomicOutput script_tmp(dir / "plots.run.gp");
-  {
-    std::ofstream os(script_tmp.temp_path(), std::ios::binary);
-    os << run_script;
-  }
-  run_gnuplot(script_tmp.temp_path(), "fragsim analyze", dir / "plots.gp");
-  for (auto& o : outs) {
-    o->commit();
-    rep.files.push_back(o->final_path());
-  }
+  for (auto& path : write_and_run_gnuplot(dir, "plots.gp", script, "fragsim analyze")) rep.files.push_back(path);
   // xmin-stability plots, one per fitted dataset
   for (const auto& sp : rep.fits.stability_plots)
     for (auto& path : write_and_run_gnuplot(
