@@ -36,9 +36,18 @@ void run_gnuplot(const std::filesystem::path& script, std::string_view who, cons
   const std::filesystem::path abs = std::filesystem::absolute(script);
   const std::filesystem::path dir = abs.parent_path();
   const std::string log = abs.string() + ".log";
-  std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot";
-  for (const auto& d : definitions) cmd += " -e " + shell_quote(d);
-  cmd += " " + shell_quote(abs.filename().string()) + " > /dev/null 2> " + shell_quote(log);
+  // appended piece by piece: "literal" + std::string&& trips GCC 12's false -Wrestrict (PR 105329)
+  std::string cmd = "cd ";
+  cmd += shell_quote(dir.string());
+  cmd += " && gnuplot";
+  for (const auto& d : definitions) {
+    cmd += " -e ";
+    cmd += shell_quote(d);
+  }
+  cmd += " ";
+  cmd += shell_quote(abs.filename().string());
+  cmd += " > /dev/null 2> ";
+  cmd += shell_quote(log);
   const int rc = std::system(cmd.c_str());
   std::string text;
   {
