@@ -1,5 +1,6 @@
 #include "numeric.hpp"
 
+#include <fmt/format.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_multimin.h>
@@ -8,6 +9,21 @@
 #include <gsl/gsl_sf_gamma.h>
 
 namespace fragkit::fit::detail {
+
+std::string csv_number(double v) {
+  if (std::isnan(v)) return "";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.10g}", v);
+}
+
+std::string csv_quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char ch : s) {
+    if (ch == '"') q += '"';
+    q += ch;
+  }
+  return q + "\"";
+}
 
 double log_int_exp(double s, double L) {
   double y = s * L;

@@ -5,8 +5,14 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <string>
 
 namespace fragkit::fit::detail {
+
+/// A number for a CSV cell: 10 significant digits, "" for NaN, "inf"/"-inf".
+std::string csv_number(double v);
+/// A text CSV cell: in double quotes, inner quotes doubled (RFC 4180).
+std::string csv_quoted(const std::string& s);
 
 /// Wall-clock stopwatch [s].
 class Stopwatch {

@@ -489,19 +489,8 @@ std::string csv_header() {
 }
 
 namespace {
-std::string num(double v) {
-  if (std::isnan(v)) return "";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.10g}", v);
-}
-std::string quoted(std::string s) {
-  std::string q = "\"";
-  for (char ch : s) {
-    if (ch == '"') q += '"';
-    q += ch;
-  }
-  return q + "\"";
-}
+std::string num(double v) { return detail::csv_number(v); }
+std::string quoted(const std::string& s) { return detail::csv_quoted(s); }
 }  // namespace
 
 std::string csv_rows(const DatasetFit& d) {

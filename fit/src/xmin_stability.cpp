@@ -8,6 +8,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
 #include "fragkit/gnuplot.hpp"
+#include "numeric.hpp"
 
 namespace fragkit::fit {
 
@@ -119,20 +120,8 @@ StabilityVerdict judge(std::vector<StabilityRow*>& rows, Model m, double xmin_re
   return v;
 }
 
-std::string num(double v) {
-  if (std::isnan(v)) return "";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.10g}", v);
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char ch : s) {
-    if (ch == '"') q += '"';
-    q += ch;
-  }
-  return q + "\"";
-}
+std::string num(double v) { return detail::csv_number(v); }
+std::string quoted(const std::string& s) { return detail::csv_quoted(s); }
 
 }  // namespace
 

@@ -20,9 +20,10 @@ Scene spinning_scene() {
   sc.breaking.threshold_strain = 0.02;
   return sc;
 }
-Engine spinning_pair(const Scene& sc) {
+// distance: between the centres [m] (default: overlapping by 1e-3 r)
+Engine spinning_pair(const Scene& sc, double distance = 2 * kR - 1e-3 * kR) {
   Packing p;
-  p.position = {{0, 0, 1e-2}, {2 * kR - 1e-3 * kR, 0, 1e-2}};
+  p.position = {{0, 0, 1e-2}, {distance, 0, 1e-2}};
   p.radius = {kR, kR};
   p.bonds = {{0, 1}};
   Engine e(sc, p);
@@ -119,14 +120,7 @@ TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap o
     Scene sc = spinning_scene();
     sc.healing.healing_time = 0.0;
     sc.healing.pressed_below_rest_length = below_rest;
-    Packing p;
-    p.position = {{0, 0, 1e-2}, {2.1 * kR, 0, 1e-2}};
-    p.radius = {kR, kR};
-    p.bonds = {{0, 1}};
-    Engine e(sc, p);
-    e.mutable_state().w[0] = {0, 0, 1e6};
-    e.mutable_state().w[1] = {0, 0, 1e6};
-    e.refresh();
+    Engine e = spinning_pair(sc, 2.1 * kR);
     REQUIRE(step_until(e, 200000, [](const Engine& x) { return x.broken() > 0; }) > 0);
     const double d_break = e.state().x[1].x - e.state().x[0].x;
     const int steps = 100;
