@@ -291,7 +291,7 @@ FinalState read_snapshot_state(const H5Reader& in, std::int64_t index, double* t
   const auto times = in.read_doubles(g + "/time");
   const auto count = static_cast<std::int64_t>(times.size());
   if (index < 0 || index >= count)
-    throw Error::parameter("snapshot", "index", std::to_string(index),
+    throw Error::parameter("fragsim", "--snapshot", std::to_string(index),  // what the user typed
                            fmt::format("in [0, {}] (the run file holds {} snapshots)", count - 1, count));
   const auto pos = in.read_doubles(snapshot_dataset(index, "position"));
   const auto vel = in.read_doubles(snapshot_dataset(index, "velocity"));

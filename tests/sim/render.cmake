@@ -62,7 +62,7 @@ if(TARGET fragsim)
 if '$<TARGET_FILE:fragsim>' picture '${_snap}/snap_run.h5' --snapshot 99 --width 200; then exit 1; fi")
   set_tests_properties("fragsim picture --snapshot: draws snapshot 2 of the snapshot run, refuses one past the last"
     PROPERTIES FIXTURES_REQUIRED snapshot_run
-    PASS_REGULAR_EXPRESSION "snap_run.png \\(200 x [0-9]+ px\\): default   v0 = 75 m/s   t = [0-9.]+ us.*snapshot::index = 99. Violated constraint: in \\[0, [0-9]+\\]")
+    PASS_REGULAR_EXPRESSION "snap_run.png \\(200 x [0-9]+ px\\): default   v0 = 75 m/s   t = [0-9.]+ us.*fragsim::--snapshot = 99. Violated constraint: in \\[0, [0-9]+\\]")
 endif()
 
 # Morphology of a final state (issue 5, paper Fig. 1): flattening, contact zone, meridional cracks.

@@ -313,7 +313,7 @@ TEST_CASE("Snapshot: read_snapshot_state gives a snapshot back for fragsim pictu
   CHECK(render_picture(s, p).rgb == render_picture(f, p).rgb);
   CHECK(read_snapshot_state(in, 0).fragment == std::vector<std::int64_t>(f.x.size(), 0));  // one piece at the start
   CHECK_THROWS_WITH(read_snapshot_state(in, last + 1),
-                    Catch::Contains("snapshot::index = " + std::to_string(last + 1)) &&
+                    Catch::Contains("fragsim::--snapshot = " + std::to_string(last + 1)) &&
                         Catch::Contains("in [0, " + std::to_string(last) + "]"));
-  CHECK_THROWS_WITH(read_snapshot_state(in, -1), Catch::Contains("snapshot::index = -1"));
+  CHECK_THROWS_WITH(read_snapshot_state(in, -1), Catch::Contains("fragsim::--snapshot = -1"));
 }
