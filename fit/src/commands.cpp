@@ -24,21 +24,33 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   out.commit();
 }
 
+// particles: fit k = n_particles with the scan floored at kmin_floor (0: fit mass_rel)
 std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& files,
                                   const FitOptions& base,
-                                  std::vector<std::vector<double>>* values) {
+                                  std::vector<std::vector<double>>* values, double kmin_floor = 0) {
   std::vector<DatasetFit> fits;
   for (const auto& path : files) {
     FragmentTable t = read_table(path);
     FitOptions o = base;
-    o.detection_limit = t.detection_limit_rel();
+    std::vector<double> x;
+    if (kmin_floor > 0) {
+      if (t.n_particles.size() != t.size())
+        throw Error::bad_file("fragfit", path,
+                              "no n_particles column: --particles fits simulation tables (fragsim)");
+      x.assign(t.n_particles.begin(), t.n_particles.end());
+      o.detection_limit = kmin_floor;
+    } else {
+      x = t.mass_rel;
+      o.detection_limit = t.detection_limit_rel();
+    }
     if (o.xmin > 0 && o.xmin < o.detection_limit)
       throw Error::parameter(
           "FitOptions", "xmin", o.xmin,
-          fmt::format("xmin >= the detection limit {:.17g} (relative to m0) of '{}'",
-                      o.detection_limit, path.string()));
-    fits.push_back(fit_dataset(t.mass_rel, path.stem().string(), o));
-    if (values) values->push_back(t.mass_rel);
+          kmin_floor > 0 ? fmt::format("xmin >= the particle floor {:.17g} (--kmin-floor)", kmin_floor)
+                         : fmt::format("xmin >= the detection limit {:.17g} (relative to m0) of '{}'",
+                                       o.detection_limit, path.string()));
+    fits.push_back(fit_dataset(x, path.stem().string(), o));
+    if (values) values->push_back(std::move(x));
   }
   return fits;
 }
@@ -50,8 +62,10 @@ std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) :
 std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
   if (c.files.empty())
     throw Error::parameter("FitCommand", "files", "(none)", "at least one table");
+  if (c.particles && !(c.kmin_floor >= 1))
+    throw Error::parameter("FitCommand", "kmin_floor", c.kmin_floor, "kmin_floor >= 1 particle");
   std::vector<std::vector<double>> values;
-  std::vector<DatasetFit> fits = fit_files(c.files, c.options, &values);
+  std::vector<DatasetFit> fits = fit_files(c.files, c.options, &values, c.particles ? c.kmin_floor : 0.0);
   std::string text;
   for (const auto& d : fits) text += format_report(d) + "\n";
   if (c.pool) {
@@ -67,7 +81,8 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
     write_text(c.csv, csv);
     text += "wrote " + c.csv.string() + "\n";
   }
-  if (!c.plot.empty()) text += plot_distributions(fits, c.plot).message + "\n";
+  if (!c.plot.empty())
+    text += plot_distributions(fits, c.plot, c.particles ? "k [particles]" : "m / m_0").message + "\n";
   if (out_fits) *out_fits = std::move(fits);
   return text;
 }

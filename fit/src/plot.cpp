@@ -12,7 +12,7 @@
 namespace fragkit::fit {
 
 PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
-                              const std::filesystem::path& image) {
+                              const std::filesystem::path& image, const std::string& x_label) {
   PlotResult r;
   std::string ext = image.extension().string();
   if (ext != ".png" && ext != ".svg")
@@ -58,8 +58,8 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
     f << "set terminal " << term << "\n";
     f << "if (!exists('outfile')) outfile = " << shell_quote(image.filename().string()) << "\n";
     f << "set output outfile\n";
-    f << "set logscale xy\nset format xy '10^{%T}'\nset xlabel 'm / m_0'\nset ylabel 'F(m)'\nset "
-         "key top right\n";
+    f << "set logscale xy\nset format xy '10^{%T}'\nset xlabel " << shell_quote(x_label)
+      << "\nset ylabel 'F(m)'\nset key top right\n";
     f << "set grid\nplot ";
     bool first = true;
     for (std::size_t i = 0; i < fits.size(); ++i) {

@@ -1,5 +1,6 @@
 // fragfit's subcommands through their library entry points, on generated tables.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -114,4 +115,55 @@ TEST_CASE("fragfit: bad inputs are errors naming the file or option", "[fit][cli
   p.files = {tmp("small.csv")};
   p.plot = tmp("plot.jpg");
   CHECK_THROWS_WITH(run_fit(p), Catch::Contains(".png or .svg"));
+}
+
+TEST_CASE("fragfit fit --particles: k = n_particles of a simulation table, floored above the debris peak",
+          "[fit][cli]") {
+  // A discrete power law k >= 1 (tau = 1.9) plus 3000 extra single particles (the simulations'
+  // debris peak); masses are deliberately unrelated to k, so only the k column can give tau.
+  GeneratorSpec g;
+  g.discrete = true;
+  g.n = 3000;
+  g.tau = 1.9;
+  g.xmin = 1;
+  g.seed = 11;
+  std::vector<double> k = generate(g);
+  k.insert(k.end(), 3000, 1.0);
+  FragmentTable t;
+  t.m0 = 1e-3;
+  t.detection_limit = 1e-6;
+  t.source = Source::simulation;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    t.sample.push_back(0);
+    t.mass.push_back(1e-6 * static_cast<double>(1 + i % 7));
+    t.mass_rel.push_back(t.mass.back() / t.m0);
+    t.n_particles.push_back(static_cast<std::int64_t>(k[i]));
+  }
+  write_table_hdf5(t, tmp("sim_k.h5"));
+  FitCommand c;
+  c.files = {tmp("sim_k.h5")};
+  c.particles = true;
+  c.options.model = ModelChoice::truncated;
+  std::vector<DatasetFit> fits;
+  run_fit(c, &fits);
+  REQUIRE(fits.size() == 1);
+  CHECK(fits[0].discrete);
+  const ModelFit* f = fits[0].chosen_fit();
+  REQUIRE(f != nullptr);
+  CHECK(f->xmin >= 2);
+  CHECK(std::abs(f->tau - 1.9) < 3 * f->tau_err + 0.02);
+  c.kmin_floor = 5;  // the scan alone picks k = 2 here: the floor must hold it at 5
+  run_fit(c, &fits);
+  REQUIRE(fits[0].chosen_fit() != nullptr);
+  CHECK(fits[0].chosen_fit()->xmin >= 5);
+  CHECK(std::abs(fits[0].chosen_fit()->tau - 1.9) < 3 * fits[0].chosen_fit()->tau_err + 0.02);
+  c.kmin_floor = 2;
+  // a table without particle counts is refused, naming it
+  g.discrete = false;
+  run_generate(g, tmp("no_k.h5"));
+  c.files = {tmp("no_k.h5")};
+  CHECK_THROWS_WITH(run_fit(c), Catch::Contains("no_k.h5") && Catch::Contains("n_particles"));
+  c.files = {tmp("sim_k.h5")};
+  c.kmin_floor = 0.5;
+  CHECK_THROWS_WITH(run_fit(c), Catch::Contains("kmin_floor"));
 }

@@ -18,9 +18,14 @@ struct FitCommand {
   std::filesystem::path csv;                 ///< CSV output (empty = none)
   std::filesystem::path plot;                ///< PNG/SVG plot (empty = none)
   bool pool = false;                         ///< also fit one tau shared by all tables
+  /// Fit the particle counts k = n_particles of simulation tables (discrete estimators)
+  /// instead of mass_rel; a table without n_particles is refused, naming it.
+  bool particles = false;
+  double kmin_floor = 2;  ///< [particles] smallest xmin the scan may pick (particles only; >= 1)
 };
-/// Reads each table (fits mass_rel; xmin never below detection_limit_rel()), fits it and
-/// returns the report printed on stdout. Throws fragkit::Error for bad files or options.
+/// Reads each table (fits mass_rel, xmin never below detection_limit_rel(); or k with
+/// xmin >= kmin_floor), fits it and returns the report printed on stdout. Throws
+/// fragkit::Error for bad files or options.
 std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* fits = nullptr);
 
 /// `fragfit compare A B ... --out DIR`.

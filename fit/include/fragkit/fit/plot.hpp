@@ -19,7 +19,8 @@ struct PlotResult {
 /// Writes <image>.dat and <image>.gp, then runs gnuplot to make `image` (.png: pngcairo,
 /// or png when cairo is missing; .svg: svg). All files go through a temporary name.
 /// Binned points F(m) per dataset and, for the chosen model, (n_tail/n) f(m) over its range.
+/// x_label names the variable on the x axis (gnuplot enhanced text).
 PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
-                              const std::filesystem::path& image);
+                              const std::filesystem::path& image, const std::string& x_label = "m / m_0");
 
 }  // namespace fragkit::fit
