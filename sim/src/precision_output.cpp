@@ -47,10 +47,12 @@ std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) :
 // for gnuplot's log axes: a missing point is NaN
 std::string pos(double v) { return std::isfinite(v) && v > 0 ? fmt::format("{:.6g}", v) : std::string("NaN"); }
 
-std::string above_list(const RunErrors& e) {
+// The names (;-separated) of the quantities of e for which keep(q) holds.
+template <class Keep>
+std::string quantity_list(const RunErrors& e, Keep keep) {
   std::string s;
   auto add = [&](const QuantityError& q, const char* name) {
-    if (!q.above_floor) return;
+    if (!keep(q)) return;
     if (!s.empty()) s += ';';
     s += name;
   };
@@ -59,6 +61,11 @@ std::string above_list(const RunErrors& e) {
   add(e.m_2nd, "m_2nd");
   add(e.tau, "tau");
   return s;
+}
+
+// Quantities whose difference exceeds the noise floor.
+std::string above_list(const RunErrors& e) {
+  return quantity_list(e, [](const QuantityError& q) { return q.above_floor; });
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text, std::vector<std::filesystem::path>& files) {
@@ -68,17 +75,7 @@ void write_text(const std::filesystem::path& path, const std::string& text, std:
 
 // Quantities whose difference exceeds the chaos probe's.
 std::string above_chaos_list(const RunErrors& e) {
-  std::string s;
-  auto add = [&](const QuantityError& q, const char* name) {
-    if (!(q.defined && std::isfinite(q.chaos) && q.error > q.chaos)) return;
-    if (!s.empty()) s += ';';
-    s += name;
-  };
-  add(e.fragments_rel, "fragments");
-  add(e.m_max, "m_max");
-  add(e.m_2nd, "m_2nd");
-  add(e.tau, "tau");
-  return s;
+  return quantity_list(e, [](const QuantityError& q) { return q.defined && std::isfinite(q.chaos) && q.error > q.chaos; });
 }
 
 const char* kRunHeader =
