@@ -55,9 +55,10 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
   const vd d2 = dia * dia;
   const vd area = std::numbers::pi * d2 / 4.0;
   const vd second_moment = std::numbers::pi * d2 * d2 / 64.0;
-  const vd axial = mat.youngs_modulus * area / l0;
-  const vd bending = mat.youngs_modulus * second_moment / l0;
-  const vd twist_k = mat.shear_modulus * 2.0 * second_moment / l0;
+  const vd inv_l0 = 1.0 / l0;
+  const vd axial = mat.youngs_modulus * area * inv_l0;
+  const vd bending = mat.youngs_modulus * second_moment * inv_l0;
+  const vd twist_k = mat.shear_modulus * 2.0 * second_moment * inv_l0;
   // beam_loads (beam.hpp), line by line
   const vd l2 = dot(r, r);
   const vd inv_l = 1.0 / vsqrt(l2);
@@ -87,7 +88,7 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
   const W3 mt = ((twist ? twist_k : zero) * sin_phi) * rh;
   m_i = m_i + mt;
   m_j = m_j - mt;
-  const vd strain = dl / l0, s2i = dot(th_i, th_i), s2j = dot(th_j, th_j);
+  const vd strain = dl * inv_l0, s2i = dot(th_i, th_i), s2j = dot(th_j, th_j);
   for (int l = 0; l < W; ++l) {
     out.fx[l] = f_j.x[l], out.fy[l] = f_j.y[l], out.fz[l] = f_j.z[l];
     out.mix[l] = m_i.x[l], out.miy[l] = m_i.y[l], out.miz[l] = m_i.z[l];
@@ -96,6 +97,26 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
     out.sin2_i[l] = s2i[l], out.cos_i[l] = ci[l];
     out.sin2_j[l] = s2j[l], out.cos_j[l] = cj[l];
   }
+}
+
+int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th, const double* theta_th_rad) {
+  constexpr int W = kBeamLanes;
+  vd strain, s2i, s2j, ci, cj, et, tt;
+  for (int l = 0; l < W; ++l) {
+    strain[l] = blk.strain[l], s2i[l] = blk.sin2_i[l], s2j[l] = blk.sin2_j[l];
+    ci[l] = blk.cos_i[l], cj[l] = blk.cos_j[l], et[l] = eps_th[l], tt[l] = theta_th_rad[l];
+  }
+  // the two cheap rejections of breaking_test (beam.hpp), same operations lane by lane
+  const vd abs_strain = strain < 0.0 ? -strain : strain;
+  const vd strain_term = strain * abs_strain / (et * et);
+  const vd theta_crit = tt * (1.0 - strain_term);
+  const vd s2max = s2i > s2j ? s2i : s2j;
+  const vd cmin = ci < cj ? ci : cj;
+  const vd lim = theta_crit * (2.0 / std::numbers::pi);
+  const auto safe = (theta_crit > std::numbers::pi) | ((theta_crit > 0.0) & (cmin > 0.0) & (s2max < lim * lim));
+  int mask = 0;
+  for (int l = 0; l < W; ++l) mask |= safe[l] == 0 ? 1 << l : 0;
+  return mask;
 }
 
 }  // namespace fragkit::sim

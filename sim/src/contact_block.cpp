@@ -29,6 +29,27 @@ inline vd gather1(const std::vector<double>& v, const std::int32_t* idx) {
 
 }  // namespace
 
+namespace {
+
+// the touching test of pair_loads, d^2 < (r_i + r_j)^2, shared by both kernels below so
+// that they flag the same lanes
+inline auto touch_test(const W3& r, const vd& rsum, vd& d2) {
+  d2 = dot(r, r);
+  return d2 < rsum * rsum;
+}
+
+}  // namespace
+
+int pair_block_touching(const ParticleState& s, const std::int32_t* i, const std::int32_t* j) {
+  const W3 r = gather3(s.x, j) - gather3(s.x, i);
+  const vd rsum = gather1(s.radius, i) + gather1(s.radius, j);
+  vd d2;
+  const auto touching = touch_test(r, rsum, d2);
+  int mask = 0;
+  for (int l = 0; l < kPairLanes; ++l) mask |= touching[l] != 0 ? 1 << l : 0;
+  return mask;
+}
+
 void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool friction, const std::int32_t* i,
                       const std::int32_t* j, PairBlock& out) {
   static_assert(kPairLanes == 4, "simd4 vectors hold 4 lanes");
@@ -36,8 +57,8 @@ void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool fricti
   const W3 r = gather3(s.x, j) - gather3(s.x, i);
   const vd ri = gather1(s.radius, i), rj = gather1(s.radius, j);
   const vd rsum = ri + rj;
-  const vd d2 = dot(r, r);
-  const auto touching = d2 < rsum * rsum;
+  vd d2;
+  const auto touching = touch_test(r, rsum, d2);
   const vd d = vsqrt(d2);
   const vd xi = touching ? rsum - d : zero;  // no NaN from the lanes that do not touch
   const W3 nrm = (1.0 / d) * r;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "fragkit/sim/beam.hpp"
@@ -141,4 +142,42 @@ TEST_CASE("Beam block: a lane's loads do not depend on the other lanes (bit for 
   CHECK(a.strain[0] == c.strain[2]);
   CHECK(a.sin2_i[0] == c.sin2_i[2]);
   CHECK(a.cos_j[0] == c.cos_j[2]);
+}
+
+TEST_CASE("Beam block: the break pre-filter keeps every beam breaking_test breaks, and rejects most intact ones",
+          "[sim][beam]") {
+  // thresholds per lane as with Weibull disorder: eps_th 0.005 ... 0.05, Theta_th 0.2 ... 200 deg
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int breaking = 0, candidates = 0, total = 0;
+  for (const double max_angle : {0.003, 0.03, 0.3, 3.0}) {
+    const Beams bs = random_beams(1001, max_angle, 11);
+    const int n = static_cast<int>(bs.b.size());
+    for (int k0 = 0; k0 < n; k0 += kBeamLanes) {
+      std::int32_t idx[kBeamLanes];
+      double et[kBeamLanes], tt[kBeamLanes];
+      for (int l = 0; l < kBeamLanes; ++l) {
+        idx[l] = k0 + l < n ? k0 + l : k0;
+        et[l] = 0.005 * std::pow(10.0, u(rng));
+        tt[l] = 0.2 * std::pow(1000.0, u(rng)) * std::numbers::pi / 180.0;
+      }
+      BeamBlock blk;
+      beam_block_loads(bs.b, idx, bs.s, blk);
+      const int mask = beam_block_break_candidates(blk, et, tt);
+      for (int l = 0; l < kBeamLanes; ++l) {
+        const bool breaks = breaking_test(blk.loads(l), et[l], tt[l]) != BreakMode::none;
+        const bool candidate = (mask >> l & 1) != 0;
+        INFO("max angle " << max_angle << " rad, beam " << idx[l]);
+        if (breaks) CHECK(candidate);  // the filter never drops a break
+        breaking += breaks;
+        candidates += candidate;
+        ++total;
+      }
+    }
+  }
+  INFO(breaking << " breaking, " << candidates << " candidates of " << total);
+  CHECK(breaking > 200);
+  CHECK(total - breaking > 1000);
+  // the filter does its job: fewer than a quarter of the beams that hold reach breaking_test
+  CHECK(candidates - breaking < (total - breaking) / 4);
 }

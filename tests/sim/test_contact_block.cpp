@@ -130,3 +130,26 @@ TEST_CASE("Contact block: a lane's loads do not depend on the other lanes (bit f
   CHECK(a.mjy[0] == b.mjy[3]);
   CHECK(a.power[0] == b.power[3]);
 }
+
+TEST_CASE("Contact block: the touching pre-filter flags exactly the lanes the full kernel flags", "[sim][contact]") {
+  const ParticleState s = random_pairs(2003, 17);
+  const ContactLaw law = law_with(1e3, 0.5);
+  int touching = 0, mismatches = 0;
+  for (int p0 = 0; p0 < 2003; p0 += kPairLanes) {
+    std::int32_t i[kPairLanes], j[kPairLanes];
+    for (int l = 0; l < kPairLanes; ++l) {
+      const int p = p0 + l < 2003 ? p0 + l : p0;
+      i[l] = 2 * p, j[l] = 2 * p + 1;
+    }
+    PairBlock blk;
+    pair_block_loads(s, law, true, i, j, blk);
+    const int mask = pair_block_touching(s, i, j);
+    for (int l = 0; l < kPairLanes; ++l) {
+      if (((mask >> l & 1) != 0) != blk.touching[l]) ++mismatches;
+      touching += blk.touching[l];
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(touching > 500);  // both kinds of lanes occur
+  CHECK(touching < 1500);
+}

@@ -44,8 +44,9 @@ inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double 
   const double d2 = d * d;
   const double area = std::numbers::pi * d2 / 4.0;
   const double second_moment = std::numbers::pi * d2 * d2 / 64.0;
-  return {mat.youngs_modulus * area / l0, mat.youngs_modulus * second_moment / l0,
-          mat.shear_modulus * 2.0 * second_moment / l0};
+  const double inv_l0 = 1.0 / l0;  // one division (the block kernel's too)
+  return {mat.youngs_modulus * area * inv_l0, mat.youngs_modulus * second_moment * inv_l0,
+          mat.shear_modulus * 2.0 * second_moment * inv_l0};
 }
 
 /// Beams in structure-of-arrays form (81 bytes a beam without healing or disorder). Columns marked (healing) are empty unless healing is on;
@@ -130,7 +131,7 @@ template <bool kEnergy>
     out.m_i += mt;
     out.m_j -= mt;
   }
-  out.strain = dl / l0;
+  out.strain = dl * (1.0 / l0);
   out.sin2_i = norm2(th_i);
   out.cos_i = ci;
   out.sin2_j = norm2(th_j);

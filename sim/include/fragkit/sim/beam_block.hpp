@@ -49,4 +49,9 @@ struct BeamBlock {
 /// a short block) at the current state, as beam_loads<false> gives them one at a time.
 void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out);
 
+/// Lanes of blk that breaking_test (beam.hpp) might break with thresholds eps_th[l],
+/// theta_th_rad[l]: bit l clear iff one of its two cheap rejections holds for lane l (the
+/// same operations on all lanes at once), so only the set bits need breaking_test.
+int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th, const double* theta_th_rad);
+
 }  // namespace fragkit::sim

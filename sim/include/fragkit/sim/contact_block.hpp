@@ -80,6 +80,11 @@ struct PairBlock {
   V3 m_j(int l) const { return {mjx[l], mjy[l], mjz[l]}; }
 };
 
+/// Which of the kPairLanes pairs (i[l], j[l]) touch: bit l set iff pair_block_loads would
+/// flag lane l touching. A cheap pre-filter (positions and radii only): in a bonded packing
+/// most listed pairs are near neighbours across a gap.
+int pair_block_touching(const ParticleState& s, const std::int32_t* i, const std::int32_t* j);
+
 /// Loads of the kPairLanes pairs (i[l], j[l]) as pair_loads gives them one at a time
 /// (repeat a pair to pad a short block).
 void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool friction, const std::int32_t* i,
