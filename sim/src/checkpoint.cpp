@@ -65,12 +65,6 @@ class ColumnReader {
     check_size(name, d.size(), want);
     return std::vector<T>(d.begin(), d.end());
   }
-  template <class T>
-  std::vector<T> ints_any(const std::string& name) const {  // length checked by the caller
-    require(name);
-    const std::vector<std::int64_t> d = r_.read_ints(path(name));
-    return std::vector<T>(d.begin(), d.end());
-  }
   std::size_t length(const std::string& name) const {
     require(name);
     return r_.dims(path(name)).empty() ? 0 : r_.dims(path(name))[0];
@@ -130,7 +124,7 @@ void Engine::save_state(H5Writer& w, const std::string& group) const {
   w.write(g + "beams/broken_step", b_.broken_step);
   w.write(g + "beams/pressed_time", b_.pressed_time);
   w.write(g + "beams/heal_count", b_.heal_count);
-  w.write(g + "healing/candidates", broken_list_);  // order matters: heal order, swap-removal
+  w.write(g + "healing/dormant", dormant_);  // broken beams heal skips until the next list build
   // neighbour list as it is, so the continued run rebuilds when the uninterrupted one does
   w.write(g + "neighbours/first", nl_.first());
   w.write(g + "neighbours/second", nl_.second());
@@ -200,12 +194,15 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   b.pressed_time = c.doubles("beams/pressed_time", nh);
   b.heal_count = c.ints<std::int32_t>("beams/heal_count", nh);
   b_ = std::move(b);
-  broken_list_ = c.ints_any<std::int32_t>("healing/candidates");
-  for (std::int32_t k : broken_list_)
-    if (k < 0 || static_cast<std::size_t>(k) >= nb)
-      throw Error::bad_file("fragsim", r.path(), "checkpoint healing candidate " + std::to_string(k) +
-                                                     " is not a beam index in [0, " + std::to_string(nb) + ")");
-  if (healing_) broken_list_.reserve(nb);
+  // healing/dormant (older checkpoints: absent, i.e. none dormant, which heals the same
+  // beams: a dormant beam is not pressed before the next list build, which marks anew)
+  const std::size_t nh_dormant = healing_ ? nb : 0;
+  dormant_ = r.has(c.path("healing/dormant")) ? c.ints<std::uint8_t>("healing/dormant", nh_dormant)
+                                               : std::vector<std::uint8_t>(nh_dormant, 0);
+  if (healing_) {
+    heals_tl_.assign(threads_, {});
+    for (auto& v : heals_tl_) v.reserve(1024);
+  }
   pair_beam_.clear();
   if (any_touching_)
     for (std::size_t k = 0; k < nb; ++k) pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |

@@ -72,7 +72,11 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
     draw_weibull_thresholds(b_, eps_th_, theta_th_, scene.breaking.weibull_shape, scene.breaking.disorder_seed);
   if (any_touching_)
     for (std::size_t k = 0; k < b_.size(); ++k) pair_beam_[pair_key(b_.i[k], b_.j[k])] = static_cast<std::int32_t>(k);
-  if (healing_) broken_list_.reserve(b_.size());
+  if (healing_) {
+    dormant_.assign(b_.size(), 0);
+    heals_tl_.resize(threads_);
+    for (auto& v : heals_tl_) v.reserve(1024);
+  }
 
   double rsum = 0.0;
   for (double r : s_.radius) rsum += r;
@@ -110,6 +114,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
 
 void Engine::refresh() {
   nl_.build(s_, threads_);
+  mark_dormant();
   last_breaks_.clear();
   compute_forces();
   remove_broken_loads();
@@ -171,33 +176,94 @@ void Engine::check_finite(bool bad) const {
 void Engine::heal() {
   last_heals_.clear();
   if (!healing_) return;
-  for (std::size_t idx = 0; idx < broken_list_.size();) {
-    const std::int32_t k = broken_list_[idx];
-    if (b_.broken_step[k] >= step_) {  // never heal in the step a beam broke
-      ++idx;
-      continue;
-    }
-    const std::int32_t i = b_.i[k], j = b_.j[k];
-    // pressed: overlapping, or (pressed_below_rest_length) closer than the last rest length
-    const double contact = pressed_below_rest_ ? b_.rest_length[k] : s_.radius[i] + s_.radius[j];
-    if (norm(s_.x[j] - s_.x[i]) < contact) {
-      b_.pressed_time[k] += dt_;
-      // Healing, paper: pressed longer than t_h -> new undeformed beam (zero force)
-      if (b_.pressed_time[k] >= healing_time_) {
-        b_.reset_undeformed(s_, mat_, k);
+  // The candidates are the broken beams, dormant ones skipped (mark_dormant: not pressed
+  // before the next neighbour-list build). Pass 1, in parallel over beam ranges (each
+  // candidate reads positions and writes only its own columns): pressed time, and the
+  // candidates that heal now, per range in beam order; pass 2: heal them in beam order.
+  const std::int64_t nb = static_cast<std::int64_t>(b_.size());
+  const int nt = nb > 4096 ? threads_ : 1;
+#pragma omp parallel num_threads(nt)
+  for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+    auto& out = heals_tl_[t];
+    out.clear();
+    for (std::int64_t k = nb * t / nt; k < nb * (t + 1) / nt; ++k) {
+      if (b_.intact[k] || dormant_[k]) continue;
+      if (b_.broken_step[k] >= step_) continue;  // never heal in the step a beam broke
+      const std::int32_t i = b_.i[k], j = b_.j[k];
+      // pressed: overlapping, or (pressed_below_rest_length) closer than the last rest length
+      const double contact = pressed_below_rest_ ? b_.rest_length[k] : s_.radius[i] + s_.radius[j];
+      if (norm(s_.x[j] - s_.x[i]) < contact) {
+        b_.pressed_time[k] += dt_;
+        // Healing, paper: pressed longer than t_h -> new undeformed beam (zero force)
+        if (b_.pressed_time[k] >= healing_time_) out.push_back(static_cast<std::int32_t>(k));
+      } else {
         b_.pressed_time[k] = 0.0;
-        ++b_.heal_count[k];
-        ++healed_;
-        last_heals_.push_back(k);
-        broken_list_[idx] = broken_list_.back();
-        broken_list_.pop_back();
-        continue;
       }
-    } else {
+    }
+  }
+  for (int t = 0; t < nt; ++t)
+    for (const std::int32_t k : heals_tl_[t]) {
+      b_.reset_undeformed(s_, mat_, k);
+      b_.pressed_time[k] = 0.0;
+      ++b_.heal_count[k];
+      ++healed_;
+      last_heals_.push_back(k);
+    }
+}
+
+void Engine::mark_dormant() {
+  if (!healing_) return;
+  // dormant: apart by more than the pressed distance + skin at this build, so (list
+  // rule: every particle within skin/2 of the mean displacement until the next build)
+  // not pressed before it; their pressed time is 0, as heal would set it now
+  const double skin = 1.001 * nl_.skin();
+  const std::int64_t nb = static_cast<std::int64_t>(b_.size());
+#pragma omp parallel for num_threads(threads_) schedule(static) if (nb > 4096)
+  for (std::int64_t k = 0; k < nb; ++k) {
+    dormant_[k] = 0;
+    if (b_.intact[k]) continue;
+    const std::int32_t i = b_.i[k], j = b_.j[k];
+    const double contact = pressed_below_rest_ ? b_.rest_length[k] : s_.radius[i] + s_.radius[j];
+    if (norm(s_.x[j] - s_.x[i]) >= contact + skin) {
+      dormant_[k] = 1;
       b_.pressed_time[k] = 0.0;
     }
-    ++idx;
   }
+}
+
+void Engine::update_neighbour_list() {
+  list_updated_ = true;
+  const std::size_t n = s_.size();
+  const int nt = threads_;
+  // neighbour-list check, both passes split over the ranges (neighbour_list.needs_rebuild)
+  bool rebuild = nl_.reference_positions().size() != n;
+  const bool surely_valid = list_surely_valid_;  // the drift's displacement box (list_valid_for_box)
+  list_surely_valid_ = false;
+  if (!rebuild && n >= 2 && !surely_valid) {
+    if (nt == 1) {
+      rebuild = nl_.needs_rebuild(s_);
+    } else {
+#pragma omp parallel num_threads(nt)
+      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+        const V3 d = nl_.displacement_sum(s_, part_[t], part_[t + 1]);
+        partial_[t * kPad + 0] = d.x;
+        partial_[t * kPad + 1] = d.y;
+        partial_[t * kPad + 2] = d.z;
+      }
+      V3 sum{};
+      for (int t = 0; t < nt; ++t) sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
+      const V3 mean = (1.0 / static_cast<double>(n)) * sum;
+#pragma omp parallel num_threads(nt)
+      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads())
+        partial_[t * kPad + 3] = nl_.moved_beyond(s_, mean, part_[t], part_[t + 1]) ? 1.0 : 0.0;
+      for (int t = 0; t < nt; ++t) rebuild = rebuild || partial_[t * kPad + 3] > 0.0;
+    }
+  }
+  if (rebuild) {
+    nl_.build(s_, threads_);
+    mark_dormant();
+  }
+  if (split_builds_ != nl_.builds()) split_pairs();
 }
 
 void Engine::discover_touching_pairs() {
@@ -218,7 +284,7 @@ void Engine::discover_touching_pairs() {
       b_.threshold_strain.push_back(eps_th_);
       b_.threshold_bending.push_back(theta_th_);
     }
-    broken_list_.push_back(static_cast<std::int32_t>(k));
+    dormant_.push_back(0);
     add_to_partition(static_cast<std::int32_t>(k));
   }
 }
@@ -268,32 +334,9 @@ void Engine::split_pairs() {
 }
 
 void Engine::compute_forces() {
-  const std::size_t n = s_.size();
   const int nt = threads_;
-  // neighbour-list check, both passes split over the ranges (neighbour_list.needs_rebuild)
-  bool rebuild = nl_.reference_positions().size() != n;
-  if (!rebuild && n >= 2) {
-    if (nt == 1) {
-      rebuild = nl_.needs_rebuild(s_);
-    } else {
-#pragma omp parallel num_threads(nt)
-      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
-        const V3 d = nl_.displacement_sum(s_, part_[t], part_[t + 1]);
-        partial_[t * kPad + 0] = d.x;
-        partial_[t * kPad + 1] = d.y;
-        partial_[t * kPad + 2] = d.z;
-      }
-      V3 sum{};
-      for (int t = 0; t < nt; ++t) sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
-      const V3 mean = (1.0 / static_cast<double>(n)) * sum;
-#pragma omp parallel num_threads(nt)
-      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads())
-        partial_[t * kPad + 3] = nl_.moved_beyond(s_, mean, part_[t], part_[t + 1]) ? 1.0 : 0.0;
-      for (int t = 0; t < nt; ++t) rebuild = rebuild || partial_[t * kPad + 3] > 0.0;
-    }
-  }
-  if (rebuild) nl_.build(s_, threads_);
-  if (split_builds_ != nl_.builds()) split_pairs();
+  if (!list_updated_) update_neighbour_list();  // the step does it before healing
+  list_updated_ = false;
   const std::int32_t* pi = nl_.first().data();
   const std::int32_t* pj = nl_.second().data();
   const double gamma_n = law_.normal_damping;
@@ -311,29 +354,42 @@ void Engine::compute_forces() {
     auto& brk = breaks_tl_[t];
     double p_diss = 0.0;  // dissipated power [W]
 
-    // beams in blocks of kBeamLanes intact ones (beam_block.hpp), loads added in list order
+    // beams in blocks of kBeamLanes intact ones (beam_block.hpp); the loads on i are summed
+    // over its run of beams (beams are ordered by i) and added once, those on j in list order
     std::int32_t idx[kBeamLanes];
     BeamBlock blk;
     int fill = 0;
+    double et[kBeamLanes], tt[kBeamLanes];
+    std::fill(et, et + kBeamLanes, eps_th_);
+    std::fill(tt, tt + kBeamLanes, theta_th_);
+    std::int32_t cur = -1;  // particle whose i-loads are being summed
+    V3 cur_f{}, cur_m{};
     auto own_block = [&] {
       for (int l = fill; l < kBeamLanes; ++l) idx[l] = idx[0];  // pad a short last block
       beam_block_loads(b_, idx, s_, blk);
+      if (disorder_)
+        for (int l = 0; l < kBeamLanes; ++l) et[l] = b_.threshold_strain[idx[l]], tt[l] = b_.threshold_bending[idx[l]];
+      const int candidates = beam_block_break_candidates(blk, et, tt) & ((1 << fill) - 1);
       for (int l = 0; l < fill; ++l) {
         const std::int32_t k = idx[l];
-        const BeamLoads L = blk.loads(l);
-        const double et = disorder_ ? b_.threshold_strain[k] : eps_th_;
-        const double tt = disorder_ ? b_.threshold_bending[k] : theta_th_;
-        const BreakMode mode = breaking_test(L, et, tt);  // paper Eq. (1)
-        // a beam that breaks still acts up to this instant (its loads are removed by
-        // remove_broken_loads after the velocity update, so a break costs no O(dt) energy
-        // error); it is marked broken after this loop, as the range owning j reads it too
-        if (mode != BreakMode::none) brk.push_back({k, mode, beam_loads<true>(b_, k, s_).energy});
+        // paper Eq. (1); a beam that breaks still acts up to this instant (its loads are
+        // removed by remove_broken_loads after the velocity update, so a break costs no
+        // O(dt) energy error); it is marked broken after this loop, as the range owning j
+        // reads it too
+        if (candidates >> l & 1) {
+          const BreakMode mode = breaking_test(blk.loads(l), et[l], tt[l]);
+          if (mode != BreakMode::none) brk.push_back({k, mode, beam_loads<true>(b_, k, s_).energy});
+        }
         const std::int32_t i = b_.i[k], j = b_.j[k];
-        F[i] -= L.f_j;
-        M[i] += L.m_i;
+        if (i != cur) {
+          if (cur >= 0) F[cur] -= cur_f, M[cur] += cur_m;
+          cur = i, cur_f = {}, cur_m = {};
+        }
+        cur_f += blk.f_j(l);
+        cur_m += blk.m_i(l);
         if (j < hi) {  // j > i >= lo
-          F[j] += L.f_j;
-          M[j] += L.m_j;
+          F[j] += blk.f_j(l);
+          M[j] += blk.m_j(l);
         }
       }
       fill = 0;
@@ -345,6 +401,7 @@ void Engine::compute_forces() {
         if (fill == kBeamLanes) own_block();
       }
     if (fill > 0) own_block();
+    if (cur >= 0) F[cur] -= cur_f, M[cur] += cur_m;
     auto cross_block = [&] {
       for (int l = fill; l < kBeamLanes; ++l) idx[l] = idx[0];
       beam_block_loads(b_, idx, s_, blk);
@@ -362,44 +419,53 @@ void Engine::compute_forces() {
     }
     if (fill > 0) cross_block();
 
-    // contact pairs in blocks of kPairLanes consecutive pairs (contact_block.hpp), loads
-    // of the touching ones added in pair order
+    // contact pairs: a cheap touching pre-filter over blocks of kPairLanes listed pairs
+    // queues the touching ones in pair order; the full kernel (contact_block.hpp) runs on
+    // kPairLanes queued pairs at a time, and their loads are added in pair order
     PairBlock pb;
-    for (std::int64_t p0 = pair_lo_[t]; p0 < pair_lo_[t + 1]; p0 += kPairLanes) {
-      const int count = static_cast<int>(std::min<std::int64_t>(kPairLanes, pair_lo_[t + 1] - p0));
-      std::int32_t bi[kPairLanes], bj[kPairLanes];
-      for (int l = 0; l < kPairLanes; ++l) {
-        const std::int64_t p = l < count ? p0 + l : p0;  // pad a short last block
-        bi[l] = pi[p], bj[l] = pj[p];
+    std::int32_t qi[2 * kPairLanes], qj[2 * kPairLanes];
+    int queued = 0;
+    auto flush = [&](int count, auto&& add) {
+      for (int l = count; l < kPairLanes; ++l) qi[l] = qi[0], qj[l] = qj[0];  // pad a short last block
+      pair_block_loads(s_, law_, friction_, qi, qj, pb);
+      for (int l = 0; l < count; ++l)
+        if (pb.touching[l]) add(qi[l], qj[l], l);
+      for (int l = count; l < queued; ++l) qi[l - count] = qi[l], qj[l - count] = qj[l];
+      queued -= count;
+    };
+    auto scan = [&](std::int64_t np, auto&& pair_at, auto&& add) {
+      for (std::int64_t p0 = 0; p0 < np; p0 += kPairLanes) {
+        const int count = static_cast<int>(std::min<std::int64_t>(kPairLanes, np - p0));
+        std::int32_t bi[kPairLanes], bj[kPairLanes];
+        for (int l = 0; l < kPairLanes; ++l) {
+          const std::int64_t p = pair_at(l < count ? p0 + l : p0);
+          bi[l] = pi[p], bj[l] = pj[p];
+        }
+        const int mask = pair_block_touching(s_, bi, bj) & ((1 << count) - 1);
+        for (int l = 0; l < kPairLanes; ++l)  // branch-free: touching is unpredictable
+          qi[queued] = bi[l], qj[queued] = bj[l], queued += mask >> l & 1;
+        if (queued >= kPairLanes) flush(kPairLanes, add);
       }
-      pair_block_loads(s_, law_, friction_, bi, bj, pb);
-      for (int l = 0; l < count; ++l) {
-        if (!pb.touching[l]) continue;
-        const std::int32_t i = bi[l], j = bj[l];
-        p_diss += pb.power[l];
-        F[i] -= pb.f_j(l);
-        M[i] += pb.m_i(l);
-        if (j < hi) {
+      if (queued > 0) flush(queued, add);
+    };
+    scan(
+        pair_lo_[t + 1] - pair_lo_[t], [&](std::int64_t q) { return pair_lo_[t] + q; },
+        [&](std::int32_t i, std::int32_t j, int l) {
+          p_diss += pb.power[l];
+          F[i] -= pb.f_j(l);
+          M[i] += pb.m_i(l);
+          if (j < hi) {  // j > i >= lo
+            F[j] += pb.f_j(l);
+            M[j] += pb.m_j(l);
+          }
+        });
+    const auto& cp = cross_pairs_[t];
+    scan(
+        static_cast<std::int64_t>(cp.size()), [&](std::int64_t q) { return static_cast<std::int64_t>(cp[q]); },
+        [&](std::int32_t, std::int32_t j, int l) {
           F[j] += pb.f_j(l);
           M[j] += pb.m_j(l);
-        }
-      }
-    }
-    const auto& cp = cross_pairs_[t];
-    for (std::size_t c0 = 0; c0 < cp.size(); c0 += kPairLanes) {
-      const int count = static_cast<int>(std::min<std::size_t>(kPairLanes, cp.size() - c0));
-      std::int32_t bi[kPairLanes], bj[kPairLanes];
-      for (int l = 0; l < kPairLanes; ++l) {
-        const std::int32_t p = cp[l < count ? c0 + l : c0];
-        bi[l] = pi[p], bj[l] = pj[p];
-      }
-      pair_block_loads(s_, law_, friction_, bi, bj, pb);
-      for (int l = 0; l < count; ++l) {
-        if (!pb.touching[l]) continue;
-        F[bj[l]] += pb.f_j(l);
-        M[bj[l]] += pb.m_j(l);
-      }
-    }
+        });
 
     double wall = 0.0;
     double touch = 0.0;
@@ -442,7 +508,7 @@ void Engine::compute_forces() {
       ++broken_;
       if (r.mode == BreakMode::stretching) ++broken_stretching_;
       broken_energy_ += r.energy;
-      if (healing_) broken_list_.push_back(r.beam);
+      if (healing_) dormant_[r.beam] = 0;  // a candidate from now on
     }
 }
 
@@ -463,7 +529,8 @@ std::size_t Engine::memory_bytes() const {
   for (const auto& v : cross_beams_) m += cap(v);
   for (const auto& v : cross_pairs_) m += cap(v);
   for (int k = 0; k < 5; ++k) m += cap(g_[k]) + cap(h_[k]);
-  m += cap(broken_list_) + nl_.memory_bytes();
+  m += cap(dormant_) + nl_.memory_bytes();
+  for (const auto& v : heals_tl_) m += cap(v);
   return m;
 }
 

@@ -2,16 +2,28 @@
 // the 6-value (5th-order) Gear predictor-corrector (dem-physics notes §3).
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fragkit/sim/engine.hpp"
+#include "simd4.hpp"
 
 namespace fragkit::sim {
 namespace {
 
 inline bool finite3(V3 a) { return std::isfinite(a.x + a.y + a.z); }
 
+constexpr double kHuge = 1e300;
+
 }  // namespace
+
+bool Engine::list_valid_for_box(double lx, double ly, double lz, double hx, double hy, double hz) const {
+  // every displacement lies in the box [l, h], and so does their mean: each particle is
+  // within the box diagonal of the mean displacement (NeighbourList::needs_rebuild)
+  const double dx = hx - lx, dy = hy - ly, dz = hz - lz;
+  const double half_skin = 0.5 * nl_.skin();
+  return dx * dx + dy * dy + dz * dz <= (1.0 - 1e-9) * half_skin * half_skin;
+}
 
 void Engine::step() {
   last_breaks_.clear();
@@ -28,14 +40,65 @@ void Engine::step_verlet() {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
   const double dt = dt_, h = 0.5 * dt_;
   ParticleState& s = s_;
-  // half kick + drift; spheres: q(t+dt) = exp(dt w) q(t) with w in the world frame
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
+  // displacements since the neighbour-list build: their bounding box (list_valid_for_box)
+  const V3* xr = nl_.reference_positions().data();
+  const bool track = nl_.reference_positions().size() == s.size() && n >= 2;
+  double lx = kHuge, ly = kHuge, lz = kHuge, hx = -kHuge, hy = -kHuge, hz = -kHuge;
+  // half kick + drift; spheres: q(t+dt) = exp(dt w) q(t) with w in the world frame. Four
+  // particles a vector (simd4.hpp), the lines of the scalar loop for the last n % 4.
+  const std::int64_t blocks = n / 4;
+#pragma omp parallel num_threads(threads_) reduction(min : lx, ly, lz) reduction(max : hx, hy, hz)
+  {
+    using namespace simd4;
+    const vd huge = {kHuge, kHuge, kHuge, kHuge};
+    W3 lo{huge, huge, huge}, hi{-huge, -huge, -huge};
+#pragma omp for schedule(static) nowait
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      const std::int64_t i = 4 * b;
+      const W3 v = load4(&s.v[i]) + (h * load4(&s.inv_mass[i])) * load4(&s.f[i]);
+      const W3 x = load4(&s.x[i]) + dt * v;
+      const W3 w = load4(&s.w[i]) + (h * load4(&s.inv_inertia[i])) * load4(&s.m[i]);
+      store4(&s.v[i], v);
+      store4(&s.x[i], x);
+      store4(&s.w[i], w);
+      W3 phi = dt * w;
+      const vd a2 = dot(phi, phi);
+      vd c, sn;
+      rotation_series(a2, c, sn);
+      for (int l = 0; l < 4; ++l)  // quat_from_rotation_vector's large-angle branch
+        if (!(a2[l] < kSmallRotation2)) {
+          const Quat e = quat_from_rotation_vector(V3{phi.x[l], phi.y[l], phi.z[l]});
+          c[l] = e.w, sn[l] = 1.0;
+          phi.x[l] = e.x, phi.y[l] = e.y, phi.z[l] = e.z;
+        }
+      const WQ e{c, sn * phi.x, sn * phi.y, sn * phi.z};
+      const WQ q = mul(e, load4(&s.q[i]));
+      const vd inv = 1.0 / vsqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);  // normalized
+      store4(&s.q[i], WQ{q.w * inv, q.x * inv, q.y * inv, q.z * inv});
+      if (track) {
+        const W3 d = x - load4(&xr[i]);
+        lo = {d.x < lo.x ? d.x : lo.x, d.y < lo.y ? d.y : lo.y, d.z < lo.z ? d.z : lo.z};  // std::min
+        hi = {hi.x < d.x ? d.x : hi.x, hi.y < d.y ? d.y : hi.y, hi.z < d.z ? d.z : hi.z};  // std::max
+      }
+    }
+    for (int l = 0; l < 4; ++l) {
+      lx = std::min(lx, lo.x[l]), ly = std::min(ly, lo.y[l]), lz = std::min(lz, lo.z[l]);
+      hx = std::max(hx, hi.x[l]), hy = std::max(hy, hi.y[l]), hz = std::max(hz, hi.z[l]);
+    }
+  }
+  for (std::int64_t i = 4 * blocks; i < n; ++i) {
     s.v[i] += (h * s.inv_mass[i]) * s.f[i];
     s.x[i] += dt * s.v[i];
     s.w[i] += (h * s.inv_inertia[i]) * s.m[i];
     s.q[i] = normalized(mul(quat_from_rotation_vector(dt * s.w[i]), s.q[i]));
+    if (track) {
+      const V3 d = s.x[i] - xr[i];
+      lx = std::min(lx, d.x), ly = std::min(ly, d.y), lz = std::min(lz, d.z);
+      hx = std::max(hx, d.x), hy = std::max(hy, d.y), hz = std::max(hz, d.z);
+    }
   }
+  list_surely_valid_ = track && list_valid_for_box(lx, ly, lz, hx, hy, hz);
+  update_neighbour_list();  // before healing: it decides which candidates heal checks
   heal();
   compute_forces();
   if (any_touching_) discover_touching_pairs();
@@ -79,11 +142,20 @@ void Engine::step_gear() {
   // (change of dt v)/dt, with no round trip through dt v)
   V3 *g2 = g_[1].data(), *g3 = g_[2].data(), *g4 = g_[3].data(), *g5 = g_[4].data();
   V3 *h2 = h_[1].data(), *h3 = h_[2].data(), *h4 = h_[3].data(), *h5 = h_[4].data();
+  const V3* xr = nl_.reference_positions().data();
+  const bool track = nl_.reference_positions().size() == s.size() && n >= 2;
+  double lx = kHuge, ly = kHuge, lz = kHuge, hx = -kHuge, hy = -kHuge, hz = -kHuge;
   // predictor: Taylor (Pascal triangle) on the scaled derivatives; rotation as the
   // increment of the rotation vector, composed onto q
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : lx, ly, lz) \
+    reduction(max : hx, hy, hz)
   for (std::int64_t i = 0; i < n; ++i) {
     s.x[i] += dt_ * s.v[i] + g2[i] + g3[i] + g4[i] + g5[i];
+    if (track) {
+      const V3 d = s.x[i] - xr[i];
+      lx = std::min(lx, d.x), ly = std::min(ly, d.y), lz = std::min(lz, d.z);
+      hx = std::max(hx, d.x), hy = std::max(hy, d.y), hz = std::max(hz, d.z);
+    }
     s.v[i] += inv_dt * (2.0 * g2[i] + 3.0 * g3[i] + 4.0 * g4[i] + 5.0 * g5[i]);
     g2[i] += 3.0 * g3[i] + 6.0 * g4[i] + 10.0 * g5[i];
     g3[i] += 4.0 * g4[i] + 10.0 * g5[i];
@@ -95,6 +167,8 @@ void Engine::step_gear() {
     h3[i] += 4.0 * h4[i] + 10.0 * h5[i];
     h4[i] += 5.0 * h5[i];
   }
+  list_surely_valid_ = track && list_valid_for_box(lx, ly, lz, hx, hy, hz);
+  update_neighbour_list();  // before healing: it decides which candidates heal checks
   heal();
   compute_forces();
   if (any_touching_) discover_touching_pairs();

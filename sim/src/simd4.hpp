@@ -74,4 +74,42 @@ inline __m256d load_row(const V3& v) {
 }
 #endif
 
+/// The four consecutive rows p[0..3] as lane vectors, and back.
+inline W3 load4(const V3* p) {
+  W3 out;
+#if defined(__AVX__)
+  vd unused;
+  transpose(load_row(p[0]), load_row(p[1]), load_row(p[2]), load_row(p[3]), out.x, out.y, out.z, unused);
+#else
+  for (int l = 0; l < 4; ++l) out.x[l] = p[l].x, out.y[l] = p[l].y, out.z[l] = p[l].z;
+#endif
+  return out;
+}
+inline void store4(V3* p, const W3& a) {
+  for (int l = 0; l < 4; ++l) p[l] = {a.x[l], a.y[l], a.z[l]};
+}
+inline WQ load4(const Quat* q) {
+  WQ out;
+#if defined(__AVX__)
+  transpose(_mm256_loadu_pd(&q[0].w), _mm256_loadu_pd(&q[1].w), _mm256_loadu_pd(&q[2].w), _mm256_loadu_pd(&q[3].w),
+            out.w, out.x, out.y, out.z);
+#else
+  for (int l = 0; l < 4; ++l) out.w[l] = q[l].w, out.x[l] = q[l].x, out.y[l] = q[l].y, out.z[l] = q[l].z;
+#endif
+  return out;
+}
+inline void store4(Quat* q, const WQ& a) {
+#if defined(__AVX__)
+  vd r0, r1, r2, r3;
+  transpose(a.w, a.x, a.y, a.z, r0, r1, r2, r3);
+  _mm256_storeu_pd(&q[0].w, r0);
+  _mm256_storeu_pd(&q[1].w, r1);
+  _mm256_storeu_pd(&q[2].w, r2);
+  _mm256_storeu_pd(&q[3].w, r3);
+#else
+  for (int l = 0; l < 4; ++l) q[l] = {a.w[l], a.x[l], a.y[l], a.z[l]};
+#endif
+}
+inline vd load4(const double* p) { return vd{p[0], p[1], p[2], p[3]}; }
+
 }  // namespace fragkit::sim::simd4

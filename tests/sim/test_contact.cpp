@@ -123,3 +123,36 @@ TEST_CASE("Contact: Coulomb friction opposes sliding, is capped by mu F_n and on
     if (mu > 0) CHECK(ft > 0);
   }
 }
+
+TEST_CASE("Contact: through an impact the engine rebuilds its list exactly when needs_rebuild says so",
+          "[sim][contact]") {
+  // a shadow list with the engine's skin (0.2 x mean radius) built whenever the engine
+  // built: the engine's skipping of the exact check (drift displacement box) must not
+  // change a single decision
+  Scene sc;
+  sc.integration.threads = GENERATE(1, 2);
+  Packing p = fragkit::sim::test::lattice_ball(8 * 2.2e-4, 2.2e-4, 1.1e-4, 0.03, 5, 4.05 * 2.2e-4 + 1.1e-4);
+  Engine e(sc, p);
+  for (auto& v : e.mutable_state().v) v = {0, 0, -150.0};
+  e.refresh();
+  double rsum = 0.0;
+  for (double r : e.state().radius) rsum += r;
+  NeighbourList shadow(0.2 * rsum / static_cast<double>(e.state().size()));
+  shadow.build(e.state());
+  std::int64_t builds = e.neighbour_builds(), rebuilds = 0;
+  int wrong = 0;
+  for (int k = 0; k < 1500; ++k) {
+    e.step();
+    const bool needed = shadow.needs_rebuild(e.state());
+    const bool built = e.neighbour_builds() != builds;
+    wrong += needed != built;
+    if (built) {
+      shadow.build(e.state());
+      ++rebuilds;
+    }
+    builds = e.neighbour_builds();
+  }
+  INFO("rebuilds " << rebuilds << ", broken " << e.broken());
+  CHECK(rebuilds >= 5);
+  CHECK(wrong == 0);
+}

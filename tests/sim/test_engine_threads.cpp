@@ -85,3 +85,34 @@ TEST_CASE("Engine: a fixed thread count gives bit-identical runs", "[sim][engine
   }
   CHECK(same);
 }
+
+TEST_CASE("Engine: healing over thousands of candidates (the parallel pass) heals as on 1 thread", "[sim][engine]") {
+  // bending & healing with a tiny Theta_th: spinning particles break most beams, and the
+  // pressed ones heal at once (t_h = 0); more than 4096 beams, so heal runs in parallel
+  auto make = [](int threads) {
+    Scene sc;
+    sc.integration.threads = threads;
+    sc.breaking.threshold_bending_deg = 0.05;
+    sc.healing.healing_time = 0.0;
+    Engine e(sc, lattice_ball(16 * kA, kA, 0.5 * kA, 0.03, 3, 0.5 * kA + 8.05 * kA));
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (auto& w : e.mutable_state().w) w = {2e4 * g(rng), 2e4 * g(rng), 2e4 * g(rng)};
+    e.refresh();
+    return e;
+  };
+  Engine one = make(1), two = make(2);
+  std::int64_t heals_seen = 0;
+  for (int k = 0; k < 200; ++k) {
+    one.step();
+    two.step();
+    heals_seen += static_cast<std::int64_t>(one.last_heals().size());
+  }
+  INFO("beams " << one.beams().size() << ", broken " << one.broken() << ", healed " << one.healed());
+  REQUIRE(one.beams().size() > 4096);  // heal's parallel cut
+  REQUIRE(one.broken() - one.healed() > 4096);
+  REQUIRE(heals_seen > 1000);
+  CHECK(two.broken() == one.broken());
+  CHECK(two.healed() == one.healed());
+  CHECK(max_diff(one.state().x, two.state().x) <= 1e-9 * kA);
+}

@@ -144,3 +144,34 @@ TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap o
     }
   }
 }
+
+TEST_CASE("Healing: t_h = 0 through an impact, no broken pair is left pressed after a step (none skipped)",
+          "[sim][healing]") {
+  // heal checks only the candidates that can be pressed before the next neighbour-list
+  // build; with t_h = 0 every candidate pressed at the end of a step (positions do not
+  // change after healing) must have healed, unless it broke in that step
+  const double a = 2.2e-4;
+  Scene sc;
+  sc.integration.threads = GENERATE(1, 2);
+  sc.breaking.threshold_bending_deg = 1.0;
+  sc.healing.healing_time = 0.0;
+  Engine e(sc, fragkit::sim::test::lattice_ball(10 * a, a, 0.5 * a, 0.03, 9, 5.05 * a + 0.5 * a));
+  for (auto& v : e.mutable_state().v) v = {0, 0, -250.0};
+  e.refresh();
+  long missed = 0, checks = 0;
+  for (int k = 0; k < 2500; ++k) {
+    e.step();
+    const BeamSet& b = e.beams();
+    const ParticleState& s = e.state();
+    for (std::size_t q = 0; q < b.size(); ++q) {
+      if (b.intact[q] || b.broken_step[q] == e.step_count()) continue;
+      ++checks;
+      if (norm(s.x[b.j[q]] - s.x[b.i[q]]) < s.radius[b.i[q]] + s.radius[b.j[q]]) ++missed;
+    }
+  }
+  INFO("broken " << e.broken() << ", healed " << e.healed() << ", builds " << e.neighbour_builds() << ", checks "
+                 << checks);
+  REQUIRE(e.healed() > 100);
+  REQUIRE(e.broken() - e.healed() > 100);  // candidates left apart: dormant ones exist
+  CHECK(missed == 0);
+}

@@ -106,7 +106,7 @@ class Engine {
   void compute_forces();
 
   /// Writes the complete dynamic state under `group` (checkpoint.hpp): step, time, dt,
-  /// particles (x, v, q, w, f, m), Gear history, every beam column, healing candidates,
+  /// particles (x, v, q, w, f, m), Gear history, every beam column, dormant healing candidates,
   /// neighbour list, energy and break counters, thread count.
   void save_state(H5Writer& w, const std::string& group) const;
   /// Restores what save_state wrote onto an engine of the same scene and radii; throws
@@ -116,6 +116,15 @@ class Engine {
 
  private:
   void heal();
+  /// Neighbour-list check and rebuild (once a step: the step calls it before healing,
+  /// compute_forces otherwise).
+  void update_neighbour_list();
+  /// After a neighbour-list build: marks the broken beams that cannot be pressed before
+  /// the next build dormant, so heal skips them.
+  void mark_dormant();
+  /// True when displacements since the neighbour-list build within the box [l, h] [m]
+  /// cannot have made the list stale (then compute_forces skips its exact check).
+  bool list_valid_for_box(double lx, double ly, double lz, double hx, double hy, double hz) const;
   void remove_broken_loads();
   void discover_touching_pairs();
   void step_verlet();
@@ -158,12 +167,15 @@ class Engine {
   std::vector<std::vector<std::int32_t>> cross_beams_;  // per range: beams with only j in it
   std::vector<std::int64_t> pair_lo_;                   // per range: first pair with i in it
   std::vector<std::vector<std::int32_t>> cross_pairs_;  // per range: pairs with only j in it
+  bool list_updated_ = false;                            // update_neighbour_list ran this step
+  bool list_surely_valid_ = false;                      // set by the drift, used once by compute_forces
   std::int64_t split_builds_ = -1;                      // neighbour build the split is for
   std::vector<std::vector<BreakRecord>> breaks_tl_;      // per thread
   mutable std::vector<double> partial_;                  // per thread sums, padded
   std::vector<BreakRecord> last_breaks_;
   std::vector<std::int32_t> last_heals_;
-  std::vector<std::int32_t> broken_list_;                // healing candidates
+  std::vector<std::uint8_t> dormant_;                    // per beam: broken, not pressed before the next build (healing)
+  std::vector<std::vector<std::int32_t>> heals_tl_;      // per thread: beams healing this step (heal)
   std::unordered_map<std::uint64_t, std::int32_t> pair_beam_;  // any_touching_pair only
   // Gear scaled derivatives k = 2..5 in [k - 1] (translation, rotation); [0] stays empty:
   // the first, dt v and dt w, is carried by v and w (48 bytes a particle less)

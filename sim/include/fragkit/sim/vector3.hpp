@@ -54,14 +54,22 @@ inline Quat normalized(Quat q) {
   const double s = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   return {q.w * s, q.x * s, q.y * s, q.z * s};
 }
+/// |phi|^2 [rad^2] below which quat_from_rotation_vector uses its series.
+inline constexpr double kSmallRotation2 = 2.5e-3;
+/// cos(a/2) and sin(a/2)/a from a^2 by their Taylor series to a^6, in Horner form with
+/// multiplications only; a template so that 4-lane vectors (the drift) run the same lines.
+template <class T>
+inline void rotation_series(const T& a2, T& c, T& s) {
+  c = 1.0 + a2 * (-1.0 / 8.0 + a2 * (1.0 / 384.0 - a2 * (1.0 / 46080.0)));
+  s = 0.5 + a2 * (-1.0 / 48.0 + a2 * (1.0 / 3840.0 - a2 * (1.0 / 645120.0)));
+}
 /// Rotation by the rotation vector phi [rad] (axis phi/|phi|, angle |phi|). Uses a Taylor
 /// series for small angles (error < 1e-16 for |phi| < 0.05) to avoid sin/cos in the step.
 inline Quat quat_from_rotation_vector(V3 phi) {
   const double a2 = norm2(phi);
   double c, s;  // cos(a/2), sin(a/2)/a
-  if (a2 < 2.5e-3) {
-    c = 1.0 - a2 / 8.0 + a2 * a2 / 384.0 - a2 * a2 * a2 / 46080.0;
-    s = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0 - a2 * a2 * a2 / 645120.0;
+  if (a2 < kSmallRotation2) {
+    rotation_series(a2, c, s);
   } else {
     const double a = std::sqrt(a2);
     c = std::cos(0.5 * a);
