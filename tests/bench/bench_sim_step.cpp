@@ -4,7 +4,7 @@
 // packing), at rest with small random velocities so contacts and the neighbour list do
 // real work. On a shared machine compare CPU time as well as real time.
 //
-// Separate mode, run once (minutes): bench_sim_step --full-impact [N] [threads] packs the
+// Separate mode, run once (minutes): bench_sim_step --full-impact [N] [threads] [max_time] packs the
 // default scene's sample with sample.target_particles = N (default 24 000) and runs one
 // default impact to its stop rule; prints the packing time, the run's wall time, steps,
 // particle-steps/s, fragments and energy error.
@@ -114,6 +114,7 @@ int full_impact(int argc, char** argv) {
   Scene sc = default_scene();
   sc.sample.target_particles = argc > 2 ? std::atoll(argv[2]) : 24000;
   sc.integration.threads = argc > 3 ? std::atoi(argv[3]) : 0;
+  if (argc > 4) sc.integration.max_time = std::atof(argv[4]);  // shorter runs for A/B timing [s]
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   PackReport pack;
