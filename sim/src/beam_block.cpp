@@ -11,7 +11,8 @@ namespace fragkit::sim {
 
 using namespace simd4;
 
-void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out) {
+void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out,
+                      bool with_energy) {
   constexpr int W = kBeamLanes;
   // gather: bond vector, end orientations, rest frames, radii, rest length
   W3 r;
@@ -89,6 +90,12 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
   m_i = m_i + mt;
   m_j = m_j - mt;
   const vd strain = dl * inv_l0, s2i = dot(th_i, th_i), s2j = dot(th_j, th_j);
+  vd energy = zero;
+  if (with_energy) {  // beam_loads<true>
+    const vd cos_phi = twist ? (dot(ai, aj) - alpha * beta) * inv_npp : one;
+    energy = 0.5 * axial * dl * dl + bending * (2.0 * s2i + 2.0 * s2j + 2.0 * dot(th_i, th_j)) +
+             twist_k * (1.0 - cos_phi);
+  }
   for (int l = 0; l < W; ++l) {
     out.fx[l] = f_j.x[l], out.fy[l] = f_j.y[l], out.fz[l] = f_j.z[l];
     out.mix[l] = m_i.x[l], out.miy[l] = m_i.y[l], out.miz[l] = m_i.z[l];
@@ -96,6 +103,7 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
     out.strain[l] = strain[l];
     out.sin2_i[l] = s2i[l], out.cos_i[l] = ci[l];
     out.sin2_j[l] = s2j[l], out.cos_j[l] = cj[l];
+    out.energy[l] = energy[l];
   }
 }
 

@@ -394,10 +394,11 @@ void Engine::compute_forces() {
       }
       fill = 0;
     };
+    // branch-free on intact (broken beams are scattered through the list)
     for (const BeamRun& run : own_beams_[t])
       for (std::int32_t k = run.first; k < run.first + run.count; ++k) {
-        if (!b_.intact[k]) continue;
-        idx[fill++] = k;
+        idx[fill] = k;
+        fill += b_.intact[k] != 0;
         if (fill == kBeamLanes) own_block();
       }
     if (fill > 0) own_block();
@@ -413,8 +414,8 @@ void Engine::compute_forces() {
       fill = 0;
     };
     for (const std::int32_t k : cross_beams_[t]) {
-      if (!b_.intact[k]) continue;
-      idx[fill++] = k;
+      idx[fill] = k;
+      fill += b_.intact[k] != 0;
       if (fill == kBeamLanes) cross_block();
     }
     if (fill > 0) cross_block();
@@ -541,6 +542,7 @@ Energies Engine::energies() const {
   const std::int32_t* pi = nl_.first().data();
   const std::int32_t* pj = nl_.second().data();
   std::vector<double>& part = partial_;
+  for (int t = 0; t < threads_; ++t) std::fill_n(&part[t * kPad + 3], 4, 0.0);  // if fewer threads run
 #pragma omp parallel num_threads(threads_)
   {
     const int t = omp_get_thread_num();
@@ -552,9 +554,24 @@ Energies Engine::energies() const {
       const double xi = s_.radius[i] - s_.x[i].z;
       if (xi > 0.0) ec += hertz_energy(law_.e_star_wall, s_.radius[i], xi);
     }
-#pragma omp for schedule(static) nowait
-    for (std::int64_t k = 0; k < nb; ++k)
-      if (b_.intact[k]) eb += beam_loads<true>(b_, k, s_).energy;
+    {  // intact beams of this thread's range, kBeamLanes a block (beam_block.hpp), in order
+      const int nt = omp_get_num_threads();
+      std::int32_t idx[kBeamLanes];
+      BeamBlock blk;
+      int fill = 0;
+      auto block = [&] {
+        for (int l = fill; l < kBeamLanes; ++l) idx[l] = idx[0];
+        beam_block_loads(b_, idx, s_, blk, true);
+        for (int l = 0; l < fill; ++l) eb += blk.energy[l];
+        fill = 0;
+      };
+      for (std::int64_t k = nb * t / nt; k < nb * (t + 1) / nt; ++k) {
+        idx[fill] = static_cast<std::int32_t>(k);
+        fill += b_.intact[k] != 0;
+        if (fill == kBeamLanes) block();
+      }
+      if (fill > 0) block();
+    }
 #pragma omp for schedule(static) nowait
     for (std::int64_t p = 0; p < np; ++p) {
       const std::int32_t i = pi[p], j = pj[p];

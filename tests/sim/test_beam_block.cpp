@@ -181,3 +181,37 @@ TEST_CASE("Beam block: the break pre-filter keeps every beam breaking_test break
   // the filter does its job: fewer than a quarter of the beams that hold reach breaking_test
   CHECK(candidates - breaking < (total - breaking) / 4);
 }
+
+TEST_CASE("Beam block: the elastic energy equals beam_loads<true> to rounding, and is 0 unless asked for",
+          "[sim][beam]") {
+  for (const double max_angle : {0.0, 0.01, 1.0}) {
+    const Beams bs = random_beams(203, max_angle, 21);
+    const int n = static_cast<int>(bs.b.size());
+    double worst = 0.0;
+    for (int k0 = 0; k0 < n; k0 += kBeamLanes) {
+      std::int32_t idx[kBeamLanes];
+      for (int l = 0; l < kBeamLanes; ++l) idx[l] = k0 + l < n ? k0 + l : k0;
+      BeamBlock with, without;
+      beam_block_loads(bs.b, idx, bs.s, with, true);
+      beam_block_loads(bs.b, idx, bs.s, without);
+      for (int l = 0; l < kBeamLanes; ++l) {
+        const double ref = beam_loads<true>(bs.b, idx[l], bs.s).energy;
+        REQUIRE(ref > 0.0);
+        // floor: the rounding of the terms' inputs, dl = l - l0 and 1 - cos phi cancel (a
+        // few ulp of l0 and of 1, times EA dl and GJ/l0 [J])
+        const std::int32_t i = bs.b.i[idx[l]], j = bs.b.j[idx[l]];
+        const double l0 = bs.b.rest_length[idx[l]];
+        const BeamStiffness st = beam_stiffness(bs.b.material, bs.s.radius[i], bs.s.radius[j], l0);
+        const double dl = norm(bs.s.x[j] - bs.s.x[i]) - l0;
+        const double floor = 1e3 * 1.1e-16 * (st.axial * l0 * std::abs(dl) + st.twist + st.bending);
+        worst = std::max(worst, std::abs(with.energy[l] - ref) / (ref + floor));
+        CHECK(without.energy[l] == 0.0);
+      }
+    }
+    // 1e-11: the bending angles are cross products of nearly parallel unit vectors
+    // (|theta| ~ 1e-3 here), so U ~ theta^2 carries ~1e-16/|theta| relative rounding per
+    // operation (measured worst: 3e-12 at 0.01 rad)
+    INFO("max angle " << max_angle << " rad, worst relative difference " << std::scientific << worst);
+    CHECK(worst < 1e-11);
+  }
+}

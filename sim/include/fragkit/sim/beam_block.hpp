@@ -25,11 +25,12 @@ struct BeamBlock {
   double strain[kBeamLanes];                 ///< (l - l0)/l0 [1]
   double sin2_i[kBeamLanes], cos_i[kBeamLanes];  ///< bending angle Theta_i: sin^2, cos [1]
   double sin2_j[kBeamLanes], cos_j[kBeamLanes];  ///< bending angle Theta_j: sin^2, cos [1]
+  double energy[kBeamLanes];                 ///< elastic energy U [J] (only when asked for)
 
   V3 f_j(int l) const { return {fx[l], fy[l], fz[l]}; }
   V3 m_i(int l) const { return {mix[l], miy[l], miz[l]}; }
   V3 m_j(int l) const { return {mjx[l], mjy[l], mjz[l]}; }
-  /// Lane l as BeamLoads (energy 0), e.g. for breaking_test.
+  /// Lane l as BeamLoads, e.g. for breaking_test.
   BeamLoads loads(int l) const {
     BeamLoads L;
     L.f_j = f_j(l);
@@ -40,14 +41,16 @@ struct BeamBlock {
     L.cos_i = cos_i[l];
     L.sin2_j = sin2_j[l];
     L.cos_j = cos_j[l];
-    L.energy = 0.0;
+    L.energy = energy[l];
     return L;
   }
 };
 
 /// Loads of the kBeamLanes beams k[0..kBeamLanes) (indices into b; repeat an index to pad
-/// a short block) at the current state, as beam_loads<false> gives them one at a time.
-void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out);
+/// a short block) at the current state, as beam_loads<with_energy> gives them one at a
+/// time (energy 0 unless with_energy).
+void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out,
+                      bool with_energy = false);
 
 /// Lanes of blk that breaking_test (beam.hpp) might break with thresholds eps_th[l],
 /// theta_th_rad[l]: bit l clear iff one of its two cheap rejections holds for lane l (the
