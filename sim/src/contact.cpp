@@ -106,31 +106,41 @@ void NeighbourList::build(const ParticleState& s, int threads) {
     search(0, n, to_list);
     return;
   }
-  // ranges 1.. into their own buffers, appended after range 0's pairs: the serial order
+  // every range into its own buffer (j of each pair, preceded by -(i + 1) where i
+  // changes: ~4 bytes a pair), then copied into place in parallel: the serial order
   range_pairs_.resize(static_cast<std::size_t>(nt));
+  range_count_.assign(static_cast<std::size_t>(nt) + 1, 0);
 #pragma omp parallel num_threads(nt)
-  for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
-    const std::size_t first = n * t / nt, last = n * (t + 1) / nt;
-    if (t == 0) {
-      search(first, last, to_list);
-    } else {
-      // j of each pair, preceded by -(i + 1) where i changes: ~4 bytes a pair
+  {
+    for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+      const std::size_t first = n * t / nt, last = n * (t + 1) / nt;
       auto& buf = range_pairs_[t];
       buf.clear();
       std::int32_t current = -1;
-      search(first, last, [&buf, &current](std::int32_t i, std::int32_t j) {
+      std::size_t count = 0;
+      search(first, last, [&buf, &current, &count](std::int32_t i, std::int32_t j) {
         if (i != current) buf.push_back(-(i + 1)), current = i;
         buf.push_back(j);
+        ++count;
       });
+      range_count_[t + 1] = count;
     }
-  }
-  for (int t = 1; t < nt; ++t) {
-    std::int32_t i = 0;
-    for (const std::int32_t v : range_pairs_[t])
-      if (v < 0)
-        i = -v - 1;
-      else
-        to_list(i, v);
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int t = 0; t < nt; ++t) range_count_[t + 1] += range_count_[t];
+      pi_.resize(range_count_[nt]);
+      pj_.resize(range_count_[nt]);
+    }
+    for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
+      std::size_t p = range_count_[t];
+      std::int32_t i = 0;
+      for (const std::int32_t v : range_pairs_[t])
+        if (v < 0)
+          i = -v - 1;
+        else
+          pi_[p] = i, pj_[p] = v, ++p;
+    }
   }
 }
 

@@ -309,6 +309,7 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   sum.broken = e.broken();
   sum.broken_stretching = e.broken_stretching();
   sum.healed = e.healed();
+  sum.neighbour_builds = e.neighbour_builds();
   sum.particle_steps_per_second = sum.wall_time > 0 ? n * static_cast<double>(steps) / sum.wall_time : 0.0;
 
   std::vector<std::int64_t> frag;

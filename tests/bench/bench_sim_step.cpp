@@ -126,11 +126,12 @@ int full_impact(int argc, char** argv) {
       "full default impact: N = %lld particles, %lld beams, threads %d, %s\n"
       "  packing %.1f s (box %zu spheres, bonding %.1f s)\n"
       "  run %.1f s wall: %lld steps of %.3g s (%.3g s simulated, stop: %s), %.3g particle-steps/s\n"
-      "  %lld beams broken, %zu fragments, energy error %.2e\n",
+      "  %lld beams broken, %lld healed, %lld neighbour-list builds, %zu fragments, energy error %.2e\n",
       static_cast<long long>(m.particles), static_cast<long long>(m.beams_initial), m.threads,
       m.integrator.c_str(), pack_s, pack.box_particles, pack.bond_seconds, m.wall_time,
       static_cast<long long>(m.steps), m.time_step, m.simulated_time, to_string(m.stop_reason),
-      m.particle_steps_per_second, static_cast<long long>(m.broken), r.fragments.mass.size(), m.energy_error);
+      m.particle_steps_per_second, static_cast<long long>(m.broken), static_cast<long long>(m.healed),
+      static_cast<long long>(m.neighbour_builds), r.fragments.mass.size(), m.energy_error);
   return 0;
 }
 

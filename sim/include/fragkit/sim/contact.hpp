@@ -101,7 +101,8 @@ class NeighbourList {
   std::vector<std::int32_t> pi_, pj_;
   std::vector<V3> x_ref_;
   std::vector<std::int32_t> cell_of_, cell_start_, sorted_;
-  std::vector<std::vector<std::int32_t>> range_pairs_;  // parallel build: pairs of ranges 1.. (contact.cpp)
+  std::vector<std::vector<std::int32_t>> range_pairs_;  // parallel build: pairs of each range (contact.cpp)
+  std::vector<std::size_t> range_count_;                // parallel build: first pair of each range
   std::int64_t builds_ = 0;
 };
 

@@ -91,6 +91,7 @@ struct RunSummary {
   std::int64_t broken = 0;              ///< beams broken
   std::int64_t broken_stretching = 0;   ///< of which by the strain term
   std::int64_t healed = 0;              ///< beams inserted by healing
+  std::int64_t neighbour_builds = 0;    ///< contact neighbour-list builds (engine life, checkpoints included)
   std::int64_t particles = 0;           ///< N
   double particle_steps_per_second = 0.0;  ///< N * steps / wall_time
   int threads = 1;                      ///< OpenMP threads used
