@@ -102,9 +102,26 @@ void Engine::step_verlet() {
   heal();
   compute_forces();
   if (any_touching_) discover_touching_pairs();
+  // second half kick, 4 particles a vector, and the finiteness check (as finite3)
   bool bad = false;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(|| : bad)
-  for (std::int64_t i = 0; i < n; ++i) {
+#pragma omp parallel num_threads(threads_) reduction(|| : bad)
+  {
+    using namespace simd4;
+    vd nonfinite = {0.0, 0.0, 0.0, 0.0};  // NaN in a lane that met a NaN or an infinity
+#pragma omp for schedule(static) nowait
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      const std::int64_t i = 4 * b;
+      const W3 v = load4(&s.v[i]) + (h * load4(&s.inv_mass[i])) * load4(&s.f[i]);
+      const W3 w = load4(&s.w[i]) + (h * load4(&s.inv_inertia[i])) * load4(&s.m[i]);
+      store4(&s.v[i], v);
+      store4(&s.w[i], w);
+      const W3 x = load4(&s.x[i]);
+      const vd sx = x.x + x.y + x.z, sv = v.x + v.y + v.z, sw = w.x + w.y + w.z;
+      nonfinite += (sx - sx) + (sv - sv) + (sw - sw);  // 0 unless a sum is not finite
+    }
+    for (int l = 0; l < 4; ++l) bad = bad || nonfinite[l] != 0.0;
+  }
+  for (std::int64_t i = 4 * blocks; i < n; ++i) {
     s.v[i] += (h * s.inv_mass[i]) * s.f[i];
     s.w[i] += (h * s.inv_inertia[i]) * s.m[i];
     bad = bad || !finite3(s.x[i]) || !finite3(s.v[i]) || !finite3(s.w[i]);
