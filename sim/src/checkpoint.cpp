@@ -130,6 +130,7 @@ void Engine::save_state(H5Writer& w, const std::string& group) const {
   w.write(g + "neighbours/second", nl_.second());
   vec("neighbours/reference_positions", nl_.reference_positions());
   integer("neighbours/builds", nl_.builds());
+  w.write(g + "thread_ranges", part_);  // the force loop's particle ranges (Engine::rebalance)
 }
 
 void Engine::load_state(const H5Reader& r, const std::string& group) {
@@ -218,6 +219,16 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   nl_.restore(std::move(pi), std::move(pj), c.vectors("neighbours/reference_positions", n),
               c.integer("neighbours/builds"));
   build_partition();  // this thread count, these beams; pairs are split at the next evaluation
+  // the saved ranges when the thread count is the same (older checkpoints: the equal split
+  // until the next neighbour-list build rebalances)
+  if (r.has(c.path("thread_ranges")) && c.length("thread_ranges") == part_.size()) {
+    const std::vector<std::int32_t> ranges = c.ints<std::int32_t>("thread_ranges", part_.size());
+    bool ok = ranges.front() == 0 && ranges.back() == static_cast<std::int32_t>(n);
+    for (std::size_t t = 1; t < ranges.size(); ++t) ok = ok && ranges[t - 1] <= ranges[t];
+    if (!ok) throw Error::bad_file("fragsim", r.path(), "checkpoint thread_ranges is not ascending from 0 to " + std::to_string(n));
+    part_ = ranges;
+    assign_ranges();
+  }
   last_breaks_.clear();
   last_heals_.clear();
 }

@@ -114,6 +114,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
 
 void Engine::refresh() {
   nl_.build(s_, threads_);
+  rebalance();
   mark_dormant();
   last_breaks_.clear();
   compute_forces();
@@ -261,6 +262,7 @@ void Engine::update_neighbour_list() {
   }
   if (rebuild) {
     nl_.build(s_, threads_);
+    rebalance();
     mark_dormant();
   }
   if (split_builds_ != nl_.builds()) split_pairs();
@@ -300,12 +302,46 @@ void Engine::build_partition() {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
   part_.resize(static_cast<std::size_t>(threads_) + 1);
   for (int t = 0; t <= threads_; ++t) part_[t] = static_cast<std::int32_t>(n * t / threads_);
-  own_beams_.assign(threads_, {});
-  cross_beams_.assign(threads_, {});
-  for (std::size_t k = 0; k < b_.size(); ++k) add_to_partition(static_cast<std::int32_t>(k));
+  own_beams_.resize(threads_);
+  cross_beams_.resize(threads_);
+  cross_pairs_.resize(threads_);
   pair_lo_.assign(static_cast<std::size_t>(threads_) + 1, 0);
-  cross_pairs_.assign(threads_, {});
-  split_builds_ = -1;
+  cost_.reserve(s_.size());
+  assign_ranges();
+  for (auto& v : cross_beams_) v.reserve(2 * v.size() + 1024);  // room for rebalanced ranges
+}
+
+void Engine::assign_ranges() {
+  for (auto& v : own_beams_) v.clear();
+  for (auto& v : cross_beams_) v.clear();
+  for (std::size_t k = 0; k < b_.size(); ++k) add_to_partition(static_cast<std::int32_t>(k));
+  split_builds_ = -1;  // pairs are split at the next evaluation
+}
+
+void Engine::rebalance() {
+  const std::int64_t n = static_cast<std::int64_t>(s_.size());
+  if (threads_ < 2 || n < 64 * threads_) return;
+  // work of the force loop per particle, for the range owning it: its intact beams and its
+  // listed pairs (as first end); a beam costs about four listed pairs. Breaking and
+  // healing move work between ranges during an impact (the crushed side loses beams).
+  cost_.assign(s_.size(), 0);
+  for (std::size_t k = 0; k < b_.size(); ++k) cost_[b_.i[k]] += b_.intact[k] ? 4 : 0;
+  for (const std::int32_t i : nl_.first()) cost_[i] += 1;
+  std::int64_t total = 0;
+  for (const std::int32_t c : cost_) total += c;
+  std::int64_t acc = 0;
+  int t = 1;
+  bool changed = false;
+  for (std::int64_t i = 0; i < n && t < threads_; ++i) {
+    acc += cost_[i];
+    while (t < threads_ && acc * threads_ >= total * t) {
+      const auto split = static_cast<std::int32_t>(i + 1);
+      changed = changed || part_[t] != split;
+      part_[t++] = split;
+    }
+  }
+  while (t < threads_) changed = changed || part_[t] != n, part_[t++] = static_cast<std::int32_t>(n);
+  if (changed) assign_ranges();
 }
 
 void Engine::add_to_partition(std::int32_t k) {
@@ -529,6 +565,7 @@ std::size_t Engine::memory_bytes() const {
   for (const auto& v : own_beams_) m += cap(v);
   for (const auto& v : cross_beams_) m += cap(v);
   for (const auto& v : cross_pairs_) m += cap(v);
+  m += cap(cost_);
   for (int k = 0; k < 5; ++k) m += cap(g_[k]) + cap(h_[k]);
   m += cap(dormant_) + nl_.memory_bytes();
   for (const auto& v : heals_tl_) m += cap(v);

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
+#include <vector>
 
 #include "engine_fixtures.hpp"
+#include "fragkit/sim/contact.hpp"
 #include "fragkit/sim/engine.hpp"
 
 using namespace fragkit::sim;
@@ -115,4 +118,39 @@ TEST_CASE("Engine: healing over thousands of candidates (the parallel pass) heal
   CHECK(two.broken() == one.broken());
   CHECK(two.healed() == one.healed());
   CHECK(max_diff(one.state().x, two.state().x) <= 1e-9 * kA);
+}
+
+TEST_CASE("Engine: the thread ranges follow the work (beams and pairs), not the particle count", "[sim][engine]") {
+  // a ball whose lower-index half carries no beams: an equal split by particles would give
+  // thread 1 nearly all the beam work
+  Packing p = lattice_ball(8 * kA, kA, 0.5 * kA, 0.03, 3, 0.5 * kA + 4.05 * kA);
+  const std::int32_t half = static_cast<std::int32_t>(p.size() / 2);
+  decltype(p.bonds) kept;
+  for (const auto& b : p.bonds)
+    if (b.i >= half && b.j >= half) kept.push_back(b);
+  p.bonds = kept;
+  Scene sc;
+  sc.integration.threads = 2;
+  Engine e(sc, p);
+  const auto& r = e.thread_ranges();
+  REQUIRE(r.size() == 3);
+  // the work of each range, counted as rebalance does (a beam = 4 listed pairs)
+  NeighbourList nl = [&] {
+    double rsum = 0.0;
+    for (double x : e.state().radius) rsum += x;
+    NeighbourList l(0.2 * rsum / static_cast<double>(e.state().size()));
+    l.build(e.state());
+    return l;
+  }();
+  std::vector<long> cost(e.state().size(), 0);
+  for (std::size_t k = 0; k < e.beams().size(); ++k) cost[e.beams().i[k]] += 4;
+  for (const std::int32_t i : nl.first()) cost[i] += 1;
+  long w0 = 0, w1 = 0, most = 0;
+  for (std::size_t i = 0; i < cost.size(); ++i) {
+    (static_cast<std::int32_t>(i) < r[1] ? w0 : w1) += cost[i];
+    most = std::max(most, cost[i]);
+  }
+  INFO("ranges 0, " << r[1] << ", " << r[2] << "; work " << w0 << " and " << w1);
+  CHECK(r[1] > half);  // thread 0 takes the unbonded half and more
+  CHECK(std::abs(w0 - w1) <= most);
 }

@@ -1,7 +1,9 @@
 // The DEM engine: particle state, beams, contacts and the integrators, advanced one step
 // at a time. run_impact (simulation.hpp) drives it; tests use it directly on hand-built
-// chains and pairs. One step = (predict/drift) -> healing -> forces (with breaking) ->
-// (correct/kick). Forces use OpenMP with an owner-computes split: thread t owns the
+// chains and pairs. One step = (predict/drift) -> neighbour-list check -> healing ->
+// forces (with breaking) -> (correct/kick). Healing visits the broken beams in beam order
+// and skips those found too far apart at the last list build to be pressed before the
+// next. Contact pairs pass a touching pre-filter first. Forces use OpenMP with an owner-computes split: thread t owns the
 // contiguous particle range [n t/T, n (t+1)/T) and writes only its particles' loads;
 // a beam or contact pair with ends in two ranges is evaluated by both owners, each adding
 // its own end. No atomics, no per-thread force buffers, results deterministic for a fixed
@@ -83,6 +85,9 @@ class Engine {
   std::int64_t step_count() const { return step_; }
   double time() const { return time_; }               ///< simulated time [s]
   int threads() const { return threads_; }
+  /// The force loop's particle ranges: thread t owns [r[t], r[t+1]); rebalanced at every
+  /// neighbour-list build to equal work (intact beams and listed pairs of first end i).
+  const std::vector<std::int32_t>& thread_ranges() const { return part_; }
 
   double dissipated() const { return dissipated_; }   ///< cumulative damping + friction work [J]
   double broken_energy() const { return broken_energy_; }  ///< elastic energy of beams at breaking [J]
@@ -131,7 +136,10 @@ class Engine {
   void step_gear();
   void gear_init();
   void check_finite(bool bad) const;
-  void build_partition();   // particle ranges and per-range beam lists (set-up, load_state)
+  void build_partition();   // equal particle ranges and per-range beam lists (set-up, load_state)
+  void assign_ranges();     // per-range beam lists for the ranges part_
+  /// After a neighbour-list build: ranges of equal force-loop work (beams and pairs).
+  void rebalance();
   void add_to_partition(std::int32_t k);
   void split_pairs();       // per-range pair bounds and cross lists (after each list build)
   int owner(std::int32_t i) const;
@@ -160,6 +168,7 @@ class Engine {
 
   // owner-computes split (engine.cpp): range t = particles [part_[t], part_[t+1])
   std::vector<std::int32_t> part_;
+  std::vector<std::int32_t> cost_;  // rebalance: work per particle
   struct BeamRun {  // beams first .. first + count - 1
     std::int32_t first, count;
   };
