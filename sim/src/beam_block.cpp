@@ -114,14 +114,8 @@ int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th, cons
     strain[l] = blk.strain[l], s2i[l] = blk.sin2_i[l], s2j[l] = blk.sin2_j[l];
     ci[l] = blk.cos_i[l], cj[l] = blk.cos_j[l], et[l] = eps_th[l], tt[l] = theta_th_rad[l];
   }
-  // the two cheap rejections of breaking_test (beam.hpp), same operations lane by lane
-  const vd abs_strain = strain < 0.0 ? -strain : strain;
-  const vd strain_term = strain * abs_strain / (et * et);
-  const vd theta_crit = tt * (1.0 - strain_term);
-  const vd s2max = s2i > s2j ? s2i : s2j;
-  const vd cmin = ci < cj ? ci : cj;
-  const vd lim = theta_crit * (2.0 / std::numbers::pi);
-  const auto safe = (theta_crit > std::numbers::pi) | ((theta_crit > 0.0) & (cmin > 0.0) & (s2max < lim * lim));
+  vd strain_term;
+  const auto safe = break_ruled_out(strain, s2i, s2j, ci, cj, et, tt, strain_term);  // beam.hpp
   int mask = 0;
   for (int l = 0; l < W; ++l) mask |= safe[l] == 0 ? 1 << l : 0;
   return mask;

@@ -149,9 +149,7 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
     throw Error::bad_file("fragsim", r.path(), "checkpoint dataset " + c.path("threads") + " = " +
                                                    std::to_string(threads) + ", expected 1 to 4096");
   threads_ = static_cast<int>(threads);  // same thread count: same force summation order
-  breaks_tl_.assign(threads_, {});
-  for (auto& v : breaks_tl_) v.reserve(1024);
-  partial_.assign(static_cast<std::size_t>(threads_) * 8, 0.0);
+  size_thread_buffers();
   dissipated_ = c.scalar("dissipated");
   broken_energy_ = c.scalar("broken_energy");
   broken_ = c.integer("broken");
@@ -200,10 +198,6 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   const std::size_t nh_dormant = healing_ ? nb : 0;
   dormant_ = r.has(c.path("healing/dormant")) ? c.ints<std::uint8_t>("healing/dormant", nh_dormant)
                                                : std::vector<std::uint8_t>(nh_dormant, 0);
-  if (healing_) {
-    heals_tl_.assign(threads_, {});
-    for (auto& v : heals_tl_) v.reserve(1024);
-  }
   pair_beam_.clear();
   if (any_touching_)
     for (std::size_t k = 0; k < nb; ++k) pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |

@@ -74,8 +74,6 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
     for (std::size_t k = 0; k < b_.size(); ++k) pair_beam_[pair_key(b_.i[k], b_.j[k])] = static_cast<std::int32_t>(k);
   if (healing_) {
     dormant_.assign(b_.size(), 0);
-    heals_tl_.resize(threads_);
-    for (auto& v : heals_tl_) v.reserve(1024);
   }
 
   double rsum = 0.0;
@@ -83,9 +81,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   nl_.set_skin(0.2 * rsum / static_cast<double>(n));
 
   build_partition();
-  breaks_tl_.resize(threads_);
-  for (auto& v : breaks_tl_) v.reserve(1024);
-  partial_.assign(static_cast<std::size_t>(threads_) * kPad, 0.0);
+  size_thread_buffers();
   last_breaks_.reserve(4096);
   last_heals_.reserve(4096);
 
@@ -110,6 +106,14 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
     dt_ = scene.integration.safety * bound_.bound;
   }
   refresh();
+}
+
+void Engine::size_thread_buffers() {
+  breaks_tl_.assign(threads_, {});
+  for (auto& v : breaks_tl_) v.reserve(1024);
+  heals_tl_.assign(healing_ ? threads_ : 0, {});
+  for (auto& v : heals_tl_) v.reserve(1024);
+  partial_.assign(static_cast<std::size_t>(threads_) * kPad, 0.0);
 }
 
 void Engine::refresh() {
@@ -190,10 +194,7 @@ void Engine::heal() {
     for (std::int64_t k = nb * t / nt; k < nb * (t + 1) / nt; ++k) {
       if (b_.intact[k] || dormant_[k]) continue;
       if (b_.broken_step[k] >= step_) continue;  // never heal in the step a beam broke
-      const std::int32_t i = b_.i[k], j = b_.j[k];
-      // pressed: overlapping, or (pressed_below_rest_length) closer than the last rest length
-      const double contact = pressed_below_rest_ ? b_.rest_length[k] : s_.radius[i] + s_.radius[j];
-      if (norm(s_.x[j] - s_.x[i]) < contact) {
+      if (beam_span(k) < pressed_distance(k)) {
         b_.pressed_time[k] += dt_;
         // Healing, paper: pressed longer than t_h -> new undeformed beam (zero force)
         if (b_.pressed_time[k] >= healing_time_) out.push_back(static_cast<std::int32_t>(k));
@@ -223,9 +224,7 @@ void Engine::mark_dormant() {
   for (std::int64_t k = 0; k < nb; ++k) {
     dormant_[k] = 0;
     if (b_.intact[k]) continue;
-    const std::int32_t i = b_.i[k], j = b_.j[k];
-    const double contact = pressed_below_rest_ ? b_.rest_length[k] : s_.radius[i] + s_.radius[j];
-    if (norm(s_.x[j] - s_.x[i]) >= contact + skin) {
+    if (beam_span(k) >= pressed_distance(k) + skin) {
       dormant_[k] = 1;
       b_.pressed_time[k] = 0.0;
     }

@@ -149,17 +149,30 @@ template <bool kEnergy>
 /// Outcome of the breaking test.
 enum class BreakMode : std::int8_t { none = -1, stretching = 0, bending = 1 };
 
+/// The cheap half of breaking_test, written once for a beam (T = double) and for the
+/// block kernel's lanes (T = 4-lane vector, beam_block_break_candidates): sets the strain
+/// term eps|eps|/eps_th^2 and returns true (a set lane) where a break is ruled out without
+/// atan2: Theta_crit = Theta_th (1 - strain term) > pi, or Theta_crit > 0, both cos > 0
+/// and max sin^2 < (2 Theta_crit / pi)^2 (from Theta <= (pi/2) sin Theta for cos > 0).
+template <class T>
+inline auto break_ruled_out(const T& strain, const T& sin2_i, const T& sin2_j, const T& cos_i, const T& cos_j,
+                            const T& eps_th, const T& theta_th_rad, T& strain_term) {
+  const T abs_strain = strain < 0.0 ? -strain : strain;
+  strain_term = strain * abs_strain / (eps_th * eps_th);
+  const T theta_crit = theta_th_rad * (1.0 - strain_term);  // break iff Theta >= theta_crit
+  const T s2max = sin2_i > sin2_j ? sin2_i : sin2_j;
+  const T cmin = cos_i < cos_j ? cos_i : cos_j;
+  const T lim = theta_crit * (2.0 / std::numbers::pi);
+  return (theta_crit > std::numbers::pi) | ((theta_crit > 0.0) & (cmin > 0.0) & (s2max < lim * lim));
+}
+
 /// Breaking rule, paper Eq. (1): eps|eps|/eps_th^2 + max(Theta_i, Theta_j)/Theta_th >= 1,
 /// Theta = atan2(sin, cos) in [0, pi]. Mode is the larger of the two terms. atan2 is only
-/// evaluated when the cheap bound Theta <= (pi/2) sin Theta (cos > 0) cannot rule a break out.
+/// evaluated when break_ruled_out cannot rule a break out.
 inline BreakMode breaking_test(const BeamLoads& L, double eps_th, double theta_th_rad) {
-  const double strain_term = L.strain * std::abs(L.strain) / (eps_th * eps_th);
-  const double theta_crit = theta_th_rad * (1.0 - strain_term);  // break iff Theta >= theta_crit
-  if (theta_crit > std::numbers::pi) return BreakMode::none;
-  const double s2max = L.sin2_i > L.sin2_j ? L.sin2_i : L.sin2_j;
-  const double cmin = L.cos_i < L.cos_j ? L.cos_i : L.cos_j;
-  const double lim = theta_crit * (2.0 / std::numbers::pi);
-  if (theta_crit > 0.0 && cmin > 0.0 && s2max < lim * lim) return BreakMode::none;
+  double strain_term;
+  if (break_ruled_out(L.strain, L.sin2_i, L.sin2_j, L.cos_i, L.cos_j, eps_th, theta_th_rad, strain_term))
+    return BreakMode::none;
   const double theta =
       std::max(std::atan2(std::sqrt(L.sin2_i), L.cos_i), std::atan2(std::sqrt(L.sin2_j), L.cos_j));
   const double bend_term = theta / theta_th_rad;

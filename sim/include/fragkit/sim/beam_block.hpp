@@ -53,8 +53,8 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
                       bool with_energy = false);
 
 /// Lanes of blk that breaking_test (beam.hpp) might break with thresholds eps_th[l],
-/// theta_th_rad[l]: bit l clear iff one of its two cheap rejections holds for lane l (the
-/// same operations on all lanes at once), so only the set bits need breaking_test.
+/// theta_th_rad[l]: bit l clear iff break_ruled_out (beam.hpp, breaking_test's cheap half)
+/// holds for lane l, so only the set bits need breaking_test.
 int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th, const double* theta_th_rad);
 
 }  // namespace fragkit::sim

@@ -121,9 +121,18 @@ class Engine {
 
  private:
   void heal();
+  /// Per-thread buffers (breaks, heals, partial sums) for threads_ threads.
+  void size_thread_buffers();
   /// Neighbour-list check and rebuild (once a step: the step calls it before healing,
   /// compute_forces otherwise).
   void update_neighbour_list();
+  /// Beam k's pair is pressed (healing) while its centres are closer than this [m]: the
+  /// touching distance, or (pressed_below_rest_length) the beam's last rest length.
+  double pressed_distance(std::int64_t k) const {
+    return pressed_below_rest_ ? b_.rest_length[k] : s_.radius[b_.i[k]] + s_.radius[b_.j[k]];
+  }
+  /// Distance between the centres of beam k's particles [m].
+  double beam_span(std::int64_t k) const { return norm(s_.x[b_.j[k]] - s_.x[b_.i[k]]); }
   /// After a neighbour-list build: marks the broken beams that cannot be pressed before
   /// the next build dormant, so heal skips them.
   void mark_dormant();
