@@ -31,18 +31,30 @@ if(FRAGKIT_NATIVE)
   endif()
 endif()
 
-# The fragment table (HDF5 + CSV + text, no GSL) and the error type are the meeting
-# point of all modules; they live in fit/ but form their own target, fragkit::table.
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 
-add_subdirectory(fit)   # always adds fragkit::table; fragkit::fit only with FRAGKIT_WITH_FIT
+# core/ (fragkit::core) is the meeting point of all modules and always built; every module
+# depends on it and on nothing else of fragkit. studies/ (sweeps, series analysis,
+# precision, calibration, largest fragments) joins sim and fit and is built only when both are.
+set(FRAGKIT_BUILD_STUDIES OFF)
+if(FRAGKIT_WITH_SIM AND FRAGKIT_WITH_FIT)
+  set(FRAGKIT_BUILD_STUDIES ON)
+endif()
+
+add_subdirectory(core)
+if(FRAGKIT_WITH_FIT)
+  add_subdirectory(fit)
+endif()
 if(FRAGKIT_WITH_IMAGING)
   add_subdirectory(imaging)
 endif()
 if(FRAGKIT_WITH_SIM)
   add_subdirectory(sim)
+endif()
+if(FRAGKIT_BUILD_STUDIES)
+  add_subdirectory(studies)
 endif()
 
 if(FRAGKIT_BUILD_TESTS)

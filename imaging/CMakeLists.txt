@@ -17,13 +17,13 @@ add_library(fragkit::imaging ALIAS fragkit_imaging)
 target_include_directories(fragkit_imaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${OpenCV_INCLUDE_DIRS})
 # OpenCV stays out of the public headers, so it is linked PRIVATE.
-target_link_libraries(fragkit_imaging PUBLIC fragkit::table
+target_link_libraries(fragkit_imaging PUBLIC fragkit::core
                                       PRIVATE ${OpenCV_LIBS} fmt::fmt Threads::Threads)
 target_compile_definitions(fragkit_imaging PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 
 # fragscan: scans -> fragment table, overlays, shape check.
 add_executable(fragscan app/fragscan.cpp)
-target_link_libraries(fragscan PRIVATE fragkit::imaging fragkit::table CLI11::CLI11 fmt::fmt)
+target_link_libraries(fragscan PRIVATE fragkit::imaging fragkit::core CLI11::CLI11 fmt::fmt)
 target_compile_definitions(fragscan PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 
 # fragscan-synth: synthetic scans with ground truth (data-samples/scans, tests, benchmarks).

@@ -1,11 +1,11 @@
-# fragkit::sim and fragsim (issues 4 and 5).
+# fragkit::sim and fragsim: the bonded-particle engine, sample preparation (packers, bonds,
+# scenes), io/ (run file, checkpoint, XDMF snapshots, packing files) and render/ (pictures of
+# a final state). Depends on core only.
 find_package(CGAL REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
-find_package(ZLIB REQUIRED)  # PNG encoder of the rendered pictures (png_writer.cpp)
-set(MPI_CXX_SKIP_MPICXX ON)  # C API only (sweep_mpi.cpp defines OMPI_SKIP_MPICXX)
-find_package(MPI COMPONENTS CXX)
+find_package(ZLIB REQUIRED)  # PNG encoder of the rendered pictures (render/png_writer.cpp)
 
 # Engine: state, beams, contacts, time step, integrators, healing, fragments, run loop.
 set(_engine
@@ -25,53 +25,38 @@ set_source_files_properties(${_engine} PROPERTIES COMPILE_OPTIONS "-fno-math-err
 
 add_library(fragkit_sim
   ${_engine}
-  # sample, scene, run and checkpoint files
+  # sample preparation and scenes
   src/packing.cpp
   src/packer_box.cpp
   src/packer_sphere.cpp
   src/delaunay_bonds.cpp
-  src/packing_file.cpp
   src/scene_keys.cpp
   src/scene_file.cpp
   src/scene_validate.cpp
-  src/run_file.cpp
-  src/checkpoint.cpp
-  # impact series: sweeps on threads and MPI, sweep files, analyses, snapshots
-  src/largest_fragments.cpp
-  src/sweep.cpp
-  src/sweep_mpi.cpp
-  src/sweep_file.cpp
-  src/series_analysis.cpp
-  src/series_fits.cpp
-  # work-precision study (fragsim precision)
-  src/precision.cpp
-  src/precision_output.cpp
-  src/snapshot_xdmf.cpp
-  # pictures of a run's final state: software rasterizer, caption font, PNG encoder
-  src/render.cpp
-  src/render_font.cpp
-  src/png_writer.cpp
   # morphology of a final state: flattening, contact zone, meridional cracks (fragsim info)
   src/morphology.cpp
-  # calibration: virtual uniaxial test of a bonded block
-  src/calibration.cpp)
+  # io: packing, run, checkpoint and XDMF snapshot files
+  src/io/packing_file.cpp
+  src/io/run_file.cpp
+  src/io/checkpoint.cpp
+  src/io/snapshot_xdmf.cpp
+  # render: pictures of a run's final state (software rasterizer, caption font, PNG encoder)
+  src/render/render.cpp
+  src/render/render_font.cpp
+  src/render/png_writer.cpp)
 add_library(fragkit::sim ALIAS fragkit_sim)
 target_include_directories(fragkit_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fragkit_sim
-  PUBLIC fragkit::table Eigen3::Eigen OpenMP::OpenMP_CXX
+  PUBLIC fragkit::core Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE CGAL::CGAL tomlplusplus::tomlplusplus fmt::fmt ZLIB::ZLIB)
 target_compile_definitions(fragkit_sim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
-if(MPI_CXX_FOUND)
-  target_link_libraries(fragkit_sim PRIVATE MPI::MPI_CXX)
-  set_source_files_properties(src/sweep_mpi.cpp PROPERTIES COMPILE_DEFINITIONS FRAGKIT_HAVE_MPI)
-endif()
-# F(m) exponent fits in `fragsim analyze` through the fit module's pipeline, when it is built.
-if(TARGET fragkit_fit)
-  target_link_libraries(fragkit_sim PRIVATE fragkit::fit)
-  set_source_files_properties(src/series_fits.cpp src/precision.cpp PROPERTIES COMPILE_DEFINITIONS FRAGKIT_SIM_WITH_FIT)
-endif()
 
-add_executable(fragsim app/fragsim.cpp app/series_commands.cpp app/precision_command.cpp app/picture_command.cpp
-  app/calibrate_command.cpp)
-target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::table CLI11::CLI11 fmt::fmt)
+# fragsim; the studies module adds its subcommands (sweep, analyze, precision, calibrate)
+# to this target when it is built (studies/CMakeLists.txt), otherwise it has none.
+add_executable(fragsim app/fragsim.cpp app/picture_command.cpp)
+target_include_directories(fragsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::core CLI11::CLI11 fmt::fmt)
 target_compile_definitions(fragsim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
+if(NOT FRAGKIT_BUILD_STUDIES)
+  target_sources(fragsim PRIVATE app/no_study_commands.cpp)
+endif()

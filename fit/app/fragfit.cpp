@@ -17,6 +17,7 @@
 
 namespace {
 
+using namespace fragkit;
 using namespace fragkit::fit;
 
 // Options shared by fit and compare, kept as strings until validated by the library.

@@ -8,7 +8,7 @@
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/fit/plot.hpp"
 
 namespace fragkit::fit {

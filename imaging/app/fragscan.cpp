@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
     const auto results = im::analyze_batch(paths, p, threads, overlay_dir, progress);
     im::BatchSummary summary;
     const auto table = im::build_table(results, cal, command_line(argc, argv), &summary);
-    if (!out_h5.empty()) fragkit::fit::write_table_hdf5(table, out_h5);
-    if (!out_csv.empty()) fragkit::fit::write_table_csv(table, out_csv);
+    if (!out_h5.empty()) fragkit::write_table_hdf5(table, out_h5);
+    if (!out_csv.empty()) fragkit::write_table_csv(table, out_csv);
     if (!summary_csv.empty()) im::write_summary_csv(summary, summary_csv);
     const auto bins = im::shape_check(table);
     if (!shape_csv.empty()) im::write_shape_check_csv(bins, shape_csv);

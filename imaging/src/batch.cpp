@@ -76,7 +76,7 @@ void MassCalibration::validate() const {
                            "sample_mass_kg > 0, or density_kg_m3 > 0 and shape_factor > 0");
 }
 
-fit::FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
+FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
                                const std::string& configuration, BatchSummary* summary) {
   cal.validate();
   // m = k A^(3/2) with A = w * pixel_size^2 (paper: m ~ w^(3/2)).
@@ -100,8 +100,8 @@ fit::FragmentTable build_table(const std::vector<ScanResult>& scans, const MassC
   const double total_mass = k * sum_a32;
   const double m0 = cal.m0_kg > 0 ? cal.m0_kg : cal.sample_mass_kg > 0 ? cal.sample_mass_kg : total_mass;
 
-  fit::FragmentTable t;
-  t.source = fit::Source::experiment;
+  FragmentTable t;
+  t.source = Source::experiment;
   t.m0 = m0;
   t.program = "fragscan";
   t.version = FRAGKIT_VERSION;

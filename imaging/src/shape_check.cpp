@@ -13,7 +13,7 @@
 
 namespace fragkit::imaging {
 
-std::vector<ShapeBin> shape_check(const fit::FragmentTable& table, int bins_per_decade) {
+std::vector<ShapeBin> shape_check(const FragmentTable& table, int bins_per_decade) {
   if (bins_per_decade < 1)
     throw Error::parameter("shape_check", "bins_per_decade", std::to_string(bins_per_decade), ">= 1");
   if (table.sqrt_I1_I2.size() != table.size())
@@ -49,7 +49,7 @@ void write_shape_check_csv(const std::vector<ShapeBin>& bins, const std::filesys
   out.commit();
 }
 
-void plot_shape_check(const fit::FragmentTable& table, const std::vector<ShapeBin>& bins,
+void plot_shape_check(const FragmentTable& table, const std::vector<ShapeBin>& bins,
                       const std::filesystem::path& png_path) {
   AtomicOutput out(png_path);
   const std::filesystem::path data = out.temp_path().string() + ".dat";

@@ -17,19 +17,17 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/checkpoint.hpp"
+#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/morphology.hpp"
 #include "fragkit/sim/packer.hpp"
-#include "fragkit/sim/packing_file.hpp"
-#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/simulation.hpp"
-#include "fragkit/sim/snapshot_xdmf.hpp"
+#include "fragkit/sim/io/snapshot_xdmf.hpp"
 
-#include "calibrate_command.hpp"
 #include "picture_command.hpp"
-#include "precision_command.hpp"
-#include "series_commands.hpp"
+#include "study_commands.hpp"
 
 namespace fs = std::filesystem;
 using namespace fragkit;
@@ -290,10 +288,8 @@ int main(int argc, char** argv) {
   add_scene_options(scene, *scene_opt);
   scene->add_flag("--doc", *scene_doc, "List every key with type, default, range, unit and meaning");
 
-  add_series_commands(app);
-  add_precision_command(app);
   add_picture_command(app);
-  add_calibrate_command(app);
+  add_study_commands(app);
 
   try {
     app.parse(argc, argv);

@@ -9,13 +9,13 @@
 #include <string>
 
 #include "fragkit/error.hpp"
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/png_writer.hpp"
-#include "fragkit/sim/render.hpp"
-#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/render/png_writer.hpp"
+#include "fragkit/sim/render/render.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
-#include "fragkit/sim/snapshot_xdmf.hpp"
+#include "fragkit/sim/io/snapshot_xdmf.hpp"
 
 namespace fragkit::sim {
 

@@ -51,11 +51,11 @@ std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet&
   return label;
 }
 
-fit::FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
+FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
                                   std::vector<std::int64_t>* particle_fragment) {
   std::size_t nf = 0;
   std::vector<std::int64_t> label = label_fragments(s, beams, &nf);
-  fit::FragmentTable t;
+  FragmentTable t;
   t.mass.assign(nf, 0.0);
   t.n_particles.assign(nf, 0);
   std::vector<V3> momentum(nf);
@@ -79,7 +79,7 @@ fit::FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, 
     t.velocity[f] = {v.x, v.y, v.z};
     t.phi[f] = std::atan2(norm(cross(v, d)), dot(v, d));
   }
-  t.source = fit::Source::simulation;
+  t.source = Source::simulation;
   t.m0 = m0;
   t.detection_limit = m_min;
   t.program = "fragsim";

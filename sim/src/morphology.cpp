@@ -12,8 +12,8 @@
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/atomic_output.hpp"
-#include "fragkit/sim/packing_file.hpp"
-#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
 
 namespace fragkit::sim {

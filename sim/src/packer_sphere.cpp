@@ -11,7 +11,7 @@
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/packer.hpp"
-#include "fragkit/sim/packing_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
 
 namespace fragkit::sim {
 

@@ -11,10 +11,10 @@
 #include <string>
 
 #include "fragkit/error.hpp"
-#include "fragkit/sim/checkpoint.hpp"
+#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/fragments.hpp"
-#include "fragkit/sim/snapshot_xdmf.hpp"
+#include "fragkit/sim/io/snapshot_xdmf.hpp"
 #include "fragkit/sim/stop_rule.hpp"
 
 namespace fragkit::sim {

@@ -16,6 +16,7 @@
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/pipeline.hpp"
 
+using namespace fragkit;
 using namespace fragkit::fit;
 
 namespace {

@@ -1,12 +1,5 @@
-fragkit_add_catch_test(test_table
-  SOURCES test_fragment_table.cpp test_atomic_output.cpp test_gnuplot.cpp
-  LIBS fragkit::table)
-if(FRAGKIT_WITH_FIT)
-  fragkit_add_catch_test(test_fit
-    SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp
-    LIBS fragkit::fit fragkit::table)
-endif()
-if(FRAGKIT_WITH_FIT)
-  # smallest-xmin floor and the xmin-stability diagnostic (debris peak of the simulations)
-  fragkit_add_catch_test(test_fit_stability SOURCES test_fit_stability.cpp LIBS fragkit::fit fragkit::table)
-endif()
+fragkit_add_catch_test(test_fit
+  SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp
+  LIBS fragkit::fit fragkit::core)
+# smallest-xmin floor and the xmin-stability diagnostic (debris peak of the simulations)
+fragkit_add_catch_test(test_fit_stability SOURCES test_fit_stability.cpp LIBS fragkit::fit fragkit::core)

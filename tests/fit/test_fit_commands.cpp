@@ -7,8 +7,9 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/fit/commands.hpp"
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 
+using namespace fragkit;
 using namespace fragkit::fit;
 namespace fs = std::filesystem;
 

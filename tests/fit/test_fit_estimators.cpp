@@ -8,6 +8,7 @@
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/xmin_scan.hpp"
 
+using namespace fragkit;
 using namespace fragkit::fit;
 
 namespace {

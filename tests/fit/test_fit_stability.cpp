@@ -14,6 +14,7 @@
 #include "fragkit/fit/xmin_stability.hpp"
 #include "fragkit/gnuplot.hpp"
 
+using namespace fragkit;
 using namespace fragkit::fit;
 namespace fs = std::filesystem;
 

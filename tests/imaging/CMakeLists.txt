@@ -2,7 +2,7 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 fragkit_add_catch_test(test_imaging
   SOURCES test_moments.cpp test_threshold.cpp test_io.cpp test_batch.cpp test_samples.cpp
-  LIBS fragkit::imaging fragkit::table ${OpenCV_LIBS})
+  LIBS fragkit::imaging fragkit::core ${OpenCV_LIBS})
 target_include_directories(test_imaging PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # fragscan's command line. fragscan_cli_test(<name> <regex> <args...>) runs fragscan and

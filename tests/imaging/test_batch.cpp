@@ -1,6 +1,6 @@
 // Batches -> fragment table: mass calibration, sample ids, empty scans, errors.
 #include "fragkit/error.hpp"
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/imaging/batch.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
@@ -54,7 +54,7 @@ TEST_CASE("Batch: calibration to the weighed sample mass, sample ids per scan, e
   for (double m : t.mass) total += m;
   CHECK(total == Approx(2.5e-3).epsilon(1e-12));
   CHECK(t.m0 == 2.5e-3);
-  CHECK(t.source == fragkit::fit::Source::experiment);
+  CHECK(t.source == fragkit::Source::experiment);
   // m ~ w^(3/2): mass ratios equal area ratios to the power 3/2 (paper).
   CHECK(t.mass[1] / t.mass[0] == Approx(std::pow(double(t.area_px[1]) / double(t.area_px[0]), 1.5)).epsilon(1e-12));
   CHECK(t.detection_limit == Approx(sum.k_si * std::pow(5 * std::pow(0.0254 / 600, 2), 1.5)).epsilon(1e-12));
@@ -97,10 +97,10 @@ TEST_CASE("Batch: the table round-trips through HDF5 and CSV with the imaging co
   MassCalibration cal;
   cal.sample_mass_kg = 1e-3;
   const auto t = build_table(results, cal, "fragscan rt.png");
-  fragkit::fit::write_table_hdf5(t, tmp_dir() / "rt.h5");
-  fragkit::fit::write_table_csv(t, tmp_dir() / "rt.csv");
+  fragkit::write_table_hdf5(t, tmp_dir() / "rt.h5");
+  fragkit::write_table_csv(t, tmp_dir() / "rt.csv");
   for (const char* f : {"rt.h5", "rt.csv"}) {
-    const auto back = fragkit::fit::read_table(tmp_dir() / f);
+    const auto back = fragkit::read_table(tmp_dir() / f);
     INFO(f);
     CHECK(back.size() == t.size());
     CHECK(back.area_px == t.area_px);
@@ -113,7 +113,7 @@ TEST_CASE("Batch: the table round-trips through HDF5 and CSV with the imaging co
 }
 
 TEST_CASE("Batch: shape check bins sqrt(I1/I2) by mass", "[imaging][batch]") {
-  fragkit::fit::FragmentTable t;
+  fragkit::FragmentTable t;
   t.mass = {1, 2, 100, 200};
   t.mass_rel = {0.001, 0.002, 0.1, 0.2};
   t.sample = {0, 0, 0, 0};

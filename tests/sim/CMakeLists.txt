@@ -2,11 +2,4 @@
 # and program, impact series.
 include(engine.cmake)
 include(sample.cmake)
-include(series.cmake)
-include(precision.cmake)
 include(render.cmake)
-include(calibration.cmake)
-
-fragkit_add_catch_test(test_sim_sweep
-  SOURCES test_largest_fragments.cpp
-  LIBS fragkit::sim fragkit::table)

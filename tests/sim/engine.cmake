@@ -14,7 +14,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_threads.cpp
-    LIBS fragkit::sim fragkit::table)
+    LIBS fragkit::sim fragkit::core)
 endif()
 
 # fragsim run --checkpoint / --restart end to end (restarted run file = uninterrupted one)

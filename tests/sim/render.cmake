@@ -5,7 +5,7 @@ if(TARGET fragkit_sim)
   find_package(ZLIB REQUIRED)  # the test's PNG decoder
   fragkit_add_catch_test(test_sim_render
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render.cpp
-    LIBS fragkit::sim fragkit::table ZLIB::ZLIB)
+    LIBS fragkit::sim fragkit::core ZLIB::ZLIB)
 endif()
 if(TARGET fragsim)
   add_test(NAME "fragsim picture: a missing run file is named"
@@ -69,7 +69,7 @@ endif()
 if(TARGET fragkit_sim)
   fragkit_add_catch_test(test_sim_morphology
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_morphology.cpp
-    LIBS fragkit::sim fragkit::table)
+    LIBS fragkit::sim fragkit::core)
 endif()
 if(TARGET fragsim)
   # `fragsim info` prints the morphology of a run and writes its CSV line; a packing file has none

@@ -6,7 +6,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_packing_file.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_scene_file.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_run_file.cpp
-    LIBS fragkit::sim fragkit::table)
+    LIBS fragkit::sim fragkit::core)
 endif()
 
 # The fragsim program: bad input gives one line on stderr, a non-zero exit and no output file.

@@ -11,7 +11,7 @@
 #include "engine_fixtures.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/checkpoint.hpp"
+#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/simulation.hpp"
 

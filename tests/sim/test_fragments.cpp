@@ -32,7 +32,7 @@ Packing ball(std::uint64_t seed, double diameter = 9 * kA) {
   return lattice_ball(diameter, kA, 0.5 * kA, 0.03, seed);
 }
 
-double mass_sum(const fragkit::fit::FragmentTable& t) { return std::accumulate(t.mass.begin(), t.mass.end(), 0.0); }
+double mass_sum(const fragkit::FragmentTable& t) { return std::accumulate(t.mass.begin(), t.mass.end(), 0.0); }
 }  // namespace
 
 TEST_CASE("Fragments: components over intact beams, sorted by mass, masses add up", "[sim][fragments]") {
@@ -49,7 +49,7 @@ TEST_CASE("Fragments: components over intact beams, sorted by mass, masses add u
   CHECK(mass_sum(t) == Approx(e.state().total_mass()));
   CHECK(t.m0 == Approx(e.state().total_mass()));
   CHECK(t.detection_limit == Approx(e.state().mass[0]));
-  CHECK(t.source == fragkit::fit::Source::simulation);
+  CHECK(t.source == fragkit::Source::simulation);
   t.validate("test");
 }
 

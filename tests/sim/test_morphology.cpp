@@ -17,7 +17,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/morphology.hpp"
-#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
 
 using namespace fragkit::sim;

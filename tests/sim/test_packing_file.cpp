@@ -6,7 +6,7 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/packing_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
 
 using namespace fragkit::sim;
 namespace fs = std::filesystem;

@@ -15,9 +15,9 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/png_writer.hpp"
-#include "fragkit/sim/render.hpp"
-#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/render/png_writer.hpp"
+#include "fragkit/sim/render/render.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 
 using namespace fragkit::sim;
 namespace fs = std::filesystem;

@@ -4,10 +4,10 @@
 #include <filesystem>
 
 #include "fragkit/error.hpp"
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/packing_file.hpp"
-#include "fragkit/sim/run_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
 
 using namespace fragkit::sim;
@@ -33,7 +33,7 @@ RunResult synthetic_result() {
   t.n_particles = {2, 1};
   t.velocity = {{0, 0, 10}, {1, 0, -2}};
   t.phi = {0.1, 2.5};
-  t.source = fragkit::fit::Source::simulation;
+  t.source = fragkit::Source::simulation;
   t.detection_limit = 1e-7;
   t.program = "fragsim";
   auto& s = r.series;
@@ -125,9 +125,9 @@ TEST_CASE("Run file: every group round-trips through HDF5", "[sim][run_file]") {
   CHECK(in.read_ints("final/beams/pairs") == std::vector<std::int64_t>{0, 1, 0, 2});
   CHECK(in.read_ints("final/beams/intact") == std::vector<std::int64_t>{1, 0});
 
-  const auto t = fragkit::fit::read_table_group(in);
+  const auto t = fragkit::read_table_group(in);
   CHECK(t.mass == r.fragments.mass);
-  CHECK(t.source == fragkit::fit::Source::simulation);
+  CHECK(t.source == fragkit::Source::simulation);
   CHECK(t.m0 == 3e-7);
 
   CHECK(in.read_doubles("time_series/wall_force") == std::vector<double>{0, 12.5});
@@ -143,7 +143,7 @@ TEST_CASE("Run file: every group round-trips through HDF5", "[sim][run_file]") {
   CHECK(s.threads == 2);
 
   // fragfit reads the run file as a fragment table (HDF5 by signature)
-  CHECK(fragkit::fit::read_table(path).size() == 2);
+  CHECK(fragkit::read_table(path).size() == 2);
 
   const std::string report = run_file_report(path);
   CHECK(report.find("fragments     2") != std::string::npos);

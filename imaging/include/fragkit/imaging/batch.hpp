@@ -2,7 +2,7 @@
 // per-scan and batch summaries, the shape check of the paper's Fig. 1 inset.
 #pragma once
 
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/imaging/scan_analysis.hpp"
 
 #include <cstddef>
@@ -73,7 +73,7 @@ struct BatchSummary {
 /// Builds the fragment table (source experiment, sample id = index in `scans`,
 /// sample_names = file stems) and the summary. Throws fragkit::Error (data) naming the
 /// files when no scan has a fragment.
-fit::FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
+FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
                                const std::string& configuration, BatchSummary* summary = nullptr);
 
 /// Writes the summary as CSV, one row per scan (scan, sample, dpi, n_fragments, n_border,
@@ -90,12 +90,12 @@ struct ShapeBin {
 };
 
 /// sqrt(I1/I2) binned logarithmically in mass_rel (paper Fig. 1 inset), empty bins left out.
-std::vector<ShapeBin> shape_check(const fit::FragmentTable& table, int bins_per_decade = 2);
+std::vector<ShapeBin> shape_check(const FragmentTable& table, int bins_per_decade = 2);
 /// Writes the shape check as CSV (mass_rel_lo,mass_rel_hi,count,mean,sd), atomically.
 void write_shape_check_csv(const std::vector<ShapeBin>& bins, const std::filesystem::path& path);
 /// Plots sqrt(I1/I2) of every fragment against mass_rel with the bin means (gnuplot,
 /// PNG), atomically. Throws fragkit::Error (output) when gnuplot is missing or fails.
-void plot_shape_check(const fit::FragmentTable& table, const std::vector<ShapeBin>& bins,
+void plot_shape_check(const FragmentTable& table, const std::vector<ShapeBin>& bins,
                       const std::filesystem::path& png_path);
 
 }  // namespace fragkit::imaging

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/sim/beam.hpp"
 #include "fragkit/sim/state.hpp"
 
@@ -20,7 +20,7 @@ std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet&
 /// impact_direction [rad] (0 when the velocity is zero). source = simulation, m0 = total
 /// mass, detection_limit = the smallest particle mass. Rows in the order of label_fragments;
 /// particle_fragment (if not null) receives the per-particle ids.
-fit::FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
+FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
                                   std::vector<std::int64_t>* particle_fragment = nullptr);
 
 }  // namespace fragkit::sim

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "fragkit/fit/fragment_table.hpp"
+#include "fragkit/fragment_table.hpp"
 #include "fragkit/sim/packing.hpp"
 #include "fragkit/sim/scene.hpp"
 
@@ -101,7 +101,7 @@ struct RunSummary {
 
 /// Everything a run produces.
 struct RunResult {
-  fit::FragmentTable fragments;  ///< source simulation, m0 = sphere mass, detection_limit = one particle
+  FragmentTable fragments;  ///< source simulation, m0 = sphere mass, detection_limit = one particle
   TimeSeries series;             ///< empty unless OutputParams::time_series
   BondLog bond_log;              ///< empty unless OutputParams::bond_log
   FinalState final_state;        ///< empty unless OutputParams::final_state

@@ -1,0 +1,14 @@
+# fragkit::core: the error type, the fragment table and its HDF5/CSV/text forms, the HDF5
+# helpers, atomic output and gnuplot. The meeting point of all modules; no GSL, OpenCV or CGAL.
+add_library(fragkit_core
+  src/error.cpp
+  src/atomic_output.cpp
+  src/gnuplot.cpp
+  src/hdf5_file.cpp
+  src/fragment_table.cpp
+  src/fragment_table_hdf5.cpp
+  src/fragment_table_text.cpp)
+add_library(fragkit::core ALIAS fragkit_core)
+target_include_directories(fragkit_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fragkit_core PRIVATE hdf5::hdf5 fmt::fmt)
+target_compile_definitions(fragkit_core PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,369 @@
+// Engine checkpoints: Engine::save_state / load_state and the file around them.
+#include "fragkit/sim/io/checkpoint.hpp"
+
+#include <span>
+#include <string>
+#include <system_error>
+
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
+#include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
+#include "fragkit/sim/scene_file.hpp"
+
+namespace fragkit::sim {
+namespace {
+
+constexpr const char* kFormat = "fragsim-checkpoint";
+constexpr std::int64_t kVersion = 1;
+
+std::span<const double> flat(const std::vector<V3>& v) {
+  return {reinterpret_cast<const double*>(v.data()), 3 * v.size()};
+}
+std::span<const double> flat(const std::vector<Quat>& v) {
+  return {reinterpret_cast<const double*>(v.data()), 4 * v.size()};
+}
+
+// Reads columns of one group and checks their lengths; errors name the file and dataset.
+class ColumnReader {
+ public:
+  ColumnReader(const H5Reader& r, std::string group) : r_(r), g_(std::move(group)) {}
+
+  std::string path(const std::string& name) const { return g_ + "/" + name; }
+  void require(const std::string& name) const {
+    if (!r_.has(path(name)))
+      throw Error::bad_file("fragsim", r_.path(), "checkpoint dataset " + path(name) + " is missing");
+  }
+  void check_size(const std::string& name, std::size_t got, std::size_t want) const {
+    if (got != want)
+      throw Error::bad_file("fragsim", r_.path(),
+                            "checkpoint dataset " + path(name) + " has " + std::to_string(got) +
+                                " values, expected " + std::to_string(want));
+  }
+  std::vector<double> doubles(const std::string& name, std::size_t want) const {
+    require(name);
+    std::vector<double> v = r_.read_doubles(path(name));
+    check_size(name, v.size(), want);
+    return v;
+  }
+  std::vector<V3> vectors(const std::string& name, std::size_t n) const {
+    const std::vector<double> d = doubles(name, 3 * n);
+    std::vector<V3> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = {d[3 * i], d[3 * i + 1], d[3 * i + 2]};
+    return v;
+  }
+  std::vector<Quat> quats(const std::string& name, std::size_t n) const {
+    const std::vector<double> d = doubles(name, 4 * n);
+    std::vector<Quat> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = {d[4 * i], d[4 * i + 1], d[4 * i + 2], d[4 * i + 3]};
+    return v;
+  }
+  template <class T>
+  std::vector<T> ints(const std::string& name, std::size_t want) const {
+    require(name);
+    const std::vector<std::int64_t> d = r_.read_ints(path(name));
+    check_size(name, d.size(), want);
+    return std::vector<T>(d.begin(), d.end());
+  }
+  std::size_t length(const std::string& name) const {
+    require(name);
+    return r_.dims(path(name)).empty() ? 0 : r_.dims(path(name))[0];
+  }
+  double scalar(const std::string& name) const { return doubles(name, 1)[0]; }
+  std::int64_t integer(const std::string& name) const { return ints<std::int64_t>(name, 1)[0]; }
+
+ private:
+  const H5Reader& r_;
+  std::string g_;
+};
+
+}  // namespace
+
+void Engine::save_state(H5Writer& w, const std::string& group) const {
+  const std::string g = group + "/";
+  auto scalar = [&](const char* name, double v) { w.write(g + name, std::span<const double>(&v, 1)); };
+  auto integer = [&](const char* name, std::int64_t v) { w.write(g + name, std::span<const std::int64_t>(&v, 1)); };
+  auto vec = [&](const std::string& name, const std::vector<V3>& v) { w.write(g + name, flat(v), {v.size(), 3}); };
+  integer("step", step_);
+  scalar("time", time_);
+  scalar("time_step", dt_);
+  scalar("stable_bound", bound_.bound);
+  scalar("stable_translational", bound_.translational);
+  scalar("stable_rotational", bound_.rotational);
+  integer("threads", threads_);
+  scalar("dissipated", dissipated_);
+  scalar("broken_energy", broken_energy_);
+  integer("broken", broken_);
+  integer("broken_stretching", broken_stretching_);
+  integer("healed", healed_);
+  scalar("wall_force", wall_force_);
+  integer("touching_wall", touching_wall_ ? 1 : 0);
+  // particles
+  w.write(g + "particles/radius", s_.radius);
+  vec("particles/x", s_.x);
+  vec("particles/v", s_.v);
+  w.write(g + "particles/q", flat(s_.q), {s_.q.size(), 4});
+  vec("particles/w", s_.w);
+  vec("particles/f", s_.f);  // Verlet's first half kick uses the last loads
+  vec("particles/m", s_.m);
+  const bool gear_history = gear_ && !g_[1].empty();
+  integer("gear/present", gear_history ? 1 : 0);
+  for (int k = 1; gear_history && k < 5; ++k) {  // g2..g5 (the first is v, w)
+    vec("gear/g" + std::to_string(k + 1), g_[k]);
+    vec("gear/h" + std::to_string(k + 1), h_[k]);
+  }
+  // beams: every column, including the optional ones (empty when unused)
+  w.write(g + "beams/i", b_.i);
+  w.write(g + "beams/j", b_.j);
+  w.write(g + "beams/rest_length", b_.rest_length);
+  w.write(g + "beams/frame_i", flat(b_.frame_i), {b_.frame_i.size(), 4});
+  w.write(g + "beams/frame_j", flat(b_.frame_j), {b_.frame_j.size(), 4});
+  w.write(g + "beams/intact", b_.intact);
+  w.write(g + "beams/threshold_strain", b_.threshold_strain);
+  w.write(g + "beams/threshold_bending", b_.threshold_bending);
+  w.write(g + "beams/broken_step", b_.broken_step);
+  w.write(g + "beams/pressed_time", b_.pressed_time);
+  w.write(g + "beams/heal_count", b_.heal_count);
+  w.write(g + "healing/dormant", dormant_);  // broken beams heal skips until the next list build
+  // neighbour list as it is, so the continued run rebuilds when the uninterrupted one does
+  w.write(g + "neighbours/first", nl_.first());
+  w.write(g + "neighbours/second", nl_.second());
+  vec("neighbours/reference_positions", nl_.reference_positions());
+  integer("neighbours/builds", nl_.builds());
+  w.write(g + "thread_ranges", part_);  // the force loop's particle ranges (Engine::rebalance)
+}
+
+void Engine::load_state(const H5Reader& r, const std::string& group) {
+  const ColumnReader c(r, group);
+  const std::size_t n = s_.size();
+  const std::vector<double> radius = c.doubles("particles/radius", n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (radius[i] != s_.radius[i])
+      throw Error::bad_file("fragsim", r.path(), "checkpoint particle radii differ from the engine's");
+  step_ = c.integer("step");
+  time_ = c.scalar("time");
+  dt_ = c.scalar("time_step");
+  bound_ = {c.scalar("stable_bound"), c.scalar("stable_translational"), c.scalar("stable_rotational")};
+  const std::int64_t threads = c.integer("threads");
+  if (threads < 1 || threads > 4096)
+    throw Error::bad_file("fragsim", r.path(), "checkpoint dataset " + c.path("threads") + " = " +
+                                                   std::to_string(threads) + ", expected 1 to 4096");
+  threads_ = static_cast<int>(threads);  // same thread count: same force summation order
+  size_thread_buffers();
+  dissipated_ = c.scalar("dissipated");
+  broken_energy_ = c.scalar("broken_energy");
+  broken_ = c.integer("broken");
+  broken_stretching_ = c.integer("broken_stretching");
+  healed_ = c.integer("healed");
+  wall_force_ = c.scalar("wall_force");
+  touching_wall_ = c.integer("touching_wall") != 0;
+
+  s_.x = c.vectors("particles/x", n);
+  s_.v = c.vectors("particles/v", n);
+  s_.q = c.quats("particles/q", n);
+  s_.w = c.vectors("particles/w", n);
+  s_.f = c.vectors("particles/f", n);
+  s_.m = c.vectors("particles/m", n);
+  const bool gear_history = c.integer("gear/present") != 0;
+  g_[0] = {};
+  h_[0] = {};
+  for (int k = 1; k < 5; ++k) {
+    g_[k] = gear_history ? c.vectors("gear/g" + std::to_string(k + 1), n) : std::vector<V3>{};
+    h_[k] = gear_history ? c.vectors("gear/h" + std::to_string(k + 1), n) : std::vector<V3>{};
+  }
+
+  const std::size_t nb = c.length("beams/i");
+  BeamSet b;
+  b.i = c.ints<std::int32_t>("beams/i", nb);
+  b.j = c.ints<std::int32_t>("beams/j", nb);
+  for (std::size_t k = 0; k < nb; ++k)
+    if (b.i[k] < 0 || b.j[k] < 0 || static_cast<std::size_t>(b.i[k]) >= n || static_cast<std::size_t>(b.j[k]) >= n)
+      throw Error::bad_file("fragsim", r.path(),
+                            "checkpoint beam " + std::to_string(k) + " joins particles outside [0, " +
+                                std::to_string(n) + ")");
+  b.rest_length = c.doubles("beams/rest_length", nb);
+  b.material = mat_;
+  b.frame_i = c.quats("beams/frame_i", nb);
+  b.frame_j = c.quats("beams/frame_j", nb);
+  b.intact = c.ints<std::uint8_t>("beams/intact", nb);
+  const std::size_t nd = disorder_ ? nb : 0, nh = healing_ ? nb : 0;
+  b.threshold_strain = c.doubles("beams/threshold_strain", nd);
+  b.threshold_bending = c.doubles("beams/threshold_bending", nd);
+  b.broken_step = c.ints<std::int64_t>("beams/broken_step", nh);
+  b.pressed_time = c.doubles("beams/pressed_time", nh);
+  b.heal_count = c.ints<std::int32_t>("beams/heal_count", nh);
+  b_ = std::move(b);
+  // healing/dormant (older checkpoints: absent, i.e. none dormant, which heals the same
+  // beams: a dormant beam is not pressed before the next list build, which marks anew)
+  const std::size_t nh_dormant = healing_ ? nb : 0;
+  dormant_ = r.has(c.path("healing/dormant")) ? c.ints<std::uint8_t>("healing/dormant", nh_dormant)
+                                               : std::vector<std::uint8_t>(nh_dormant, 0);
+  pair_beam_.clear();
+  if (any_touching_)
+    for (std::size_t k = 0; k < nb; ++k) pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |
+                                                    static_cast<std::uint32_t>(b_.j[k])] = static_cast<std::int32_t>(k);
+
+  const std::size_t np = c.length("neighbours/first");
+  std::vector<std::int32_t> pi = c.ints<std::int32_t>("neighbours/first", np);
+  std::vector<std::int32_t> pj = c.ints<std::int32_t>("neighbours/second", np);
+  for (std::size_t p = 0; p < np; ++p)
+    if (pi[p] < 0 || pj[p] < 0 || static_cast<std::size_t>(pi[p]) >= n || static_cast<std::size_t>(pj[p]) >= n)
+      throw Error::bad_file("fragsim", r.path(), "checkpoint neighbour pair " + std::to_string(p) +
+                                                     " has a particle outside [0, " + std::to_string(n) + ")");
+  nl_.restore(std::move(pi), std::move(pj), c.vectors("neighbours/reference_positions", n),
+              c.integer("neighbours/builds"));
+  build_partition();  // this thread count, these beams; pairs are split at the next evaluation
+  // the saved ranges when the thread count is the same (older checkpoints: the equal split
+  // until the next neighbour-list build rebalances)
+  if (r.has(c.path("thread_ranges")) && c.length("thread_ranges") == part_.size()) {
+    const std::vector<std::int32_t> ranges = c.ints<std::int32_t>("thread_ranges", part_.size());
+    bool ok = ranges.front() == 0 && ranges.back() == static_cast<std::int32_t>(n);
+    for (std::size_t t = 1; t < ranges.size(); ++t) ok = ok && ranges[t - 1] <= ranges[t];
+    if (!ok) throw Error::bad_file("fragsim", r.path(), "checkpoint thread_ranges is not ascending from 0 to " + std::to_string(n));
+    part_ = ranges;
+    assign_ranges();
+  }
+  last_breaks_.clear();
+  last_heals_.clear();
+}
+
+namespace {
+
+void write_progress(H5Writer& w, const std::string& group, const RunProgress& p) {
+  const std::string g = group + "/";
+  auto scalar = [&](const char* name, double v) { w.write(g + name, std::span<const double>(&v, 1)); };
+  auto integer = [&](const char* name, std::int64_t v) { w.write(g + name, std::span<const std::int64_t>(&v, 1)); };
+  scalar("energy_input", p.energy_input);
+  scalar("first_contact_time", p.first_contact_time);
+  integer("quiet", p.quiet);
+  integer("steps", p.steps);
+  integer("beams_initial", p.beams_initial);
+  scalar("wall_time", p.wall_time);
+  const TimeSeries& t = p.series;
+  w.write(g + "series/step", t.step);
+  w.write(g + "series/time", t.time);
+  w.write(g + "series/kinetic_translational", t.kinetic_translational);
+  w.write(g + "series/kinetic_rotational", t.kinetic_rotational);
+  w.write(g + "series/beam_elastic", t.beam_elastic);
+  w.write(g + "series/contact_elastic", t.contact_elastic);
+  w.write(g + "series/dissipated", t.dissipated);
+  w.write(g + "series/broken_beam_energy", t.broken_beam_energy);
+  w.write(g + "series/broken", t.broken);
+  w.write(g + "series/healed", t.healed);
+  w.write(g + "series/wall_force", t.wall_force);
+  const BondLog& b = p.bond_log;
+  w.write(g + "bond_log/time", b.time);
+  w.write(g + "bond_log/step", b.step);
+  w.write(g + "bond_log/i", b.i);
+  w.write(g + "bond_log/j", b.j);
+  w.write(g + "bond_log/x", b.x);
+  w.write(g + "bond_log/y", b.y);
+  w.write(g + "bond_log/z", b.z);
+  const std::vector<std::int64_t> kind(b.kind.begin(), b.kind.end());
+  w.write(g + "bond_log/kind", kind);
+}
+
+RunProgress read_progress(const H5Reader& r, const std::string& group) {
+  const ColumnReader c(r, group);
+  RunProgress p;
+  p.energy_input = c.scalar("energy_input");
+  p.first_contact_time = c.scalar("first_contact_time");
+  p.quiet = c.integer("quiet");
+  p.steps = c.integer("steps");
+  p.beams_initial = c.integer("beams_initial");
+  p.wall_time = c.scalar("wall_time");
+  const std::size_t ns = c.length("series/time");
+  TimeSeries& t = p.series;
+  t.step = c.ints<std::int64_t>("series/step", ns);
+  t.time = c.doubles("series/time", ns);
+  t.kinetic_translational = c.doubles("series/kinetic_translational", ns);
+  t.kinetic_rotational = c.doubles("series/kinetic_rotational", ns);
+  t.beam_elastic = c.doubles("series/beam_elastic", ns);
+  t.contact_elastic = c.doubles("series/contact_elastic", ns);
+  t.dissipated = c.doubles("series/dissipated", ns);
+  t.broken_beam_energy = c.doubles("series/broken_beam_energy", ns);
+  t.broken = c.ints<std::int64_t>("series/broken", ns);
+  t.healed = c.ints<std::int64_t>("series/healed", ns);
+  t.wall_force = c.doubles("series/wall_force", ns);
+  const std::size_t nl = c.length("bond_log/time");
+  BondLog& b = p.bond_log;
+  b.time = c.doubles("bond_log/time", nl);
+  b.step = c.ints<std::int64_t>("bond_log/step", nl);
+  b.i = c.ints<std::int32_t>("bond_log/i", nl);
+  b.j = c.ints<std::int32_t>("bond_log/j", nl);
+  b.x = c.doubles("bond_log/x", nl);
+  b.y = c.doubles("bond_log/y", nl);
+  b.z = c.doubles("bond_log/z", nl);
+  b.kind = c.ints<std::int8_t>("bond_log/kind", nl);
+  return p;
+}
+
+}  // namespace
+
+void write_checkpoint(const Engine& engine, const std::filesystem::path& path, const RunProgress* progress,
+                      const Packing* packing) {
+  AtomicOutput out(path);
+  {
+    H5Writer w(out.temp_path());
+    w.group("checkpoint");
+    w.attribute("checkpoint", "format", std::string(kFormat));
+    w.attribute("checkpoint", "version", kVersion);
+    w.write_string("checkpoint/scene", scene_to_toml(engine.scene(), false));
+    engine.save_state(w, "checkpoint/engine");
+    if (progress) write_progress(w, "checkpoint/run", *progress);
+    if (packing) write_packing_group(*packing, w);
+    w.close();
+  }
+  out.commit();
+}
+
+Restart read_restart(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error::missing_file("fragsim", path, "checkpoint");
+  const H5Reader r(path);
+  if (r.attribute_string("checkpoint", "format").value_or("") != kFormat || !r.has("checkpoint/scene"))
+    throw Error::bad_file("fragsim", path,
+                          "not a fragsim checkpoint (expected group /checkpoint with attribute format = \"" +
+                              std::string(kFormat) + "\", written by fragsim run --checkpoint)");
+  const std::int64_t version = r.attribute_int("checkpoint", "version").value_or(0);
+  if (version != kVersion)
+    throw Error::bad_file("fragsim", path, "checkpoint version " + std::to_string(version) + ", expected " +
+                                               std::to_string(kVersion));
+  const Scene scene = parse_scene(r.read_string("checkpoint/scene"), path.string() + ":/checkpoint/scene");
+  const ColumnReader c(r, "checkpoint/engine");
+  const std::size_t n = c.length("particles/radius");
+  const std::vector<double> radius = c.doubles("particles/radius", n);
+  const std::vector<V3> x = c.vectors("particles/x", n);
+  if (n == 0) throw Error::bad_file("fragsim", path, "checkpoint has no particles");
+  Packing p;  // no bonds: the beams come from the checkpoint
+  for (std::size_t i = 0; i < n; ++i) {
+    p.position.push_back({x[i].x, x[i].y, x[i].z});
+    p.radius.push_back(radius[i]);
+  }
+  Restart out{Engine(scene, p, false), std::nullopt, std::nullopt};
+  out.engine.load_state(r, "checkpoint/engine");
+  if (r.has("checkpoint/run")) out.progress = read_progress(r, "checkpoint/run");
+  if (r.has(kPackingGroup)) out.packing = read_packing_group(r);
+  return out;
+}
+
+Engine read_checkpoint(const std::filesystem::path& path) { return std::move(read_restart(path).engine); }
+
+ResumedRun resume_run(const std::filesystem::path& path, const RunObserver* observer, const RunControl* control) {
+  return resume_run(read_restart(path), path, observer, control);
+}
+
+ResumedRun resume_run(Restart rs, const std::filesystem::path& path, const RunObserver* observer,
+                      const RunControl* control) {
+  if (!rs.progress || !rs.packing)
+    throw Error::bad_file("fragsim", path,
+                          "checkpoint of an engine only (no /checkpoint/run and /packing): written by "
+                          "write_checkpoint, not by fragsim run --checkpoint, so there is no run to continue");
+  RunControl c = control ? *control : RunControl{};
+  c.packing = &*rs.packing;
+  ResumedRun out{{}, *rs.packing, rs.engine.scene()};
+  out.result = run_engine(rs.engine, observer, &c, &*rs.progress);
+  return out;
+}
+
+}  // namespace fragkit::sim

@@ -1,0 +1,19 @@
+# Calibration tests (virtual uniaxial test): exact answers of a cubic lattice block,
+# the block builder and the refused options.
+if(TARGET fragkit_studies)
+  fragkit_add_catch_test(test_sim_calibration
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_calibration.cpp
+    LIBS fragkit::studies fragkit::core)
+endif()
+
+# fragsim calibrate refuses bad options with the option's name and range (before any work).
+if(TARGET fragsim)
+  add_test(NAME "fragsim calibrate: --mode shear is refused naming the option"
+    COMMAND fragsim calibrate --mode shear --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
+  set_tests_properties("fragsim calibrate: --mode shear is refused naming the option" PROPERTIES
+    PASS_REGULAR_EXPRESSION "mode \\(--mode\\) = shear.*tension or compression" TIMEOUT 20)
+  add_test(NAME "fragsim calibrate: a negative --strain-rate is refused naming the range"
+    COMMAND fragsim calibrate --strain-rate -5 --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
+  set_tests_properties("fragsim calibrate: a negative --strain-rate is refused naming the range" PROPERTIES
+    PASS_REGULAR_EXPRESSION "strain_rate \\(--strain-rate\\) = -5.*strain_rate >= 0" TIMEOUT 20)
+endif()
