@@ -42,7 +42,8 @@ void AtomicOutput::commit() {
   committed_ = true;
 }
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view text, std::string_view who) {
+void write_file_atomically(const std::filesystem::path& path, std::string_view text,
+                           std::string_view who) {
   AtomicOutput out(path);
   {
     std::ofstream os(out.temp_path(), std::ios::binary);

@@ -10,8 +10,10 @@ Error Error::missing_file(std::string_view component, const std::filesystem::pat
                           std::string_view what) {
   std::error_code ec;
   std::string why = "file does not exist";
-  if (std::filesystem::is_directory(path, ec)) why = "it is a directory, expected a file";
-  else if (std::filesystem::exists(path, ec)) why = "file exists but cannot be opened";
+  if (std::filesystem::is_directory(path, ec))
+    why = "it is a directory, expected a file";
+  else if (std::filesystem::exists(path, ec))
+    why = "file exists but cannot be opened";
   return Error(Kind::input_file,
                fmt::format("{}: cannot open '{}' ({}): {}", component, path.string(), what, why));
 }

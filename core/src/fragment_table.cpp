@@ -11,9 +11,12 @@ namespace fragkit {
 
 const char* to_string(Source s) {
   switch (s) {
-    case Source::experiment: return "experiment";
-    case Source::simulation: return "simulation";
-    case Source::user: return "user";
+    case Source::experiment:
+      return "experiment";
+    case Source::simulation:
+      return "simulation";
+    case Source::user:
+      return "user";
   }
   return "user";
 }
@@ -25,26 +28,31 @@ void check_length(const std::string& where, const char* column, const V& v, std:
                   bool optional) {
   if (optional && v.empty()) return;
   if (v.size() != n)
-    throw Error::data(where, fmt::format("column '{}' has {} entries, expected {} (one per fragment)",
-                                         column, v.size(), n));
+    throw Error::data(
+        where, fmt::format("column '{}' has {} entries, expected {} (one per fragment)", column,
+                           v.size(), n));
 }
 
 void check_finite(const std::string& where, const char* column, const std::vector<double>& v) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
-      throw Error::data(where, fmt::format("column '{}' row {}: value {} is not finite", column, i, v[i]));
+      throw Error::data(where,
+                        fmt::format("column '{}' row {}: value {} is not finite", column, i, v[i]));
 }
 
 }  // namespace
 
 void FragmentTable::validate(const std::string& where) const {
   const std::size_t n = mass.size();
-  if (n == 0) throw Error::data(where, "empty sample: the table holds no fragments (expected at least one)");
+  if (n == 0)
+    throw Error::data(where, "empty sample: the table holds no fragments (expected at least one)");
   if (!std::isfinite(m0) || m0 <= 0)
-    throw Error::data(where, fmt::format("attribute 'm0' = {}: expected a finite reference mass > 0", m0));
+    throw Error::data(where,
+                      fmt::format("attribute 'm0' = {}: expected a finite reference mass > 0", m0));
   if (!std::isfinite(detection_limit) || detection_limit < 0)
-    throw Error::data(where, fmt::format("attribute 'detection_limit' = {}: expected a finite value >= 0",
-                                         detection_limit));
+    throw Error::data(where,
+                      fmt::format("attribute 'detection_limit' = {}: expected a finite value >= 0",
+                                  detection_limit));
   check_length(where, "mass_rel", mass_rel, n, false);
   check_length(where, "sample", sample, n, false);
   check_length(where, "label", label, n, true);
@@ -59,13 +67,17 @@ void FragmentTable::validate(const std::string& where) const {
   check_length(where, "phi", phi, n, true);
   for (std::size_t i = 0; i < n; ++i) {
     if (!(std::isfinite(mass[i]) && mass[i] > 0))
-      throw Error::data(where, fmt::format("column 'mass' row {}: value {} is not a finite mass > 0", i, mass[i]));
+      throw Error::data(
+          where,
+          fmt::format("column 'mass' row {}: value {} is not a finite mass > 0", i, mass[i]));
     const double expect = mass[i] / m0;
     if (!(std::abs(mass_rel[i] - expect) <= 1e-9 * expect))
-      throw Error::data(where, fmt::format("column 'mass_rel' row {}: value {} differs from mass/m0 = {}",
-                                           i, mass_rel[i], expect));
+      throw Error::data(
+          where, fmt::format("column 'mass_rel' row {}: value {} differs from mass/m0 = {}", i,
+                             mass_rel[i], expect));
     if (sample[i] < 0)
-      throw Error::data(where, fmt::format("column 'sample' row {}: value {} is negative", i, sample[i]));
+      throw Error::data(where,
+                        fmt::format("column 'sample' row {}: value {} is negative", i, sample[i]));
   }
   check_finite(where, "area_m2", area_m2);
   check_finite(where, "cx", cx_px);
@@ -75,7 +87,8 @@ void FragmentTable::validate(const std::string& where) const {
   for (std::size_t i = 0; i < velocity.size(); ++i)
     for (double c : velocity[i])
       if (!std::isfinite(c))
-        throw Error::data(where, fmt::format("column 'velocity' row {}: component {} is not finite", i, c));
+        throw Error::data(
+            where, fmt::format("column 'velocity' row {}: component {} is not finite", i, c));
 }
 
 FragmentTable FragmentTable::select_sample(std::int64_t id) const {
@@ -120,7 +133,8 @@ void FragmentTable::append(const FragmentTable& o) {
   shift = std::max<std::int64_t>(shift, static_cast<std::int64_t>(sample_names.size()));
   auto cat = [&](auto& dst, const auto& src, const char* col) {
     if (dst.empty() != src.empty())
-      throw Error::data("fragment table", fmt::format("cannot append: column '{}' present in only one table", col));
+      throw Error::data("fragment table",
+                        fmt::format("cannot append: column '{}' present in only one table", col));
     dst.insert(dst.end(), src.begin(), src.end());
   };
   // mass_rel is recomputed against our m0 so the invariant mass_rel = mass/m0 holds.

@@ -18,7 +18,8 @@ Source parse_source(const std::string& s, const std::string& where) {
   if (s == "experiment") return Source::experiment;
   if (s == "simulation") return Source::simulation;
   if (s == "user") return Source::user;
-  throw Error::data(where, fmt::format("attribute 'source' = '{}': expected experiment, simulation or user", s));
+  throw Error::data(
+      where, fmt::format("attribute 'source' = '{}': expected experiment, simulation or user", s));
 }
 }  // namespace
 
@@ -50,8 +51,9 @@ void write_table_group(const FragmentTable& t, H5Writer& out) {
   out.attribute(g, "program", t.program);
   out.attribute(g, "version", t.version.empty() ? std::string(FRAGKIT_VERSION) : t.version);
   out.attribute(g, "configuration", t.configuration);
-  out.attribute(g, "units", std::string("mass: kg; mass_rel: 1; area_px: pixels; area_m2: m^2; "
-                                        "cx, cy: pixels (x right, y down); velocity: m/s; phi: rad"));
+  out.attribute(g, "units",
+                std::string("mass: kg; mass_rel: 1; area_px: pixels; area_m2: m^2; "
+                            "cx, cy: pixels (x right, y down); velocity: m/s; phi: rad"));
 }
 
 void write_table_hdf5(const FragmentTable& t, const std::filesystem::path& path) {
@@ -68,8 +70,9 @@ void write_table_hdf5(const FragmentTable& t, const std::filesystem::path& path)
 FragmentTable read_table_group(const H5Reader& in) {
   const std::string where = in.path().string();
   if (!in.has(kFragmentGroup))
-    throw Error::bad_file("fragment table", in.path(),
-                          fmt::format("no group '{}' (not a fragkit fragment table or run file)", kFragmentGroup));
+    throw Error::bad_file(
+        "fragment table", in.path(),
+        fmt::format("no group '{}' (not a fragkit fragment table or run file)", kFragmentGroup));
   FragmentTable t;
   t.mass = in.read_doubles(ds("mass"));
   t.mass_rel = in.read_doubles(ds("mass_rel"));
@@ -93,7 +96,8 @@ FragmentTable read_table_group(const H5Reader& in) {
   if (in.has(ds("velocity"))) {
     auto dims = in.dims(ds("velocity"));
     if (dims.size() != 2 || dims[1] != 3)
-      throw Error::bad_file("fragment table", in.path(), "dataset /fragments/velocity: expected shape (n, 3)");
+      throw Error::bad_file("fragment table", in.path(),
+                            "dataset /fragments/velocity: expected shape (n, 3)");
     auto flat = in.read_doubles(ds("velocity"));
     t.velocity.resize(dims[0]);
     for (std::size_t i = 0; i < dims[0]; ++i)

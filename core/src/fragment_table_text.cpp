@@ -49,11 +49,13 @@ std::vector<std::string> split_csv(const std::string& line) {
   std::string cur;
   bool quoted = false;
   for (char c : line) {
-    if (c == '"') quoted = !quoted;
+    if (c == '"')
+      quoted = !quoted;
     else if (c == ',' && !quoted) {
       out.push_back(trim(cur));
       cur.clear();
-    } else cur += c;
+    } else
+      cur += c;
   }
   out.push_back(trim(cur));
   return out;
@@ -74,21 +76,30 @@ void parse_attribute(const std::string& line, Attributes& a, const std::filesyst
   std::string value = trim(std::string_view(body).substr(colon + 1));
   auto number = [&](std::optional<double>& dst) {
     auto v = parse_double(value);
-    if (!v) throw Error::bad_file(kComponent, path, fmt::format("line {}: '{}' = '{}': expected a number", lineno, key, value));
+    if (!v)
+      throw Error::bad_file(
+          kComponent, path,
+          fmt::format("line {}: '{}' = '{}': expected a number", lineno, key, value));
     dst = v;
   };
-  if (key == "m0") number(a.m0);
-  else if (key == "detection_limit") number(a.detection_limit);
-  else if (key == "source") a.source = value;
-  else if (key == "program") a.program = value;
-  else if (key == "version") a.version = value;
+  if (key == "m0")
+    number(a.m0);
+  else if (key == "detection_limit")
+    number(a.detection_limit);
+  else if (key == "source")
+    a.source = value;
+  else if (key == "program")
+    a.program = value;
+  else if (key == "version")
+    a.version = value;
   else if (key == "configuration") {
     std::string un;
     for (std::size_t i = 0; i < value.size(); ++i) {
       if (value[i] == '\\' && i + 1 < value.size() && value[i + 1] == 'n') {
         un += '\n';
         ++i;
-      } else un += value[i];
+      } else
+        un += value[i];
     }
     a.configuration = un;
   }
@@ -98,10 +109,16 @@ void apply_attributes(FragmentTable& t, const Attributes& a, const std::filesyst
   if (a.m0) t.m0 = *a.m0;
   if (a.detection_limit) t.detection_limit = *a.detection_limit;
   if (a.source) {
-    if (*a.source == "experiment") t.source = Source::experiment;
-    else if (*a.source == "simulation") t.source = Source::simulation;
-    else if (*a.source == "user") t.source = Source::user;
-    else throw Error::bad_file(kComponent, path, fmt::format("'source' = '{}': expected experiment, simulation or user", *a.source));
+    if (*a.source == "experiment")
+      t.source = Source::experiment;
+    else if (*a.source == "simulation")
+      t.source = Source::simulation;
+    else if (*a.source == "user")
+      t.source = Source::user;
+    else
+      throw Error::bad_file(
+          kComponent, path,
+          fmt::format("'source' = '{}': expected experiment, simulation or user", *a.source));
   }
   if (a.program) t.program = *a.program;
   if (a.version) t.version = *a.version;
@@ -110,14 +127,16 @@ void apply_attributes(FragmentTable& t, const Attributes& a, const std::filesyst
 
 std::ifstream open_text(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error::missing_file(kComponent, path, "fragment table");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error::missing_file(kComponent, path, "fragment table");
   std::ifstream in(path);
   if (!in) throw Error::missing_file(kComponent, path, "fragment table");
   return in;
 }
 
 // Fills mass from mass_rel (or the reverse) and checks they agree when both are given.
-void complete_masses(FragmentTable& t, bool has_mass, bool has_rel, const std::filesystem::path& path) {
+void complete_masses(FragmentTable& t, bool has_mass, bool has_rel,
+                     const std::filesystem::path& path) {
   if (!has_mass && !has_rel)
     throw Error::bad_file(kComponent, path, "no 'mass' or 'mass_rel' column in the header line");
   if (!has_mass) {
@@ -148,9 +167,12 @@ FragmentTable read_table_text(const std::filesystem::path& path) {
       continue;
     }
     auto v = parse_double(s);
-    if (!v) throw Error::bad_file(kComponent, path, fmt::format("line {}: '{}': expected one mass per line", lineno, s));
+    if (!v)
+      throw Error::bad_file(kComponent, path,
+                            fmt::format("line {}: '{}': expected one mass per line", lineno, s));
     if (!std::isfinite(*v) || *v <= 0)
-      throw Error::bad_file(kComponent, path, fmt::format("line {}: mass {} is not a finite mass > 0", lineno, *v));
+      throw Error::bad_file(kComponent, path,
+                            fmt::format("line {}: mass {} is not a finite mass > 0", lineno, *v));
     t.mass.push_back(*v);
   }
   apply_attributes(t, a, path);
@@ -167,8 +189,8 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
   std::string line;
   std::size_t lineno = 0;
   std::vector<std::string> header;
-  std::map<std::string, std::vector<double>> num;   // numeric columns by name
-  std::vector<std::string> names;                    // image/run column
+  std::map<std::string, std::vector<double>> num;  // numeric columns by name
+  std::vector<std::string> names;                  // image/run column
   int name_col = -1;
   while (std::getline(in, line)) {
     ++lineno;
@@ -186,7 +208,9 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
       continue;
     }
     if (cells.size() != header.size())
-      throw Error::bad_file(kComponent, path, fmt::format("line {}: {} fields, expected {} as in the header", lineno, cells.size(), header.size()));
+      throw Error::bad_file(kComponent, path,
+                            fmt::format("line {}: {} fields, expected {} as in the header", lineno,
+                                        cells.size(), header.size()));
     for (std::size_t c = 0; c < cells.size(); ++c) {
       if (static_cast<int>(c) == name_col) {
         names.push_back(cells[c]);
@@ -195,12 +219,15 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
       auto v = parse_double(cells[c]);
       if (!v) {
         // Unknown text columns are allowed (users' own data); known columns must be numbers.
-        static const char* known[] = {"mass", "mass_rel", "sample", "label", "area_px", "area_m2", "cx", "cy",
+        static const char* known[] = {"mass",       "mass_rel",       "sample",      "label",
+                                      "area_px",    "area_m2",        "cx",          "cy",
                                       "sqrt_I1_I2", "touches_border", "n_particles", "velocity_x",
-                                      "velocity_y", "velocity_z", "phi"};
+                                      "velocity_y", "velocity_z",     "phi"};
         for (const char* k : known)
           if (header[c] == k)
-            throw Error::bad_file(kComponent, path, fmt::format("line {}, column '{}': '{}' is not a number", lineno, header[c], cells[c]));
+            throw Error::bad_file(kComponent, path,
+                                  fmt::format("line {}, column '{}': '{}' is not a number", lineno,
+                                              header[c], cells[c]));
         continue;
       }
       num[header[c]].push_back(*v);
@@ -220,7 +247,8 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
     for (std::size_t r = 0; r < it->second.size(); ++r) {
       double v = it->second[r];
       if (v != std::floor(v))
-        throw Error::bad_file(kComponent, path, fmt::format("column '{}' row {}: {} is not an integer", name, r, v));
+        throw Error::bad_file(kComponent, path,
+                              fmt::format("column '{}' row {}: {} is not an integer", name, r, v));
       dst.push_back(static_cast<typename std::decay_t<decltype(dst)>::value_type>(v));
     }
     return true;
@@ -231,10 +259,14 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
     throw Error::bad_file(kComponent, path, "columns 'mass' and 'mass_rel' differ in length");
   for (std::size_t i = 0; i < t.mass.size(); ++i)
     if (!(std::isfinite(t.mass[i]) && t.mass[i] > 0))
-      throw Error::bad_file(kComponent, path, fmt::format("column 'mass' row {}: {} is not a finite mass > 0", i, t.mass[i]));
+      throw Error::bad_file(
+          kComponent, path,
+          fmt::format("column 'mass' row {}: {} is not a finite mass > 0", i, t.mass[i]));
   for (std::size_t i = 0; i < t.mass_rel.size(); ++i)
     if (!(std::isfinite(t.mass_rel[i]) && t.mass_rel[i] > 0))
-      throw Error::bad_file(kComponent, path, fmt::format("column 'mass_rel' row {}: {} is not a finite value > 0", i, t.mass_rel[i]));
+      throw Error::bad_file(
+          kComponent, path,
+          fmt::format("column 'mass_rel' row {}: {} is not a finite value > 0", i, t.mass_rel[i]));
   complete_masses(t, has_mass, has_rel, path);
   if (!take_int("sample", t.sample)) {
     // Sample ids by first appearance of the image/run name, else all one sample.
@@ -273,7 +305,8 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
 
 FragmentTable read_table(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error::missing_file(kComponent, path, "fragment table");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error::missing_file(kComponent, path, "fragment table");
   if (is_hdf5_file(path)) return read_table_hdf5(path);
   // Plain text when the first data line is a number, CSV (with a header) otherwise.
   auto in = open_text(path);
@@ -284,7 +317,8 @@ FragmentTable read_table(const std::filesystem::path& path) {
     if (s.find(',') == std::string::npos && parse_double(s)) return read_table_text(path);
     return read_table_csv(path);
   }
-  throw Error::data(path.string(), "empty sample: the file holds no fragments (expected at least one)");
+  throw Error::data(path.string(),
+                    "empty sample: the file holds no fragments (expected at least one)");
 }
 
 void write_table_csv(const FragmentTable& t, const std::filesystem::path& path) {
@@ -302,7 +336,8 @@ void write_table_csv(const FragmentTable& t, const std::filesystem::path& path) 
     f << "# program: " << t.program << "\n";
     f << "# version: " << (t.version.empty() ? std::string(FRAGKIT_VERSION) : t.version) << "\n";
     f << "# configuration: " << conf << "\n";
-    f << "# units: mass kg; mass_rel 1; area_px pixels; area_m2 m^2; cx, cy pixels (x right, y down); "
+    f << "# units: mass kg; mass_rel 1; area_px pixels; area_m2 m^2; cx, cy pixels (x right, y "
+         "down); "
          "velocity m/s; phi rad\n";
     std::vector<std::string> cols;
     const bool named = !t.sample_names.empty();

@@ -27,12 +27,14 @@ std::string shell_quote(std::string_view s) {
   return q + "'";
 }
 
-void run_gnuplot(const std::filesystem::path& script, std::string_view who, const std::filesystem::path& target,
-                 const std::vector<std::string>& definitions) {
+void run_gnuplot(const std::filesystem::path& script, std::string_view who,
+                 const std::filesystem::path& target, const std::vector<std::string>& definitions) {
   if (!gnuplot_available())
-    throw Error::output(who, target,
-                        "gnuplot was not found on PATH (install it, e.g. `apt-get install gnuplot-nox`); the data "
-                        "and the script " + script.string() + " were kept");
+    throw Error::output(
+        who, target,
+        "gnuplot was not found on PATH (install it, e.g. `apt-get install gnuplot-nox`); the data "
+        "and the script " +
+            script.string() + " were kept");
   const std::filesystem::path abs = std::filesystem::absolute(script);
   const std::filesystem::path dir = abs.parent_path();
   const std::string log = abs.string() + ".log";
@@ -56,19 +58,20 @@ void run_gnuplot(const std::filesystem::path& script, std::string_view who, cons
   }
   std::filesystem::remove(log);
   if (rc != 0)
-    throw Error::output(who, target, "gnuplot failed on " + abs.string() + ": " + text.substr(0, 2000));
+    throw Error::output(who, target,
+                        "gnuplot failed on " + abs.string() + ": " + text.substr(0, 2000));
 }
 
-std::vector<std::filesystem::path> write_and_run_gnuplot(const std::filesystem::path& dir,
-                                                         const std::string& script_name,
-                                                         const std::function<std::string(const PlotTarget&)>& build,
-                                                         std::string_view who) {
+std::vector<std::filesystem::path> write_and_run_gnuplot(
+    const std::filesystem::path& dir, const std::string& script_name,
+    const std::function<std::string(const PlotTarget&)>& build, std::string_view who) {
   std::vector<std::filesystem::path> outputs;
   const std::string saved = build([&](const std::string& name) {
     outputs.push_back(dir / name);
     return outputs.back().string();
   });
-  if (outputs.empty()) throw Error::output(who, dir / script_name, "the gnuplot script names no output file");
+  if (outputs.empty())
+    throw Error::output(who, dir / script_name, "the gnuplot script names no output file");
   std::vector<std::unique_ptr<AtomicOutput>> temps;
   const std::string run = build([&](const std::string& name) {
     temps.push_back(std::make_unique<AtomicOutput>(dir / name));

@@ -26,13 +26,26 @@ struct Id {
   ~Id() {
     if (id < 0) return;
     switch (H5Iget_type(id)) {
-      case H5I_DATASET: H5Dclose(id); break;
-      case H5I_GROUP: H5Gclose(id); break;
-      case H5I_DATASPACE: H5Sclose(id); break;
-      case H5I_DATATYPE: H5Tclose(id); break;
-      case H5I_ATTR: H5Aclose(id); break;
-      case H5I_GENPROP_LST: H5Pclose(id); break;
-      default: break;
+      case H5I_DATASET:
+        H5Dclose(id);
+        break;
+      case H5I_GROUP:
+        H5Gclose(id);
+        break;
+      case H5I_DATASPACE:
+        H5Sclose(id);
+        break;
+      case H5I_DATATYPE:
+        H5Tclose(id);
+        break;
+      case H5I_ATTR:
+        H5Aclose(id);
+        break;
+      case H5I_GENPROP_LST:
+        H5Pclose(id);
+        break;
+      default:
+        break;
     }
   }
   Id(const Id&) = delete;
@@ -61,7 +74,8 @@ hid_t vlen_string_type() {
 H5Writer::H5Writer(const std::filesystem::path& path) : path_(path) {
   silence_hdf5();
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) throw Error::output("hdf5", path, "H5Fcreate failed (folder missing or not writable?)");
+  if (file_ < 0)
+    throw Error::output("hdf5", path, "H5Fcreate failed (folder missing or not writable?)");
 }
 
 H5Writer::~H5Writer() {
@@ -181,7 +195,8 @@ void write_attribute(long long file, const std::filesystem::path& path, std::str
                      std::string_view name, hid_t file_type, hid_t mem_type, const void* value) {
   std::string obj = clean(object);
   Id o(H5Oopen(file, obj.c_str(), H5P_DEFAULT));
-  if (!o.ok()) throw Error::output("hdf5", path, "attribute " + std::string(name) + ": no object " + obj);
+  if (!o.ok())
+    throw Error::output("hdf5", path, "attribute " + std::string(name) + ": no object " + obj);
   std::string n(name);
   if (H5Aexists(o, n.c_str()) > 0) H5Adelete(o, n.c_str());
   Id space(H5Screate(H5S_SCALAR));
@@ -210,8 +225,10 @@ void H5Writer::attribute(std::string_view object, std::string_view name, const s
 H5Reader::H5Reader(const std::filesystem::path& path) : path_(path) {
   silence_hdf5();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error::missing_file("hdf5", path, "HDF5 file");
-  if (!is_hdf5_file(path)) throw Error::bad_file("hdf5", path, "not an HDF5 file (no HDF5 signature)");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error::missing_file("hdf5", path, "HDF5 file");
+  if (!is_hdf5_file(path))
+    throw Error::bad_file("hdf5", path, "not an HDF5 file (no HDF5 signature)");
   file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file_ < 0) throw Error::bad_file("hdf5", path, "H5Fopen failed (truncated or corrupt file?)");
 }
@@ -264,7 +281,8 @@ std::vector<double> H5Reader::read_doubles(std::string_view dataset) const {
   Id ds = open_dataset(file_, path_, *this, name);
   Id type(H5Dget_type(ds));
   if (H5Tget_class(type) != H5T_FLOAT)
-    throw Error::bad_file("hdf5", path_, "dataset " + name + " has the wrong type: expected floating point");
+    throw Error::bad_file("hdf5", path_,
+                          "dataset " + name + " has the wrong type: expected floating point");
   std::vector<double> out(element_count(ds));
   if (!out.empty() && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     throw Error::bad_file("hdf5", path_, "cannot read dataset " + name);
@@ -276,7 +294,8 @@ std::vector<std::int64_t> H5Reader::read_ints(std::string_view dataset) const {
   Id ds = open_dataset(file_, path_, *this, name);
   Id type(H5Dget_type(ds));
   if (H5Tget_class(type) != H5T_INTEGER)
-    throw Error::bad_file("hdf5", path_, "dataset " + name + " has the wrong type: expected integer");
+    throw Error::bad_file("hdf5", path_,
+                          "dataset " + name + " has the wrong type: expected integer");
   std::vector<std::int64_t> out(element_count(ds));
   if (!out.empty() && H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     throw Error::bad_file("hdf5", path_, "cannot read dataset " + name);
@@ -288,7 +307,8 @@ std::vector<std::string> H5Reader::read_strings(std::string_view dataset) const 
   Id ds = open_dataset(file_, path_, *this, name);
   Id ftype(H5Dget_type(ds));
   if (H5Tget_class(ftype) != H5T_STRING)
-    throw Error::bad_file("hdf5", path_, "dataset " + name + " has the wrong type: expected strings");
+    throw Error::bad_file("hdf5", path_,
+                          "dataset " + name + " has the wrong type: expected strings");
   std::size_t n = element_count(ds);
   std::vector<std::string> out;
   if (H5Tis_variable_str(ftype) > 0) {
@@ -332,38 +352,44 @@ Id open_attribute(long long file, std::string_view object, std::string_view name
 }
 }  // namespace
 
-std::optional<double> H5Reader::attribute_double(std::string_view object, std::string_view name) const {
+std::optional<double> H5Reader::attribute_double(std::string_view object,
+                                                 std::string_view name) const {
   Id a = open_attribute(file_, object, name);
   if (!a.ok()) return std::nullopt;
   Id type(H5Aget_type(a));
   auto cls = H5Tget_class(type);
   if (cls != H5T_FLOAT && cls != H5T_INTEGER)
-    throw Error::bad_file("hdf5", path_, "attribute " + clean(object) + "@" + std::string(name) +
-                                             " has the wrong type: expected a number");
+    throw Error::bad_file("hdf5", path_,
+                          "attribute " + clean(object) + "@" + std::string(name) +
+                              " has the wrong type: expected a number");
   double v = 0;
   if (H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) return std::nullopt;
   return v;
 }
 
-std::optional<std::int64_t> H5Reader::attribute_int(std::string_view object, std::string_view name) const {
+std::optional<std::int64_t> H5Reader::attribute_int(std::string_view object,
+                                                    std::string_view name) const {
   Id a = open_attribute(file_, object, name);
   if (!a.ok()) return std::nullopt;
   Id type(H5Aget_type(a));
   if (H5Tget_class(type) != H5T_INTEGER)
-    throw Error::bad_file("hdf5", path_, "attribute " + clean(object) + "@" + std::string(name) +
-                                             " has the wrong type: expected an integer");
+    throw Error::bad_file("hdf5", path_,
+                          "attribute " + clean(object) + "@" + std::string(name) +
+                              " has the wrong type: expected an integer");
   std::int64_t v = 0;
   if (H5Aread(a, H5T_NATIVE_INT64, &v) < 0) return std::nullopt;
   return v;
 }
 
-std::optional<std::string> H5Reader::attribute_string(std::string_view object, std::string_view name) const {
+std::optional<std::string> H5Reader::attribute_string(std::string_view object,
+                                                      std::string_view name) const {
   Id a = open_attribute(file_, object, name);
   if (!a.ok()) return std::nullopt;
   Id ftype(H5Aget_type(a));
   if (H5Tget_class(ftype) != H5T_STRING)
-    throw Error::bad_file("hdf5", path_, "attribute " + clean(object) + "@" + std::string(name) +
-                                             " has the wrong type: expected a string");
+    throw Error::bad_file("hdf5", path_,
+                          "attribute " + clean(object) + "@" + std::string(name) +
+                              " has the wrong type: expected a string");
   if (H5Tis_variable_str(ftype) > 0) {
     Id mtype(vlen_string_type());
     char* s = nullptr;

@@ -86,12 +86,14 @@ int main(int argc, char** argv) {
   fit->add_flag("--pool", pool, "also fit one exponent shared by all tables");
   bool particles = false;
   double kmin_floor = 2;
-  fit->add_flag("--particles", particles,
-                "fit particle counts k = n_particles of simulation tables (discrete) instead of mass/m0; "
-                "--xmin/--xmax are then in particles");
-  fit->add_option("--kmin-floor", kmin_floor,
-                  "with --particles: smallest xmin the scan may pick [particles] (default 2: above the "
-                  "single-particle debris peak)");
+  fit->add_flag(
+      "--particles", particles,
+      "fit particle counts k = n_particles of simulation tables (discrete) instead of mass/m0; "
+      "--xmin/--xmax are then in particles");
+  fit->add_option(
+      "--kmin-floor", kmin_floor,
+      "with --particles: smallest xmin the scan may pick [particles] (default 2: above the "
+      "single-particle debris peak)");
 
   CommonArgs ca;
   std::vector<std::string> cmp_files;

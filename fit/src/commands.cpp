@@ -8,8 +8,8 @@
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
-#include "fragkit/fragment_table.hpp"
 #include "fragkit/fit/plot.hpp"
+#include "fragkit/fragment_table.hpp"
 
 namespace fragkit::fit {
 
@@ -26,8 +26,8 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
 
 // particles: fit k = n_particles with the scan floored at kmin_floor (0: fit mass_rel)
 std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& files,
-                                  const FitOptions& base,
-                                  std::vector<std::vector<double>>* values, double kmin_floor = 0) {
+                                  const FitOptions& base, std::vector<std::vector<double>>* values,
+                                  double kmin_floor = 0) {
   std::vector<DatasetFit> fits;
   for (const auto& path : files) {
     FragmentTable t = read_table(path);
@@ -35,8 +35,8 @@ std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& file
     std::vector<double> x;
     if (kmin_floor > 0) {
       if (t.n_particles.size() != t.size())
-        throw Error::bad_file("fragfit", path,
-                              "no n_particles column: --particles fits simulation tables (fragsim)");
+        throw Error::bad_file(
+            "fragfit", path, "no n_particles column: --particles fits simulation tables (fragsim)");
       x.assign(t.n_particles.begin(), t.n_particles.end());
       o.detection_limit = kmin_floor;
     } else {
@@ -46,9 +46,10 @@ std::vector<DatasetFit> fit_files(const std::vector<std::filesystem::path>& file
     if (o.xmin > 0 && o.xmin < o.detection_limit)
       throw Error::parameter(
           "FitOptions", "xmin", o.xmin,
-          kmin_floor > 0 ? fmt::format("xmin >= the particle floor {:.17g} (--kmin-floor)", kmin_floor)
-                         : fmt::format("xmin >= the detection limit {:.17g} (relative to m0) of '{}'",
-                                       o.detection_limit, path.string()));
+          kmin_floor > 0
+              ? fmt::format("xmin >= the particle floor {:.17g} (--kmin-floor)", kmin_floor)
+              : fmt::format("xmin >= the detection limit {:.17g} (relative to m0) of '{}'",
+                            o.detection_limit, path.string()));
     fits.push_back(fit_dataset(x, path.stem().string(), o));
     if (values) values->push_back(std::move(x));
   }
@@ -65,7 +66,8 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
   if (c.particles && !(c.kmin_floor >= 1))
     throw Error::parameter("FitCommand", "kmin_floor", c.kmin_floor, "kmin_floor >= 1 particle");
   std::vector<std::vector<double>> values;
-  std::vector<DatasetFit> fits = fit_files(c.files, c.options, &values, c.particles ? c.kmin_floor : 0.0);
+  std::vector<DatasetFit> fits =
+      fit_files(c.files, c.options, &values, c.particles ? c.kmin_floor : 0.0);
   std::string text;
   for (const auto& d : fits) text += format_report(d) + "\n";
   if (c.pool) {
@@ -82,7 +84,8 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
     text += "wrote " + c.csv.string() + "\n";
   }
   if (!c.plot.empty())
-    text += plot_distributions(fits, c.plot, c.particles ? "k [particles]" : "m / m_0").message + "\n";
+    text +=
+        plot_distributions(fits, c.plot, c.particles ? "k [particles]" : "m / m_0").message + "\n";
   if (out_fits) *out_fits = std::move(fits);
   return text;
 }

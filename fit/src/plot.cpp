@@ -48,8 +48,8 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
     f.close();
     out.commit();
   }
-  std::string term = ext == ".svg"             ? "svg size 800,600 dynamic"
-                                               : gnuplot_png_terminal() + " size 1000,750";
+  std::string term =
+      ext == ".svg" ? "svg size 800,600 dynamic" : gnuplot_png_terminal() + " size 1000,750";
   AtomicOutput img(image);
   {
     AtomicOutput out(gp);
@@ -89,13 +89,15 @@ PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
     return r;
   }
   try {
-    run_gnuplot(gp, "plot", image, {"outfile='" + std::filesystem::absolute(img.temp_path()).string() + "'"});
+    run_gnuplot(gp, "plot", image,
+                {"outfile='" + std::filesystem::absolute(img.temp_path()).string() + "'"});
   } catch (const Error& e) {
     r.message = e.what();
     return r;
   }
   if (!std::filesystem::exists(img.temp_path())) {
-    r.message = fmt::format("gnuplot made no image from {}: {} not made", gp.string(), image.string());
+    r.message =
+        fmt::format("gnuplot made no image from {}: {} not made", gp.string(), image.string());
     return r;
   }
   img.commit();

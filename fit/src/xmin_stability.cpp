@@ -35,8 +35,10 @@ void StabilityOptions::validate() const {
   if (!xmin_refs.empty() && xmin_refs.size() != models.size())
     throw Error::parameter(w, "xmin_refs", std::to_string(xmin_refs.size()) + " values",
                            fmt::format("empty or one per model ({})", models.size()));
-  if (!(unit >= 0) || !std::isfinite(unit)) throw Error::parameter(w, "unit", unit, "unit >= 0 and finite");
-  if (min_tail < 2) throw Error::parameter(w, "min_tail", std::to_string(min_tail), "min_tail >= 2");
+  if (!(unit >= 0) || !std::isfinite(unit))
+    throw Error::parameter(w, "unit", unit, "unit >= 0 and finite");
+  if (min_tail < 2)
+    throw Error::parameter(w, "min_tail", std::to_string(min_tail), "min_tail >= 2");
   if (verdict_min_tail < min_tail)
     throw Error::parameter(w, "verdict_min_tail", std::to_string(verdict_min_tail),
                            fmt::format("verdict_min_tail >= min_tail = {}", min_tail));
@@ -103,7 +105,8 @@ StabilityVerdict judge(std::vector<StabilityRow*>& rows, Model m, double xmin_re
   } else if (v.max_abs_z > o.drift_z) {
     v.verdict = Stability::drift;
     v.text = fmt::format(
-        "{}: drift - tau = {:.3g} ± {:.2g} at xmin = {:.6g} but {:.1f} sigma away at xmin = {:.6g}; "
+        "{}: drift - tau = {:.3g} ± {:.2g} at xmin = {:.6g} but {:.1f} sigma away at xmin = "
+        "{:.6g}; "
         "tau spans [{:.3g}, {:.3g}] over {} rungs",
         name, v.tau_ref, v.tau_ref_err, v.xmin_ref, v.max_abs_z, v.xmin_at_max, v.tau_low,
         v.tau_high, v.rungs);
@@ -131,7 +134,9 @@ StabilityTable xmin_stability(const Sample& s, const std::string& dataset, doubl
   StabilityTable t;
   t.dataset = dataset;
   t.discrete = s.lattice_unit > 0;
-  t.unit = o.unit > 0 ? o.unit : t.discrete ? s.lattice_unit : (s.distinct() ? s.value.front() : 1.0);
+  t.unit = o.unit > 0   ? o.unit
+           : t.discrete ? s.lattice_unit
+                        : (s.distinct() ? s.value.front() : 1.0);
   if (s.distinct() == 0) return t;
   const double largest = s.value.back();
   const std::vector<double> ladder = o.xmins.empty() ? xmin_ladder(t.unit, largest) : o.xmins;
@@ -162,8 +167,8 @@ std::string stability_csv_rows(const StabilityTable& t) {
   for (const auto& r : t.rows) {
     const bool ok = r.fit.usable();
     const StabilityVerdict* v = t.verdict(r.model);
-    const bool in = ok && v && std::isfinite(v->xmin_ref) &&
-                    (r.xmin == v->xmin_ref || std::isfinite(r.z));
+    const bool in =
+        ok && v && std::isfinite(v->xmin_ref) && (r.xmin == v->xmin_ref || std::isfinite(r.z));
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", quoted(t.dataset), to_string(r.model),
                        num(r.xmin), num(r.xmin / t.unit), ok ? num(r.fit.tau) : "",
                        ok ? num(r.fit.tau_err) : "", num(r.fit.n_tail), ok ? num(r.fit.ks) : "",
@@ -213,22 +218,27 @@ std::string stability_gnuplot_script(const StabilityTable& t, const std::string&
   for (std::size_t k = 0; k < models.size(); ++k) {
     const double shift = std::pow(1.04, static_cast<double>(k) - 0.5 * (models.size() - 1.0));
     if (std::isfinite(verdicts[k]->xmin_ref))
-      refs += fmt::format("{} {}\n", num(verdicts[k]->xmin_ref / t.unit * shift), num(verdicts[k]->tau_ref));
+      refs += fmt::format("{} {}\n", num(verdicts[k]->xmin_ref / t.unit * shift),
+                          num(verdicts[k]->tau_ref));
   }
   if (!refs.empty()) g += "$ref << EOD\n" + refs + "EOD\n";
   g += fmt::format("set terminal {} size 900,600 enhanced font ',12'\n", gnuplot_png_terminal());
   g += fmt::format("set output {}\n", shell_quote(output));
   g += "set logscale x\nset key outside right top\nset grid\n";
-  g += fmt::format("set xlabel {}\nset ylabel 'tau (fit from x_{{min}} up)'\n", shell_quote(x_label));
-  g += fmt::format("set title {} noenhanced\n", shell_quote(t.dataset + ": tau against a fixed lower end"));
+  g += fmt::format("set xlabel {}\nset ylabel 'tau (fit from x_{{min}} up)'\n",
+                   shell_quote(x_label));
+  g += fmt::format("set title {} noenhanced\n",
+                   shell_quote(t.dataset + ": tau against a fixed lower end"));
   g += "plot ";
   for (std::size_t k = 0; k < models.size(); ++k) {
     const StabilityVerdict& v = *verdicts[k];
-    g += fmt::format("{}$m{} using 1:2:3 with yerrorlines pt {} title {}", k ? ", \\\n     " : "", k,
-                     5 + 2 * k, shell_quote(fmt::format("{} ({})", to_string(v.model), to_string(v.verdict))));
+    g += fmt::format("{}$m{} using 1:2:3 with yerrorlines pt {} title {}", k ? ", \\\n     " : "",
+                     k, 5 + 2 * k,
+                     shell_quote(fmt::format("{} ({})", to_string(v.model), to_string(v.verdict))));
   }
   if (!refs.empty())
-    g += ", \\\n     $ref using 1:2 with points pt 6 ps 2.5 lc rgb 'black' title 'reference x_{min}'";
+    g += ", \\\n     $ref using 1:2 with points pt 6 ps 2.5 lc rgb 'black' title 'reference "
+         "x_{min}'";
   g += "\nset output\n";
   return g;
 }

@@ -1,13 +1,13 @@
 // fragscan: scanner images of fragments -> fragment table (HDF5 and/or CSV), overlays,
 // shape check. Parses the command line, fills the parameter structs, calls the library.
-#include "fragkit/error.hpp"
-#include "fragkit/imaging/batch.hpp"
-
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <thread>
+
+#include "fragkit/error.hpp"
+#include "fragkit/imaging/batch.hpp"
 
 namespace {
 
@@ -21,7 +21,8 @@ std::string command_line(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   namespace im = fragkit::imaging;
-  CLI::App app{"fragscan: scans of fragments (white on black) -> fragment table, overlays, shape check"};
+  CLI::App app{
+      "fragscan: scans of fragments (white on black) -> fragment table, overlays, shape check"};
   std::vector<std::string> images;
   std::string out_h5, out_csv, overlay_dir, threshold = "auto", shape_csv, shape_png, summary_csv;
   im::ScanParams p;
@@ -29,27 +30,36 @@ int main(int argc, char** argv) {
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false;
   std::string labeller = "runs";
-  app.add_option("IMAGE", images, "scan images (PNG, TIFF, JPEG; 8/16-bit, grey or colour)")->required();
+  app.add_option("IMAGE", images, "scan images (PNG, TIFF, JPEG; 8/16-bit, grey or colour)")
+      ->required();
   app.add_option("--dpi", p.dpi, "resolution [dots per inch]; default: the file's resolution tag");
   app.add_option("--out", out_h5, "fragment table, HDF5");
   app.add_option("--csv", out_csv, "fragment table, CSV (one row per fragment)");
-  app.add_option("--overlay", overlay_dir, "folder for <scan>_overlay.png (outlines, numbers, B = border)");
-  app.add_option("--threshold", threshold,
-                 "auto (default: background flattened, threshold halfway to the fragment level, at least "
-                 "6 noise sigma) or a fixed raw grey LEVEL (fragment = value > LEVEL, no flattening)");
+  app.add_option("--overlay", overlay_dir,
+                 "folder for <scan>_overlay.png (outlines, numbers, B = border)");
+  app.add_option(
+      "--threshold", threshold,
+      "auto (default: background flattened, threshold halfway to the fragment level, at least "
+      "6 noise sigma) or a fixed raw grey LEVEL (fragment = value > LEVEL, no flattening)");
   app.add_option("--labeller", labeller, "runs (default: one pass, no label image) or opencv");
   app.add_option("--connectivity", p.connectivity, "4 or 8 (default 8: thin fragments stay whole)");
-  app.add_option("--min-area", p.min_area_px, "detection limit [px]: smaller components are specks (default 5)");
-  app.add_option("--sample-mass", cal.sample_mass_kg, "weighed mass of all fragments of the batch [kg]");
+  app.add_option("--min-area", p.min_area_px,
+                 "detection limit [px]: smaller components are specks (default 5)");
+  app.add_option("--sample-mass", cal.sample_mass_kg,
+                 "weighed mass of all fragments of the batch [kg]");
   app.add_option("--density", cal.density_kg_m3, "density [kg/m^3], with --shape-factor");
   app.add_option("--shape-factor", cal.shape_factor, "m / (density A^1.5); sphere 0.7523");
-  app.add_option("--m0", cal.m0_kg, "reference mass m0 [kg] (default: sample mass, else total fragment mass)");
-  app.add_flag("--split", p.split_touching, "split touching fragments (distance transform + watershed)");
-  app.add_option("--split-tolerance", p.split_tolerance_px, "min dynamic of a watershed marker [px] (default 1)");
+  app.add_option("--m0", cal.m0_kg,
+                 "reference mass m0 [kg] (default: sample mass, else total fragment mass)");
+  app.add_flag("--split", p.split_touching,
+               "split touching fragments (distance transform + watershed)");
+  app.add_option("--split-tolerance", p.split_tolerance_px,
+                 "min dynamic of a watershed marker [px] (default 1)");
   app.add_flag("--fill-holes", p.fill_holes, "fill holes inside fragments");
   app.add_flag("--invert", p.invert, "fragments dark on a light background");
   app.add_option("--threads", threads, "scans analysed in parallel (default: all cores)");
-  app.add_option("--summary", summary_csv, "per-scan summary CSV (count, threshold, detection limit, mass fraction)");
+  app.add_option("--summary", summary_csv,
+                 "per-scan summary CSV (count, threshold, detection limit, mass fraction)");
   app.add_option("--shape-table", shape_csv, "shape check CSV: sqrt(I1/I2) binned in m/m0");
   app.add_option("--shape-plot", shape_png, "shape check plot (PNG, needs gnuplot)");
   app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -69,25 +79,30 @@ int main(int argc, char** argv) {
         used = 0;
       }
       if (used != threshold.size())
-        throw fragkit::Error::parameter("fragscan", "threshold", threshold, "'auto' or a grey level >= 0");
+        throw fragkit::Error::parameter("fragscan", "threshold", threshold,
+                                        "'auto' or a grey level >= 0");
     }
-    if (labeller == "opencv") p.labeller = im::Labeller::opencv;
+    if (labeller == "opencv")
+      p.labeller = im::Labeller::opencv;
     else if (labeller != "runs")
       throw fragkit::Error::parameter("fragscan", "labeller", labeller, "'runs' or 'opencv'");
     if (out_h5.empty() && out_csv.empty())
-      throw fragkit::Error::parameter("fragscan", "out", "(none)", "give --out TABLE.h5 and/or --csv TABLE.csv");
+      throw fragkit::Error::parameter("fragscan", "out", "(none)",
+                                      "give --out TABLE.h5 and/or --csv TABLE.csv");
     p.validate();
     cal.validate();
     std::vector<std::filesystem::path> paths(images.begin(), images.end());
     const auto progress = [&](std::size_t done, std::size_t total, const im::ScanResult& r) {
       if (quiet) return;
-      std::fprintf(stderr, "%s\n",
-                   fmt::format("fragscan: [{}/{}] {}: {} fragments ({} at border, {} specks), {} dpi ({}), "
-                               "threshold {:.1f}{}, {:.2f} s",
-                               done, total, r.path.string(), r.fragments.size(), r.n_border, r.n_specks,
-                               r.dpi, r.dpi_source, r.threshold_level,
-                               r.threshold_mode == im::ThresholdMode::automatic ? " above background" : "",
-                               r.seconds_decode + r.seconds_analysis).c_str());
+      std::fprintf(
+          stderr, "%s\n",
+          fmt::format("fragscan: [{}/{}] {}: {} fragments ({} at border, {} specks), {} dpi ({}), "
+                      "threshold {:.1f}{}, {:.2f} s",
+                      done, total, r.path.string(), r.fragments.size(), r.n_border, r.n_specks,
+                      r.dpi, r.dpi_source, r.threshold_level,
+                      r.threshold_mode == im::ThresholdMode::automatic ? " above background" : "",
+                      r.seconds_decode + r.seconds_analysis)
+              .c_str());
     };
     const auto results = im::analyze_batch(paths, p, threads, overlay_dir, progress);
     im::BatchSummary summary;

@@ -1,12 +1,11 @@
 // fragscan-synth: writes a synthetic scan (PNG, TIFF or JPEG by extension) and its
 // ground truth CSV, reproducible from a seed.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
-
-#include <CLI/CLI.hpp>
-
-#include <cstdio>
 
 int main(int argc, char** argv) {
   namespace im = fragkit::imaging;
@@ -35,10 +34,14 @@ int main(int argc, char** argv) {
     const im::SyntheticScan s = im::generate_scan(p);
     const std::filesystem::path path(out);
     const std::string ext = path.extension().string();
-    if (ext == ".png") im::write_png(s.image, path, dpi);
-    else if (ext == ".tif" || ext == ".tiff") im::write_tiff(s.image, path, dpi);
-    else if (ext == ".jpg" || ext == ".jpeg") im::write_jpeg(s.image, path, dpi);
-    else throw fragkit::Error::parameter("fragscan-synth", "OUT", out, "extension .png, .tif or .jpg");
+    if (ext == ".png")
+      im::write_png(s.image, path, dpi);
+    else if (ext == ".tif" || ext == ".tiff")
+      im::write_tiff(s.image, path, dpi);
+    else if (ext == ".jpg" || ext == ".jpeg")
+      im::write_jpeg(s.image, path, dpi);
+    else
+      throw fragkit::Error::parameter("fragscan-synth", "OUT", out, "extension .png, .tif or .jpg");
     if (!truth.empty()) im::write_truth_csv(s.truth, truth);
     std::fprintf(stderr, "fragscan-synth: %s: %zu true components\n", out.c_str(), s.truth.size());
     return 0;

@@ -1,17 +1,17 @@
 #include "fragkit/imaging/batch.hpp"
 
-#include "fragkit/atomic_output.hpp"
-#include "fragkit/error.hpp"
-
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
 
 #include <atomic>
 #include <cmath>
 #include <exception>
 #include <fstream>
 #include <mutex>
+#include <opencv2/core.hpp>
 #include <thread>
+
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
 
 namespace fragkit::imaging {
 
@@ -20,7 +20,8 @@ std::vector<ScanResult> analyze_batch(const std::vector<std::filesystem::path>& 
                                       const std::filesystem::path& overlay_dir,
                                       const ProgressFn& progress) {
   params.validate();
-  if (threads < 1) throw Error::parameter("analyze_batch", "threads", std::to_string(threads), "threads >= 1");
+  if (threads < 1)
+    throw Error::parameter("analyze_batch", "threads", std::to_string(threads), "threads >= 1");
   const std::size_t n = paths.size();
   const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), n));
   // Several scans at once: one thread each, no nested OpenCV parallelism.
@@ -60,7 +61,8 @@ std::vector<ScanResult> analyze_batch(const std::vector<std::filesystem::path>& 
 void MassCalibration::validate() const {
   const char* o = "MassCalibration";
   if (!(sample_mass_kg >= 0) || !std::isfinite(sample_mass_kg))
-    throw Error::parameter(o, "sample_mass_kg", sample_mass_kg, "sample_mass_kg >= 0 (0 = not weighed)");
+    throw Error::parameter(o, "sample_mass_kg", sample_mass_kg,
+                           "sample_mass_kg >= 0 (0 = not weighed)");
   if (!(density_kg_m3 >= 0) || !std::isfinite(density_kg_m3))
     throw Error::parameter(o, "density_kg_m3", density_kg_m3, "density_kg_m3 >= 0");
   if (!(shape_factor >= 0) || !std::isfinite(shape_factor))
@@ -77,7 +79,7 @@ void MassCalibration::validate() const {
 }
 
 FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
-                               const std::string& configuration, BatchSummary* summary) {
+                          const std::string& configuration, BatchSummary* summary) {
   cal.validate();
   // m = k A^(3/2) with A = w * pixel_size^2 (paper: m ~ w^(3/2)).
   double sum_a32 = 0, sum_speck_a32 = 0;
@@ -92,13 +94,15 @@ FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibr
     std::string names;
     for (const auto& s : scans) names += (names.empty() ? "" : ", ") + s.path.string();
     throw Error::data("imaging", fmt::format("no fragments found in any scan of the batch "
-                                                      "({}); a fragment table needs at least one",
-                                                      names.empty() ? "no scans given" : names));
+                                             "({}); a fragment table needs at least one",
+                                             names.empty() ? "no scans given" : names));
   }
-  const double k = cal.density_kg_m3 > 0 ? cal.shape_factor * cal.density_kg_m3
-                                         : cal.sample_mass_kg / sum_a32;
+  const double k =
+      cal.density_kg_m3 > 0 ? cal.shape_factor * cal.density_kg_m3 : cal.sample_mass_kg / sum_a32;
   const double total_mass = k * sum_a32;
-  const double m0 = cal.m0_kg > 0 ? cal.m0_kg : cal.sample_mass_kg > 0 ? cal.sample_mass_kg : total_mass;
+  const double m0 = cal.m0_kg > 0            ? cal.m0_kg
+                    : cal.sample_mass_kg > 0 ? cal.sample_mass_kg
+                                             : total_mass;
 
   FragmentTable t;
   t.source = Source::experiment;
@@ -143,7 +147,8 @@ FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibr
       ss.mass_kg += mass;
       kept_w32 += std::pow(double(f.area_px), 1.5);
     }
-    ss.kept_mass_fraction = kept_w32 + s.speck_w32_px > 0 ? kept_w32 / (kept_w32 + s.speck_w32_px) : 1.0;
+    ss.kept_mass_fraction =
+        kept_w32 + s.speck_w32_px > 0 ? kept_w32 / (kept_w32 + s.speck_w32_px) : 1.0;
     sum.detection_limit_kg = std::max(sum.detection_limit_kg, ss.detection_limit_kg);
     sum.scans.push_back(ss);
   }
@@ -151,21 +156,23 @@ FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibr
   sum.n_fragments = total;
   sum.mass_kg = total_mass;
   sum.kept_mass_fraction = sum_a32 / (sum_a32 + sum_speck_a32);
-  if (cal.density_kg_m3 > 0 && cal.sample_mass_kg > 0) sum.recovered_mass_fraction = total_mass / cal.sample_mass_kg;
+  if (cal.density_kg_m3 > 0 && cal.sample_mass_kg > 0)
+    sum.recovered_mass_fraction = total_mass / cal.sample_mass_kg;
   t.validate("fragscan");
   if (summary) *summary = sum;
   return t;
 }
 
 std::string BatchSummary::report() const {
-  std::string r = fmt::format("{:<24} {:>7} {:>6} {:>6} {:>10} {:>12} {:>12} {:>8}\n", "scan", "frags",
-                              "border", "specks", "threshold", "det.lim[kg]", "mass[kg]", "kept");
+  std::string r =
+      fmt::format("{:<24} {:>7} {:>6} {:>6} {:>10} {:>12} {:>12} {:>8}\n", "scan", "frags",
+                  "border", "specks", "threshold", "det.lim[kg]", "mass[kg]", "kept");
   for (const auto& s : scans)
     r += fmt::format("{:<24} {:>7} {:>6} {:>6} {:>10.1f} {:>12.4g} {:>12.4g} {:>8.4f}\n", s.name,
                      s.n_fragments, s.n_border, s.n_specks, s.threshold_level, s.detection_limit_kg,
                      s.mass_kg, s.kept_mass_fraction);
-  r += fmt::format("batch: {} fragments, mass {:.6g} kg, mass above detection limit {:.4f}", n_fragments,
-                   mass_kg, kept_mass_fraction);
+  r += fmt::format("batch: {} fragments, mass {:.6g} kg, mass above detection limit {:.4f}",
+                   n_fragments, mass_kg, kept_mass_fraction);
   if (recovered_mass_fraction >= 0)
     r += fmt::format(", recovered mass fraction (vs weighed) {:.4f}", recovered_mass_fraction);
   r += fmt::format(", detection limit {:.4g} kg\n", detection_limit_kg);
@@ -177,18 +184,21 @@ void write_summary_csv(const BatchSummary& sum, const std::filesystem::path& pat
   {
     std::ofstream f(out.temp_path());
     f << "# fragscan batch summary\n";
-    f << fmt::format("# n_fragments: {}\n# mass_kg: {:.17g}\n# kept_mass_fraction: {:.9g}\n", sum.n_fragments,
-                     sum.mass_kg, sum.kept_mass_fraction);
+    f << fmt::format("# n_fragments: {}\n# mass_kg: {:.17g}\n# kept_mass_fraction: {:.9g}\n",
+                     sum.n_fragments, sum.mass_kg, sum.kept_mass_fraction);
     if (sum.recovered_mass_fraction >= 0)
       f << fmt::format("# recovered_mass_fraction: {:.9g}\n", sum.recovered_mass_fraction);
-    f << fmt::format("# detection_limit_kg: {:.17g}\n# k_kg_m3: {:.17g}\n", sum.detection_limit_kg, sum.k_si);
-    f << "scan,sample,dpi,n_fragments,n_border,n_specks,threshold_mode,threshold,background,noise_sigma,"
+    f << fmt::format("# detection_limit_kg: {:.17g}\n# k_kg_m3: {:.17g}\n", sum.detection_limit_kg,
+                     sum.k_si);
+    f << "scan,sample,dpi,n_fragments,n_border,n_specks,threshold_mode,threshold,background,noise_"
+         "sigma,"
          "contrast,detection_limit_px,detection_limit_kg,mass_kg,kept_mass_fraction\n";
     for (const auto& s : sum.scans)
-      f << fmt::format("{},{},{:.9g},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{},{:.17g},{:.17g},{:.9g}\n", s.name,
-                       s.sample_id, s.dpi, s.n_fragments, s.n_border, s.n_specks, s.threshold_mode, s.threshold_level,
-                       s.background_level, s.noise_sigma, s.fragment_contrast, s.detection_limit_px,
-                       s.detection_limit_kg, s.mass_kg, s.kept_mass_fraction);
+      f << fmt::format(
+          "{},{},{:.9g},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{},{:.17g},{:.17g},{:.9g}\n",
+          s.name, s.sample_id, s.dpi, s.n_fragments, s.n_border, s.n_specks, s.threshold_mode,
+          s.threshold_level, s.background_level, s.noise_sigma, s.fragment_contrast,
+          s.detection_limit_px, s.detection_limit_kg, s.mass_kg, s.kept_mass_fraction);
     if (!f) throw Error::output("imaging", path, "write failed");
   }
   out.commit();

@@ -1,16 +1,16 @@
 // Private: file -> OpenCV grey matrix (8U or 16U) with its resolution tag.
 #pragma once
 
-#include "fragkit/imaging/image_io.hpp"
-
 #include <opencv2/core.hpp>
+
+#include "fragkit/imaging/image_io.hpp"
 
 namespace fragkit::imaging::detail {
 
 inline constexpr const char* kComponent = "imaging";
 
 struct Decoded {
-  cv::Mat grey;                        ///< CV_8UC1 or CV_16UC1
+  cv::Mat grey;  ///< CV_8UC1 or CV_16UC1
   std::optional<ResolutionTag> tag;
 };
 

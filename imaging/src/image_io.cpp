@@ -1,22 +1,20 @@
-#include "decode.hpp"
-
-#include "fragkit/atomic_output.hpp"
-#include "fragkit/error.hpp"
-
+#include <fcntl.h>
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <system_error>
+
+#include "decode.hpp"
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
 
 namespace fragkit::imaging {
 
@@ -31,8 +29,10 @@ Format sniff(Bytes b) {
   static constexpr std::array<std::uint8_t, 8> png{0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
   if (b.size() >= 8 && std::equal(png.begin(), png.end(), b.begin())) return Format::png;
   if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return Format::jpeg;
-  if (b.size() >= 4 && b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) return Format::tiff_le;
-  if (b.size() >= 4 && b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42) return Format::tiff_be;
+  if (b.size() >= 4 && b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0)
+    return Format::tiff_le;
+  if (b.size() >= 4 && b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42)
+    return Format::tiff_be;
   return Format::unknown;
 }
 
@@ -125,8 +125,9 @@ HeaderInfo parse_jpeg(Bytes b, const std::filesystem::path& path) {
     const std::size_t len = be16(b, o + 2);
     const std::size_t d = o + 4;
     if (d + len - 2 > b.size()) break;
-    if (marker == 0xE0 && len >= 16 && std::equal(b.begin() + d, b.begin() + d + 5,
-                                                  reinterpret_cast<const std::uint8_t*>("JFIF"))) {
+    if (marker == 0xE0 && len >= 16 &&
+        std::equal(b.begin() + d, b.begin() + d + 5,
+                   reinterpret_cast<const std::uint8_t*>("JFIF"))) {
       const int units = b[d + 7];
       const double x = be16(b, d + 8), y = be16(b, d + 10);
       if (units == 1 || units == 2) {
@@ -145,7 +146,10 @@ HeaderInfo parse_jpeg(Bytes b, const std::filesystem::path& path) {
   // A complete JPEG ends with EOI (FF D9), possibly followed by a little padding.
   bool eoi = false;
   for (std::size_t i = b.size(); i >= 2 && b.size() - i < 4096; --i)
-    if (b[i - 2] == 0xFF && b[i - 1] == 0xD9) { eoi = true; break; }
+    if (b[i - 2] == 0xFF && b[i - 1] == 0xD9) {
+      eoi = true;
+      break;
+    }
   if (!eoi) {
     h.truncated = true;
     h.truncation_detail = "JPEG stream has no end-of-image marker (truncated file)";
@@ -173,7 +177,8 @@ HeaderInfo parse_tiff(Bytes b, bool le, const std::filesystem::path& path) {
     if (count == 0 || count > b.size()) return;
     const std::size_t at = count * size <= 4 ? e + 8 : t.u32(e + 8);
     if (!t.ok(at, count * size)) return;
-    for (std::size_t k = 0; k < count; ++k) out.push_back(size == 2 ? t.u16(at + 2 * k) : t.u32(at + 4 * k));
+    for (std::size_t k = 0; k < count; ++k)
+      out.push_back(size == 2 ? t.u16(at + 2 * k) : t.u32(at + 4 * k));
   };
   auto rational = [&](std::size_t e) -> double {
     const std::size_t off = t.u32(e + 8);
@@ -185,17 +190,28 @@ HeaderInfo parse_tiff(Bytes b, bool le, const std::filesystem::path& path) {
     if (!t.ok(e, 12)) break;
     const std::uint16_t tag = t.u16(e), type = t.u16(e + 2);
     const auto value = [&]() -> std::uint32_t { return type == 3 ? t.u16(e + 8) : t.u32(e + 8); };
-    if (tag == 256) h.width = value();
-    else if (tag == 257) h.height = value();
-    else if (tag == 282 && type == 5) xres = rational(e);
-    else if (tag == 283 && type == 5) yres = rational(e);
-    else if (tag == 296) unit = value();
-    else if (tag == 259) compression = value();
-    else if (tag == 277) spp = value();
-    else if (tag == 258 && t.u32(e + 4) == 1) bps = value();
-    else if (tag == 262) photometric = value();
-    else if (tag == 273) array(e, type, offsets);
-    else if (tag == 279) array(e, type, counts);
+    if (tag == 256)
+      h.width = value();
+    else if (tag == 257)
+      h.height = value();
+    else if (tag == 282 && type == 5)
+      xres = rational(e);
+    else if (tag == 283 && type == 5)
+      yres = rational(e);
+    else if (tag == 296)
+      unit = value();
+    else if (tag == 259)
+      compression = value();
+    else if (tag == 277)
+      spp = value();
+    else if (tag == 258 && t.u32(e + 4) == 1)
+      bps = value();
+    else if (tag == 262)
+      photometric = value();
+    else if (tag == 273)
+      array(e, type, offsets);
+    else if (tag == 279)
+      array(e, type, counts);
   }
   if (le && compression == 1 && spp == 1 && (bps == 8 || bps == 16) && photometric == 1 &&
       !offsets.empty() && offsets.size() == counts.size() && h.width > 0 && h.height > 0) {
@@ -223,11 +239,16 @@ HeaderInfo parse_tiff(Bytes b, bool le, const std::filesystem::path& path) {
 
 HeaderInfo parse_header(Bytes b, Format f, const std::filesystem::path& path) {
   switch (f) {
-    case Format::png: return parse_png(b, path);
-    case Format::jpeg: return parse_jpeg(b, path);
-    case Format::tiff_le: return parse_tiff(b, true, path);
-    case Format::tiff_be: return parse_tiff(b, false, path);
-    default: return {};
+    case Format::png:
+      return parse_png(b, path);
+    case Format::jpeg:
+      return parse_jpeg(b, path);
+    case Format::tiff_le:
+      return parse_tiff(b, true, path);
+    case Format::tiff_be:
+      return parse_tiff(b, false, path);
+    default:
+      return {};
   }
 }
 
@@ -246,7 +267,8 @@ class MappedFile {
     size_ = static_cast<std::size_t>(st.st_size);
     if (size_ > 0) {
       void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd_, 0);
-      if (p == MAP_FAILED) throw Error::bad_file(kComponent, path, "cannot map the file for reading");
+      if (p == MAP_FAILED)
+        throw Error::bad_file(kComponent, path, "cannot map the file for reading");
       data_ = static_cast<const std::uint8_t*>(p);
     }
   }
@@ -287,13 +309,15 @@ void write_bytes(const std::vector<std::uint8_t>& bytes, const std::filesystem::
   AtomicOutput out(path);
   {
     std::ofstream f(out.temp_path(), std::ios::binary);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
     if (!f) throw Error::output(kComponent, path, "write failed");
   }
   out.commit();
 }
 
-std::vector<std::uint8_t> encode(const GreyImage& image, const char* ext, const std::vector<int>& params,
+std::vector<std::uint8_t> encode(const GreyImage& image, const char* ext,
+                                 const std::vector<int>& params,
                                  const std::filesystem::path& path) {
   if (image.width <= 0 || image.height <= 0 || (image.bit_depth != 8 && image.bit_depth != 16))
     throw Error::output(kComponent, path, "empty image or bit depth other than 8 or 16");
@@ -301,7 +325,8 @@ std::vector<std::uint8_t> encode(const GreyImage& image, const char* ext, const 
   cv::Mat out = m;
   if (image.bit_depth == 8) m.convertTo(out, CV_8U);
   std::vector<std::uint8_t> buf;
-  if (!cv::imencode(ext, out, buf, params)) throw Error::output(kComponent, path, "encoding failed");
+  if (!cv::imencode(ext, out, buf, params))
+    throw Error::output(kComponent, path, "encoding failed");
   return buf;
 }
 
@@ -329,10 +354,13 @@ GreyImage to_grey_image(const cv::Mat& m) {
 Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels) {
   const MappedFile file(path);
   const Bytes bytes = file.bytes();
-  if (bytes.empty()) throw Error::bad_file(kComponent, path, "empty file (0 bytes), expected a PNG, TIFF or JPEG scan");
+  if (bytes.empty())
+    throw Error::bad_file(kComponent, path,
+                          "empty file (0 bytes), expected a PNG, TIFF or JPEG scan");
   const Format f = sniff(bytes);
   if (f == Format::unknown)
-    throw Error::bad_file(kComponent, path, "not a PNG, TIFF or JPEG image (unrecognised file signature)");
+    throw Error::bad_file(kComponent, path,
+                          "not a PNG, TIFF or JPEG image (unrecognised file signature)");
   HeaderInfo h = parse_header(bytes, f, path);
   if (h.truncated) throw Error::bad_file(kComponent, path, h.truncation_detail);
   if (h.width > 0 && h.height > 0 && h.width * h.height > max_pixels)
@@ -342,7 +370,8 @@ Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels)
                                       h.width, h.height, h.width * h.height, max_pixels));
   cv::Mat m;
   if (h.raw_tiff) {
-    m.create(static_cast<int>(h.height), static_cast<int>(h.width), h.bits == 16 ? CV_16UC1 : CV_8UC1);
+    m.create(static_cast<int>(h.height), static_cast<int>(h.width),
+             h.bits == 16 ? CV_16UC1 : CV_8UC1);
     std::size_t at = 0;
     const std::size_t need = m.total() * m.elemSize();
     for (const auto& [offset, count] : h.strips) {
@@ -357,7 +386,8 @@ Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels)
     return d;
   }
   try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1,
+                      const_cast<std::uint8_t*>(bytes.data()));
     m = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw Error::bad_file(kComponent, path, fmt::format("cannot be decoded: {}", e.what()));
@@ -369,11 +399,15 @@ Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels)
                           "unsupported sample type (expected 8- or 16-bit integer samples)");
   Decoded d;
   d.tag = h.tag;
-  if (m.channels() == 1) d.grey = m;
-  else if (m.channels() == 3) cv::cvtColor(m, d.grey, cv::COLOR_BGR2GRAY);
-  else if (m.channels() == 4) cv::cvtColor(m, d.grey, cv::COLOR_BGRA2GRAY);
+  if (m.channels() == 1)
+    d.grey = m;
+  else if (m.channels() == 3)
+    cv::cvtColor(m, d.grey, cv::COLOR_BGR2GRAY);
+  else if (m.channels() == 4)
+    cv::cvtColor(m, d.grey, cv::COLOR_BGRA2GRAY);
   else
-    throw Error::bad_file(kComponent, path, fmt::format("unsupported channel count {}", m.channels()));
+    throw Error::bad_file(kComponent, path,
+                          fmt::format("unsupported channel count {}", m.channels()));
   return d;
 }
 
@@ -404,7 +438,8 @@ void write_png(const GreyImage& image, const std::filesystem::path& path, double
   write_bytes(png, path);
 }
 
-void write_tiff(const GreyImage& image, const std::filesystem::path& path, double dpi, bool compress) {
+void write_tiff(const GreyImage& image, const std::filesystem::path& path, double dpi,
+                bool compress) {
   std::vector<int> p{cv::IMWRITE_TIFF_COMPRESSION, compress ? 8 : 1};
   if (dpi > 0) {
     const int idpi = static_cast<int>(std::lround(dpi));
@@ -414,7 +449,8 @@ void write_tiff(const GreyImage& image, const std::filesystem::path& path, doubl
   write_bytes(encode(image, ".tiff", p, path), path);
 }
 
-void write_jpeg(const GreyImage& image, const std::filesystem::path& path, double dpi, int quality) {
+void write_jpeg(const GreyImage& image, const std::filesystem::path& path, double dpi,
+                int quality) {
   if (image.bit_depth != 8) throw Error::output(kComponent, path, "JPEG holds 8-bit samples only");
   std::vector<std::uint8_t> jpg = encode(image, ".jpg", {cv::IMWRITE_JPEG_QUALITY, quality}, path);
   // Patch the JFIF APP0 density (OpenCV writes 1:1 with no unit).

@@ -1,14 +1,13 @@
 #include "overlay.hpp"
 
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
 #include "decode.hpp"
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
-#include <fstream>
-#include <string>
 
 namespace fragkit::imaging::detail {
 
@@ -29,11 +28,13 @@ void write_overlay(const cv::Mat& grey, int max_level, const cv::Mat& labels,
     for (int x = 0; x < labels.cols; ++x) {
       const int l = r[x];
       if (l == 0) continue;
-      const bool edge = !up || !dn || x == 0 || x + 1 == labels.cols || up[x] != l ||
-                        dn[x] != l || r[x - 1] != l || r[x + 1] != l;
+      const bool edge = !up || !dn || x == 0 || x + 1 == labels.cols || up[x] != l || dn[x] != l ||
+                        r[x - 1] != l || r[x + 1] != l;
       if (!edge) continue;
       const int f = frag(l);
-      o[x] = f < 0 ? speck : fragments[static_cast<std::size_t>(f)].touches_border ? border : inside;
+      o[x] = f < 0                                                   ? speck
+             : fragments[static_cast<std::size_t>(f)].touches_border ? border
+                                                                     : inside;
     }
   }
   const double font = std::max(0.35, std::min(labels.cols, labels.rows) / 2000.0);

@@ -1,11 +1,10 @@
 // Private: the overlay image of a scan (outlines, numbers, border fragments marked).
 #pragma once
 
-#include "fragkit/imaging/scan_analysis.hpp"
-
 #include <opencv2/core.hpp>
-
 #include <vector>
+
+#include "fragkit/imaging/scan_analysis.hpp"
 
 namespace fragkit::imaging::detail {
 

@@ -41,7 +41,8 @@ RunLabelling label(const cv::Mat& g, const RowLevels& levels, int connectivity) 
       int l = 0;
       for (std::size_t k = j; k < prev_end && out.runs[k].x0 < x1 + reach; ++k) {
         const int r = find(parent, out.runs[k].label);
-        if (l == 0) l = r;
+        if (l == 0)
+          l = r;
         else if (r != l) {
           // Keep the smaller label as root: it was created first (raster order).
           const int lo = std::min(l, r), hi = std::max(l, r);
@@ -80,7 +81,8 @@ RunLabelling label(const cv::Mat& g, const RowLevels& levels, int connectivity) 
       out.comps.push_back(prov[l]);
       out.comps.back().label = final_label[l];
     } else {
-      Component& root = out.comps[static_cast<std::size_t>(final_label[static_cast<std::size_t>(r)])];
+      Component& root =
+          out.comps[static_cast<std::size_t>(final_label[static_cast<std::size_t>(r)])];
       const Component& c = prov[l];
       root.sums.add(c.sums);
       root.x0 = std::min(root.x0, c.x0);
@@ -103,7 +105,8 @@ RunLabelling label_runs(const cv::Mat& grey, const RowLevels& levels, int connec
 
 cv::Mat paint_labels(const RunLabelling& rl, int rows, int cols) {
   cv::Mat labels(rows, cols, CV_32S, cv::Scalar(0));
-  for (const Run& r : rl.runs) std::fill(labels.ptr<int>(r.y) + r.x0, labels.ptr<int>(r.y) + r.x1, r.label);
+  for (const Run& r : rl.runs)
+    std::fill(labels.ptr<int>(r.y) + r.x0, labels.ptr<int>(r.y) + r.x1, r.label);
   return labels;
 }
 

@@ -1,12 +1,11 @@
 // Private: one-pass connected components on the thresholded scan, by runs.
 #pragma once
 
+#include <opencv2/core.hpp>
+#include <vector>
+
 #include "split.hpp"
 #include "threshold.hpp"
-
-#include <opencv2/core.hpp>
-
-#include <vector>
 
 namespace fragkit::imaging::detail {
 

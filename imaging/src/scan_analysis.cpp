@@ -1,5 +1,11 @@
 #include "fragkit/imaging/scan_analysis.hpp"
 
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
 #include "decode.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/moments.hpp"
@@ -7,12 +13,6 @@
 #include "run_labeller.hpp"
 #include "split.hpp"
 #include "threshold.hpp"
-
-#include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
-
-#include <chrono>
-#include <cmath>
 
 namespace fragkit::imaging {
 
@@ -131,16 +131,19 @@ const char* to_string(ThresholdMode m) { return m == ThresholdMode::fixed ? "fix
 
 void ScanParams::validate() const {
   const char* o = "ScanParams";
-  if (!(dpi >= 0) || !std::isfinite(dpi)) throw Error::parameter(o, "dpi", dpi, "dpi > 0, or 0 to read the file's tag");
+  if (!(dpi >= 0) || !std::isfinite(dpi))
+    throw Error::parameter(o, "dpi", dpi, "dpi > 0, or 0 to read the file's tag");
   if (threshold_mode == ThresholdMode::fixed && !(fixed_level >= 0 && std::isfinite(fixed_level)))
     throw Error::parameter(o, "fixed_level", fixed_level, "0 <= fixed_level <= 65535");
   if (!(edge_fraction > 0 && edge_fraction < 1))
     throw Error::parameter(o, "edge_fraction", edge_fraction, "0 < edge_fraction < 1");
   if (!(noise_sigmas >= 0 && std::isfinite(noise_sigmas)))
     throw Error::parameter(o, "noise_sigmas", noise_sigmas, "noise_sigmas >= 0");
-  if (block_px < 4) throw Error::parameter(o, "block_px", std::to_string(block_px), "block_px >= 4");
+  if (block_px < 4)
+    throw Error::parameter(o, "block_px", std::to_string(block_px), "block_px >= 4");
   if (connectivity != 4 && connectivity != 8)
-    throw Error::parameter(o, "connectivity", std::to_string(connectivity), "connectivity is 4 or 8");
+    throw Error::parameter(o, "connectivity", std::to_string(connectivity),
+                           "connectivity is 4 or 8");
   if (min_area_px < 1)
     throw Error::parameter(o, "min_area_px", std::to_string(min_area_px), "min_area_px >= 1");
   if (!(split_tolerance_px > 0))

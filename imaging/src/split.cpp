@@ -1,7 +1,6 @@
 #include "split.hpp"
 
 #include <opencv2/imgproc.hpp>
-
 #include <queue>
 #include <tuple>
 
@@ -65,13 +64,17 @@ std::vector<Component> split_one(cv::Mat& labels, const Component& c, int& next_
     }
     (void)d;
   }
-  // 8-connected diagonal-only pixels not reached by the 4-neighbour flood join a diagonal neighbour.
+  // 8-connected diagonal-only pixels not reached by the 4-neighbour flood join a diagonal
+  // neighbour.
   for (int y = 1; y <= h; ++y)
     for (int x = 1; x <= w; ++x)
       if (m.at<std::uint8_t>(y, x) && mk.at<int>(y, x) == 0)
         for (int v = y - 1; v <= y + 1 && !mk.at<int>(y, x); ++v)
           for (int u = x - 1; u <= x + 1; ++u)
-            if (mk.at<int>(v, u) > 0) { mk.at<int>(y, x) = mk.at<int>(v, u); break; }
+            if (mk.at<int>(v, u) > 0) {
+              mk.at<int>(y, x) = mk.at<int>(v, u);
+              break;
+            }
 
   std::vector<Component> pieces(static_cast<std::size_t>(n_markers));
   for (int i = 0; i < n_markers; ++i) {
@@ -81,7 +84,8 @@ std::vector<Component> split_one(cv::Mat& labels, const Component& c, int& next_
     pieces[i].x1 = c.x0;
     pieces[i].y1 = c.y0;
   }
-  std::vector<int> bx0(n_markers, c.x1), by0(n_markers, c.y1), bx1(n_markers, c.x0), by1(n_markers, c.y0);
+  std::vector<int> bx0(n_markers, c.x1), by0(n_markers, c.y1), bx1(n_markers, c.x0),
+      by1(n_markers, c.y0);
   for (int y = 0; y < h; ++y) {
     int* r = labels.ptr<int>(c.y0 + y) + c.x0;
     for (int x = 0; x < w; ++x) {
@@ -130,8 +134,10 @@ std::vector<Component> split_touching(cv::Mat& labels, std::vector<Component> co
       continue;
     }
     std::vector<Component> pieces = split_one(labels, c, next_label, p);
-    if (pieces.empty()) out.push_back(c);
-    else out.insert(out.end(), pieces.begin(), pieces.end());
+    if (pieces.empty())
+      out.push_back(c);
+    else
+      out.insert(out.end(), pieces.begin(), pieces.end());
   }
   return out;
 }

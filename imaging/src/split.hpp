@@ -1,12 +1,11 @@
 // Private: per-component sums and the watershed split of touching fragments.
 #pragma once
 
+#include <opencv2/core.hpp>
+#include <vector>
+
 #include "fragkit/imaging/moments.hpp"
 #include "fragkit/imaging/scan_analysis.hpp"
-
-#include <opencv2/core.hpp>
-
-#include <vector>
 
 namespace fragkit::imaging::detail {
 

@@ -1,17 +1,17 @@
 #include "fragkit/imaging/synthetic_scan.hpp"
 
-#include "decode.hpp"
-#include "fragkit/atomic_output.hpp"
-#include "fragkit/error.hpp"
-
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <random>
+
+#include "decode.hpp"
+#include "fragkit/atomic_output.hpp"
+#include "fragkit/error.hpp"
 
 namespace fragkit::imaging {
 
@@ -23,7 +23,8 @@ struct Placed {
 
 class Drawer {
  public:
-  Drawer(const SyntheticScanParams& p) : p_(p), rng_(p.seed), ids_(p.height_px, p.width_px, CV_32S, cv::Scalar(0)) {}
+  Drawer(const SyntheticScanParams& p)
+      : p_(p), rng_(p.seed), ids_(p.height_px, p.width_px, CV_32S, cv::Scalar(0)) {}
 
   double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
   int uni_int(int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng_); }
@@ -68,7 +69,8 @@ class Drawer {
     for (const auto& q : shape)
       pts.emplace_back(static_cast<int>(std::lround((x + q.x) * (1 << kShift))),
                        static_cast<int>(std::lround((y + q.y) * (1 << kShift))));
-    cv::fillPoly(ids_, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(id), cv::LINE_8, kShift);
+    cv::fillPoly(ids_, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(id), cv::LINE_8,
+                 kShift);
   }
 
   bool free_at(double x, double y, double r) const {
@@ -80,7 +82,9 @@ class Drawer {
   void run() {
     const double W = p_.width_px, H = p_.height_px;
     int id = 1;
-    const auto radius = [&] { return std::exp(uni(std::log(p_.min_radius_px), std::log(p_.max_radius_px))); };
+    const auto radius = [&] {
+      return std::exp(uni(std::log(p_.min_radius_px), std::log(p_.max_radius_px)));
+    };
     const auto aspect = [&] { return uni(0, 1) < p_.elongated_fraction ? uni(2, 4) : uni(1, 1.5); };
     // Border fragments: centre close to an edge, so the edge cuts them.
     for (int i = 0; i < p_.n_border; ++i) {
@@ -102,12 +106,14 @@ class Drawer {
     // Touching pairs: two near-round ellipses whose centres are closer than their minor
     // semi-axes add up, so they overlap and form one component.
     for (int i = 0; i < p_.n_touching_pairs; ++i) {
-      const double R1 = uni(0.4, 1.0) * p_.max_radius_px * 0.5, R2 = uni(0.4, 1.0) * p_.max_radius_px * 0.5;
+      const double R1 = uni(0.4, 1.0) * p_.max_radius_px * 0.5,
+                   R2 = uni(0.4, 1.0) * p_.max_radius_px * 0.5;
       const double a1 = uni(1, 1.4), a2 = uni(1, 1.4);
       const double d = 0.9 * (R1 / std::sqrt(a1) + R2 / std::sqrt(a2));
       const double rb = (d + R1 * std::sqrt(a1) + R2 * std::sqrt(a2)) / 2 * 1.1;
       for (int tries = 0; tries < 500; ++tries) {
-        const double x = uni(rb, W - 1 - rb), y = uni(rb, H - 1 - rb), phi = uni(0, std::numbers::pi);
+        const double x = uni(rb, W - 1 - rb), y = uni(rb, H - 1 - rb),
+                     phi = uni(0, std::numbers::pi);
         if (!(rb < W / 2 && rb < H / 2) || !free_at(x, y, rb)) continue;
         const double dx = std::cos(phi) * d / 2, dy = std::sin(phi) * d / 2;
         fill(outline(2, R1, a1, uni(0, std::numbers::pi)), x - dx, y - dy, id++);
@@ -146,11 +152,13 @@ class Drawer {
 void check(const SyntheticScanParams& p) {
   const char* o = "SyntheticScanParams";
   if (p.width_px < 1 || p.height_px < 1)
-    throw Error::parameter(o, "width_px", fmt::format("{} x {}", p.width_px, p.height_px), "width_px, height_px >= 1");
+    throw Error::parameter(o, "width_px", fmt::format("{} x {}", p.width_px, p.height_px),
+                           "width_px, height_px >= 1");
   if (p.bit_depth != 8 && p.bit_depth != 16)
     throw Error::parameter(o, "bit_depth", std::to_string(p.bit_depth), "8 or 16");
   if (!(p.min_radius_px > 0 && p.max_radius_px >= p.min_radius_px))
-    throw Error::parameter(o, "min_radius_px", p.min_radius_px, "0 < min_radius_px <= max_radius_px");
+    throw Error::parameter(o, "min_radius_px", p.min_radius_px,
+                           "0 < min_radius_px <= max_radius_px");
   if (!(p.blur_sigma_px >= 0)) throw Error::parameter(o, "blur_sigma_px", p.blur_sigma_px, ">= 0");
   if (!(p.noise_sigma >= 0)) throw Error::parameter(o, "noise_sigma", p.noise_sigma, ">= 0");
 }
@@ -171,18 +179,23 @@ SyntheticScan generate_scan(const SyntheticScanParams& p) {
   // Dust: 1-3 px specks away from fragments (their own components, below any sane min area).
   std::uniform_real_distribution<double> u01(0, 1);
   for (int i = 0, tries = 0; i < p.n_dust && tries < 100 * p.n_dust + 100; ++tries) {
-    const int x = static_cast<int>(u01(d.rng()) * (W - 2)), y = static_cast<int>(u01(d.rng()) * (H - 2));
+    const int x = static_cast<int>(u01(d.rng()) * (W - 2)),
+              y = static_cast<int>(u01(d.rng()) * (H - 2));
     bool clear = true;
     for (int v = std::max(0, y - 8); v < std::min(H, y + 10) && clear; ++v)
       for (int q = std::max(0, x - 8); q < std::min(W, x + 10); ++q)
-        if (d.ids().at<int>(v, q) > 0) { clear = false; break; }
+        if (d.ids().at<int>(v, q) > 0) {
+          clear = false;
+          break;
+        }
     if (!clear) continue;
     const float level = static_cast<float>(0.3 + 0.7 * u01(d.rng()));
     const int n = 1 + static_cast<int>(u01(d.rng()) * 3);
     for (int k = 0; k < n; ++k) sig.at<float>(y + k / 2, x + k % 2) = level;
     ++i;
   }
-  if (p.blur_sigma_px > 0) cv::GaussianBlur(sig, sig, cv::Size(0, 0), p.blur_sigma_px, 0, cv::BORDER_REFLECT);
+  if (p.blur_sigma_px > 0)
+    cv::GaussianBlur(sig, sig, cv::Size(0, 0), p.blur_sigma_px, 0, cv::BORDER_REFLECT);
   const double full = p.bit_depth == 16 ? 65535.0 : 255.0;
   const double phi = std::uniform_real_distribution<double>(0, 2 * std::numbers::pi)(d.rng());
   const double diag = std::hypot(W, H);
@@ -194,9 +207,12 @@ SyntheticScan generate_scan(const SyntheticScanParams& p) {
     const float* s = sig.ptr<float>(y);
     const float* nz = row_noise.ptr<float>(0);
     for (int x = 0; x < W; ++x) {
-      const double bg = p.background + p.gradient * ((x - W / 2.0) * std::cos(phi) + (y - H / 2.0) * std::sin(phi)) / diag;
+      const double bg =
+          p.background +
+          p.gradient * ((x - W / 2.0) * std::cos(phi) + (y - H / 2.0) * std::sin(phi)) / diag;
       const double v = full * (bg + p.fragment * s[x]) + nz[x];
-      out.image.at(x, y) = static_cast<std::uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(full)));
+      out.image.at(x, y) =
+          static_cast<std::uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(full)));
     }
   }
   out.truth = truth_components(out.truth_mask);
@@ -207,9 +223,11 @@ SyntheticScan generate_scan(const SyntheticScanParams& p) {
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const int c = tl.at<int>(y, x), id = d.ids().at<int>(y, x);
-      if (c > 0 && std::find(parts[c].begin(), parts[c].end(), id) == parts[c].end()) parts[c].push_back(id);
+      if (c > 0 && std::find(parts[c].begin(), parts[c].end(), id) == parts[c].end())
+        parts[c].push_back(id);
     }
-  for (auto& t : out.truth) t.n_parts = static_cast<int>(parts[static_cast<std::size_t>(t.id)].size());
+  for (auto& t : out.truth)
+    t.n_parts = static_cast<int>(parts[static_cast<std::size_t>(t.id)].size());
   return out;
 }
 
@@ -219,7 +237,10 @@ std::vector<TruthComponent> truth_components(const GreyImage& mask) {
     for (int x = 0; x < mask.width; ++x) m.at<std::uint8_t>(y, x) = mask.at(x, y) > 0 ? 255 : 0;
   cv::Mat labels;
   const int n = cv::connectedComponents(m, labels, 8, CV_32S);
-  struct Acc { double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0; bool border = false; };
+  struct Acc {
+    double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    bool border = false;
+  };
   std::vector<Acc> acc(static_cast<std::size_t>(n));
   for (int y = 0; y < mask.height; ++y)
     for (int x = 0; x < mask.width; ++x) {
@@ -242,7 +263,8 @@ std::vector<TruthComponent> truth_components(const GreyImage& mask) {
     t.area_px = static_cast<std::int64_t>(a.n);
     t.cx_px = a.sx / a.n;
     t.cy_px = a.sy / a.n;
-    const double vx = a.sxx / a.n - t.cx_px * t.cx_px + 1.0 / 12, vy = a.syy / a.n - t.cy_px * t.cy_px + 1.0 / 12;
+    const double vx = a.sxx / a.n - t.cx_px * t.cx_px + 1.0 / 12,
+                 vy = a.syy / a.n - t.cy_px * t.cy_px + 1.0 / 12;
     const double cxy = a.sxy / a.n - t.cx_px * t.cy_px;
     const double disc = std::sqrt(0.25 * (vx - vy) * (vx - vy) + cxy * cxy);
     t.sqrt_I1_I2 = std::sqrt((0.5 * (vx + vy) + disc) / (0.5 * (vx + vy) - disc));
@@ -256,11 +278,12 @@ void write_truth_csv(const std::vector<TruthComponent>& truth, const std::filesy
   AtomicOutput out(path);
   {
     std::ofstream f(out.temp_path());
-    f << "# ground truth of the crisp fragment mask, 8-connected components; moments with unit-square pixels\n";
+    f << "# ground truth of the crisp fragment mask, 8-connected components; moments with "
+         "unit-square pixels\n";
     f << "id,area_px,cx,cy,sqrt_I1_I2,touches_border,n_parts\n";
     for (const auto& t : truth)
-      f << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{}\n", t.id, t.area_px, t.cx_px, t.cy_px, t.sqrt_I1_I2,
-                       t.touches_border ? 1 : 0, t.n_parts);
+      f << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{}\n", t.id, t.area_px, t.cx_px, t.cy_px,
+                       t.sqrt_I1_I2, t.touches_border ? 1 : 0, t.n_parts);
     if (!f) throw Error::output("imaging", path, "write failed");
   }
   out.commit();

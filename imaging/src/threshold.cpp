@@ -1,10 +1,9 @@
 #include "threshold.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 namespace fragkit::imaging::detail {
@@ -72,7 +71,8 @@ Blocks block_medians(const cv::Mat& g, int block) {
   b.gw = std::max(1, g.cols / block);
   b.gh = std::max(1, g.rows / block);
   std::vector<int> xs(b.gw + 1), ys(b.gh + 1);
-  for (int i = 0; i <= b.gw; ++i) xs[i] = i == b.gw ? g.cols : i * block;  // last block takes the rest
+  for (int i = 0; i <= b.gw; ++i)
+    xs[i] = i == b.gw ? g.cols : i * block;  // last block takes the rest
   for (int j = 0; j <= b.gh; ++j) ys[j] = j == b.gh ? g.rows : j * block;
   constexpr int kGrid = 8;
   std::vector<double> v;
@@ -261,10 +261,12 @@ void RowLevels::fill_int(int y, int* level) const {
 void RowLevels::fill(int y, std::uint16_t* level, int* scratch) const {
   fill_int(y, scratch);
   // Levels below 0 (background + threshold < 0, not met in practice) are clamped to 0.
-  for (int x = 0; x < width; ++x) level[x] = static_cast<std::uint16_t>(std::clamp(scratch[x], 0, max_level));
+  for (int x = 0; x < width; ++x)
+    level[x] = static_cast<std::uint16_t>(std::clamp(scratch[x], 0, max_level));
 }
 
-RowLevels foreground_levels(const cv::Mat& grey, int max_level, const ScanParams& p, ThresholdInfo& info) {
+RowLevels foreground_levels(const cv::Mat& grey, int max_level, const ScanParams& p,
+                            ThresholdInfo& info) {
   if (p.threshold_mode == ThresholdMode::fixed) {
     info.threshold_level = p.fixed_level;
     RowLevels rl;

@@ -1,9 +1,9 @@
 // Private: background model and foreground mask (automatic or fixed threshold).
 #pragma once
 
-#include "fragkit/imaging/scan_analysis.hpp"
-
 #include <opencv2/core.hpp>
+
+#include "fragkit/imaging/scan_analysis.hpp"
 
 namespace fragkit::imaging::detail {
 
@@ -19,10 +19,10 @@ struct ThresholdInfo {
 /// level = floor(background(x, y) + offset) (fixed mode: floor(fixed level)).
 struct RowLevels {
   int width = 0, max_level = 255;
-  int degree = -1;             ///< background polynomial degree; -1 = fixed level
+  int degree = -1;  ///< background polynomial degree; -1 = fixed level
   double c[6] = {0, 0, 0, 0, 0, 0};
   double x_mid = 0, y_mid = 0, x_scale = 1, y_scale = 1;
-  double offset = 0;           ///< threshold above background (fixed: the level) [grey levels]
+  double offset = 0;  ///< threshold above background (fixed: the level) [grey levels]
   /// Integer levels of row y (may be < 0 or > max_level).
   void fill_int(int y, int* level) const;
   /// Levels of row y clamped to [0, max_level]; scratch holds `width` ints.
@@ -31,7 +31,8 @@ struct RowLevels {
 
 /// Fits the background and places the threshold (automatic) or takes the fixed level.
 /// grey: CV_8UC1 or CV_16UC1 with levels up to max_level.
-RowLevels foreground_levels(const cv::Mat& grey, int max_level, const ScanParams& p, ThresholdInfo& info);
+RowLevels foreground_levels(const cv::Mat& grey, int max_level, const ScanParams& p,
+                            ThresholdInfo& info);
 
 /// CV_8UC1 mask (255 = fragment) from the levels.
 cv::Mat foreground_mask(const cv::Mat& grey, const RowLevels& levels);

@@ -11,11 +11,11 @@
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/io/run_file.hpp"
+#include "fragkit/sim/io/snapshot_xdmf.hpp"
 #include "fragkit/sim/render/png_writer.hpp"
 #include "fragkit/sim/render/render.hpp"
-#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
-#include "fragkit/sim/io/snapshot_xdmf.hpp"
 
 namespace fragkit::sim {
 
@@ -28,25 +28,29 @@ struct PictureOptions {
   std::string out;  // empty: run file stem + ".png"
   std::string view = "side";
   int width = 1200;
-  long long snapshot = -1;  // < 0: the final state
-  double frame_mass = 0.98; // PictureParams::frame_mass_fraction
+  long long snapshot = -1;   // < 0: the final state
+  double frame_mass = 0.98;  // PictureParams::frame_mass_fraction
 };
 
 // "smoke   v0 = 75 m/s   23 fragments   M_max/M0 = 0.612" (with "t = 12.5 us" for a snapshot)
 std::string caption(const H5Reader& in, const FinalState& f, double snapshot_time) {
   std::string name = in.attribute_string("/", "scene_name").value_or("?");
   std::string v0 = "?";
-  if (in.has("scene")) v0 = fmt::format("{:g}", parse_scene(in.read_string("scene"), in.path().string()).impact.velocity);
+  if (in.has("scene"))
+    v0 = fmt::format("{:g}",
+                     parse_scene(in.read_string("scene"), in.path().string()).impact.velocity);
   // fragments and M_max / M0 from the final state's ids and masses (fragment 0 is the largest)
-  const std::int64_t fragments = f.fragment.empty() ? 0 : *std::max_element(f.fragment.begin(), f.fragment.end()) + 1;
+  const std::int64_t fragments =
+      f.fragment.empty() ? 0 : *std::max_element(f.fragment.begin(), f.fragment.end()) + 1;
   double m0 = 0.0, m_max = 0.0;
   for (std::size_t i = 0; i < f.mass.size(); ++i) {
     m0 += f.mass[i];
     if (f.fragment[i] == 0) m_max += f.mass[i];
   }
-  const std::string when = snapshot_time >= 0 ? fmt::format("   t = {:.4g} us", snapshot_time * 1e6) : "";
-  return fmt::format("{}   v0 = {} m/s{}   {} fragments   M_max/M0 = {:.3f}", name, v0, when, fragments,
-                     m0 > 0 ? m_max / m0 : 0.0);
+  const std::string when =
+      snapshot_time >= 0 ? fmt::format("   t = {:.4g} us", snapshot_time * 1e6) : "";
+  return fmt::format("{}   v0 = {} m/s{}   {} fragments   M_max/M0 = {:.3f}", name, v0, when,
+                     fragments, m0 > 0 ? m_max / m0 : 0.0);
 }
 
 void run_picture_command(const PictureOptions& o) {
@@ -54,41 +58,56 @@ void run_picture_command(const PictureOptions& o) {
   p.views = picture_views_from_string(o.view);
   p.width = o.width;
   if (!(o.frame_mass > 0.0 && o.frame_mass <= 1.0))
-    throw Error::parameter("fragsim picture", "--frame-mass", o.frame_mass, "a mass fraction in (0, 1]");
+    throw Error::parameter("fragsim picture", "--frame-mass", o.frame_mass,
+                           "a mass fraction in (0, 1]");
   p.frame_mass_fraction = o.frame_mass;
   if (p.width < 64 || p.width > 20000)
-    throw Error::parameter("fragsim picture", "--width", std::to_string(o.width), "an image width in [64, 20000] px");
-  if (!fs::is_regular_file(o.run_file)) throw Error::missing_file("fragsim picture", o.run_file, "run file");
+    throw Error::parameter("fragsim picture", "--width", std::to_string(o.width),
+                           "an image width in [64, 20000] px");
+  if (!fs::is_regular_file(o.run_file))
+    throw Error::missing_file("fragsim picture", o.run_file, "run file");
   if (!is_hdf5_file(o.run_file))
-    throw Error::bad_file("fragsim picture", o.run_file, "not an HDF5 file (expected a fragsim run file)");
+    throw Error::bad_file("fragsim picture", o.run_file,
+                          "not an HDF5 file (expected a fragsim run file)");
   const H5Reader in(o.run_file);
   double t = -1.0;
-  const FinalState f = o.snapshot < 0 ? read_final_state(in) : read_snapshot_state(in, o.snapshot, &t);
+  const FinalState f =
+      o.snapshot < 0 ? read_final_state(in) : read_snapshot_state(in, o.snapshot, &t);
   p.caption = caption(in, f, t);
   std::int64_t outside = 0;
   const Image img = render_picture(f, p, &outside);
-  const fs::path out = o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
-  write_png_rgb(out, static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height), img.rgb);
-  std::cout << fmt::format("wrote {} ({} x {} px): {}{}\n", out.string(), img.width, img.height, p.caption,
-                           outside > 0 ? fmt::format("   {} particle{} outside the frame", outside, outside == 1 ? "" : "s")
-                                       : "");
+  const fs::path out =
+      o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
+  write_png_rgb(out, static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height),
+                img.rgb);
+  std::cout << fmt::format(
+      "wrote {} ({} x {} px): {}{}\n", out.string(), img.width, img.height, p.caption,
+      outside > 0
+          ? fmt::format("   {} particle{} outside the frame", outside, outside == 1 ? "" : "s")
+          : "");
 }
 
 }  // namespace
 
 void add_picture_command(CLI::App& app) {
   auto o = std::make_shared<PictureOptions>();
-  auto* c = app.add_subcommand("picture", "PNG picture of a run's final state: fragments coloured, seen from the side");
-  c->add_option("run", o->run_file, "Run file written by fragsim run (needs output.final_state)")->required();
+  auto* c = app.add_subcommand(
+      "picture", "PNG picture of a run's final state: fragments coloured, seen from the side");
+  c->add_option("run", o->run_file, "Run file written by fragsim run (needs output.final_state)")
+      ->required();
   c->add_option("--out,-o", o->out, "PNG to write (default: the run file's name with .png)");
-  c->add_option("--view", o->view, "side (wall at the bottom), top (from above) or both side by side (default side)");
+  c->add_option("--view", o->view,
+                "side (wall at the bottom), top (from above) or both side by side (default side)");
   c->add_option("--width", o->width, "Image width in pixels (default 1200)");
   c->add_option("--frame-mass", o->frame_mass,
-                "Frame the box holding this central mass fraction along each image axis, widened to the whole "
-                "largest fragment (default 0.98; 1 frames every particle); the caption counts the particles left "
+                "Frame the box holding this central mass fraction along each image axis, widened "
+                "to the whole "
+                "largest fragment (default 0.98; 1 frames every particle); the caption counts the "
+                "particles left "
                 "outside");
   c->add_option("--snapshot", o->snapshot,
-                "Draw interval snapshot K (0 = the start; needs output.snapshots) instead of the final state");
+                "Draw interval snapshot K (0 = the start; needs output.snapshots) instead of the "
+                "final state");
   c->callback([o] { run_picture_command(*o); });
 }
 

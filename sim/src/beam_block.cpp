@@ -11,23 +11,25 @@ namespace fragkit::sim {
 
 using namespace simd4;
 
-void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out,
-                      bool with_energy) {
+void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s,
+                      BeamBlock& out, bool with_energy) {
   constexpr int W = kBeamLanes;
   // gather: bond vector, end orientations, rest frames, radii, rest length
   W3 r;
   WQ qi, qj, fi, fj;
   std::int32_t pi[W], pj[W];
   for (int l = 0; l < W; ++l) pi[l] = b.i[k[l]], pj[l] = b.j[k[l]];
-  const vd l0 = {b.rest_length[k[0]], b.rest_length[k[1]], b.rest_length[k[2]], b.rest_length[k[3]]};
+  const vd l0 = {b.rest_length[k[0]], b.rest_length[k[1]], b.rest_length[k[2]],
+                 b.rest_length[k[3]]};
   const vd ri = {s.radius[pi[0]], s.radius[pi[1]], s.radius[pi[2]], s.radius[pi[3]]};
   const vd rj = {s.radius[pj[0]], s.radius[pj[1]], s.radius[pj[2]], s.radius[pj[3]]};
 #if defined(__AVX__)
   // four 4-double rows (one per beam) transposed into lanes in registers; a lane-by-lane
   // fill through memory would stall on store forwarding
   auto quats = [&](const Quat* q, const std::int32_t* idx, WQ& dst) {
-    transpose(_mm256_loadu_pd(&q[idx[0]].w), _mm256_loadu_pd(&q[idx[1]].w), _mm256_loadu_pd(&q[idx[2]].w),
-              _mm256_loadu_pd(&q[idx[3]].w), dst.w, dst.x, dst.y, dst.z);
+    transpose(_mm256_loadu_pd(&q[idx[0]].w), _mm256_loadu_pd(&q[idx[1]].w),
+              _mm256_loadu_pd(&q[idx[2]].w), _mm256_loadu_pd(&q[idx[3]].w), dst.w, dst.x, dst.y,
+              dst.z);
   };
   quats(s.q.data(), pi, qi);
   quats(s.q.data(), pj, qj);
@@ -107,7 +109,8 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
   }
 }
 
-int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th, const double* theta_th_rad) {
+int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th,
+                                const double* theta_th_rad) {
   constexpr int W = kBeamLanes;
   vd strain, s2i, s2j, ci, cj, et, tt;
   for (int l = 0; l < W; ++l) {

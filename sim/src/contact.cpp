@@ -45,7 +45,8 @@ void NeighbourList::build(const ParticleState& s, int threads) {
   double h = 2.0 * rmax + skin_;
   const V3 ext = hi - lo;
   auto cells_for = [&](double hh) {
-    return (std::floor(ext.x / hh) + 1) * (std::floor(ext.y / hh) + 1) * (std::floor(ext.z / hh) + 1);
+    return (std::floor(ext.x / hh) + 1) * (std::floor(ext.y / hh) + 1) *
+           (std::floor(ext.z / hh) + 1);
   };
   while (cells_for(h) > 8.0 * static_cast<double>(n) + 64.0) h *= 1.25;
   const std::int64_t nx = static_cast<std::int64_t>(std::floor(ext.x / h)) + 1;
@@ -158,7 +159,8 @@ V3 NeighbourList::displacement_sum(const ParticleState& s, std::size_t lo, std::
   return sum;
 }
 
-bool NeighbourList::moved_beyond(const ParticleState& s, V3 mean, std::size_t lo, std::size_t hi) const {
+bool NeighbourList::moved_beyond(const ParticleState& s, V3 mean, std::size_t lo,
+                                 std::size_t hi) const {
   const double lim2 = 0.25 * skin_ * skin_;
   for (std::size_t i = lo; i < hi; ++i)
     if (norm2(s.x[i] - x_ref_[i] - mean) > lim2) return true;

@@ -16,10 +16,11 @@ inline W3 gather3(const std::vector<V3>& v, const std::int32_t* idx) {
   W3 out;
 #if defined(__AVX__)
   vd unused;
-  transpose(load_row(v[idx[0]]), load_row(v[idx[1]]), load_row(v[idx[2]]), load_row(v[idx[3]]), out.x, out.y,
-            out.z, unused);
+  transpose(load_row(v[idx[0]]), load_row(v[idx[1]]), load_row(v[idx[2]]), load_row(v[idx[3]]),
+            out.x, out.y, out.z, unused);
 #else
-  for (int l = 0; l < 4; ++l) out.x[l] = v[idx[l]].x, out.y[l] = v[idx[l]].y, out.z[l] = v[idx[l]].z;
+  for (int l = 0; l < 4; ++l)
+    out.x[l] = v[idx[l]].x, out.y[l] = v[idx[l]].y, out.z[l] = v[idx[l]].z;
 #endif
   return out;
 }
@@ -50,8 +51,8 @@ int pair_block_touching(const ParticleState& s, const std::int32_t* i, const std
   return mask;
 }
 
-void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool friction, const std::int32_t* i,
-                      const std::int32_t* j, PairBlock& out) {
+void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool friction,
+                      const std::int32_t* i, const std::int32_t* j, PairBlock& out) {
   static_assert(kPairLanes == 4, "simd4 vectors hold 4 lanes");
   const vd zero = {0.0, 0.0, 0.0, 0.0};
   const W3 r = gather3(s.x, j) - gather3(s.x, i);

@@ -25,7 +25,8 @@ std::vector<BondPair> delaunay_edges(std::span<const Vec3> centre) {
   std::vector<std::pair<Kernel::Point_3, std::int32_t>> pts;
   pts.reserve(centre.size());
   for (std::size_t i = 0; i < centre.size(); ++i)
-    pts.emplace_back(Kernel::Point_3(centre[i][0], centre[i][1], centre[i][2]), static_cast<std::int32_t>(i));
+    pts.emplace_back(Kernel::Point_3(centre[i][0], centre[i][1], centre[i][2]),
+                     static_cast<std::int32_t>(i));
   const Delaunay dt(pts.begin(), pts.end());  // spatially sorted insertion inside CGAL
   edges.reserve(dt.number_of_finite_edges());
   for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
@@ -34,8 +35,9 @@ std::vector<BondPair> delaunay_edges(std::span<const Vec3> centre) {
     if (a > b) std::swap(a, b);
     edges.push_back({a, b});
   }
-  std::sort(edges.begin(), edges.end(),
-            [](const BondPair& x, const BondPair& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
+  std::sort(edges.begin(), edges.end(), [](const BondPair& x, const BondPair& y) {
+    return x.i != y.i ? x.i < y.i : x.j < y.j;
+  });
   return edges;
 }
 
@@ -43,15 +45,17 @@ std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<con
                                      double bond_length_factor,
                                      std::span<const std::int32_t> keep_index) {
   if (!(bond_length_factor > 0))
-    throw Error::parameter("Scene", "sample.bond_length_factor", fmt::format("{}", bond_length_factor),
-                           "bond_length_factor > 0");
+    throw Error::parameter("Scene", "sample.bond_length_factor",
+                           fmt::format("{}", bond_length_factor), "bond_length_factor > 0");
   if (radius.size() != centre.size() || (!keep_index.empty() && keep_index.size() != centre.size()))
-    throw Error::data("delaunay_bonds", fmt::format("{} centres, {} radii, {} keep indices", centre.size(),
-                                                    radius.size(), keep_index.size()));
+    throw Error::data("delaunay_bonds",
+                      fmt::format("{} centres, {} radii, {} keep indices", centre.size(),
+                                  radius.size(), keep_index.size()));
   std::vector<BondPair> bonds;
   for (const BondPair& e : delaunay_edges(centre)) {
     double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += (centre[e.j][k] - centre[e.i][k]) * (centre[e.j][k] - centre[e.i][k]);
+    for (int k = 0; k < 3; ++k)
+      d2 += (centre[e.j][k] - centre[e.i][k]) * (centre[e.j][k] - centre[e.i][k]);
     const double touch = radius[e.i] + radius[e.j];
     if (std::sqrt(d2) > bond_length_factor * touch) continue;
     if (keep_index.empty()) {
@@ -63,8 +67,9 @@ std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<con
     if (a > b) std::swap(a, b);
     bonds.push_back({a, b});
   }
-  std::sort(bonds.begin(), bonds.end(),
-            [](const BondPair& x, const BondPair& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
+  std::sort(bonds.begin(), bonds.end(), [](const BondPair& x, const BondPair& y) {
+    return x.i != y.i ? x.i < y.i : x.j < y.j;
+  });
   return bonds;
 }
 

@@ -26,7 +26,8 @@ std::string format_g(double v) {
 
 std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
   if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+         static_cast<std::uint32_t>(b);
 }
 
 }  // namespace
@@ -39,8 +40,9 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
                                      std::to_string(packing.radius.size()) + " radii");
   for (std::size_t i = 0; i < n; ++i)
     if (!(packing.radius[i] > 0.0) || !std::isfinite(packing.radius[i]))
-      throw Error::data("fragsim", "packing radius[" + std::to_string(i) + "] = " +
-                                       format_g(packing.radius[i]) + ", expected a finite value > 0");
+      throw Error::data("fragsim", "packing radius[" + std::to_string(i) +
+                                       "] = " + format_g(packing.radius[i]) +
+                                       ", expected a finite value > 0");
   s_ = make_state(packing, scene.sample.density);
   mat_ = {scene.beam.youngs_modulus, scene.beam.shear_modulus, scene.beam.diameter_ratio};
   law_ = ContactLaw::from_scene(scene.contact, scene.wall);
@@ -59,19 +61,24 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   b_.reserve(nb, healing_);
   for (std::size_t k = 0; k < nb; ++k) {
     const auto [a, c] = packing.bonds[k];
-    if (a < 0 || c < 0 || static_cast<std::size_t>(a) >= n || static_cast<std::size_t>(c) >= n || a == c)
-      throw Error::data("fragsim", "packing bond " + std::to_string(k) + " = (" + std::to_string(a) + ", " +
-                                       std::to_string(c) + "): expected two different indices in [0, " +
+    if (a < 0 || c < 0 || static_cast<std::size_t>(a) >= n || static_cast<std::size_t>(c) >= n ||
+        a == c)
+      throw Error::data("fragsim", "packing bond " + std::to_string(k) + " = (" +
+                                       std::to_string(a) + ", " + std::to_string(c) +
+                                       "): expected two different indices in [0, " +
                                        std::to_string(n) + ")");
     if (norm2(s_.x[c] - s_.x[a]) <= 0.0)
-      throw Error::data("fragsim", "packing bond " + std::to_string(k) + ": particles " + std::to_string(a) +
-                                       " and " + std::to_string(c) + " are at the same position");
+      throw Error::data("fragsim", "packing bond " + std::to_string(k) + ": particles " +
+                                       std::to_string(a) + " and " + std::to_string(c) +
+                                       " are at the same position");
     b_.add(s_, mat_, a, c, healing_);
   }
   if (disorder_)
-    draw_weibull_thresholds(b_, eps_th_, theta_th_, scene.breaking.weibull_shape, scene.breaking.disorder_seed);
+    draw_weibull_thresholds(b_, eps_th_, theta_th_, scene.breaking.weibull_shape,
+                            scene.breaking.disorder_seed);
   if (any_touching_)
-    for (std::size_t k = 0; k < b_.size(); ++k) pair_beam_[pair_key(b_.i[k], b_.j[k])] = static_cast<std::int32_t>(k);
+    for (std::size_t k = 0; k < b_.size(); ++k)
+      pair_beam_[pair_key(b_.i[k], b_.j[k])] = static_cast<std::int32_t>(k);
   if (healing_) {
     dormant_.assign(b_.size(), 0);
   }
@@ -96,11 +103,12 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   if (scene.integration.time_step) {
     const double dt = *scene.integration.time_step;
     if (check_time_step && dt > bound_.bound)
-      throw Error::parameter("IntegrationParams", "time_step", dt,
-                             "time_step <= " + format_g(bound_.bound) +
-                                 " s, the stable bound from the stiffest beam and contact (translational " +
-                                 format_g(bound_.translational) + " s, rotational " +
-                                 format_g(bound_.rotational) + " s); omit time_step for automatic");
+      throw Error::parameter(
+          "IntegrationParams", "time_step", dt,
+          "time_step <= " + format_g(bound_.bound) +
+              " s, the stable bound from the stiffest beam and contact (translational " +
+              format_g(bound_.translational) + " s, rotational " + format_g(bound_.rotational) +
+              " s); omit time_step for automatic");
     dt_ = dt;
   } else {
     dt_ = scene.integration.safety * bound_.bound;
@@ -170,11 +178,12 @@ void Engine::check_finite(bool bad) const {
     for (std::size_t i = 0; i < s_.size(); ++i) {
       const V3 val = (*cols[c])[i];
       if (std::isfinite(val.x + val.y + val.z)) continue;
-      throw Error::numerical(
-          "fragsim", "blow-up at step " + std::to_string(step_) + " (t = " + format_g(time_) + " s): particle " +
-                         std::to_string(i) + " has a non-finite " + names[c] + " (" + format_g(val.x) + ", " +
-                         format_g(val.y) + ", " + format_g(val.z) + "); time step " + format_g(dt_) +
-                         " s, stable bound " + format_g(bound_.bound) + " s");
+      throw Error::numerical("fragsim", "blow-up at step " + std::to_string(step_) +
+                                            " (t = " + format_g(time_) + " s): particle " +
+                                            std::to_string(i) + " has a non-finite " + names[c] +
+                                            " (" + format_g(val.x) + ", " + format_g(val.y) + ", " +
+                                            format_g(val.z) + "); time step " + format_g(dt_) +
+                                            " s, stable bound " + format_g(bound_.bound) + " s");
     }
 }
 
@@ -237,7 +246,8 @@ void Engine::update_neighbour_list() {
   const int nt = threads_;
   // neighbour-list check, both passes split over the ranges (neighbour_list.needs_rebuild)
   bool rebuild = nl_.reference_positions().size() != n;
-  const bool surely_valid = list_surely_valid_;  // the drift's displacement box (list_valid_for_box)
+  // the drift's displacement box (list_valid_for_box)
+  const bool surely_valid = list_surely_valid_;
   list_surely_valid_ = false;
   if (!rebuild && n >= 2 && !surely_valid) {
     if (nt == 1) {
@@ -251,7 +261,8 @@ void Engine::update_neighbour_list() {
         partial_[t * kPad + 2] = d.z;
       }
       V3 sum{};
-      for (int t = 0; t < nt; ++t) sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
+      for (int t = 0; t < nt; ++t)
+        sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
       const V3 mean = (1.0 / static_cast<double>(n)) * sum;
 #pragma omp parallel num_threads(nt)
       for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads())
@@ -274,7 +285,8 @@ void Engine::discover_touching_pairs() {
     const std::int32_t i = pi[p], j = pj[p];
     const double rr = s_.radius[i] + s_.radius[j];
     if (norm2(s_.x[j] - s_.x[i]) >= rr * rr) continue;
-    const auto [it, inserted] = pair_beam_.try_emplace(pair_key(i, j), static_cast<std::int32_t>(b_.size()));
+    const auto [it, inserted] =
+        pair_beam_.try_emplace(pair_key(i, j), static_cast<std::int32_t>(b_.size()));
     if (!inserted) continue;
     b_.add(s_, mat_, i, j, true);
     const std::size_t k = b_.size() - 1;
@@ -339,13 +351,15 @@ void Engine::rebalance() {
       part_[t++] = split;
     }
   }
-  while (t < threads_) changed = changed || part_[t] != n, part_[t++] = static_cast<std::int32_t>(n);
+  while (t < threads_)
+    changed = changed || part_[t] != n, part_[t++] = static_cast<std::int32_t>(n);
   if (changed) assign_ranges();
 }
 
 void Engine::add_to_partition(std::int32_t k) {
   const int ti = owner(b_.i[k]), tj = owner(b_.j[k]);
-  auto& runs = own_beams_[ti];  // packers order beams by i: one run per range, unless healing appends
+  // packers order beams by i: one run per range, unless healing appends
+  auto& runs = own_beams_[ti];
   if (!runs.empty() && runs.back().first + runs.back().count == k)
     ++runs.back().count;
   else
@@ -378,7 +392,7 @@ void Engine::compute_forces() {
   const double e_wall = law_.e_star_wall;
   for (auto& v : breaks_tl_) v.clear();
 
-  // owner-computes: range t writes only f, m of its particles [lo, hi)
+    // owner-computes: range t writes only f, m of its particles [lo, hi)
 #pragma omp parallel num_threads(nt)
   for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
     const std::int32_t lo = part_[t], hi = part_[t + 1];
@@ -403,7 +417,8 @@ void Engine::compute_forces() {
       for (int l = fill; l < kBeamLanes; ++l) idx[l] = idx[0];  // pad a short last block
       beam_block_loads(b_, idx, s_, blk);
       if (disorder_)
-        for (int l = 0; l < kBeamLanes; ++l) et[l] = b_.threshold_strain[idx[l]], tt[l] = b_.threshold_bending[idx[l]];
+        for (int l = 0; l < kBeamLanes; ++l)
+          et[l] = b_.threshold_strain[idx[l]], tt[l] = b_.threshold_bending[idx[l]];
       const int candidates = beam_block_break_candidates(blk, et, tt) & ((1 << fill) - 1);
       for (int l = 0; l < fill; ++l) {
         const std::int32_t k = idx[l];
@@ -462,7 +477,8 @@ void Engine::compute_forces() {
     std::int32_t qi[2 * kPairLanes], qj[2 * kPairLanes];
     int queued = 0;
     auto flush = [&](int count, auto&& add) {
-      for (int l = count; l < kPairLanes; ++l) qi[l] = qi[0], qj[l] = qj[0];  // pad a short last block
+      for (int l = count; l < kPairLanes; ++l)
+        qi[l] = qi[0], qj[l] = qj[0];  // pad a short last block
       pair_block_loads(s_, law_, friction_, qi, qj, pb);
       for (int l = 0; l < count; ++l)
         if (pb.touching[l]) add(qi[l], qj[l], l);
@@ -497,7 +513,8 @@ void Engine::compute_forces() {
         });
     const auto& cp = cross_pairs_[t];
     scan(
-        static_cast<std::int64_t>(cp.size()), [&](std::int64_t q) { return static_cast<std::int64_t>(cp[q]); },
+        static_cast<std::int64_t>(cp.size()),
+        [&](std::int64_t q) { return static_cast<std::int64_t>(cp[q]); },
         [&](std::int32_t, std::int32_t j, int l) {
           F[j] += pb.f_j(l);
           M[j] += pb.m_j(l);
@@ -558,9 +575,9 @@ std::size_t cap(const std::vector<T>& v) {
 std::size_t Engine::memory_bytes() const {
   std::size_t m = cap(s_.x) + cap(s_.v) + cap(s_.q) + cap(s_.w) + cap(s_.radius) + cap(s_.mass) +
                   cap(s_.inertia) + cap(s_.inv_mass) + cap(s_.inv_inertia) + cap(s_.f) + cap(s_.m);
-  m += cap(b_.i) + cap(b_.j) + cap(b_.rest_length) + cap(b_.frame_i) + cap(b_.frame_j) + cap(b_.intact) +
-       cap(b_.threshold_strain) + cap(b_.threshold_bending) + cap(b_.broken_step) + cap(b_.pressed_time) +
-       cap(b_.heal_count);
+  m += cap(b_.i) + cap(b_.j) + cap(b_.rest_length) + cap(b_.frame_i) + cap(b_.frame_j) +
+       cap(b_.intact) + cap(b_.threshold_strain) + cap(b_.threshold_bending) + cap(b_.broken_step) +
+       cap(b_.pressed_time) + cap(b_.heal_count);
   for (const auto& v : own_beams_) m += cap(v);
   for (const auto& v : cross_beams_) m += cap(v);
   for (const auto& v : cross_pairs_) m += cap(v);
@@ -578,7 +595,8 @@ Energies Engine::energies() const {
   const std::int32_t* pi = nl_.first().data();
   const std::int32_t* pj = nl_.second().data();
   std::vector<double>& part = partial_;
-  for (int t = 0; t < threads_; ++t) std::fill_n(&part[t * kPad + 3], 4, 0.0);  // if fewer threads run
+  for (int t = 0; t < threads_; ++t)
+    std::fill_n(&part[t * kPad + 3], 4, 0.0);  // if fewer threads run
 #pragma omp parallel num_threads(threads_)
   {
     const int t = omp_get_thread_num();
@@ -613,7 +631,8 @@ Energies Engine::energies() const {
       const std::int32_t i = pi[p], j = pj[p];
       const double rsum = s_.radius[i] + s_.radius[j];
       const double d = norm(s_.x[j] - s_.x[i]);
-      if (d < rsum) ec += hertz_energy(law_.e_star_pair, s_.radius[i] * s_.radius[j] / rsum, rsum - d);
+      if (d < rsum)
+        ec += hertz_energy(law_.e_star_pair, s_.radius[i] * s_.radius[j] / rsum, rsum - d);
     }
     part[t * kPad + 3] = et;
     part[t * kPad + 4] = er;

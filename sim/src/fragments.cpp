@@ -17,7 +17,8 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
 
 }  // namespace
 
-std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams, std::size_t* count) {
+std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams,
+                                          std::size_t* count) {
   const std::size_t n = s.size();
   std::vector<std::int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -42,17 +43,19 @@ std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet&
   }
   std::vector<std::int64_t> order(roots.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) { return mass[a] > mass[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::int64_t a, std::int64_t b) { return mass[a] > mass[b]; });
   std::vector<std::int64_t> rank(roots.size());
   for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<std::int64_t>(k);
   std::vector<std::int64_t> label(n);
-  for (std::size_t i = 0; i < n; ++i) label[i] = rank[root_id[find_root(parent, static_cast<std::int32_t>(i))]];
+  for (std::size_t i = 0; i < n; ++i)
+    label[i] = rank[root_id[find_root(parent, static_cast<std::int32_t>(i))]];
   if (count) *count = roots.size();
   return label;
 }
 
 FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
-                                  std::vector<std::int64_t>* particle_fragment) {
+                             std::vector<std::int64_t>* particle_fragment) {
   std::size_t nf = 0;
   std::vector<std::int64_t> label = label_fragments(s, beams, &nf);
   FragmentTable t;

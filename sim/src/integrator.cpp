@@ -17,7 +17,8 @@ constexpr double kHuge = 1e300;
 
 }  // namespace
 
-bool Engine::list_valid_for_box(double lx, double ly, double lz, double hx, double hy, double hz) const {
+bool Engine::list_valid_for_box(double lx, double ly, double lz, double hx, double hy,
+                                double hz) const {
   // every displacement lies in the box [l, h], and so does their mean: each particle is
   // within the box diagonal of the mean displacement (NeighbourList::needs_rebuild)
   const double dx = hx - lx, dy = hy - ly, dz = hz - lz;
@@ -77,8 +78,10 @@ void Engine::step_verlet() {
       store4(&s.q[i], WQ{q.w * inv, q.x * inv, q.y * inv, q.z * inv});
       if (track) {
         const W3 d = x - load4(&xr[i]);
-        lo = {d.x < lo.x ? d.x : lo.x, d.y < lo.y ? d.y : lo.y, d.z < lo.z ? d.z : lo.z};  // std::min
-        hi = {hi.x < d.x ? d.x : hi.x, hi.y < d.y ? d.y : hi.y, hi.z < d.z ? d.z : hi.z};  // std::max
+        lo = {d.x < lo.x ? d.x : lo.x, d.y < lo.y ? d.y : lo.y,
+              d.z < lo.z ? d.z : lo.z};  // std::min
+        hi = {hi.x < d.x ? d.x : hi.x, hi.y < d.y ? d.y : hi.y,
+              hi.z < d.z ? d.z : hi.z};  // std::max
       }
     }
     for (int l = 0; l < 4; ++l) {
@@ -164,8 +167,10 @@ void Engine::step_gear() {
   double lx = kHuge, ly = kHuge, lz = kHuge, hx = -kHuge, hy = -kHuge, hz = -kHuge;
   // predictor: Taylor (Pascal triangle) on the scaled derivatives; rotation as the
   // increment of the rotation vector, composed onto q
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : lx, ly, lz) \
-    reduction(max : hx, hy, hz)
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min           \
+                                                                          : lx, ly, lz) \
+    reduction(max                                                                       \
+              : hx, hy, hz)
   for (std::int64_t i = 0; i < n; ++i) {
     s.x[i] += dt_ * s.v[i] + g2[i] + g3[i] + g4[i] + g5[i];
     if (track) {

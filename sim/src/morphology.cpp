@@ -1,17 +1,17 @@
 #include "fragkit/sim/morphology.hpp"
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <unordered_map>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/atomic_output.hpp"
 #include "fragkit/sim/io/packing_file.hpp"
 #include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/scene_file.hpp"
@@ -24,34 +24,44 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 void check_len(std::size_t got, std::size_t want, const char* column) {
   if (got != want)
-    throw Error::data("morphology", fmt::format("final state column {} has {} entries, expected {}", column, got, want));
+    throw Error::data("morphology", fmt::format("final state column {} has {} entries, expected {}",
+                                                column, got, want));
 }
 
 void check_input(const FinalState& f, const Packing& p) {
   const std::size_t n = f.x.size();
-  if (n == 0) throw Error::data("morphology", "the final state has no particles (output.final_state = false?)");
-  for (const auto& [col, name] : {std::pair{&f.y, "y"}, {&f.z, "z"}, {&f.radius, "radius"}, {&f.mass, "mass"}})
+  if (n == 0)
+    throw Error::data("morphology",
+                      "the final state has no particles (output.final_state = false?)");
+  for (const auto& [col, name] :
+       {std::pair{&f.y, "y"}, {&f.z, "z"}, {&f.radius, "radius"}, {&f.mass, "mass"}})
     check_len(col->size(), n, name);
   check_len(f.fragment.size(), n, "fragment");
   if (p.size() != n)
-    throw Error::data("morphology", fmt::format("the initial sample has {} particles, the final state {}", p.size(), n));
+    throw Error::data(
+        "morphology",
+        fmt::format("the initial sample has {} particles, the final state {}", p.size(), n));
   check_len(p.radius.size(), n, "initial radius");
   const std::size_t m = f.beam_i.size();
   check_len(f.beam_j.size(), m, "beam_j");
   check_len(f.beam_intact.size(), m, "beam_intact");
   if (!f.beam_heal_count.empty()) check_len(f.beam_heal_count.size(), m, "beam_heal_count");
   if (m < p.bonds.size())
-    throw Error::data("morphology", fmt::format("the final state has {} beams, fewer than the sample's {} bonds", m,
-                                                p.bonds.size()));
+    throw Error::data("morphology",
+                      fmt::format("the final state has {} beams, fewer than the sample's {} bonds",
+                                  m, p.bonds.size()));
   for (std::size_t b = 0; b < m; ++b) {
     if (f.beam_i[b] < 0 || f.beam_j[b] < 0 || static_cast<std::size_t>(f.beam_i[b]) >= n ||
         static_cast<std::size_t>(f.beam_j[b]) >= n)
-      throw Error::data("morphology", fmt::format("beam {} joins particles {} and {}, but there are {} particles", b,
-                                                  f.beam_i[b], f.beam_j[b], n));
+      throw Error::data("morphology",
+                        fmt::format("beam {} joins particles {} and {}, but there are {} particles",
+                                    b, f.beam_i[b], f.beam_j[b], n));
     if (b < p.bonds.size() && (p.bonds[b].i != f.beam_i[b] || p.bonds[b].j != f.beam_j[b]))
-      throw Error::data("morphology", fmt::format("beam {} joins particles {} and {}, but the sample's bond {} joins {} "
-                                                  "and {} (final state and sample of different runs?)",
-                                                  b, f.beam_i[b], f.beam_j[b], b, p.bonds[b].i, p.bonds[b].j));
+      throw Error::data(
+          "morphology",
+          fmt::format("beam {} joins particles {} and {}, but the sample's bond {} joins {} "
+                      "and {} (final state and sample of different runs?)",
+                      b, f.beam_i[b], f.beam_j[b], b, p.bonds[b].i, p.bonds[b].j));
   }
 }
 
@@ -61,8 +71,9 @@ struct Zone {
   std::int64_t count = 0;
   double radius = 0.0;
 };
-Zone contact_zone(const std::vector<std::size_t>& members, const double* x, const double* y, const double* z,
-                  const std::vector<double>& r, const std::vector<double>& w, double d) {
+Zone contact_zone(const std::vector<std::size_t>& members, const double* x, const double* y,
+                  const double* z, const std::vector<double>& r, const std::vector<double>& w,
+                  double d) {
   double low = std::numeric_limits<double>::max();
   for (const std::size_t i : members) low = std::min(low, z[i] - r[i]);
   double cx = 0, cy = 0, wsum = 0;
@@ -75,7 +86,8 @@ Zone contact_zone(const std::vector<std::size_t>& members, const double* x, cons
   cx /= wsum, cy /= wsum;
   Zone out;
   out.count = static_cast<std::int64_t>(zone.size());
-  for (const std::size_t i : zone) out.radius = std::max(out.radius, std::hypot(x[i] - cx, y[i] - cy) + r[i]);
+  for (const std::size_t i : zone)
+    out.radius = std::max(out.radius, std::hypot(x[i] - cx, y[i] - cy) + r[i]);
   return out;
 }
 
@@ -88,12 +100,15 @@ std::uint64_t pair_key(std::int64_t i, std::int64_t j) {
 
 void MorphologyParams::validate() const {
   if (!(meridional_angle_deg > 0 && meridional_angle_deg < 90))
-    throw Error::parameter("MorphologyParams", "meridional_angle_deg", meridional_angle_deg, "in (0, 90) degrees");
+    throw Error::parameter("MorphologyParams", "meridional_angle_deg", meridional_angle_deg,
+                           "in (0, 90) degrees");
   if (lateral_directions < 1)
-    throw Error::parameter("MorphologyParams", "lateral_directions", static_cast<double>(lateral_directions), ">= 1");
+    throw Error::parameter("MorphologyParams", "lateral_directions",
+                           static_cast<double>(lateral_directions), ">= 1");
 }
 
-Morphology measure_morphology(const FinalState& f, const Packing& p, const BondLog* log, const MorphologyParams& par) {
+Morphology measure_morphology(const FinalState& f, const Packing& p, const BondLog* log,
+                              const MorphologyParams& par) {
   par.validate();
   check_input(f, p);
   const std::size_t n = f.x.size();
@@ -122,7 +137,8 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
     m_max += f.mass[i];
     pz += f.mass[i] * (f.vz.size() == n ? f.vz[i] : 0.0);
   }
-  if (largest.empty()) throw Error::data("morphology", "no particle belongs to fragment 0 (the largest fragment)");
+  if (largest.empty())
+    throw Error::data("morphology", "no particle belongs to fragment 0 (the largest fragment)");
   m.largest_particles = static_cast<std::int64_t>(largest.size());
   m.largest_mass_fraction = m_max / mass;
   m.velocity_z = pz / m_max;
@@ -138,13 +154,16 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
   c /= m_max, c0 /= m_max;
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (const std::size_t i : largest)
-    H += f.mass[i] * (Eigen::Vector3d(x0[i], y0[i], z0[i]) - c0) * (Eigen::Vector3d(f.x[i], f.y[i], f.z[i]) - c).transpose();
+    H += f.mass[i] * (Eigen::Vector3d(x0[i], y0[i], z0[i]) - c0) *
+         (Eigen::Vector3d(f.x[i], f.y[i], f.z[i]) - c).transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-  fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;  // no reflection
+  // no reflection
+  fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
   const Eigen::Matrix3d R = svd.matrixV() * fix * svd.matrixU().transpose();  // p - c = R (p0 - c0)
   m.tilt_deg = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) / kDeg;
-  // final positions in the body frame: R^T (p - c) + c, so an untilted fragment keeps its coordinates
+  // final positions in the body frame: R^T (p - c) + c, so an untilted fragment keeps its
+  // coordinates
   std::vector<double> bx(n), by(n), bz(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d b = R.transpose() * (Eigen::Vector3d(f.x[i], f.y[i], f.z[i]) - c) + c;
@@ -161,7 +180,8 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
   m.flattening = 1.0 - m.height / D;
 
   for (int k = 0; k < par.lateral_directions; ++k) {
-    const double th = std::numbers::pi * k / par.lateral_directions, ux = std::cos(th), uy = std::sin(th);
+    const double th = std::numbers::pi * k / par.lateral_directions, ux = std::cos(th),
+                 uy = std::sin(th);
     double a = std::numeric_limits<double>::max(), b = -a;
     for (const std::size_t i : largest) {
       const double s = bx[i] * ux + by[i] * uy;
@@ -200,7 +220,8 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
   std::unordered_map<std::uint64_t, std::int8_t> last_break;
   if (log)
     for (std::size_t e = 0; e < log->size(); ++e)
-      if (log->kind[e] != static_cast<std::int8_t>(BondEventKind::healed)) last_break[pair_key(log->i[e], log->j[e])] = log->kind[e];
+      if (log->kind[e] != static_cast<std::int8_t>(BondEventKind::healed))
+        last_break[pair_key(log->i[e], log->j[e])] = log->kind[e];
   std::int64_t region_meridional = 0, region_counted = 0;
   for (std::size_t b = 0; b < f.beam_i.size(); ++b) {
     const std::int32_t i = f.beam_i[b], j = f.beam_j[b];
@@ -216,27 +237,34 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
     ++m.cracks;
     if (mer > 0) ++m.meridional;
     const auto it = last_break.find(pair_key(i, j));
-    if (it == last_break.end()) ++m.cracks_mode_unknown;
-    else if (it->second == static_cast<std::int8_t>(BondEventKind::broken_stretching)) ++m.cracks_stretching;
-    else ++m.cracks_bending;
+    if (it == last_break.end())
+      ++m.cracks_mode_unknown;
+    else if (it->second == static_cast<std::int8_t>(BondEventKind::broken_stretching))
+      ++m.cracks_stretching;
+    else
+      ++m.cracks_bending;
   }
   if (m.cracks > 0) {
     const double q = static_cast<double>(m.meridional) / static_cast<double>(m.cracks);
     m.meridional_share = q;
     m.meridional_share_error = std::sqrt(q * (1 - q) / static_cast<double>(m.cracks));
   }
-  if (region_counted > 0) m.region_meridional_share = static_cast<double>(region_meridional) / region_counted;
+  if (region_counted > 0)
+    m.region_meridional_share = static_cast<double>(region_meridional) / region_counted;
   return m;
 }
 
 MorphologyRow read_morphology(const std::filesystem::path& path, const MorphologyParams& params) {
-  if (!std::filesystem::is_regular_file(path)) throw Error::missing_file("morphology", path, "run file");
-  if (!is_hdf5_file(path)) throw Error::bad_file("morphology", path, "not an HDF5 file (expected a fragsim run file)");
+  if (!std::filesystem::is_regular_file(path))
+    throw Error::missing_file("morphology", path, "run file");
+  if (!is_hdf5_file(path))
+    throw Error::bad_file("morphology", path, "not an HDF5 file (expected a fragsim run file)");
   const H5Reader in(path);
   const RunSummary s = read_run_summary(in);
   const FinalState f = read_final_state(in);
   if (!in.has(std::string(kPackingGroup) + "/position"))
-    throw Error::bad_file("morphology", path, "dataset /packing/position is missing (the initial sample)");
+    throw Error::bad_file("morphology", path,
+                          "dataset /packing/position is missing (the initial sample)");
   const Packing p = read_packing_group(in);
   BondLog log;
   const bool has_log = in.has("bond_log/pairs") && in.has("bond_log/kind");
@@ -244,9 +272,10 @@ MorphologyRow read_morphology(const std::filesystem::path& path, const Morpholog
     const auto pairs = in.read_ints("bond_log/pairs");
     const auto kind = in.read_ints("bond_log/kind");
     if (pairs.size() != 2 * kind.size())
-      throw Error::bad_file("morphology", path,
-                            fmt::format("/bond_log/pairs has {} values for {} events in /bond_log/kind", pairs.size(),
-                                        kind.size()));
+      throw Error::bad_file(
+          "morphology", path,
+          fmt::format("/bond_log/pairs has {} values for {} events in /bond_log/kind", pairs.size(),
+                      kind.size()));
     for (std::size_t e = 0; e < kind.size(); ++e) {
       log.time.push_back(0.0);
       log.step.push_back(0);
@@ -259,13 +288,16 @@ MorphologyRow read_morphology(const std::filesystem::path& path, const Morpholog
   MorphologyRow row;
   row.run_file = path.string();
   row.scene = in.attribute_string("/", "scene_name").value_or("?");
-  if (in.has("scene")) row.impact_velocity = parse_scene(in.read_string("scene"), path.string()).impact.velocity;
-  row.fragments = f.fragment.empty() ? 0 : *std::max_element(f.fragment.begin(), f.fragment.end()) + 1;
+  if (in.has("scene"))
+    row.impact_velocity = parse_scene(in.read_string("scene"), path.string()).impact.velocity;
+  row.fragments =
+      f.fragment.empty() ? 0 : *std::max_element(f.fragment.begin(), f.fragment.end()) + 1;
   row.kinetic_kept = std::numeric_limits<double>::quiet_NaN();
   if (in.has("time_series/kinetic_translational") && s.energy_input > 0) {
     const auto kt = in.read_doubles("time_series/kinetic_translational");
     const auto kr = in.read_doubles("time_series/kinetic_rotational");
-    if (!kt.empty() && kr.size() == kt.size()) row.kinetic_kept = (kt.back() + kr.back()) / s.energy_input;
+    if (!kt.empty() && kr.size() == kt.size())
+      row.kinetic_kept = (kt.back() + kr.back()) / s.energy_input;
   }
   row.simulated_time = s.simulated_time;
   row.stop_reason = to_string(s.stop_reason);
@@ -275,35 +307,47 @@ MorphologyRow read_morphology(const std::filesystem::path& path, const Morpholog
 
 std::string morphology_report(const Morphology& m) {
   std::string out;
-  out += fmt::format("morphology    largest fragment ({} particles): flattening 1 - h/D = {:.4f} (h = {:.4g} m, "
-                     "D = {:.4g} m), lateral extent {:.4f} D\n",
-                     m.largest_particles, m.flattening, m.height, m.initial_diameter, m.lateral_ratio);
-  out += fmt::format("              contact zone (within d = {:.3g} m of its lowest point): {} particles, radius "
-                     "{:.4f} R0 (initially {:.4f} R0)\n",
-                     m.mean_particle_diameter, m.contact_particles, m.contact_ratio, m.contact_ratio_initial);
-  out += fmt::format("              lowest point {:.4g} m above the wall, v_z {:+.4g} m/s, tilt {:.3g} deg{}\n",
-                     m.lowest_point, m.velocity_z, m.tilt_deg,
-                     m.lowest_point < 0 ? " (still pressed on the wall: not the permanent shape)" : "");
+  out += fmt::format(
+      "morphology    largest fragment ({} particles): flattening 1 - h/D = {:.4f} (h = {:.4g} m, "
+      "D = {:.4g} m), lateral extent {:.4f} D\n",
+      m.largest_particles, m.flattening, m.height, m.initial_diameter, m.lateral_ratio);
+  out += fmt::format(
+      "              contact zone (within d = {:.3g} m of its lowest point): {} particles, radius "
+      "{:.4f} R0 (initially {:.4f} R0)\n",
+      m.mean_particle_diameter, m.contact_particles, m.contact_ratio, m.contact_ratio_initial);
+  out += fmt::format(
+      "              lowest point {:.4g} m above the wall, v_z {:+.4g} m/s, tilt {:.3g} deg{}\n",
+      m.lowest_point, m.velocity_z, m.tilt_deg,
+      m.lowest_point < 0 ? " (still pressed on the wall: not the permanent shape)" : "");
   if (m.cracks == 0) {
-    out += fmt::format("cracks        none above the contact zone ({} beams there)\n", m.region_beams);
+    out +=
+        fmt::format("cracks        none above the contact zone ({} beams there)\n", m.region_beams);
   } else {
-    out += fmt::format("cracks        {} broken beams above the contact zone: meridional share {:.3f} +- {:.3f} "
-                       "(isotropic {:.3f}; all {} beams there {:.3f})\n",
-                       m.cracks, m.meridional_share, m.meridional_share_error, kIsotropicMeridionalShare,
-                       m.region_beams, m.region_meridional_share);
-    out += fmt::format("              last break by stretching {}, by bending/shear {}{}\n", m.cracks_stretching,
-                       m.cracks_bending,
-                       m.cracks_mode_unknown ? fmt::format(", unknown {} (no bond log)", m.cracks_mode_unknown) : "");
+    out += fmt::format(
+        "cracks        {} broken beams above the contact zone: meridional share {:.3f} +- {:.3f} "
+        "(isotropic {:.3f}; all {} beams there {:.3f})\n",
+        m.cracks, m.meridional_share, m.meridional_share_error, kIsotropicMeridionalShare,
+        m.region_beams, m.region_meridional_share);
+    out += fmt::format("              last break by stretching {}, by bending/shear {}{}\n",
+                       m.cracks_stretching, m.cracks_bending,
+                       m.cracks_mode_unknown
+                           ? fmt::format(", unknown {} (no bond log)", m.cracks_mode_unknown)
+                           : "");
   }
   return out;
 }
 
 std::string morphology_csv_header() {
-  return "run_file,scene,impact_velocity_m_s,particles,fragments,largest_mass_fraction,kinetic_kept,simulated_time_s,"
-         "stop_reason,initial_diameter_m,mean_particle_diameter_m,largest_particles,height_m,flattening,"
-         "lateral_extent_m,lateral_ratio,contact_particles,contact_radius_m,contact_ratio,contact_radius_initial_m,"
-         "contact_ratio_initial,lowest_point_m,velocity_z_m_s,tilt_deg,cracks,meridional,meridional_share,"
-         "meridional_share_error,region_beams,region_meridional_share,cracks_stretching,cracks_bending,"
+  return "run_file,scene,impact_velocity_m_s,particles,fragments,largest_mass_fraction,kinetic_"
+         "kept,simulated_time_s,"
+         "stop_reason,initial_diameter_m,mean_particle_diameter_m,largest_particles,height_m,"
+         "flattening,"
+         "lateral_extent_m,lateral_ratio,contact_particles,contact_radius_m,contact_ratio,contact_"
+         "radius_initial_m,"
+         "contact_ratio_initial,lowest_point_m,velocity_z_m_s,tilt_deg,cracks,meridional,"
+         "meridional_share,"
+         "meridional_share_error,region_beams,region_meridional_share,cracks_stretching,cracks_"
+         "bending,"
          "cracks_mode_unknown";
 }
 
@@ -315,19 +359,21 @@ std::string morphology_csv_line(const MorphologyRow& r) {
     for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
     return q + "\"";
   };
-  return fmt::format("{},{},{:.17g},{},{},{:.17g},{:.17g},{:.17g},{},{:.17g},{:.17g},{},{:.17g},{:.17g},{:.17g},"
-                     "{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},"
-                     "{:.17g},{},{},{}",
-                     quote(r.run_file), quote(r.scene), r.impact_velocity, m.particles, r.fragments,
-                     m.largest_mass_fraction, r.kinetic_kept, r.simulated_time, r.stop_reason, m.initial_diameter,
-                     m.mean_particle_diameter, m.largest_particles, m.height, m.flattening, m.lateral_extent,
-                     m.lateral_ratio, m.contact_particles, m.contact_radius, m.contact_ratio, m.contact_radius_initial,
-                     m.contact_ratio_initial, m.lowest_point, m.velocity_z, m.tilt_deg, m.cracks, m.meridional,
-                     m.meridional_share, m.meridional_share_error, m.region_beams, m.region_meridional_share,
-                     m.cracks_stretching, m.cracks_bending, m.cracks_mode_unknown);
+  return fmt::format(
+      "{},{},{:.17g},{},{},{:.17g},{:.17g},{:.17g},{},{:.17g},{:.17g},{},{:.17g},{:.17g},{:.17g},"
+      "{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},"
+      "{:.17g},{},{},{}",
+      quote(r.run_file), quote(r.scene), r.impact_velocity, m.particles, r.fragments,
+      m.largest_mass_fraction, r.kinetic_kept, r.simulated_time, r.stop_reason, m.initial_diameter,
+      m.mean_particle_diameter, m.largest_particles, m.height, m.flattening, m.lateral_extent,
+      m.lateral_ratio, m.contact_particles, m.contact_radius, m.contact_ratio,
+      m.contact_radius_initial, m.contact_ratio_initial, m.lowest_point, m.velocity_z, m.tilt_deg,
+      m.cracks, m.meridional, m.meridional_share, m.meridional_share_error, m.region_beams,
+      m.region_meridional_share, m.cracks_stretching, m.cracks_bending, m.cracks_mode_unknown);
 }
 
-void write_morphology_csv(const std::filesystem::path& path, const std::vector<MorphologyRow>& rows) {
+void write_morphology_csv(const std::filesystem::path& path,
+                          const std::vector<MorphologyRow>& rows) {
   std::string text = morphology_csv_header() + "\n";
   for (const auto& r : rows) text += morphology_csv_line(r) + "\n";
   write_file_atomically(path, text, "morphology");

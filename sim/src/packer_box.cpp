@@ -62,7 +62,8 @@ void build_list(std::vector<Vec3>& x, const std::vector<double>& r, double L, do
   nl.image.clear();
   nl.index.reserve(n * 16);
   nl.image.reserve(n * 16);
-  for (int c = 0; c < 27; ++c) nl.shift[c] = {L * (c % 3 - 1), L * (c / 3 % 3 - 1), L * (c / 9 - 1)};
+  for (int c = 0; c < 27; ++c)
+    nl.shift[c] = {L * (c % 3 - 1), L * (c / 3 % 3 - 1), L * (c / 9 - 1)};
   std::vector<int> near;
   for (std::size_t i = 0; i < n; ++i) {
     const int c = cell[i];
@@ -71,7 +72,8 @@ void build_list(std::vector<Vec3>& x, const std::vector<double>& r, double L, do
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          near.push_back((((cz + dz + nc) % nc) * nc + (cy + dy + nc) % nc) * nc + (cx + dx + nc) % nc);
+          near.push_back((((cz + dz + nc) % nc) * nc + (cy + dy + nc) % nc) * nc +
+                         (cx + dx + nc) % nc);
     std::sort(near.begin(), near.end());
     near.erase(std::unique(near.begin(), near.end()), near.end());  // small boxes: nc < 3
     for (int cc : near)
@@ -133,8 +135,8 @@ void overlap_forces(const std::vector<Vec3>& x, const std::vector<double>& r,
 }
 
 // FIRE relaxation at fixed box. Returns true when every overlap is below tol.
-bool relax(std::vector<Vec3>& x, const std::vector<double>& r, double L, double r_max,
-           double tol, int max_iter, bool parallel, std::int64_t& iterations) {
+bool relax(std::vector<Vec3>& x, const std::vector<double>& r, double L, double r_max, double tol,
+           int max_iter, bool parallel, std::int64_t& iterations) {
   const std::size_t n = x.size();
   const double skin = 0.3;
   NeighbourList nl;
@@ -198,7 +200,8 @@ void sort_spatially(std::vector<Vec3>& x, std::vector<double>& r, double L) {
   for (std::size_t i = 0; i < x.size(); ++i) {
     std::int64_t c[3];
     for (int k = 0; k < 3; ++k)
-      c[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(x[i][k] / h)), 0, nc - 1);
+      c[k] =
+          std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(x[i][k] / h)), 0, nc - 1);
     key[i] = {(c[2] * nc + c[1]) * nc + c[0], static_cast<std::int32_t>(i)};
   }
   std::sort(key.begin(), key.end());
@@ -216,7 +219,8 @@ BoxPacking pack_periodic_box(std::size_t n, double size_spread, std::uint64_t se
                              const BoxPackerOptions& o) {
   if (n < 1) throw Error::parameter("BoxPacker", "n", std::to_string(n), "n >= 1");
   if (!(size_spread >= 0 && size_spread < 0.5))
-    throw Error::parameter("BoxPacker", "size_spread", fmt::format("{}", size_spread), "0 <= size_spread < 0.5");
+    throw Error::parameter("BoxPacker", "size_spread", fmt::format("{}", size_spread),
+                           "0 <= size_spread < 0.5");
 #ifdef _OPENMP
   const int saved_threads = omp_get_max_threads();
   if (o.threads > 0) omp_set_num_threads(o.threads);
@@ -240,9 +244,10 @@ BoxPacking pack_periodic_box(std::size_t n, double size_spread, std::uint64_t se
   sort_spatially(out.position, out.radius, L);
 
   // Relax the gas, then compress in stages; a stage that fails halves the step.
-  if (!relax(out.position, out.radius, L, r_max, o.overlap_tolerance, o.initial_iterations, parallel,
-             out.iterations))
-    throw Error::numerical("BoxPacker", fmt::format("the initial gas at solid fraction {} did not relax", phi));
+  if (!relax(out.position, out.radius, L, r_max, o.overlap_tolerance, o.initial_iterations,
+             parallel, out.iterations))
+    throw Error::numerical("BoxPacker",
+                           fmt::format("the initial gas at solid fraction {} did not relax", phi));
   std::vector<Vec3> good = out.position;
   double good_phi = phi, step = o.fraction_step;
   while (step > 0 && step >= o.min_fraction_step) {
@@ -251,7 +256,8 @@ BoxPacking pack_periodic_box(std::size_t n, double size_spread, std::uint64_t se
     std::vector<Vec3> x = good;
     for (auto& p : x)
       for (double& c : p) c *= scale;
-    if (relax(x, out.radius, L_new, r_max, o.overlap_tolerance, o.stage_iterations, parallel, out.iterations)) {
+    if (relax(x, out.radius, L_new, r_max, o.overlap_tolerance, o.stage_iterations, parallel,
+              out.iterations)) {
       good = std::move(x);
       good_phi = trial;
       ++out.stages;

@@ -10,8 +10,8 @@
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/delaunay_bonds.hpp"
-#include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/io/packing_file.hpp"
+#include "fragkit/sim/packer.hpp"
 
 namespace fragkit::sim {
 
@@ -25,13 +25,17 @@ std::string num(double v) { return fmt::format("{}", v); }  // shortest round-tr
 
 void check_sample(const SampleParams& s) {
   if (!(s.sphere_diameter > 0 && std::isfinite(s.sphere_diameter)))
-    throw Error::parameter("Scene", "sample.sphere_diameter", num(s.sphere_diameter), "sphere_diameter > 0 [m]");
+    throw Error::parameter("Scene", "sample.sphere_diameter", num(s.sphere_diameter),
+                           "sphere_diameter > 0 [m]");
   if (s.target_particles < 1)
-    throw Error::parameter("Scene", "sample.target_particles", std::to_string(s.target_particles), "target_particles >= 1");
+    throw Error::parameter("Scene", "sample.target_particles", std::to_string(s.target_particles),
+                           "target_particles >= 1");
   if (!(s.size_spread >= 0 && s.size_spread < 0.5))
-    throw Error::parameter("Scene", "sample.size_spread", num(s.size_spread), "0 <= size_spread < 0.5");
+    throw Error::parameter("Scene", "sample.size_spread", num(s.size_spread),
+                           "0 <= size_spread < 0.5");
   if (!(s.bond_length_factor > 0))
-    throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor), "bond_length_factor > 0");
+    throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor),
+                           "bond_length_factor > 0");
 }
 
 }  // namespace
@@ -50,8 +54,10 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
         rep.sphere_solid_fraction = p.solid_fraction();
         rep.core_solid_fraction = p.core_solid_fraction();
         rep.coordination_number = p.coordination_number();
-        rep.bulk_solid_fraction = in.attribute_double(kPackingGroup, "bulk_solid_fraction").value_or(0.0);
-        rep.box_particles = static_cast<std::size_t>(in.attribute_int(kPackingGroup, "box_particles").value_or(0));
+        rep.bulk_solid_fraction =
+            in.attribute_double(kPackingGroup, "bulk_solid_fraction").value_or(0.0);
+        rep.box_particles =
+            static_cast<std::size_t>(in.attribute_int(kPackingGroup, "box_particles").value_or(0));
         if (report) *report = rep;
         return p;
       }
@@ -63,9 +69,11 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
   const auto n_target = static_cast<std::size_t>(s.target_particles);
   const double v_particle = std::numbers::pi / 6 * (1 + s.size_spread * s.size_spread);
   const double phi_sphere = 0.58, phi_bulk = 0.62, margin = 2.0;
-  const double r_est = std::cbrt(static_cast<double>(n_target) * v_particle / phi_sphere / (4.0 / 3.0 * std::numbers::pi));
+  const double r_est = std::cbrt(static_cast<double>(n_target) * v_particle / phi_sphere /
+                                 (4.0 / 3.0 * std::numbers::pi));
   const double side = 2 * r_est + 2 * margin;
-  const auto n_box = static_cast<std::size_t>(std::ceil(phi_bulk * side * side * side / v_particle));
+  const auto n_box =
+      static_cast<std::size_t>(std::ceil(phi_bulk * side * side * side / v_particle));
 
   auto t0 = std::chrono::steady_clock::now();
   BoxPackerOptions opt;
@@ -137,7 +145,8 @@ Packing load_sample(const SampleParams& s, PackReport* report, int threads) {
   const std::string& bond_file = s.bond_file;
   if (s.packing_file.empty()) return pack_sphere(s, report, threads);
   if (!(s.bond_length_factor > 0))
-    throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor), "bond_length_factor > 0");
+    throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor),
+                           "bond_length_factor > 0");
   Packing p = read_packing(s.packing_file, length_unit, bond_file);
   PackReport rep;
   if (p.bonds.empty() && bond_file.empty()) {

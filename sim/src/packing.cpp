@@ -46,7 +46,8 @@ double volume_inside(double R, double r, double d) {
   if (d + R <= r) return k * R * R * R;
   // lens of two intersecting spheres (e.g. Weisstein, MathWorld "Sphere-Sphere Intersection")
   const double h = R + r - d;
-  return std::numbers::pi * h * h * (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) / (12 * d);
+  return std::numbers::pi * h * h *
+         (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) / (12 * d);
 }
 }  // namespace
 
@@ -71,7 +72,9 @@ double Packing::core_solid_fraction() const {
 }
 
 double Packing::coordination_number() const {
-  return position.empty() ? 0.0 : 2.0 * static_cast<double>(bonds.size()) / static_cast<double>(position.size());
+  return position.empty()
+             ? 0.0
+             : 2.0 * static_cast<double>(bonds.size()) / static_cast<double>(position.size());
 }
 
 double Packing::mass(double density) const {
@@ -82,19 +85,25 @@ double Packing::mass(double density) const {
 
 void Packing::check(const std::string& where) const {
   if (radius.size() != position.size())
-    throw Error::data(where, fmt::format("{} positions but {} radii", position.size(), radius.size()));
+    throw Error::data(where,
+                      fmt::format("{} positions but {} radii", position.size(), radius.size()));
   for (std::size_t i = 0; i < position.size(); ++i) {
     if (!(std::isfinite(radius[i]) && radius[i] > 0))
-      throw Error::data(where, fmt::format("particle {}: radius = {} m, expected a finite value > 0", i, radius[i]));
+      throw Error::data(
+          where,
+          fmt::format("particle {}: radius = {} m, expected a finite value > 0", i, radius[i]));
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(position[i][k]))
-        throw Error::data(where, fmt::format("particle {}: coordinate {} = {}, expected a finite value", i, k, position[i][k]));
+        throw Error::data(
+            where, fmt::format("particle {}: coordinate {} = {}, expected a finite value", i, k,
+                               position[i][k]));
   }
   const auto n = static_cast<std::int64_t>(position.size());
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     const auto [i, j] = bonds[b];
     if (i < 0 || j < 0 || i >= n || j >= n || i >= j)
-      throw Error::data(where, fmt::format("bond {} = ({}, {}): expected 0 <= i < j < {}", b, i, j, n));
+      throw Error::data(where,
+                        fmt::format("bond {} = ({}, {}): expected 0 <= i < j < {}", b, i, j, n));
   }
 }
 

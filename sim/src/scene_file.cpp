@@ -1,11 +1,11 @@
 #include "fragkit/sim/scene_file.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <charconv>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "fragkit/error.hpp"
 
@@ -28,24 +28,36 @@ std::string allowed_sections() {
 
 const char* type_name(KeyType t) {
   switch (t) {
-    case KeyType::real: return "a number";
-    case KeyType::integer: return "an integer";
-    case KeyType::boolean: return "true or false";
-    case KeyType::text: return "a string";
-    case KeyType::choice: return "a string";
+    case KeyType::real:
+      return "a number";
+    case KeyType::integer:
+      return "an integer";
+    case KeyType::boolean:
+      return "true or false";
+    case KeyType::text:
+      return "a string";
+    case KeyType::choice:
+      return "a string";
   }
   return "?";
 }
 
 const char* toml_type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a floating-point number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date or time";
   }
 }
 
@@ -77,7 +89,8 @@ std::string where(const std::string& source, const toml::source_region& r) {
 void set_checked(Scene& scene, const SceneKey& k, const KeyValue& v, const std::string& place) {
   if (const std::string broken = k.check(v); !broken.empty())
     throw Error(Error::Kind::parameter,
-                fmt::format("{}: {}", place, Error::parameter("Scene", k.full_name(), to_text(v), broken).what()));
+                fmt::format("{}: {}", place,
+                            Error::parameter("Scene", k.full_name(), to_text(v), broken).what()));
   k.set(scene, v);
 }
 
@@ -89,8 +102,8 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw Error::bad_file("scene", source,
-                          fmt::format("line {}, column {}: {}", e.source().begin.line, e.source().begin.column,
-                                      e.description()));
+                          fmt::format("line {}, column {}: {}", e.source().begin.line,
+                                      e.source().begin.column, e.description()));
   }
   Scene scene;
   for (auto&& [name, node] : root) {
@@ -98,31 +111,36 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     if (!node.is_table()) {
       const SceneKey* k = find_scene_key(sec);
       if (!k || !k->section.empty())
-        throw Error(Error::Kind::parameter,
-                    fmt::format("{}: unknown top-level key '{}'; allowed: name and the sections [{}]",
-                                where(source, node.source()), sec, allowed_sections()));
+        throw Error(
+            Error::Kind::parameter,
+            fmt::format("{}: unknown top-level key '{}'; allowed: name and the sections [{}]",
+                        where(source, node.source()), sec, allowed_sections()));
       auto v = from_node(*k, node);
       if (!v)
-        throw Error(Error::Kind::parameter, fmt::format("{}: {} must be {}, found {}", where(source, node.source()),
-                                                        sec, type_name(k->type), toml_type_name(node)));
+        throw Error(Error::Kind::parameter,
+                    fmt::format("{}: {} must be {}, found {}", where(source, node.source()), sec,
+                                type_name(k->type), toml_type_name(node)));
       set_checked(scene, *k, *v, where(source, node.source()));
       continue;
     }
     bool known = false;
     for (const auto& s : scene_sections()) known = known || s == sec;
     if (!known)
-      throw Error(Error::Kind::parameter, fmt::format("{}: unknown section [{}]; allowed sections: {}",
-                                                      where(source, node.source()), sec, allowed_sections()));
+      throw Error(Error::Kind::parameter,
+                  fmt::format("{}: unknown section [{}]; allowed sections: {}",
+                              where(source, node.source()), sec, allowed_sections()));
     for (auto&& [kname, value] : *node.as_table()) {
       const std::string full = sec + "." + std::string(kname.str());
       const SceneKey* k = find_scene_key(full);
       if (!k)
-        throw Error(Error::Kind::parameter, fmt::format("{}: unknown key {}; allowed keys in [{}]: {}",
-                                                        where(source, value.source()), full, sec, allowed_keys(sec)));
+        throw Error(Error::Kind::parameter,
+                    fmt::format("{}: unknown key {}; allowed keys in [{}]: {}",
+                                where(source, value.source()), full, sec, allowed_keys(sec)));
       auto v = from_node(*k, value);
       if (!v)
-        throw Error(Error::Kind::parameter, fmt::format("{}: {} must be {}, found {}", where(source, value.source()),
-                                                        full, type_name(k->type), toml_type_name(value)));
+        throw Error(Error::Kind::parameter,
+                    fmt::format("{}: {} must be {}, found {}", where(source, value.source()), full,
+                                type_name(k->type), toml_type_name(value)));
       set_checked(scene, *k, *v, where(source, value.source()));
     }
   }
@@ -136,7 +154,8 @@ Scene parse_scene(std::string_view text, const std::string& source) {
 
 Scene read_scene_file(const std::filesystem::path& path) {
   std::ifstream in(path);
-  if (!in || std::filesystem::is_directory(path)) throw Error::missing_file("scene", path, "scene TOML file");
+  if (!in || std::filesystem::is_directory(path))
+    throw Error::missing_file("scene", path, "scene TOML file");
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_scene(ss.str(), path.string());
@@ -162,10 +181,12 @@ void apply_override(Scene& scene, std::string_view a) {
     bool known = false;
     for (const auto& s : scene_sections()) known = known || s == sec;
     if (known)
-      throw Error(Error::Kind::parameter, fmt::format("{}: unknown key {}; allowed keys in [{}]: {}", place, name, sec,
-                                                      allowed_keys(sec)));
-    throw Error(Error::Kind::parameter, fmt::format("{}: unknown key {}; keys are section.key with sections {} (or name)",
-                                                    place, name, allowed_sections()));
+      throw Error(Error::Kind::parameter,
+                  fmt::format("{}: unknown key {}; allowed keys in [{}]: {}", place, name, sec,
+                              allowed_keys(sec)));
+    throw Error(Error::Kind::parameter,
+                fmt::format("{}: unknown key {}; keys are section.key with sections {} (or name)",
+                            place, name, allowed_sections()));
   }
   KeyValue v;
   bool ok = true;
@@ -193,15 +214,17 @@ void apply_override(Scene& scene, std::string_view a) {
         break;
       case KeyType::text:
       case KeyType::choice:
-        if (text.size() >= 2 && (text.front() == '"' || text.front() == '\'') && text.back() == text.front())
+        if (text.size() >= 2 && (text.front() == '"' || text.front() == '\'') &&
+            text.back() == text.front())
           text = text.substr(1, text.size() - 2);
         v = text;
         break;
     }
   }
   if (!ok)
-    throw Error(Error::Kind::parameter, fmt::format("{}: {} must be {}{}, found '{}'", place, name, type_name(k->type),
-                                                    k->optional ? " or none" : "", text));
+    throw Error(Error::Kind::parameter,
+                fmt::format("{}: {} must be {}{}, found '{}'", place, name, type_name(k->type),
+                            k->optional ? " or none" : "", text));
   set_checked(scene, *k, v, place);
 }
 
@@ -222,7 +245,8 @@ std::string scene_to_toml(const Scene& scene, bool with_docs) {
   };
   auto line = [&](const SceneKey& k) {
     const KeyValue v = k.get(scene);
-    std::string l = std::holds_alternative<std::monostate>(v) ? "# " + k.name + " =   (absent)" : k.name + " = " + value_text(k, v);
+    std::string l = std::holds_alternative<std::monostate>(v) ? "# " + k.name + " =   (absent)"
+                                                              : k.name + " = " + value_text(k, v);
     if (with_docs) {
       l.resize(std::max<std::size_t>(l.size(), 34), ' ');
       l += " # " + (k.unit.empty() || k.unit == "1" ? "" : "[" + k.unit + "] ") + k.doc;
@@ -241,11 +265,16 @@ std::string scene_to_toml(const Scene& scene, bool with_docs) {
 
 std::string scene_documentation() {
   const Scene defaults;
-  std::string out = fmt::format("{:<36} {:<8} {:<22} {}\n", "key", "type", "default", "rule / meaning");
+  std::string out =
+      fmt::format("{:<36} {:<8} {:<22} {}\n", "key", "type", "default", "rule / meaning");
   for (const auto& k : scene_keys()) {
-    const char* t = k.type == KeyType::real ? "real" : k.type == KeyType::integer ? "integer"
-                  : k.type == KeyType::boolean ? "bool" : k.type == KeyType::text ? "string" : "choice";
-    out += fmt::format("{:<36} {:<8} {:<22} {}\n{:<68} {}\n", k.full_name(), t, to_text(k.get(defaults)), k.rule(), "", k.doc);
+    const char* t = k.type == KeyType::real      ? "real"
+                    : k.type == KeyType::integer ? "integer"
+                    : k.type == KeyType::boolean ? "bool"
+                    : k.type == KeyType::text    ? "string"
+                                                 : "choice";
+    out += fmt::format("{:<36} {:<8} {:<22} {}\n{:<68} {}\n", k.full_name(), t,
+                       to_text(k.get(defaults)), k.rule(), "", k.doc);
   }
   return out;
 }

@@ -1,8 +1,8 @@
 // The scene key registry: one entry per key (name, type, range, unit, meaning, accessors).
 #include <fmt/format.h>
 
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <type_traits>
@@ -24,7 +24,9 @@ constexpr Range positive{0, kInf, true, true};       // 0 < v
 constexpr Range non_negative{0, kInf, false, true};  // 0 <= v
 constexpr Range any_bool{0, 0, false, false};
 
-const char* integrator_name(Integrator i) { return i == Integrator::gear5 ? "gear5" : "velocity_verlet"; }
+const char* integrator_name(Integrator i) {
+  return i == Integrator::gear5 ? "gear5" : "velocity_verlet";
+}
 
 // Builds a key for field `f` of sub-struct `s` of Scene. The field type decides the key
 // type: double, optional<double>, integers, bool, std::string, Integrator.
@@ -53,8 +55,10 @@ SceneKey key(const char* section, const char* name, Sub Scene::*s, Field Sub::*f
       return o ? KeyValue(*o) : KeyValue(std::monostate{});
     };
     k.set = [=](Scene& sc, const KeyValue& v) {
-      if (std::holds_alternative<std::monostate>(v)) (sc.*s.*f).reset();
-      else sc.*s.*f = std::get<double>(v);
+      if (std::holds_alternative<std::monostate>(v))
+        (sc.*s.*f).reset();
+      else
+        sc.*s.*f = std::get<double>(v);
     };
   } else if constexpr (std::is_same_v<Field, bool>) {
     k.type = KeyType::boolean;
@@ -63,7 +67,9 @@ SceneKey key(const char* section, const char* name, Sub Scene::*s, Field Sub::*f
   } else if constexpr (std::is_integral_v<Field>) {
     k.type = KeyType::integer;
     k.get = [=](const Scene& sc) -> KeyValue { return static_cast<std::int64_t>(sc.*s.*f); };
-    k.set = [=](Scene& sc, const KeyValue& v) { sc.*s.*f = static_cast<Field>(std::get<std::int64_t>(v)); };
+    k.set = [=](Scene& sc, const KeyValue& v) {
+      sc.*s.*f = static_cast<Field>(std::get<std::int64_t>(v));
+    };
   } else if constexpr (std::is_same_v<Field, std::string>) {
     k.type = KeyType::text;
     k.get = [=](const Scene& sc) -> KeyValue { return sc.*s.*f; };
@@ -73,7 +79,8 @@ SceneKey key(const char* section, const char* name, Sub Scene::*s, Field Sub::*f
     k.choices = {"velocity_verlet", "gear5"};
     k.get = [=](const Scene& sc) -> KeyValue { return std::string(integrator_name(sc.*s.*f)); };
     k.set = [=](Scene& sc, const KeyValue& v) {
-      sc.*s.*f = std::get<std::string>(v) == "gear5" ? Integrator::gear5 : Integrator::velocity_verlet;
+      sc.*s.*f =
+          std::get<std::string>(v) == "gear5" ? Integrator::gear5 : Integrator::velocity_verlet;
     };
   } else {
     static_assert(std::is_same_v<Field, void>, "scene key of unsupported type");
@@ -94,55 +101,113 @@ std::vector<SceneKey> make_keys() {
     k.push_back(n);
   }
   // [sample]
-  k.push_back(key("sample", "sphere_diameter", &S::sample, &SampleParams::sphere_diameter, positive, "m", "diameter D of the sphere"));
-  k.push_back(key("sample", "target_particles", &S::sample, &SampleParams::target_particles, Range{2, 1e8, false, false}, "", "particle count N carved into the sphere"));
-  k.push_back(key("sample", "size_spread", &S::sample, &SampleParams::size_spread, Range{0, 0.5, false, true}, "1", "particle diameters uniform in d_mean (1 +- size_spread)"));
-  k.push_back(key("sample", "density", &S::sample, &SampleParams::density, positive, "kg/m^3", "particle material density"));
-  k.push_back(key("sample", "seed", &S::sample, &SampleParams::seed, Range{0, kMaxInt, false, false}, "", "seed of the packing (positions, radii)"));
-  k.push_back(key("sample", "packing_file", &S::sample, &SampleParams::packing_file, any_bool, "", "read positions/radii (+bonds) from this text or HDF5 file instead of packing"));
-  k.push_back(key("sample", "packing_length_unit", &S::sample, &SampleParams::packing_length_unit, positive, "m", "metres per length unit of a text packing_file (1e-3 for millimetres)"));
-  k.push_back(key("sample", "bond_file", &S::sample, &SampleParams::bond_file, any_bool, "", "bond list 'i j [tag]' for packing_file (ids as in that file); empty: Delaunay bonds"));
-  k.push_back(key("sample", "cache_dir", &S::sample, &SampleParams::cache_dir, any_bool, "", "cache packings in this folder, keyed by a hash of the sample parameters"));
-  k.push_back(key("sample", "bond_length_factor", &S::sample, &SampleParams::bond_length_factor, Range{1, 5, false, false}, "1", "keep Delaunay edges no longer than this x touching distance r_i + r_j"));
+  k.push_back(key("sample", "sphere_diameter", &S::sample, &SampleParams::sphere_diameter, positive,
+                  "m", "diameter D of the sphere"));
+  k.push_back(key("sample", "target_particles", &S::sample, &SampleParams::target_particles,
+                  Range{2, 1e8, false, false}, "", "particle count N carved into the sphere"));
+  k.push_back(key("sample", "size_spread", &S::sample, &SampleParams::size_spread,
+                  Range{0, 0.5, false, true}, "1",
+                  "particle diameters uniform in d_mean (1 +- size_spread)"));
+  k.push_back(key("sample", "density", &S::sample, &SampleParams::density, positive, "kg/m^3",
+                  "particle material density"));
+  k.push_back(key("sample", "seed", &S::sample, &SampleParams::seed,
+                  Range{0, kMaxInt, false, false}, "", "seed of the packing (positions, radii)"));
+  k.push_back(key("sample", "packing_file", &S::sample, &SampleParams::packing_file, any_bool, "",
+                  "read positions/radii (+bonds) from this text or HDF5 file instead of packing"));
+  k.push_back(key("sample", "packing_length_unit", &S::sample, &SampleParams::packing_length_unit,
+                  positive, "m",
+                  "metres per length unit of a text packing_file (1e-3 for millimetres)"));
+  k.push_back(
+      key("sample", "bond_file", &S::sample, &SampleParams::bond_file, any_bool, "",
+          "bond list 'i j [tag]' for packing_file (ids as in that file); empty: Delaunay bonds"));
+  k.push_back(key("sample", "cache_dir", &S::sample, &SampleParams::cache_dir, any_bool, "",
+                  "cache packings in this folder, keyed by a hash of the sample parameters"));
+  k.push_back(key("sample", "bond_length_factor", &S::sample, &SampleParams::bond_length_factor,
+                  Range{1, 5, false, false}, "1",
+                  "keep Delaunay edges no longer than this x touching distance r_i + r_j"));
   // [beam]
-  k.push_back(key("beam", "youngs_modulus", &S::beam, &BeamParams::youngs_modulus, positive, "Pa", "beam Young's modulus E_b"));
-  k.push_back(key("beam", "shear_modulus", &S::beam, &BeamParams::shear_modulus, positive, "Pa", "beam shear modulus G_b"));
-  k.push_back(key("beam", "diameter_ratio", &S::beam, &BeamParams::diameter_ratio, Range{0, 2, true, false}, "1", "beam diameter / mean diameter of its two particles"));
+  k.push_back(key("beam", "youngs_modulus", &S::beam, &BeamParams::youngs_modulus, positive, "Pa",
+                  "beam Young's modulus E_b"));
+  k.push_back(key("beam", "shear_modulus", &S::beam, &BeamParams::shear_modulus, positive, "Pa",
+                  "beam shear modulus G_b"));
+  k.push_back(key("beam", "diameter_ratio", &S::beam, &BeamParams::diameter_ratio,
+                  Range{0, 2, true, false}, "1",
+                  "beam diameter / mean diameter of its two particles"));
   // [breaking]
-  k.push_back(key("breaking", "threshold_strain", &S::breaking, &BreakingParams::threshold_strain, Range{0, 1, true, false}, "1", "strain threshold eps_th of the breaking rule, paper Eq. (1)"));
-  k.push_back(key("breaking", "threshold_bending_deg", &S::breaking, &BreakingParams::threshold_bending_deg, Range{0, 360, true, false}, "deg", "bending threshold Theta_th of the breaking rule, paper Eq. (1)"));
-  k.push_back(key("breaking", "weibull_shape", &S::breaking, &BreakingParams::weibull_shape, Range{0, 100, false, false}, "1", "Weibull shape k of the per-beam thresholds; 0 = no disorder"));
-  k.push_back(key("breaking", "disorder_seed", &S::breaking, &BreakingParams::disorder_seed, Range{0, kMaxInt, false, false}, "", "seed of the threshold disorder"));
+  k.push_back(key("breaking", "threshold_strain", &S::breaking, &BreakingParams::threshold_strain,
+                  Range{0, 1, true, false}, "1",
+                  "strain threshold eps_th of the breaking rule, paper Eq. (1)"));
+  k.push_back(key("breaking", "threshold_bending_deg", &S::breaking,
+                  &BreakingParams::threshold_bending_deg, Range{0, 360, true, false}, "deg",
+                  "bending threshold Theta_th of the breaking rule, paper Eq. (1)"));
+  k.push_back(key("breaking", "weibull_shape", &S::breaking, &BreakingParams::weibull_shape,
+                  Range{0, 100, false, false}, "1",
+                  "Weibull shape k of the per-beam thresholds; 0 = no disorder"));
+  k.push_back(key("breaking", "disorder_seed", &S::breaking, &BreakingParams::disorder_seed,
+                  Range{0, kMaxInt, false, false}, "", "seed of the threshold disorder"));
   // [healing]
-  k.push_back(key("healing", "healing_time", &S::healing, &HealingParams::healing_time, non_negative, "s", "t_h: pressed pairs without a beam get a new one after this time; absent = brittle"));
-  k.push_back(key("healing", "any_touching_pair", &S::healing, &HealingParams::any_touching_pair, any_bool, "", "true: any touching pair may heal; false: only pairs whose beam broke"));
-  k.push_back(key("healing", "pressed_below_rest_length", &S::healing, &HealingParams::pressed_below_rest_length, any_bool, "", "pressed means: true = closer than the last beam's rest length l0 (never bonded: r_i + r_j); false = overlapping"));
+  k.push_back(
+      key("healing", "healing_time", &S::healing, &HealingParams::healing_time, non_negative, "s",
+          "t_h: pressed pairs without a beam get a new one after this time; absent = brittle"));
+  k.push_back(key("healing", "any_touching_pair", &S::healing, &HealingParams::any_touching_pair,
+                  any_bool, "",
+                  "true: any touching pair may heal; false: only pairs whose beam broke"));
+  k.push_back(key("healing", "pressed_below_rest_length", &S::healing,
+                  &HealingParams::pressed_below_rest_length, any_bool, "",
+                  "pressed means: true = closer than the last beam's rest length l0 (never bonded: "
+                  "r_i + r_j); false = overlapping"));
   // [contact]
-  k.push_back(key("contact", "youngs_modulus", &S::contact, &ContactParams::youngs_modulus, positive, "Pa", "particle Young's modulus for Hertz contacts"));
-  k.push_back(key("contact", "poisson_ratio", &S::contact, &ContactParams::poisson_ratio, Range{-1, 0.5, true, true}, "1", "particle Poisson ratio"));
-  k.push_back(key("contact", "normal_damping", &S::contact, &ContactParams::normal_damping, non_negative, "1/s", "normal damping rate gamma_n (F = -gamma_n m_eff v_n)"));
-  k.push_back(key("contact", "friction_coefficient", &S::contact, &ContactParams::friction_coefficient, non_negative, "1", "Coulomb friction mu; 0 = no friction, no tangential history"));
-  k.push_back(key("contact", "tangential_damping", &S::contact, &ContactParams::tangential_damping, non_negative, "1/s", "gamma_t: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^ (only with friction)"));
+  k.push_back(key("contact", "youngs_modulus", &S::contact, &ContactParams::youngs_modulus,
+                  positive, "Pa", "particle Young's modulus for Hertz contacts"));
+  k.push_back(key("contact", "poisson_ratio", &S::contact, &ContactParams::poisson_ratio,
+                  Range{-1, 0.5, true, true}, "1", "particle Poisson ratio"));
+  k.push_back(key("contact", "normal_damping", &S::contact, &ContactParams::normal_damping,
+                  non_negative, "1/s", "normal damping rate gamma_n (F = -gamma_n m_eff v_n)"));
+  k.push_back(key("contact", "friction_coefficient", &S::contact,
+                  &ContactParams::friction_coefficient, non_negative, "1",
+                  "Coulomb friction mu; 0 = no friction, no tangential history"));
+  k.push_back(key("contact", "tangential_damping", &S::contact, &ContactParams::tangential_damping,
+                  non_negative, "1/s",
+                  "gamma_t: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^ (only with friction)"));
   // [wall]
-  k.push_back(key("wall", "youngs_modulus", &S::wall, &WallParams::youngs_modulus, positive, "Pa", "wall Young's modulus"));
-  k.push_back(key("wall", "poisson_ratio", &S::wall, &WallParams::poisson_ratio, Range{-1, 0.5, true, true}, "1", "wall Poisson ratio"));
+  k.push_back(key("wall", "youngs_modulus", &S::wall, &WallParams::youngs_modulus, positive, "Pa",
+                  "wall Young's modulus"));
+  k.push_back(key("wall", "poisson_ratio", &S::wall, &WallParams::poisson_ratio,
+                  Range{-1, 0.5, true, true}, "1", "wall Poisson ratio"));
   // [impact]
-  k.push_back(key("impact", "velocity", &S::impact, &ImpactParams::velocity, Range{0, 1e4, true, false}, "m/s", "impact speed v0 towards the wall"));
+  k.push_back(key("impact", "velocity", &S::impact, &ImpactParams::velocity,
+                  Range{0, 1e4, true, false}, "m/s", "impact speed v0 towards the wall"));
   // [integration]
-  k.push_back(key("integration", "integrator", &S::integration, &IntegrationParams::integrator, any_bool, "", "time integrator"));
-  k.push_back(key("integration", "time_step", &S::integration, &IntegrationParams::time_step, positive, "s", "time step dt; absent = automatic; above the stable bound = refused"));
-  k.push_back(key("integration", "safety", &S::integration, &IntegrationParams::safety, Range{0, 1, true, false}, "1", "automatic dt = safety x stable bound"));
-  k.push_back(key("integration", "max_time", &S::integration, &IntegrationParams::max_time, positive, "s", "stop at this simulated time"));
-  k.push_back(key("integration", "quiet_steps", &S::integration, &IntegrationParams::quiet_steps, Range{1, kMaxInt, false, false}, "", "stop after this many steps without breaking or healing, counted after first contact while nothing touches the wall"));
-  k.push_back(key("integration", "threads", &S::integration, &IntegrationParams::threads, Range{0, 4096, false, false}, "", "OpenMP threads; 0 = all cores"));
+  k.push_back(key("integration", "integrator", &S::integration, &IntegrationParams::integrator,
+                  any_bool, "", "time integrator"));
+  k.push_back(key("integration", "time_step", &S::integration, &IntegrationParams::time_step,
+                  positive, "s",
+                  "time step dt; absent = automatic; above the stable bound = refused"));
+  k.push_back(key("integration", "safety", &S::integration, &IntegrationParams::safety,
+                  Range{0, 1, true, false}, "1", "automatic dt = safety x stable bound"));
+  k.push_back(key("integration", "max_time", &S::integration, &IntegrationParams::max_time,
+                  positive, "s", "stop at this simulated time"));
+  k.push_back(key("integration", "quiet_steps", &S::integration, &IntegrationParams::quiet_steps,
+                  Range{1, kMaxInt, false, false}, "",
+                  "stop after this many steps without breaking or healing, counted after first "
+                  "contact while nothing touches the wall"));
+  k.push_back(key("integration", "threads", &S::integration, &IntegrationParams::threads,
+                  Range{0, 4096, false, false}, "", "OpenMP threads; 0 = all cores"));
   // [output]
-  k.push_back(key("output", "time_series", &S::output, &OutputParams::time_series, any_bool, "", "write energies, broken/healed counts and wall force versus time"));
-  k.push_back(key("output", "time_series_interval", &S::output, &OutputParams::time_series_interval, positive, "s", "sampling interval of the time series"));
-  k.push_back(key("output", "bond_log", &S::output, &OutputParams::bond_log, any_bool, "", "write every break and heal (time, position, mode)"));
-  k.push_back(key("output", "final_state", &S::output, &OutputParams::final_state, any_bool, "", "write final particle and beam states"));
-  k.push_back(key("output", "snapshots", &S::output, &OutputParams::snapshots, any_bool, "", "write snapshots + XDMF for ParaView"));
-  k.push_back(key("output", "snapshot_interval", &S::output, &OutputParams::snapshot_interval, positive, "s", "interval between snapshots"));
-  k.push_back(key("output", "progress", &S::output, &OutputParams::progress, any_bool, "", "status line on stderr"));
+  k.push_back(key("output", "time_series", &S::output, &OutputParams::time_series, any_bool, "",
+                  "write energies, broken/healed counts and wall force versus time"));
+  k.push_back(key("output", "time_series_interval", &S::output, &OutputParams::time_series_interval,
+                  positive, "s", "sampling interval of the time series"));
+  k.push_back(key("output", "bond_log", &S::output, &OutputParams::bond_log, any_bool, "",
+                  "write every break and heal (time, position, mode)"));
+  k.push_back(key("output", "final_state", &S::output, &OutputParams::final_state, any_bool, "",
+                  "write final particle and beam states"));
+  k.push_back(key("output", "snapshots", &S::output, &OutputParams::snapshots, any_bool, "",
+                  "write snapshots + XDMF for ParaView"));
+  k.push_back(key("output", "snapshot_interval", &S::output, &OutputParams::snapshot_interval,
+                  positive, "s", "interval between snapshots"));
+  k.push_back(key("output", "progress", &S::output, &OutputParams::progress, any_bool, "",
+                  "status line on stderr"));
   return k;
 }
 
@@ -154,8 +219,9 @@ const std::vector<SceneKey>& scene_keys() {
 }
 
 const std::vector<std::string>& scene_sections() {
-  static const std::vector<std::string> s = {"sample", "beam",   "breaking",    "healing", "contact",
-                                             "wall",   "impact", "integration", "output"};
+  static const std::vector<std::string> s = {"sample",  "beam",        "breaking",
+                                             "healing", "contact",     "wall",
+                                             "impact",  "integration", "output"};
   return s;
 }
 
@@ -171,9 +237,11 @@ namespace {
 // Shortest text that reads back to v: fixed in [1e-4, 1e6), else scientific ("1.3e9").
 std::string number(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (std::isnan(v) || v == 0 || (std::fabs(v) >= 1e-4 && std::fabs(v) < 1e6)) return fmt::format("{}", v);
+  if (std::isnan(v) || v == 0 || (std::fabs(v) >= 1e-4 && std::fabs(v) < 1e6))
+    return fmt::format("{}", v);
   char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);  // "1.3e+09"
+  // "1.3e+09"
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
   std::string out;
   for (const char* c = buf; c != res.ptr; ++c) {
     out.push_back(*c);
@@ -192,8 +260,10 @@ std::string number(double v) {
 std::string SceneKey::rule() const {
   const std::string u = unit.empty() || unit == "1" ? "" : " [" + unit + "]";
   switch (type) {
-    case KeyType::boolean: return name + " is true or false";
-    case KeyType::text: return name + " is a string";
+    case KeyType::boolean:
+      return name + " is true or false";
+    case KeyType::text:
+      return name + " is a string";
     case KeyType::choice: {
       std::string s = name + " is one of ";
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
@@ -217,8 +287,10 @@ std::string SceneKey::rule() const {
 std::string SceneKey::check(const KeyValue& v) const {
   if (std::holds_alternative<std::monostate>(v)) return optional ? "" : rule();
   switch (type) {
-    case KeyType::boolean: return std::holds_alternative<bool>(v) ? "" : rule();
-    case KeyType::text: return std::holds_alternative<std::string>(v) ? "" : rule();
+    case KeyType::boolean:
+      return std::holds_alternative<bool>(v) ? "" : rule();
+    case KeyType::text:
+      return std::holds_alternative<std::string>(v) ? "" : rule();
     case KeyType::choice: {
       if (!std::holds_alternative<std::string>(v)) return rule();
       for (const auto& c : choices)
@@ -228,10 +300,14 @@ std::string SceneKey::check(const KeyValue& v) const {
     case KeyType::real:
     case KeyType::integer: {
       double x;
-      if (type == KeyType::real && std::holds_alternative<double>(v)) x = std::get<double>(v);
-      else if (type == KeyType::integer && std::holds_alternative<std::int64_t>(v)) x = static_cast<double>(std::get<std::int64_t>(v));
-      else return rule();
-      const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+      if (type == KeyType::real && std::holds_alternative<double>(v))
+        x = std::get<double>(v);
+      else if (type == KeyType::integer && std::holds_alternative<std::int64_t>(v))
+        x = static_cast<double>(std::get<std::int64_t>(v));
+      else
+        return rule();
+      const bool ok =
+          std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
       return ok ? "" : rule();
     }
   }

@@ -15,11 +15,13 @@ void Scene::validate() const {
       throw Error::parameter("Scene", k.full_name(), to_text(v), broken);
   }
   if (output.snapshots && output.snapshot_interval > integration.max_time)
-    throw Error::parameter("Scene", "output.snapshot_interval", output.snapshot_interval,
-                           fmt::format("snapshot_interval <= integration.max_time = {} [s]", integration.max_time));
+    throw Error::parameter(
+        "Scene", "output.snapshot_interval", output.snapshot_interval,
+        fmt::format("snapshot_interval <= integration.max_time = {} [s]", integration.max_time));
   if (integration.time_step && *integration.time_step > integration.max_time)
-    throw Error::parameter("Scene", "integration.time_step", *integration.time_step,
-                           fmt::format("time_step <= integration.max_time = {} [s]", integration.max_time));
+    throw Error::parameter(
+        "Scene", "integration.time_step", *integration.time_step,
+        fmt::format("time_step <= integration.max_time = {} [s]", integration.max_time));
 }
 
 }  // namespace fragkit::sim

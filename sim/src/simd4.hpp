@@ -33,7 +33,8 @@ inline vd vsqrt(const vd& a) {
 #if defined(__AVX__)
 // rows a, b, c, d of a 4x4 block -> its columns
 inline void transpose(__m256d a, __m256d b, __m256d c, __m256d d, vd& c0, vd& c1, vd& c2, vd& c3) {
-  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);  // a0 b0 a2 b2, a1 b1 a3 b3
+  const __m256d t0 = _mm256_unpacklo_pd(a, b),
+                t1 = _mm256_unpackhi_pd(a, b);  // a0 b0 a2 b2, a1 b1 a3 b3
   const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
   c0 = _mm256_permute2f128_pd(t0, t2, 0x20);
   c1 = _mm256_permute2f128_pd(t1, t3, 0x20);
@@ -51,18 +52,21 @@ inline W3 operator-(const W3& a) { return {-a.x, -a.y, -a.z}; }
 inline W3 operator*(const vd& s, const W3& a) { return {s * a.x, s * a.y, s * a.z}; }
 inline W3 operator*(double s, const W3& a) { return {s * a.x, s * a.y, s * a.z}; }
 inline vd dot(const W3& a, const W3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline W3 cross(const W3& a, const W3& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline W3 cross(const W3& a, const W3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 struct WQ {
   vd w, x, y, z;
 };
 // as mul(Quat, Quat) and frame_axes (vector3.hpp)
 inline WQ mul(const WQ& a, const WQ& b) {
-  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+  return {
+      a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+      a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 inline void frame_axes(const WQ& q, W3& ex, W3& ey) {
-  const vd xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z, xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z,
-           wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
+  const vd xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z, xy = q.x * q.y, xz = q.x * q.z,
+           yz = q.y * q.z, wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
   ex = {1 - 2 * (yy + zz), 2 * (xy + wz), 2 * (xz - wy)};
   ey = {2 * (xy - wz), 1 - 2 * (xx + zz), 2 * (yz + wx)};
 }
@@ -79,7 +83,8 @@ inline W3 load4(const V3* p) {
   W3 out;
 #if defined(__AVX__)
   vd unused;
-  transpose(load_row(p[0]), load_row(p[1]), load_row(p[2]), load_row(p[3]), out.x, out.y, out.z, unused);
+  transpose(load_row(p[0]), load_row(p[1]), load_row(p[2]), load_row(p[3]), out.x, out.y, out.z,
+            unused);
 #else
   for (int l = 0; l < 4; ++l) out.x[l] = p[l].x, out.y[l] = p[l].y, out.z[l] = p[l].z;
 #endif
@@ -91,10 +96,11 @@ inline void store4(V3* p, const W3& a) {
 inline WQ load4(const Quat* q) {
   WQ out;
 #if defined(__AVX__)
-  transpose(_mm256_loadu_pd(&q[0].w), _mm256_loadu_pd(&q[1].w), _mm256_loadu_pd(&q[2].w), _mm256_loadu_pd(&q[3].w),
-            out.w, out.x, out.y, out.z);
+  transpose(_mm256_loadu_pd(&q[0].w), _mm256_loadu_pd(&q[1].w), _mm256_loadu_pd(&q[2].w),
+            _mm256_loadu_pd(&q[3].w), out.w, out.x, out.y, out.z);
 #else
-  for (int l = 0; l < 4; ++l) out.w[l] = q[l].w, out.x[l] = q[l].x, out.y[l] = q[l].y, out.z[l] = q[l].z;
+  for (int l = 0; l < 4; ++l)
+    out.w[l] = q[l].w, out.x[l] = q[l].x, out.y[l] = q[l].y, out.z[l] = q[l].z;
 #endif
   return out;
 }

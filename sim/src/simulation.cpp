@@ -11,9 +11,9 @@
 #include <string>
 
 #include "fragkit/error.hpp"
-#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/fragments.hpp"
+#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
 #include "fragkit/sim/stop_rule.hpp"
 
@@ -63,7 +63,8 @@ void log_events(const Engine& e, BondLog& log) {
     log.kind.push_back(static_cast<std::int8_t>(kind));
   };
   for (const BreakRecord& r : e.last_breaks())
-    add(r.beam, r.mode == BreakMode::stretching ? BondEventKind::broken_stretching : BondEventKind::broken_bending);
+    add(r.beam, r.mode == BreakMode::stretching ? BondEventKind::broken_stretching
+                                                : BondEventKind::broken_bending);
   for (std::int32_t k : e.last_heals()) add(k, BondEventKind::healed);
 }
 
@@ -78,8 +79,10 @@ void take_snapshot(const Engine& e, Snapshot& snap, const SnapshotSink& sink) {
   snap.velocity.resize(3 * n);
   snap.radius.assign(s.radius.begin(), s.radius.end());
   for (std::size_t i = 0; i < n; ++i) {
-    snap.position[3 * i] = s.x[i].x, snap.position[3 * i + 1] = s.x[i].y, snap.position[3 * i + 2] = s.x[i].z;
-    snap.velocity[3 * i] = s.v[i].x, snap.velocity[3 * i + 1] = s.v[i].y, snap.velocity[3 * i + 2] = s.v[i].z;
+    snap.position[3 * i] = s.x[i].x, snap.position[3 * i + 1] = s.x[i].y,
+                      snap.position[3 * i + 2] = s.x[i].z;
+    snap.velocity[3 * i] = s.v[i].x, snap.velocity[3 * i + 1] = s.v[i].y,
+                      snap.velocity[3 * i + 2] = s.v[i].z;
   }
   std::size_t count = 0;
   snap.fragment = label_fragments(s, b, &count);
@@ -89,8 +92,8 @@ void take_snapshot(const Engine& e, Snapshot& snap, const SnapshotSink& sink) {
   for (std::size_t k = 0; k < m; ++k) {
     snap.beam_pairs[2 * k] = b.i[k], snap.beam_pairs[2 * k + 1] = b.j[k];
     const bool healed = k < b.heal_count.size() && b.heal_count[k] > 0;
-    snap.beam_state[k] = static_cast<std::uint8_t>(!b.intact[k] ? BeamState::broken
-                                                                 : (healed ? BeamState::healed : BeamState::intact));
+    snap.beam_state[k] = static_cast<std::uint8_t>(
+        !b.intact[k] ? BeamState::broken : (healed ? BeamState::healed : BeamState::intact));
   }
   sink(snap);
   ++snap.index;
@@ -116,22 +119,24 @@ void energy_guard(const Engine& e, const Energies& en, double e0) {
       if (!std::isfinite(ke)) break;
     }
   }
-  throw Error::numerical("fragsim", "blow-up at step " + std::to_string(e.step_count()) + " (t = " +
-                                        format_g(e.time()) + " s): total energy " + format_g(now) +
-                                        " J exceeds the input " + format_g(e0) + " J by more than " +
-                                        format_g(100 * kEnergyTolerance) + " %; particle " +
-                                        std::to_string(worst) + " has the largest kinetic energy " +
-                                        format_g(worst_ke) + " J (speed " + format_g(norm(s.v[worst])) +
-                                        " m/s); time step " + format_g(e.time_step()) + " s, stable bound " +
-                                        format_g(e.stable_step().bound) + " s");
+  throw Error::numerical(
+      "fragsim", "blow-up at step " + std::to_string(e.step_count()) +
+                     " (t = " + format_g(e.time()) + " s): total energy " + format_g(now) +
+                     " J exceeds the input " + format_g(e0) + " J by more than " +
+                     format_g(100 * kEnergyTolerance) + " %; particle " + std::to_string(worst) +
+                     " has the largest kinetic energy " + format_g(worst_ke) + " J (speed " +
+                     format_g(norm(s.v[worst])) + " m/s); time step " + format_g(e.time_step()) +
+                     " s, stable bound " + format_g(e.stable_step().bound) + " s");
 }
 
 }  // namespace
 
 const char* to_string(StopReason r) {
   switch (r) {
-    case StopReason::quiet: return "quiet";
-    case StopReason::max_time: return "max_time";
+    case StopReason::quiet:
+      return "quiet";
+    case StopReason::max_time:
+      return "max_time";
   }
   return "unknown";
 }
@@ -169,7 +174,8 @@ RunResult run_impact(const Scene& scene, const Packing& packing, const RunObserv
   return run_engine(engine, observer, &c);
 }
 
-RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* control, const RunProgress* resume) {
+RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* control,
+                     const RunProgress* resume) {
   using Clock = std::chrono::steady_clock;
   const Scene& sc = e.scene();
   const OutputParams& out = sc.output;
@@ -190,7 +196,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   sum.energy_input = e0;
   const std::int64_t sample_every =
       out.time_series ? std::max<std::int64_t>(1, std::llround(out.time_series_interval / dt)) : 0;
-  const std::int64_t check_every = sample_every > 0 ? std::min<std::int64_t>(sample_every, 100) : 100;
+  const std::int64_t check_every =
+      sample_every > 0 ? std::min<std::int64_t>(sample_every, 100) : 100;
   bool contact = e.touching_wall();
   std::int64_t quiet = 0;
   std::int64_t steps = 0;
@@ -207,26 +214,30 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     if (out.time_series) record_sample(e, en, res.series);
     if (contact) sum.first_contact_time = e.time();
   }
-  const bool checkpoints = control && !control->checkpoint_path.empty() && control->checkpoint_every > 0.0;
+  const bool checkpoints =
+      control && !control->checkpoint_path.empty() && control->checkpoint_every > 0.0;
   // Snapshots: a buffer and a schedule only when the scene asks for them.
   std::optional<Snapshot> snap;
   std::int64_t snapshot_every = 0;
   if (out.snapshots) {
     if (checkpoints || resume)
-      throw Error::parameter("Scene", "output.snapshots", "true",
-                             "false with checkpoints or a restart (snapshots are written into the run file as they "
-                             "are taken; those of an interrupted run cannot be continued)");
+      throw Error::parameter(
+          "Scene", "output.snapshots", "true",
+          "false with checkpoints or a restart (snapshots are written into the run file as they "
+          "are taken; those of an interrupted run cannot be continued)");
     if (!control || !control->snapshot_sink)
-      throw Error::parameter("Scene", "output.snapshots", "true",
-                             "a snapshot sink to write them to (RunControl::snapshot_sink; fragsim run writes them "
-                             "into the run file)");
+      throw Error::parameter(
+          "Scene", "output.snapshots", "true",
+          "a snapshot sink to write them to (RunControl::snapshot_sink; fragsim run writes them "
+          "into the run file)");
     snap.emplace();
     snapshot_every = std::max<std::int64_t>(1, std::llround(out.snapshot_interval / dt));
     take_snapshot(e, *snap, control->snapshot_sink);
   }
   // next multiple of checkpoint_every after the current time
-  double next_checkpoint =
-      checkpoints ? (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every : 0.0;
+  double next_checkpoint = checkpoints ? (std::floor(e.time() / control->checkpoint_every) + 1.0) *
+                                             control->checkpoint_every
+                                       : 0.0;
 
   const std::int64_t steps0 = steps;
   const auto t_start = Clock::now();
@@ -238,7 +249,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     }
     e.step();
     ++steps;
-    if (out.bond_log && (!e.last_breaks().empty() || !e.last_heals().empty())) log_events(e, res.bond_log);
+    if (out.bond_log && (!e.last_breaks().empty() || !e.last_heals().empty()))
+      log_events(e, res.bond_log);
     if (!contact && e.touching_wall()) {
       contact = true;
       sum.first_contact_time = e.time();
@@ -273,7 +285,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       p.beams_initial = sum.beams_initial;
       p.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
       write_checkpoint(e, control->checkpoint_path, &p, control->packing);
-      next_checkpoint = (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every;
+      next_checkpoint =
+          (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every;
     }
     if (observer && observer->on_status && (steps & 31) == 0) {
       const auto now = Clock::now();
@@ -300,7 +313,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   if (out.time_series && (res.series.step.empty() || res.series.step.back() != e.step_count()))
     record_sample(e, en, res.series);
   if (snap) {
-    if (snap->step != e.step_count()) take_snapshot(e, *snap, control->snapshot_sink);  // the final state
+    if (snap->step != e.step_count())
+      take_snapshot(e, *snap, control->snapshot_sink);  // the final state
     sum.snapshots = snap->index;
   }
   sum.steps = steps;
@@ -310,7 +324,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   sum.broken_stretching = e.broken_stretching();
   sum.healed = e.healed();
   sum.neighbour_builds = e.neighbour_builds();
-  sum.particle_steps_per_second = sum.wall_time > 0 ? n * static_cast<double>(steps) / sum.wall_time : 0.0;
+  sum.particle_steps_per_second =
+      sum.wall_time > 0 ? n * static_cast<double>(steps) / sum.wall_time : 0.0;
 
   std::vector<std::int64_t> frag;
   res.fragments = fragment_table(e.state(), e.beams(), {0.0, 0.0, -1.0}, &frag);
@@ -319,10 +334,19 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     const ParticleState& s = e.state();
     FinalState& f = res.final_state;
     for (std::size_t i = 0; i < s.size(); ++i) {
-      f.x.push_back(s.x[i].x); f.y.push_back(s.x[i].y); f.z.push_back(s.x[i].z);
-      f.vx.push_back(s.v[i].x); f.vy.push_back(s.v[i].y); f.vz.push_back(s.v[i].z);
-      f.qw.push_back(s.q[i].w); f.qx.push_back(s.q[i].x); f.qy.push_back(s.q[i].y); f.qz.push_back(s.q[i].z);
-      f.wx.push_back(s.w[i].x); f.wy.push_back(s.w[i].y); f.wz.push_back(s.w[i].z);
+      f.x.push_back(s.x[i].x);
+      f.y.push_back(s.x[i].y);
+      f.z.push_back(s.x[i].z);
+      f.vx.push_back(s.v[i].x);
+      f.vy.push_back(s.v[i].y);
+      f.vz.push_back(s.v[i].z);
+      f.qw.push_back(s.q[i].w);
+      f.qx.push_back(s.q[i].x);
+      f.qy.push_back(s.q[i].y);
+      f.qz.push_back(s.q[i].z);
+      f.wx.push_back(s.w[i].x);
+      f.wy.push_back(s.w[i].y);
+      f.wz.push_back(s.w[i].z);
       f.radius.push_back(s.radius[i]);
       f.mass.push_back(s.mass[i]);
     }
@@ -332,7 +356,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     f.beam_j = b.j;
     f.beam_intact = b.intact;
     f.beam_rest_length = b.rest_length;
-    f.beam_heal_count = b.heal_count.empty() ? std::vector<std::int32_t>(b.size(), 0) : b.heal_count;
+    f.beam_heal_count =
+        b.heal_count.empty() ? std::vector<std::int32_t>(b.size(), 0) : b.heal_count;
   }
   return res;
 }

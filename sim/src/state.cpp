@@ -43,7 +43,8 @@ double ParticleState::total_mass() const {
 ParticleState make_state(const Packing& packing, double density) {
   ParticleState s;
   const std::size_t n = packing.size();
-  s.reserve(n);  // every column exactly n: no growth slack (up to 2x) in the engine's largest arrays
+  s.reserve(
+      n);  // every column exactly n: no growth slack (up to 2x) in the engine's largest arrays
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = packing.position[i];
     s.add({p[0], p[1], p[2]}, packing.radius[i], density);

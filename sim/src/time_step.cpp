@@ -20,10 +20,11 @@ StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const 
     const double c = 6.0 * st.bending / l0;           // 6 EI / l0^2
     auto row = [&](std::int32_t a, std::int32_t b) {
       const double ma = s.mass[a], mb = s.mass[b], ja = s.inertia[a], jb = s.inertia[b];
-      lt[a] += (st.axial + ks) / ma + (st.axial + ks) / std::sqrt(ma * mb) + c / std::sqrt(ma * ja) +
-               c / std::sqrt(ma * jb);
-      lr[a] += (4.0 * st.bending + st.twist) / ja + (2.0 * st.bending + st.twist) / std::sqrt(ja * jb) +
-               c / std::sqrt(ja * ma) + c / std::sqrt(ja * mb);
+      lt[a] += (st.axial + ks) / ma + (st.axial + ks) / std::sqrt(ma * mb) +
+               c / std::sqrt(ma * ja) + c / std::sqrt(ma * jb);
+      lr[a] += (4.0 * st.bending + st.twist) / ja +
+               (2.0 * st.bending + st.twist) / std::sqrt(ja * jb) + c / std::sqrt(ja * ma) +
+               c / std::sqrt(ja * mb);
     };
     row(i, j);
     row(j, i);
@@ -32,10 +33,11 @@ StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const 
   for (std::size_t i = 0; i < n; ++i) {
     const double r = s.radius[i], m = s.mass[i];
     // wall: reduced mass m, radius r
-    const double kw = hertz_stiffness(law.e_star_wall, r, hertz_max_overlap(law.e_star_wall, r, m, v));
+    const double kw =
+        hertz_stiffness(law.e_star_wall, r, hertz_max_overlap(law.e_star_wall, r, m, v));
     // a pair of equal particles: reduced mass m/2, radius r/2; up to 12 neighbours
-    const double kp =
-        hertz_stiffness(law.e_star_pair, 0.5 * r, hertz_max_overlap(law.e_star_pair, 0.5 * r, 0.5 * m, v));
+    const double kp = hertz_stiffness(law.e_star_pair, 0.5 * r,
+                                      hertz_max_overlap(law.e_star_pair, 0.5 * r, 0.5 * m, v));
     lt[i] += kw / m + 12.0 * 2.0 * kp / m;
   }
   const double max_t = n ? *std::max_element(lt.begin(), lt.end()) : 0.0;

@@ -13,8 +13,8 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/gnuplot.hpp"
-#include "fragkit/studies/calibration.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/studies/calibration.hpp"
 
 namespace fs = std::filesystem;
 
@@ -53,7 +53,8 @@ void write_plot(const fs::path& dir, const CalibrationResult& r, const std::stri
       "set y2label 'lateral strain [1]'\n"
       "set y2tics\n"
       "set ytics nomirror\n"
-      "plot 'calibration.csv' using 1:($2/1e6) with lines lw 2 title 'grip force / bounding area', \\\n"
+      "plot 'calibration.csv' using 1:($2/1e6) with lines lw 2 title 'grip force / bounding area', "
+      "\\\n"
       "     '' using 1:($6/1e6) with lines lw 2 title 'interior stress (Love-Weber)', \\\n"
       "     '' using 1:3 axes x1y2 with lines dt 2 title 'lateral strain (mid-height)'\n",
       terminal, to_string(r.mode), scene_name, r.youngs_modulus / 1e9, r.poisson_ratio,
@@ -84,18 +85,22 @@ void run_calibrate(const CalibrateOptions& o) {
     half.strain_rate = 0.5 * r.strain_rate;
     const CalibrationResult h = calibrate(scene, half);
     md += fmt::format(
-        "\n## Rate check (strain rate {:.4g} 1/s)\n\n| quantity | at half rate | relative change |\n|---|---|---|\n"
-        "| E (local) | {:.4g} Pa | {:+.2e} |\n| nu | {:.4f} | {:+.2e} |\n| strength | {:.4g} Pa | {:+.2e} |\n"
+        "\n## Rate check (strain rate {:.4g} 1/s)\n\n| quantity | at half rate | relative change "
+        "|\n|---|---|---|\n"
+        "| E (local) | {:.4g} Pa | {:+.2e} |\n| nu | {:.4f} | {:+.2e} |\n| strength | {:.4g} Pa | "
+        "{:+.2e} |\n"
         "| strain at peak | {:.5g} | {:+.2e} |\n| cost | {} steps, {:.2f} s wall | |\n",
-        h.strain_rate, h.youngs_modulus, (h.youngs_modulus - r.youngs_modulus) / r.youngs_modulus, h.poisson_ratio,
-        r.poisson_ratio != 0 ? (h.poisson_ratio - r.poisson_ratio) / r.poisson_ratio : 0.0, h.strength,
-        (h.strength - r.strength) / r.strength, h.strain_at_peak,
+        h.strain_rate, h.youngs_modulus, (h.youngs_modulus - r.youngs_modulus) / r.youngs_modulus,
+        h.poisson_ratio,
+        r.poisson_ratio != 0 ? (h.poisson_ratio - r.poisson_ratio) / r.poisson_ratio : 0.0,
+        h.strength, (h.strength - r.strength) / r.strength, h.strain_at_peak,
         (h.strain_at_peak - r.strain_at_peak) / r.strain_at_peak, h.steps, h.wall_seconds);
   }
   write_calibration_csv(r, (dir / "calibration.csv").string());
   write_text(dir / "calibration.md", md);
   std::fputs(md.c_str(), stdout);
-  std::fprintf(stdout, "\nwrote %s\nwrote %s\n", (dir / "calibration.csv").c_str(), (dir / "calibration.md").c_str());
+  std::fprintf(stdout, "\nwrote %s\nwrote %s\n", (dir / "calibration.csv").c_str(),
+               (dir / "calibration.md").c_str());
   if (!o.no_plot) {
     const bool have_gnuplot = gnuplot_available();
     const std::string terminal = have_gnuplot ? gnuplot_png_terminal() : "png";
@@ -103,7 +108,8 @@ void run_calibrate(const CalibrateOptions& o) {
     if (have_gnuplot) {
       std::fprintf(stdout, "wrote %s\n", (dir / "calibration.png").c_str());
     } else {
-      std::fprintf(stderr, "warning: gnuplot not found: wrote %s only (run gnuplot on it in that folder)\n",
+      std::fprintf(stderr,
+                   "warning: gnuplot not found: wrote %s only (run gnuplot on it in that folder)\n",
                    (dir / "calibration.gp").c_str());
     }
   }
@@ -113,28 +119,35 @@ void run_calibrate(const CalibrateOptions& o) {
 
 void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
-  auto* c = app.add_subcommand(
-      "calibrate", "Virtual uniaxial test of a bonded block: macroscopic E, nu, strength of the scene's micro-parameters");
+  auto* c = app.add_subcommand("calibrate",
+                               "Virtual uniaxial test of a bonded block: macroscopic E, nu, "
+                               "strength of the scene's micro-parameters");
   c->add_option("scene", o->scene_file, "Scene TOML file (default: the embedded default scene)");
   c->add_option("--set", o->sets, "Override a scene key, section.key=value (repeatable)");
   c->add_option("--mode", o->mode, "tension (default) or compression");
   c->add_option("--strain-rate", o->params.strain_rate,
                 "Axial strain rate [1/s] (default 0: eps_th reached after 50 wave transit times)");
-  c->add_option("--max-strain", o->params.max_strain, "Stop at this |grip strain| [1] (default 0.03)");
-  c->add_option("--failure-drop", o->params.failure_drop,
-                "Stop when the stress fell below this fraction of its peak after beams broke (default 0.5)");
-  c->add_option("--width", o->params.width_diameters, "Block width in mean particle diameters (default 8)");
+  c->add_option("--max-strain", o->params.max_strain,
+                "Stop at this |grip strain| [1] (default 0.03)");
+  c->add_option(
+      "--failure-drop", o->params.failure_drop,
+      "Stop when the stress fell below this fraction of its peak after beams broke (default 0.5)");
+  c->add_option("--width", o->params.width_diameters,
+                "Block width in mean particle diameters (default 8)");
   c->add_option("--aspect", o->params.aspect_ratio, "Block height / width (default 2)");
   c->add_option("--grip", o->params.grip_diameters, "Grip thickness in mean diameters (default 2)");
-  c->add_option("--damping", o->params.local_damping, "Cundall local damping alpha in [0, 1) (default 0.3)");
+  c->add_option("--damping", o->params.local_damping,
+                "Cundall local damping alpha in [0, 1) (default 0.3)");
   c->add_option("--ramp", o->params.ramp_transit_times,
                 "Grip velocity ramp, in wave transit times of the gauge (default 4)");
   c->add_option("--fit-fraction", o->params.fit_fraction,
                 "Fit E and nu up to this fraction of the strain at peak (default 0.5)");
-  c->add_option("--records", o->params.records, "Stress-strain points up to --max-strain (default 400)");
+  c->add_option("--records", o->params.records,
+                "Stress-strain points up to --max-strain (default 400)");
   c->add_option("--diameter", o->params.particle_diameter,
                 "Mean particle diameter of the block [m] (default: that of the scene's sample)");
-  c->add_flag("--rate-check", o->rate_check, "Repeat at half the strain rate and report the change (accuracy)");
+  c->add_flag("--rate-check", o->rate_check,
+              "Repeat at half the strain rate and report the change (accuracy)");
   c->add_flag("--no-plot", o->no_plot, "No calibration.png (no gnuplot)");
   c->add_option("--out,-o", o->out, "Output folder (default calibration)");
   c->callback([o] { run_calibrate(*o); });

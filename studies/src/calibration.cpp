@@ -12,9 +12,9 @@
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
-#include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/beam.hpp"
 #include "fragkit/sim/contact.hpp"
+#include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/packer.hpp"
 
@@ -99,13 +99,16 @@ double fraction_inside(const V3& a, const V3& b, const V3& lo, const V3& hi) {
   return t1 - t0;
 }
 
-void require(bool ok, const char* field, const char* option, double value, const std::string& rule) {
+void require(bool ok, const char* field, const char* option, double value,
+             const std::string& rule) {
   if (!ok) throw Error::parameter(kOwner, fmt::format("{} ({})", field, option), value, rule);
 }
 
 }  // namespace
 
-std::string to_string(LoadingMode m) { return m == LoadingMode::tension ? "tension" : "compression"; }
+std::string to_string(LoadingMode m) {
+  return m == LoadingMode::tension ? "tension" : "compression";
+}
 
 LoadingMode loading_mode_from_string(const std::string& s, const std::string& option) {
   if (s == "tension") return LoadingMode::tension;
@@ -114,26 +117,29 @@ LoadingMode loading_mode_from_string(const std::string& s, const std::string& op
 }
 
 void CalibrationParams::validate() const {
-  require(strain_rate >= 0 && std::isfinite(strain_rate), "strain_rate", "--strain-rate", strain_rate,
-          "strain_rate >= 0 [1/s] (0 = automatic)");
-  require(max_strain > 0 && max_strain <= 0.5, "max_strain", "--max-strain", max_strain, "0 < max_strain <= 0.5");
+  require(strain_rate >= 0 && std::isfinite(strain_rate), "strain_rate", "--strain-rate",
+          strain_rate, "strain_rate >= 0 [1/s] (0 = automatic)");
+  require(max_strain > 0 && max_strain <= 0.5, "max_strain", "--max-strain", max_strain,
+          "0 < max_strain <= 0.5");
   require(failure_drop > 0 && failure_drop < 1, "failure_drop", "--failure-drop", failure_drop,
           "0 < failure_drop < 1");
-  require(width_diameters >= 3 && width_diameters <= 100, "width_diameters", "--width", width_diameters,
-          "3 <= width_diameters <= 100 [mean diameters]");
+  require(width_diameters >= 3 && width_diameters <= 100, "width_diameters", "--width",
+          width_diameters, "3 <= width_diameters <= 100 [mean diameters]");
   require(aspect_ratio >= 1 && aspect_ratio <= 10, "aspect_ratio", "--aspect", aspect_ratio,
           "1 <= aspect_ratio <= 10");
-  require(grip_diameters >= 0.5 && grip_diameters <= 0.25 * aspect_ratio * width_diameters, "grip_diameters",
-          "--grip", grip_diameters, "0.5 <= grip_diameters <= height / 4 [mean diameters]");
+  require(grip_diameters >= 0.5 && grip_diameters <= 0.25 * aspect_ratio * width_diameters,
+          "grip_diameters", "--grip", grip_diameters,
+          "0.5 <= grip_diameters <= height / 4 [mean diameters]");
   require(local_damping >= 0 && local_damping < 1, "local_damping", "--damping", local_damping,
           "0 <= local_damping < 1");
-  require(ramp_transit_times >= 0 && std::isfinite(ramp_transit_times), "ramp_transit_times", "--ramp",
-          ramp_transit_times, "ramp_transit_times >= 0");
+  require(ramp_transit_times >= 0 && std::isfinite(ramp_transit_times), "ramp_transit_times",
+          "--ramp", ramp_transit_times, "ramp_transit_times >= 0");
   require(fit_fraction > 0 && fit_fraction <= 1, "fit_fraction", "--fit-fraction", fit_fraction,
           "0 < fit_fraction <= 1");
-  require(records >= 10 && records <= 1000000, "records", "--records", records, "10 <= records <= 1000000");
-  require(particle_diameter >= 0 && std::isfinite(particle_diameter), "particle_diameter", "--diameter",
-          particle_diameter, "particle_diameter >= 0 [m] (0 = the scene's)");
+  require(records >= 10 && records <= 1000000, "records", "--records", records,
+          "10 <= records <= 1000000");
+  require(particle_diameter >= 0 && std::isfinite(particle_diameter), "particle_diameter",
+          "--diameter", particle_diameter, "particle_diameter >= 0 [m] (0 = the scene's)");
 }
 
 double scene_mean_diameter(const Scene& scene) {
@@ -143,21 +149,26 @@ double scene_mean_diameter(const Scene& scene) {
   return 2.0 * sum / static_cast<double>(p.size());
 }
 
-Packing calibration_block(const Scene& scene, const CalibrationParams& params, double mean_diameter) {
+Packing calibration_block(const Scene& scene, const CalibrationParams& params,
+                          double mean_diameter) {
   params.validate();
   if (!scene.sample.packing_file.empty())
-    throw Error::parameter("Scene", "sample.packing_file", scene.sample.packing_file,
-                           "empty for calibration (the block is made by fragkit's packer with the scene's "
-                           "size_spread, seed and bond_length_factor)");
+    throw Error::parameter(
+        "Scene", "sample.packing_file", scene.sample.packing_file,
+        "empty for calibration (the block is made by fragkit's packer with the scene's "
+        "size_spread, seed and bond_length_factor)");
   if (!(mean_diameter > 0 && std::isfinite(mean_diameter)))
-    throw Error::parameter(kOwner, "particle_diameter (--diameter)", mean_diameter, "particle_diameter > 0 [m]");
+    throw Error::parameter(kOwner, "particle_diameter (--diameter)", mean_diameter,
+                           "particle_diameter > 0 [m]");
   const SampleParams& sp = scene.sample;
   // Box in packer units (mean diameter about 1): the block's width plus a margin of two
   // diameters each side; copies of the periodic box are stacked along z for the height.
-  const double w = params.width_diameters, h = params.aspect_ratio * params.width_diameters, margin = 2.0;
+  const double w = params.width_diameters, h = params.aspect_ratio * params.width_diameters,
+               margin = 2.0;
   const double side = w + 2 * margin;
   const int copies = static_cast<int>(std::ceil((h + 2 * margin) / side));
-  const double v_particle = std::numbers::pi / 6 * (1 + sp.size_spread * sp.size_spread);  // <d^3> = 1 + s^2
+  // <d^3> = 1 + s^2
+  const double v_particle = std::numbers::pi / 6 * (1 + sp.size_spread * sp.size_spread);
   const auto n_box = static_cast<std::size_t>(std::ceil(0.62 * side * side * side / v_particle));
   BoxPackerOptions opt;
   opt.threads = scene.integration.threads;
@@ -184,7 +195,8 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params, d
   double ksum = 0;
   for (std::size_t i = 0; i < pos.size(); ++i) {
     const double r = rad[i];
-    if (std::abs(pos[i][0] - cx) + r <= hw && std::abs(pos[i][1] - cy) + r <= hw && std::abs(pos[i][2] - cz) + r <= hh) {
+    if (std::abs(pos[i][0] - cx) + r <= hw && std::abs(pos[i][1] - cy) + r <= hw &&
+        std::abs(pos[i][2] - cz) + r <= hh) {
       keep[i] = next++;
       ksum += 2 * r;
     }
@@ -198,16 +210,20 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params, d
   for (std::size_t i = 0; i < pos.size(); ++i) {
     if (keep[i] < 0) continue;
     // centred on the z axis, bottom face one block height above the wall z = 0
-    p.position[keep[i]] = {(pos[i][0] - cx) * scale, (pos[i][1] - cy) * scale, (pos[i][2] - cz + 3 * hh) * scale};
+    p.position[keep[i]] = {(pos[i][0] - cx) * scale, (pos[i][1] - cy) * scale,
+                           (pos[i][2] - cz + 3 * hh) * scale};
     p.radius[keep[i]] = rad[i] * scale;
   }
   p.seed = sp.seed;
-  p.origin = fmt::format("calibration block {} x {} x {} mean diameters, size_spread {}, seed {}, bond_length_factor {}",
-                         w, w, h, sp.size_spread, sp.seed, sp.bond_length_factor);
+  p.origin = fmt::format(
+      "calibration block {} x {} x {} mean diameters, size_spread {}, seed {}, bond_length_factor "
+      "{}",
+      w, w, h, sp.size_spread, sp.seed, sp.bond_length_factor);
   return p;
 }
 
-CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample, const CalibrationParams& params) {
+CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
+                                   const CalibrationParams& params) {
   params.validate();
   sample.check("calibration sample");
   Scene scene = scene_in;
@@ -217,8 +233,8 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   CalibrationResult res;
   res.mode = params.mode;
   const std::size_t n = sample.size();
-  double dsum = 0, zlo = INFINITY, zhi = -INFINITY, xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY,
-         vol = 0;
+  double dsum = 0, zlo = INFINITY, zhi = -INFINITY, xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY,
+         yhi = -INFINITY, vol = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = sample.radius[i];
     const auto& x = sample.position[i];
@@ -254,9 +270,11 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
     }
   }
   if (top.empty() || bottom.empty() || free_idx.empty() || !(zt > zb))
-    throw Error::data("calibration", fmt::format("the sample has {} bottom-grip, {} top-grip and {} free particles; "
-                                                 "expected all three non-empty (lower --grip or enlarge the sample)",
-                                                 bottom.size(), top.size(), free_idx.size()));
+    throw Error::data(
+        "calibration",
+        fmt::format("the sample has {} bottom-grip, {} top-grip and {} free particles; "
+                    "expected all three non-empty (lower --grip or enlarge the sample)",
+                    bottom.size(), top.size(), free_idx.size()));
   res.grip_particles = top.size() + bottom.size();
   res.gauge_length = zt - zb;
   const double L0 = res.gauge_length;
@@ -272,15 +290,18 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
     if (std::abs(z0[i] - (zb + 0.5 * L0)) <= L0 / 6) mid_third.push_back(i);
   }
   if (mid_half.size() < 2 || mid_third.size() < 2)
-    throw Error::data("calibration", "too few particles in the middle of the gauge to measure local strains");
+    throw Error::data("calibration",
+                      "too few particles in the middle of the gauge to measure local strains");
 
   // Interior volume for the Love-Weber stress: one mean diameter in from the lateral
   // faces, the middle third of the gauge along z (reference coordinates).
-  const double hx = 0.5 * (xhi - xlo), hy = 0.5 * (yhi - ylo), xm = 0.5 * (xhi + xlo), ym = 0.5 * (yhi + ylo);
+  const double hx = 0.5 * (xhi - xlo), hy = 0.5 * (yhi - ylo), xm = 0.5 * (xhi + xlo),
+               ym = 0.5 * (yhi + ylo);
   const double cx = hx - res.mean_diameter > 0.25 * hx ? hx - res.mean_diameter : 0.5 * hx;
   const double cy = hy - res.mean_diameter > 0.25 * hy ? hy - res.mean_diameter : 0.5 * hy;
   const V3 core_lo{xm - cx, ym - cy, zb + L0 / 3}, core_hi{xm + cx, ym + cy, zb + 2 * L0 / 3};
-  const double core_volume = (core_hi.x - core_lo.x) * (core_hi.y - core_lo.y) * (core_hi.z - core_lo.z);
+  const double core_volume =
+      (core_hi.x - core_lo.x) * (core_hi.y - core_lo.y) * (core_hi.z - core_lo.z);
   std::vector<double> core_weight;  // per engine beam: fraction of its reference branch inside
 
   Engine e(scene, sample);
@@ -297,9 +318,10 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   res.beam_modulus = scene.beam.youngs_modulus;
   res.wave_speed = std::sqrt(scene.beam.youngs_modulus / scene.sample.density);
   const double transit = L0 / res.wave_speed;
-  res.strain_rate = params.strain_rate > 0
-                        ? params.strain_rate
-                        : std::min(scene.breaking.threshold_strain, params.max_strain) / (50.0 * transit);
+  res.strain_rate =
+      params.strain_rate > 0
+          ? params.strain_rate
+          : std::min(scene.breaking.threshold_strain, params.max_strain) / (50.0 * transit);
   const double sign = params.mode == LoadingMode::tension ? 1.0 : -1.0;
   const double t_ramp = params.ramp_transit_times * transit;
   res.ramp_time = t_ramp;
@@ -329,7 +351,8 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
     // (filled on first use; beams that healing of never-bonded pairs appends are added then)
     for (std::size_t k = core_weight.size(); k < beams.size(); ++k) {
       const std::int32_t i = beams.i[k], j = beams.j[k];
-      core_weight.push_back(fraction_inside(V3{x0[i], y0[i], z0[i]}, V3{x0[j], y0[j], z0[j]}, core_lo, core_hi));
+      core_weight.push_back(
+          fraction_inside(V3{x0[i], y0[i], z0[i]}, V3{x0[j], y0[j], z0[j]}, core_lo, core_hi));
     }
     double sum = 0;
     for (std::size_t k = 0; k < beams.size(); ++k) {
@@ -348,7 +371,9 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
     return -sum / core_volume;
   };
   const std::int32_t ref_top = top.front(), ref_bottom = bottom.front();
-  auto grip_strain = [&] { return ((s.x[ref_top].z - z0[ref_top]) - (s.x[ref_bottom].z - z0[ref_bottom])) / L0; };
+  auto grip_strain = [&] {
+    return ((s.x[ref_top].z - z0[ref_top]) - (s.x[ref_bottom].z - z0[ref_bottom])) / L0;
+  };
 
   double peak = 0, peak_strain = 0, peak_time = 0, peak_top = 0, peak_bottom = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -398,7 +423,8 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
         zc[i] = s.x[i].z;
       }
       pt.strain_local = displacement_slope(mid_half, z0, zc);
-      pt.strain_lateral = 0.5 * (displacement_slope(mid_third, x0, xc) + displacement_slope(mid_third, y0, yc));
+      pt.strain_lateral =
+          0.5 * (displacement_slope(mid_third, x0, xc) + displacement_slope(mid_third, y0, yc));
       pt.stress = stress;
       pt.stress_interior = interior_stress();
       pt.stress_top = st;
@@ -416,7 +442,8 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
       const Energies en = e.energies();
       pt.elastic = en.beam_elastic + en.contact_elastic;
       res.curve.push_back(pt);
-      if (e.broken() > 0 && std::abs(stress) < params.failure_drop * peak && std::abs(strain) > std::abs(peak_strain)) {
+      if (e.broken() > 0 && std::abs(stress) < params.failure_drop * peak &&
+          std::abs(strain) > std::abs(peak_strain)) {
         failed = true;
         break;
       }
@@ -427,7 +454,8 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   res.steps = e.step_count();
   res.failed = failed;
   res.strength = peak;
-  for (const auto& pt : res.curve) res.strength_interior = std::max(res.strength_interior, std::abs(pt.stress_interior));
+  for (const auto& pt : res.curve)
+    res.strength_interior = std::max(res.strength_interior, std::abs(pt.stress_interior));
   res.strain_at_peak = peak_strain;
   res.grip_imbalance_at_peak = peak > 0 ? std::abs(peak_top - peak_bottom) / peak : 0.0;
 
@@ -440,20 +468,25 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
       ke_peak_dist = std::abs(pt.time - peak_time);
       res.kinetic_ratio_at_peak = pt.elastic > 0 ? pt.kinetic / pt.elastic : 0.0;
     }
-    if (std::abs(pt.strain) > res.fit_max_strain || pt.time <= t_ramp) continue;  // steady loading only
+    if (std::abs(pt.strain) > res.fit_max_strain || pt.time <= t_ramp)
+      continue;  // steady loading only
     eg.push_back(pt.strain);
     el.push_back(pt.strain_local);
     sg.push_back(pt.stress);
     si.push_back(pt.stress_interior);
     lat.push_back(pt.strain_lateral);
-    if (pt.elastic > 0) res.kinetic_ratio_max = std::max(res.kinetic_ratio_max, pt.kinetic / pt.elastic);
+    if (pt.elastic > 0)
+      res.kinetic_ratio_max = std::max(res.kinetic_ratio_max, pt.kinetic / pt.elastic);
   }
   res.fit_points = static_cast<int>(eg.size());
   if (res.fit_points < 3)
-    throw Error::data("calibration", fmt::format("only {} records after the ramp and up to {:.3g} x the strain at "
-                                                 "peak ({:.4g}); raise --records or --fit-fraction, or lower --ramp",
-                                                 res.fit_points, params.fit_fraction, peak_strain));
-  const LineFit fi = fit_line(el, si), fl = fit_line(el, sg), fg = fit_line(eg, sg), fn = fit_line(el, lat);
+    throw Error::data(
+        "calibration",
+        fmt::format("only {} records after the ramp and up to {:.3g} x the strain at "
+                    "peak ({:.4g}); raise --records or --fit-fraction, or lower --ramp",
+                    res.fit_points, params.fit_fraction, peak_strain));
+  const LineFit fi = fit_line(el, si), fl = fit_line(el, sg), fg = fit_line(eg, sg),
+                fn = fit_line(el, lat);
   res.youngs_modulus = fi.slope;
   res.youngs_modulus_se = fi.slope_se;
   res.youngs_modulus_boundary = fl.slope;
@@ -468,7 +501,8 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
 CalibrationResult calibrate(const Scene& scene, const CalibrationParams& params) {
   params.validate();
   const auto t0 = std::chrono::steady_clock::now();
-  const double d = params.particle_diameter > 0 ? params.particle_diameter : scene_mean_diameter(scene);
+  const double d =
+      params.particle_diameter > 0 ? params.particle_diameter : scene_mean_diameter(scene);
   const Packing block = calibration_block(scene, params, d);
   const double build = seconds_since(t0);
   CalibrationResult r = calibrate_sample(scene, block, params);
@@ -480,31 +514,38 @@ std::string calibration_report(const CalibrationResult& r, const std::string& sc
   std::string o;
   o += fmt::format("# Calibration: uniaxial {} of scene '{}'\n\n", to_string(r.mode), scene_name);
   o += "| quantity | value |\n|---|---|\n";
-  o += fmt::format("| Young's modulus E (interior stress / local strain) | {:.4g} Pa ± {:.2g} (slope s.e.) |\n",
-                   r.youngs_modulus, r.youngs_modulus_se);
+  o += fmt::format(
+      "| Young's modulus E (interior stress / local strain) | {:.4g} Pa ± {:.2g} (slope s.e.) |\n",
+      r.youngs_modulus, r.youngs_modulus_se);
   o += fmt::format("| E (grip force / bounding area, local strain) | {:.4g} Pa ± {:.2g} |\n",
                    r.youngs_modulus_boundary, r.youngs_modulus_boundary_se);
-  o += fmt::format("| E (grip force / bounding area, grip strain) | {:.4g} Pa ± {:.2g} |\n", r.youngs_modulus_grip,
-                   r.youngs_modulus_grip_se);
+  o += fmt::format("| E (grip force / bounding area, grip strain) | {:.4g} Pa ± {:.2g} |\n",
+                   r.youngs_modulus_grip, r.youngs_modulus_grip_se);
   o += fmt::format("| E / E_b (beam.youngs_modulus) | {:.4f} |\n",
                    r.youngs_modulus / r.beam_modulus);
   o += fmt::format("| Poisson ratio nu | {:.4f} ± {:.2g} |\n", r.poisson_ratio, r.poisson_ratio_se);
-  o += fmt::format("| strength (peak \\|grip stress\\|, bounding area) | {:.4g} Pa |\n", r.strength);
-  o += fmt::format("| strength (peak \\|interior stress\\|, records) | {:.4g} Pa |\n", r.strength_interior);
+  o +=
+      fmt::format("| strength (peak \\|grip stress\\|, bounding area) | {:.4g} Pa |\n", r.strength);
+  o += fmt::format("| strength (peak \\|interior stress\\|, records) | {:.4g} Pa |\n",
+                   r.strength_interior);
   o += fmt::format("| strain at peak (grip) | {:.5g} |\n", r.strain_at_peak);
   o += fmt::format("| failed (stress fell after the peak) | {} |\n", r.failed ? "yes" : "no");
-  o += fmt::format("| fit | {} records, \\|strain\\| <= {:.4g} |\n", r.fit_points, r.fit_max_strain);
-  o += fmt::format("| quasi-static: kinetic / elastic energy | {:.3g} at peak, max {:.3g} in the fit range |\n",
-                   r.kinetic_ratio_at_peak, r.kinetic_ratio_max);
+  o +=
+      fmt::format("| fit | {} records, \\|strain\\| <= {:.4g} |\n", r.fit_points, r.fit_max_strain);
+  o += fmt::format(
+      "| quasi-static: kinetic / elastic energy | {:.3g} at peak, max {:.3g} in the fit range |\n",
+      r.kinetic_ratio_at_peak, r.kinetic_ratio_max);
   o += fmt::format("| grip force imbalance at peak | {:.3g} |\n", r.grip_imbalance_at_peak);
-  o += fmt::format("| strain rate | {:.4g} 1/s (transit time L/c = {:.3g} s, c = {:.4g} m/s) |\n", r.strain_rate,
-                   r.gauge_length / r.wave_speed, r.wave_speed);
-  o += fmt::format("| sample | {} particles ({} in grips), {} beams, mean diameter {:.4g} m |\n", r.particles,
-                   r.grip_particles, r.beams, r.mean_diameter);
-  o += fmt::format("| geometry | area {:.4g} m^2, height {:.4g} m, gauge {:.4g} m, solid fraction {:.4f} |\n", r.area,
-                   r.height, r.gauge_length, r.solid_fraction);
-  o += fmt::format("| cost | {} steps of {:.4g} s, {:.2f} s wall (+ {:.2f} s building the block) |\n", r.steps,
-                   r.time_step, r.wall_seconds, r.build_seconds);
+  o += fmt::format("| strain rate | {:.4g} 1/s (transit time L/c = {:.3g} s, c = {:.4g} m/s) |\n",
+                   r.strain_rate, r.gauge_length / r.wave_speed, r.wave_speed);
+  o += fmt::format("| sample | {} particles ({} in grips), {} beams, mean diameter {:.4g} m |\n",
+                   r.particles, r.grip_particles, r.beams, r.mean_diameter);
+  o += fmt::format(
+      "| geometry | area {:.4g} m^2, height {:.4g} m, gauge {:.4g} m, solid fraction {:.4f} |\n",
+      r.area, r.height, r.gauge_length, r.solid_fraction);
+  o += fmt::format(
+      "| cost | {} steps of {:.4g} s, {:.2f} s wall (+ {:.2f} s building the block) |\n", r.steps,
+      r.time_step, r.wall_seconds, r.build_seconds);
   return o;
 }
 
@@ -513,12 +554,14 @@ void write_calibration_csv(const CalibrationResult& r, const std::string& path) 
   {
     std::ofstream f(out.temp_path());
     if (!f) throw Error::output("calibration", path, "cannot open for writing");
-    f << "strain,stress_Pa,strain_lateral,broken_beams,strain_local,stress_interior_Pa,stress_top_Pa,stress_bottom_Pa,"
+    f << "strain,stress_Pa,strain_lateral,broken_beams,strain_local,stress_interior_Pa,stress_top_"
+         "Pa,stress_bottom_Pa,"
          "time_s,kinetic_J,elastic_J\n";
     for (const auto& p : r.curve)
-      f << fmt::format("{:.9g},{:.9g},{:.9g},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", p.strain,
-                       p.stress, p.strain_lateral, p.broken, p.strain_local, p.stress_interior, p.stress_top,
-                       p.stress_bottom, p.time, p.kinetic, p.elastic);
+      f << fmt::format("{:.9g},{:.9g},{:.9g},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                       p.strain, p.stress, p.strain_lateral, p.broken, p.strain_local,
+                       p.stress_interior, p.stress_top, p.stress_bottom, p.time, p.kinetic,
+                       p.elastic);
     f.flush();
     if (!f) throw Error::output("calibration", path, "write failed");
   }

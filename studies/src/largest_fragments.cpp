@@ -86,14 +86,15 @@ std::pair<double, bool> peak(const std::vector<VelocityAverage>& a) {
 
 }  // namespace
 
-std::vector<VelocityAverage> average_by_velocity(const FragmentTable& t, const std::vector<double>& velocity) {
+std::vector<VelocityAverage> average_by_velocity(const FragmentTable& t,
+                                                 const std::vector<double>& velocity) {
   std::vector<VelocityAverage> out;
   for (auto& g : group_by_velocity(t, velocity)) out.push_back(average(g.velocity, g.impacts));
   return out;
 }
 
-CriticalVelocity critical_velocity(const FragmentTable& t, const std::vector<double>& velocity, int bootstrap,
-                                   std::uint64_t seed) {
+CriticalVelocity critical_velocity(const FragmentTable& t, const std::vector<double>& velocity,
+                                   int bootstrap, std::uint64_t seed) {
   auto groups = group_by_velocity(t, velocity);
   std::vector<VelocityAverage> avg;
   for (auto& g : groups) avg.push_back(average(g.velocity, g.impacts));

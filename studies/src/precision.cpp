@@ -16,12 +16,11 @@
 #include <sstream>
 
 #include "fragkit/error.hpp"
-#include "fragkit/studies/largest_fragments.hpp"
+#include "fragkit/fit/pipeline.hpp"
 #include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/studies/largest_fragments.hpp"
 #include "fragkit/studies/sweep.hpp"
-
-#include "fragkit/fit/pipeline.hpp"
 
 namespace fragkit::sim {
 
@@ -45,7 +44,8 @@ double parse_number(const std::string& item, const std::string& spec, const std:
   char* end = nullptr;
   const double v = std::strtod(item.c_str(), &end);
   if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
-    throw Error::parameter("fragsim precision", option, spec, fmt::format("a comma list of numbers ('{}' is not a number)", item));
+    throw Error::parameter("fragsim precision", option, spec,
+                           fmt::format("a comma list of numbers ('{}' is not a number)", item));
   return v;
 }
 
@@ -61,10 +61,13 @@ std::vector<double> parse_safety_list(const std::string& spec, const std::string
   for (const auto& item : split_list(spec)) {
     const double v = parse_number(item, spec, option);
     if (!(v > 0 && v <= 1))
-      throw Error::parameter("fragsim precision", option, spec, fmt::format("safety factors in (0, 1] ({} is not)", item));
+      throw Error::parameter("fragsim precision", option, spec,
+                             fmt::format("safety factors in (0, 1] ({} is not)", item));
     out.push_back(v);
   }
-  if (out.empty()) throw Error::parameter("fragsim precision", option, spec, "a comma list of safety factors or 'none'");
+  if (out.empty())
+    throw Error::parameter("fragsim precision", option, spec,
+                           "a comma list of safety factors or 'none'");
   return out;
 }
 
@@ -72,13 +75,18 @@ std::vector<Integrator> parse_integrator_list(const std::string& spec, const std
   if (spec == "none") return {};
   std::vector<Integrator> out;
   for (const auto& item : split_list(spec)) {
-    if (item == "velocity_verlet") out.push_back(Integrator::velocity_verlet);
-    else if (item == "gear5") out.push_back(Integrator::gear5);
+    if (item == "velocity_verlet")
+      out.push_back(Integrator::velocity_verlet);
+    else if (item == "gear5")
+      out.push_back(Integrator::gear5);
     else
-      throw Error::parameter("fragsim precision", option, spec,
-                             fmt::format("a comma list of velocity_verlet, gear5 or 'none' ('{}' is neither)", item));
+      throw Error::parameter(
+          "fragsim precision", option, spec,
+          fmt::format("a comma list of velocity_verlet, gear5 or 'none' ('{}' is neither)", item));
   }
-  if (out.empty()) throw Error::parameter("fragsim precision", option, spec, "a comma list of integrators or 'none'");
+  if (out.empty())
+    throw Error::parameter("fragsim precision", option, spec,
+                           "a comma list of integrators or 'none'");
   return out;
 }
 
@@ -92,7 +100,9 @@ std::vector<std::int64_t> parse_particle_list(const std::string& spec, const std
                              fmt::format("whole particle counts in [2, 1e8] ({} is not)", item));
     out.push_back(static_cast<std::int64_t>(v));
   }
-  if (out.empty()) throw Error::parameter("fragsim precision", option, spec, "a comma list of particle counts or 'none'");
+  if (out.empty())
+    throw Error::parameter("fragsim precision", option, spec,
+                           "a comma list of particle counts or 'none'");
   return out;
 }
 
@@ -103,7 +113,8 @@ void PrecisionParams::validate() const {
     return s;
   };
   for (double s : safety)
-    if (!(s > 0 && s <= 1)) throw Error::parameter(kOwner, "safety", join(safety), "every safety factor in (0, 1]");
+    if (!(s > 0 && s <= 1))
+      throw Error::parameter(kOwner, "safety", join(safety), "every safety factor in (0, 1]");
   if (std::set<double>(safety.begin(), safety.end()).size() != safety.size())
     throw Error::parameter(kOwner, "safety", join(safety), "no safety factor repeated");
   if (std::set<Integrator>(integrators.begin(), integrators.end()).size() != integrators.size())
@@ -111,28 +122,35 @@ void PrecisionParams::validate() const {
                            "no integrator repeated");
   const bool dt_axis = !safety.empty() && !integrators.empty();
   if (!safety.empty() != !integrators.empty())
-    throw Error::parameter(kOwner, safety.empty() ? "safety" : "integrators", "none",
-                           "both safety and integrators given, or both off (the dt axis needs both)");
+    throw Error::parameter(
+        kOwner, safety.empty() ? "safety" : "integrators", "none",
+        "both safety and integrators given, or both off (the dt axis needs both)");
   if (dt_axis && (noise_seeds < 2 || noise_seeds > 100))
     throw Error::parameter(kOwner, "noise_seeds", std::to_string(noise_seeds),
                            "2 <= noise_seeds <= 100 (a spread needs two seeds)");
   for (auto n : particles)
     if (n < 2 || n > 100000000)
-      throw Error::parameter(kOwner, "particles", join(particles), "every particle count in [2, 1e8]");
+      throw Error::parameter(kOwner, "particles", join(particles),
+                             "every particle count in [2, 1e8]");
   if (std::set<std::int64_t>(particles.begin(), particles.end()).size() != particles.size())
     throw Error::parameter(kOwner, "particles", join(particles), "no particle count repeated");
   if (realizations < 0 || realizations == 1 || realizations > 10000)
     throw Error::parameter(kOwner, "realizations", std::to_string(realizations),
                            "0 (off) or 2 <= realizations <= 10000");
   if (!(chaos_perturbation > 0 && chaos_perturbation <= 0.01))
-    throw Error::parameter(kOwner, "chaos_perturbation", chaos_perturbation, "0 < chaos_perturbation <= 0.01");
+    throw Error::parameter(kOwner, "chaos_perturbation", chaos_perturbation,
+                           "0 < chaos_perturbation <= 0.01");
   if (fit_bootstrap < 0)
-    throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap), "fit_bootstrap >= 0");
+    throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap),
+                           "fit_bootstrap >= 0");
   if (!dt_axis && particles.empty() && realizations == 0)
-    throw Error::parameter(kOwner, "axes", "none", "at least one axis on (safety + integrators, particles or realizations)");
+    throw Error::parameter(
+        kOwner, "axes", "none",
+        "at least one axis on (safety + integrators, particles or realizations)");
 }
 
-TauFit fit_tau(const std::vector<double>& mass_rel, double detection_limit_rel, int bootstrap, const std::string& name) {
+TauFit fit_tau(const std::vector<double>& mass_rel, double detection_limit_rel, int bootstrap,
+               const std::string& name) {
   fit::disable_gsl_abort();
   // The options of series_fits.cpp (fragsim analyze), i.e. fragfit fit's defaults with the
   // table's detection limit.
@@ -162,16 +180,17 @@ PrecisionRunner default_precision_runner() {
   auto cache = std::make_shared<std::map<std::string, std::pair<Packing, double>>>();
   return [cache](const Scene& s) {
     const SampleParams& sp = s.sample;
-    const std::string key = fmt::format("{}|{}|{:.17g}|{:.17g}|{:.17g}|{}|{:.17g}|{}|{}|{:.17g}", sp.seed,
-                                        sp.target_particles, sp.sphere_diameter, sp.size_spread, sp.density,
-                                        sp.packing_file, sp.packing_length_unit, sp.bond_file, sp.cache_dir,
-                                        sp.bond_length_factor);
+    const std::string key = fmt::format(
+        "{}|{}|{:.17g}|{:.17g}|{:.17g}|{}|{:.17g}|{}|{}|{:.17g}", sp.seed, sp.target_particles,
+        sp.sphere_diameter, sp.size_spread, sp.density, sp.packing_file, sp.packing_length_unit,
+        sp.bond_file, sp.cache_dir, sp.bond_length_factor);
     auto it = cache->find(key);
     if (it == cache->end()) {
       PackReport rep;
       const auto t0 = std::chrono::steady_clock::now();
       Packing p = load_sample(sp, &rep, s.integration.threads);
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double secs =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       it = cache->emplace(key, std::make_pair(std::move(p), secs)).first;
     }
     RunnerResult r;
@@ -231,7 +250,8 @@ struct Study {
   int count = 0, total = 0;
 
   PrecisionRun run(const std::string& axis, const Scene& scene) {
-    const Scene s = study_scene(scene);  // the base scene is validated by the caller, the axes by params
+    // the base scene is validated by the caller, the axes by params
+    const Scene s = study_scene(scene);
     const std::string key = scene_to_toml(s, false);
     PrecisionRun r;
     if (auto it = done.find(key); it != done.end()) {
@@ -265,7 +285,8 @@ struct Study {
 
 }  // namespace
 
-PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p, const PrecisionRunner& runner,
+PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
+                                   const PrecisionRunner& runner,
                                    const PrecisionProgress& progress) {
   p.validate();
   const auto t0 = std::chrono::steady_clock::now();
@@ -275,8 +296,9 @@ PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
   out.base_safety = scene.integration.safety;
   Study st{p, runner, progress, {}, 0, 0};
   const bool dt_axis = !p.safety.empty();
-  st.total = static_cast<int>(p.safety.size() * p.integrators.size() + (dt_axis ? p.noise_seeds + p.chaos_probe : 0) +
-                              p.particles.size() + static_cast<std::size_t>(p.realizations));
+  st.total = static_cast<int>(p.safety.size() * p.integrators.size() +
+                              (dt_axis ? p.noise_seeds + p.chaos_probe : 0) + p.particles.size() +
+                              static_cast<std::size_t>(p.realizations));
 
   if (dt_axis) {
     for (Integrator integ : p.integrators)
@@ -287,7 +309,8 @@ PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
         sc.integration.time_step.reset();  // the axis is the automatic step's safety factor
         out.dt_runs.push_back(st.run("dt", sc));
       }
-    const bool has_verlet = std::count(p.integrators.begin(), p.integrators.end(), Integrator::velocity_verlet) > 0;
+    const bool has_verlet =
+        std::count(p.integrators.begin(), p.integrators.end(), Integrator::velocity_verlet) > 0;
     const Integrator ref = has_verlet ? Integrator::velocity_verlet : p.integrators.front();
     out.reference_integrator = to_string(ref);
     out.reference_safety = *std::min_element(p.safety.begin(), p.safety.end());
@@ -329,7 +352,8 @@ PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
       sc.integration.threads = scene.integration.threads;
       PrecisionRun r = st.run("realizations", sc);
       if (!r.error.empty())
-        throw Error::numerical("fragsim precision", fmt::format("realization {} failed: {}", task.name, r.error));
+        throw Error::numerical("fragsim precision",
+                               fmt::format("realization {} failed: {}", task.name, r.error));
       cumulative += r.wall_time_s + r.pack_time_s;
       pooled.insert(pooled.end(), r.mass_rel.begin(), r.mass_rel.end());
       // masses are relative to each impact's own M0; no xmin below the smallest
@@ -345,7 +369,8 @@ PrecisionStudy run_precision_study(const Scene& scene, const PrecisionParams& p,
       out.realization_runs.push_back(std::move(r));
     }
   }
-  out.total_wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.total_wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

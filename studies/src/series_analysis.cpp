@@ -32,13 +32,15 @@ std::map<double, int> realizations_by_velocity(const SweepFile& f) {
   return k;
 }
 
-void write_text(const std::filesystem::path& path, const std::string& text, std::vector<std::filesystem::path>& files) {
+void write_text(const std::filesystem::path& path, const std::string& text,
+                std::vector<std::filesystem::path>& files) {
   write_file_atomically(path, text, "fragsim analyze");
   files.push_back(path);
 }
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "NaN"; }
-// For log-scale plots: values <= 0 become NaN, which gnuplot leaves out (and breaks the line there).
+// For log-scale plots: values <= 0 become NaN, which gnuplot leaves out (and breaks the line
+// there).
 std::string pos(double v) { return v > 0 ? num(v) : "NaN"; }
 
 }  // namespace
@@ -50,12 +52,16 @@ void AnalysisParams::validate() const {
     throw Error::parameter(kOwner, "mass_bins_per_decade", std::to_string(mass_bins_per_decade),
                            "1 <= mass_bins_per_decade <= 100");
   if (min_particles < 1)
-    throw Error::parameter(kOwner, "min_particles", std::to_string(min_particles), "min_particles >= 1");
-  if (bootstrap < 0) throw Error::parameter(kOwner, "bootstrap", std::to_string(bootstrap), "bootstrap >= 0");
+    throw Error::parameter(kOwner, "min_particles", std::to_string(min_particles),
+                           "min_particles >= 1");
+  if (bootstrap < 0)
+    throw Error::parameter(kOwner, "bootstrap", std::to_string(bootstrap), "bootstrap >= 0");
   if (fit_bootstrap < 0)
-    throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap), "fit_bootstrap >= 0");
+    throw Error::parameter(kOwner, "fit_bootstrap", std::to_string(fit_bootstrap),
+                           "fit_bootstrap >= 0");
   if (kmin_floor < 1 || kmin_floor > 1000000)
-    throw Error::parameter(kOwner, "kmin_floor", std::to_string(kmin_floor), "1 <= kmin_floor <= 1000000 [particles]");
+    throw Error::parameter(kOwner, "kmin_floor", std::to_string(kmin_floor),
+                           "1 <= kmin_floor <= 1000000 [particles]");
 }
 
 // Distribution of the angle Phi between fragment velocities and the impact direction, paper Fig. 4.
@@ -63,10 +69,13 @@ std::vector<HistogramBin> phi_distribution(const SweepFile& f, const AnalysisPar
   p.validate();
   const auto& t = f.fragments;
   if (t.phi.size() != t.size())
-    throw Error::data("fragsim analyze", "the sweep's fragment table has no phi column (angle to the impact direction)");
+    throw Error::data(
+        "fragsim analyze",
+        "the sweep's fragment table has no phi column (angle to the impact direction)");
   const double width = 180.0 / p.phi_bins;
   std::map<double, std::vector<std::int64_t>> counts;
-  for (const auto& [v, k] : realizations_by_velocity(f)) counts[v].assign(static_cast<std::size_t>(p.phi_bins), 0);
+  for (const auto& [v, k] : realizations_by_velocity(f))
+    counts[v].assign(static_cast<std::size_t>(p.phi_bins), 0);
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!t.n_particles.empty() && t.n_particles[i] < p.min_particles) continue;
     const double deg = t.phi[i] * 180.0 / std::numbers::pi;
@@ -85,7 +94,8 @@ std::vector<HistogramBin> phi_distribution(const SweepFile& f, const AnalysisPar
       h.hi = (b + 1) * width;
       h.center = 0.5 * (h.lo + h.hi);
       h.count = c[static_cast<std::size_t>(b)];
-      h.value = total > 0 ? static_cast<double>(h.count) / (static_cast<double>(total) * width) : 0.0;
+      h.value =
+          total > 0 ? static_cast<double>(h.count) / (static_cast<double>(total) * width) : 0.0;
       out.push_back(h);
     }
   }
@@ -98,7 +108,8 @@ std::vector<HistogramBin> mass_distribution(const SweepFile& f, const AnalysisPa
   const auto rel = f.fragments_relative_to_impact();
   double m_min = 1.0;
   for (double m : rel.mass_rel) m_min = std::min(m_min, m);
-  // Bin edges at 10^(k / per_decade), from the edge just below m_min up to 1 (m = 1 in the last bin).
+  // Bin edges at 10^(k / per_decade), from the edge just below m_min up to 1 (m = 1 in the last
+  // bin).
   const double per = p.mass_bins_per_decade;
   const auto k_lo = static_cast<int>(std::floor(std::log10(m_min) * per + 1e-9));
   const int bins = std::max(1, -k_lo);
@@ -130,19 +141,19 @@ std::vector<HistogramBin> mass_distribution(const SweepFile& f, const AnalysisPa
 
 namespace {
 
-std::string histogram_csv(const std::vector<HistogramBin>& bins, const char* lo, const char* hi, const char* center,
-                          const char* value, const std::string& header) {
+std::string histogram_csv(const std::vector<HistogramBin>& bins, const char* lo, const char* hi,
+                          const char* center, const char* value, const std::string& header) {
   std::string s = header;
   s += fmt::format("v0,{},{},{},count,{}\n", lo, hi, center, value);
   for (const auto& b : bins)
-    s += fmt::format("{},{},{},{},{},{}\n", num(b.velocity), num(b.lo), num(b.hi), num(b.center), b.count,
-                     num(b.value));
+    s += fmt::format("{},{},{},{},{},{}\n", num(b.velocity), num(b.lo), num(b.hi), num(b.center),
+                     b.count, num(b.value));
   return s;
 }
 
 // gnuplot datablocks, one per velocity.
-std::string histogram_blocks(const std::vector<HistogramBin>& bins, const std::string& name, bool log_values,
-                             std::vector<double>& velocities) {
+std::string histogram_blocks(const std::vector<HistogramBin>& bins, const std::string& name,
+                             bool log_values, std::vector<double>& velocities) {
   std::string s;
   velocities.clear();
   for (std::size_t i = 0; i < bins.size(); ++i) {
@@ -151,24 +162,26 @@ std::string histogram_blocks(const std::vector<HistogramBin>& bins, const std::s
       s += fmt::format("${}{} << EOD\n", name, velocities.size());
       velocities.push_back(bins[i].velocity);
     }
-    s += fmt::format("{} {}\n", num(bins[i].center), log_values ? pos(bins[i].value) : num(bins[i].value));
+    s += fmt::format("{} {}\n", num(bins[i].center),
+                     log_values ? pos(bins[i].value) : num(bins[i].value));
   }
   if (!bins.empty()) s += "EOD\n";
   return s;
 }
 
-std::string plot_lines(const std::string& name, const std::vector<double>& velocities, const char* style) {
+std::string plot_lines(const std::string& name, const std::vector<double>& velocities,
+                       const char* style) {
   std::string s = "plot ";
   for (std::size_t i = 0; i < velocities.size(); ++i)
-    s += fmt::format("{}${}{} using 1:2 with {} title 'v_0 = {} m/s'", i ? ", \\\n     " : "", name, i, style,
-                     num(velocities[i]));
+    s += fmt::format("{}${}{} using 1:2 with {} title 'v_0 = {} m/s'", i ? ", \\\n     " : "", name,
+                     i, style, num(velocities[i]));
   return s + "\n";
 }
 
 }  // namespace
 
-AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std::filesystem::path& dir,
-                             const AnalysisParams& p) {
+AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
+                             const std::filesystem::path& dir, const AnalysisParams& p) {
   p.validate();
   const SweepFile f = read_sweep_file(sweep_path);
   AnalysisReport rep;
@@ -180,55 +193,70 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
   const std::string source = fmt::format("# sweep: {}\n", sweep_path.string());
 
   // Fig. 3a: <M_max>, <M_2nd> against v0 and v0/v_c
-  std::string s = source + "# masses relative to each impact's sphere mass M0; errors: standard error of the mean\n";
+  std::string s =
+      source +
+      "# masses relative to each impact's sphere mass M0; errors: standard error of the mean\n";
   s += "v0,v0_over_vc,realizations,m_max_mean,m_max_err,m_2nd_mean,m_2nd_err\n";
   for (const auto& a : agg)
-    s += fmt::format("{},{},{},{},{},{},{}\n", num(a.velocity), num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN),
-                     a.realizations, num(a.m_max_mean), num(a.m_max_err), num(a.m_2nd_mean), num(a.m_2nd_err));
+    s += fmt::format("{},{},{},{},{},{},{}\n", num(a.velocity),
+                     num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN), a.realizations, num(a.m_max_mean),
+                     num(a.m_max_err), num(a.m_2nd_mean), num(a.m_2nd_err));
   write_text(dir / "largest_fragments.csv", s, rep.files);
-  write_text(dir / "critical_velocity.csv",
-             source + "# v_c: maximum of <M_2nd> (parabola vertex); v_c_err: bootstrap standard deviation\n"
-                      "v_c,v_c_err,at_edge,bootstrap\n" +
-                 fmt::format("{},{},{},{}\n", num(vc.v_c), num(vc.v_c_err), vc.at_edge ? 1 : 0, vc.bootstrap),
-             rep.files);
+  write_text(
+      dir / "critical_velocity.csv",
+      source +
+          "# v_c: maximum of <M_2nd> (parabola vertex); v_c_err: bootstrap standard deviation\n"
+          "v_c,v_c_err,at_edge,bootstrap\n" +
+          fmt::format("{},{},{},{}\n", num(vc.v_c), num(vc.v_c_err), vc.at_edge ? 1 : 0,
+                      vc.bootstrap),
+      rep.files);
 
   // per impact
   const auto pairs = largest_per_sample(rel);
   std::vector<std::int64_t> n_frag(f.impacts(), 0);
   for (auto id : f.fragments.sample) n_frag[static_cast<std::size_t>(id)]++;
-  s = source + "name,v0,realization,seed,steps,wall_time,stop_reason,energy_error,fragments,m_max,m_2nd\n";
-  auto at = [](const auto& v, std::size_t i) { return i < v.size() ? num(static_cast<double>(v[i])) : "NaN"; };
+  s = source +
+      "name,v0,realization,seed,steps,wall_time,stop_reason,energy_error,fragments,m_max,m_2nd\n";
+  auto at = [](const auto& v, std::size_t i) {
+    return i < v.size() ? num(static_cast<double>(v[i])) : "NaN";
+  };
   for (std::size_t i = 0; i < f.impacts(); ++i) {
-    const std::string name = i < f.fragments.sample_names.size() ? f.fragments.sample_names[i] : std::to_string(i);
+    const std::string name =
+        i < f.fragments.sample_names.size() ? f.fragments.sample_names[i] : std::to_string(i);
     const LargestPair lp = i < pairs.size() ? pairs[i] : LargestPair{};
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", name, num(f.velocity[i]), at(f.realization, i), at(f.seed, i),
-                     at(f.steps, i), at(f.wall_time, i), at(f.stop_reason, i), at(f.energy_error, i), n_frag[i],
-                     num(lp.m_max), num(lp.m_2nd));
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", name, num(f.velocity[i]),
+                     at(f.realization, i), at(f.seed, i), at(f.steps, i), at(f.wall_time, i),
+                     at(f.stop_reason, i), at(f.energy_error, i), n_frag[i], num(lp.m_max),
+                     num(lp.m_2nd));
   }
   write_text(dir / "impacts.csv", s, rep.files);
   std::size_t at_max_time = 0;
   for (auto r : f.stop_reason) at_max_time += r == static_cast<std::int64_t>(StopReason::max_time);
   if (at_max_time > 0)
-    rep.warnings.push_back(fmt::format("{} of {} impacts stopped at integration.max_time before relaxing (paper: "
-                                       "1000 steps without breaking); their fragments may still break up - "
-                                       "see stop_reason in impacts.csv and consider a larger max_time",
-                                       at_max_time, f.impacts()));
+    rep.warnings.push_back(
+        fmt::format("{} of {} impacts stopped at integration.max_time before relaxing (paper: "
+                    "1000 steps without breaking); their fragments may still break up - "
+                    "see stop_reason in impacts.csv and consider a larger max_time",
+                    at_max_time, f.impacts()));
 
   // Fig. 4: P(Phi); Fig. 3b: F(m)
   std::vector<HistogramBin> phi;
   if (f.fragments.phi.size() == f.fragments.size()) {
     phi = phi_distribution(f, p);
-    write_text(dir / "phi_distribution.csv",
-               histogram_csv(phi, "phi_lo_deg", "phi_hi_deg", "phi_deg", "p_per_deg",
-                             source + fmt::format("# Phi: angle of fragment velocity to the impact direction; "
-                                                  "fragments with >= {} particles; sum p x width = 1 per v0\n",
-                                                  p.min_particles)),
-               rep.files);
+    write_text(
+        dir / "phi_distribution.csv",
+        histogram_csv(
+            phi, "phi_lo_deg", "phi_hi_deg", "phi_deg", "p_per_deg",
+            source + fmt::format("# Phi: angle of fragment velocity to the impact direction; "
+                                 "fragments with >= {} particles; sum p x width = 1 per v0\n",
+                                 p.min_particles)),
+        rep.files);
   }
   const auto mass = mass_distribution(f, p);
   write_text(dir / "mass_distribution.csv",
-             histogram_csv(mass, "m_lo", "m_hi", "m", "F",
-                           source + "# m = mass / M0 of its impact; F = fragments per impact per unit m\n"),
+             histogram_csv(
+                 mass, "m_lo", "m_hi", "m", "F",
+                 source + "# m = mass / M0 of its impact; F = fragments per impact per unit m\n"),
              rep.files);
 
   // Fig. 3b exponents through the fit module's pipeline
@@ -244,16 +272,17 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
       }
       if (!rep.fits.rows.empty()) {
         const auto& last = rep.fits.rows.back();
-        rep.fit_status = fmt::format("F(m) at and above v_c ({} datasets, in {}): {} tau = {:.4g} +- {:.2g} ({}){}",
-                                     rep.fits.rows.size(), last.unit, last.dataset, last.tau, last.tau_err,
-                                     last.verdict,
-                                     last.stability.empty() ? "" : "; xmin stability: " + last.stability);
+        rep.fit_status = fmt::format(
+            "F(m) at and above v_c ({} datasets, in {}): {} tau = {:.4g} +- {:.2g} ({}){}",
+            rep.fits.rows.size(), last.unit, last.dataset, last.tau, last.tau_err, last.verdict,
+            last.stability.empty() ? "" : "; xmin stability: " + last.stability);
       } else {
         rep.fit_status = "F(m) exponent fits: no fragments at or above v_c";
       }
     } else {
-      rep.fit_status = "F(m) exponent fits not run: fragkit was built without the fit module "
-                       "(FRAGKIT_WITH_FIT=OFF); run `fragfit fit` on the sweep file (it reads /fragments)";
+      rep.fit_status =
+          "F(m) exponent fits not run: fragkit was built without the fit module "
+          "(FRAGKIT_WITH_FIT=OFF); run `fragfit fit` on the sweep file (it reads /fragments)";
     }
   } else {
     rep.fit_status = "F(m) exponent fits not asked for";
@@ -262,18 +291,21 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
   if (!p.plots) return rep;
   if (!gnuplot_available())
     throw Error::output("fragsim analyze", dir / "largest_fragments.png",
-                        "gnuplot was not found on PATH (tables were written; install gnuplot, e.g. `apt-get install "
+                        "gnuplot was not found on PATH (tables were written; install gnuplot, e.g. "
+                        "`apt-get install "
                         "gnuplot-nox`, or pass --no-plots)");
 
   // One script, saved beside the plots with their final names (write_and_run_gnuplot).
   // a log-scale curve without any positive point is a gnuplot error: leave it out
-  const bool any_2nd = std::any_of(agg.begin(), agg.end(), [](const VelocityAverage& a) { return a.m_2nd_mean > 0; });
+  const bool any_2nd = std::any_of(agg.begin(), agg.end(),
+                                   [](const VelocityAverage& a) { return a.m_2nd_mean > 0; });
   auto script = [&](const PlotTarget& target) {
     std::string g = "# gnuplot script written by fragsim analyze\nset key top right\n";
     g += "$largest << EOD\n";
     for (const auto& a : agg)
-      g += fmt::format("{} {} {} {} {} {}\n", num(a.velocity), num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN),
-                       pos(a.m_max_mean), num(a.m_max_err), pos(a.m_2nd_mean), num(a.m_2nd_err));
+      g += fmt::format("{} {} {} {} {} {}\n", num(a.velocity),
+                       num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN), pos(a.m_max_mean),
+                       num(a.m_max_err), pos(a.m_2nd_mean), num(a.m_2nd_err));
     g += "EOD\n";
     std::vector<double> phi_v, mass_v;
     g += histogram_blocks(phi, "phi", false, phi_v);
@@ -284,7 +316,8 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     for (const auto& [term, ext] : terms) {
       g += fmt::format("set terminal {}\n", term);
       g += "set logscale y\nset format y '10^{%L}'\nset yrange [*:1.5]\nset ylabel 'M / M_0'\n";
-      g += fmt::format("set output '{}'\nset xlabel 'v_0 [m/s]'\n", target(std::string("largest_fragments") + ext));
+      g += fmt::format("set output '{}'\nset xlabel 'v_0 [m/s]'\n",
+                       target(std::string("largest_fragments") + ext));
       g += fmt::format("set title 'v_c = {:.4g} +- {:.2g} m/s'\n", vc.v_c, vc.v_c_err);
       g += std::string("plot $largest using 1:3:4 with yerrorlines title '<M_{max}>'") +
            (any_2nd ? ", $largest using 1:5:6 with yerrorlines title '<M_{2nd}>'\n" : "\n");
@@ -296,9 +329,10 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
       g += "unset title\nset autoscale y\n";
       if (!phi.empty()) {
         g += "unset logscale y\nset format y '%g'\nset xrange [0:180]\nset xtics 30\n";
-        g += fmt::format("set output '{}'\nset xlabel '{{/Symbol F}} [degrees]'\nset ylabel 'P({{/Symbol F}}) "
-                         "[1/degree]'\n",
-                         target(std::string("phi_distribution") + ext));
+        g += fmt::format(
+            "set output '{}'\nset xlabel '{{/Symbol F}} [degrees]'\nset ylabel 'P({{/Symbol F}}) "
+            "[1/degree]'\n",
+            target(std::string("phi_distribution") + ext));
         g += plot_lines("phi", phi_v, "histeps");
         g += "unset xrange\nset xtics autofreq\n";
       }
@@ -310,11 +344,13 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path, const std:
     }
     return g;
   };
-  for (auto& path : write_and_run_gnuplot(dir, "plots.gp", script, "fragsim analyze")) rep.files.push_back(path);
+  for (auto& path : write_and_run_gnuplot(dir, "plots.gp", script, "fragsim analyze"))
+    rep.files.push_back(path);
   // xmin-stability plots, one per fitted dataset
   for (const auto& sp : rep.fits.stability_plots)
     for (auto& path : write_and_run_gnuplot(
-             dir, sp.stem + ".gp", [&](const PlotTarget& target) { return sp.script(target(sp.stem + ".png")); },
+             dir, sp.stem + ".gp",
+             [&](const PlotTarget& target) { return sp.script(target(sp.stem + ".png")); },
              "fragsim analyze"))
       rep.files.push_back(path);
   return rep;

@@ -7,11 +7,10 @@
 #include <map>
 
 #include "fragkit/error.hpp"
-#include "fragkit/studies/largest_fragments.hpp"
-#include "fragkit/studies/series_analysis.hpp"
-
 #include "fragkit/fit/pipeline.hpp"
 #include "fragkit/fit/xmin_stability.hpp"
+#include "fragkit/studies/largest_fragments.hpp"
+#include "fragkit/studies/series_analysis.hpp"
 
 namespace fragkit::sim {
 
@@ -23,9 +22,10 @@ MassUnit parse_mass_unit(const std::string& s) {
   if (s == "auto") return MassUnit::auto_;
   if (s == "particles") return MassUnit::particles;
   if (s == "mass") return MassUnit::mass;
-  throw Error::parameter("AnalysisParams", "mass_unit", "'" + s + "'",
-                         "'particles' (k = n_particles, discrete), 'mass' (m/M0, continuous) or 'auto' "
-                         "(particles when the table has n_particles)");
+  throw Error::parameter(
+      "AnalysisParams", "mass_unit", "'" + s + "'",
+      "'particles' (k = n_particles, discrete), 'mass' (m/M0, continuous) or 'auto' "
+      "(particles when the table has n_particles)");
 }
 
 ParticleMassSpread particle_mass_spread(const SweepFile& f) {
@@ -51,7 +51,7 @@ ParticleMassSpread particle_mass_spread(const SweepFile& f) {
   out.text = "mass / (k x mean particle mass) - 1:";
   for (auto& c : out.classes) {
     if (c.fragments > 0) c.rms = std::sqrt(c.rms / static_cast<double>(c.fragments));
-    const std::string range = c.k_high < 0   ? fmt::format("k >= {}", c.k_low)
+    const std::string range = c.k_high < 0          ? fmt::format("k >= {}", c.k_low)
                               : c.k_low == c.k_high ? fmt::format("k = {}", c.k_low)
                                                     : fmt::format("k = {}..{}", c.k_low, c.k_high);
     out.text += fmt::format(" {}: rms {:.3g}, max {:.3g} ({} fragments);", range, c.rms, c.max_abs,
@@ -60,7 +60,6 @@ ParticleMassSpread particle_mass_spread(const SweepFile& f) {
   out.text.pop_back();
   return out;
 }
-
 
 namespace {
 
@@ -73,15 +72,17 @@ std::string num(double v) {
 // One dataset: its values in the fit variable and the mean particle mass in that variable.
 struct Dataset {
   std::vector<double> values;
-  double inv_particles_sum = 0;  // sum over its impacts with a particle count of 1/N (mean particle mass / M0)
-  double counted = 0;            // those impacts
+  // sum over its impacts with a particle count of 1/N (mean particle mass / M0)
+  double inv_particles_sum = 0;
+  double counted = 0;  // those impacts
   std::vector<char> impact_seen;
   double mean_particle() const { return counted > 0 ? inv_particles_sum / counted : 0; }
 };
 
 }  // namespace
 
-MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, const AnalysisParams& p) {
+MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc,
+                                const AnalysisParams& p) {
   p.validate();
   fit::disable_gsl_abort();
   MassFits out;
@@ -90,15 +91,18 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, 
   const auto rel = f.fragments_relative_to_impact();
   const bool has_k = rel.n_particles.size() == rel.size();
   if (p.mass_unit == MassUnit::particles && !has_k)
-    throw Error::data("fragsim analyze",
-                      "the sweep's fragment table has no n_particles column; fit in m/M0 with --mass-unit mass");
-  const bool particles = p.mass_unit == MassUnit::particles || (p.mass_unit == MassUnit::auto_ && has_k);
+    throw Error::data(
+        "fragsim analyze",
+        "the sweep's fragment table has no n_particles column; fit in m/M0 with --mass-unit mass");
+  const bool particles =
+      p.mass_unit == MassUnit::particles || (p.mass_unit == MassUnit::auto_ && has_k);
   const std::string unit = particles ? "particles" : "m/M0";
   // index of each impact's largest fragment, to leave it out on request
   std::vector<std::int64_t> largest(f.impacts(), -1);
   for (std::size_t i = 0; i < rel.size(); ++i) {
     auto& k = largest[static_cast<std::size_t>(rel.sample[i])];
-    if (k < 0 || rel.mass_rel[i] > rel.mass_rel[static_cast<std::size_t>(k)]) k = static_cast<std::int64_t>(i);
+    if (k < 0 || rel.mass_rel[i] > rel.mass_rel[static_cast<std::size_t>(k)])
+      k = static_cast<std::int64_t>(i);
   }
   std::map<double, Dataset> by_v;
   Dataset pooled;
@@ -124,15 +128,18 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, 
   const double detection = particles ? 0.0 : rel.detection_limit_rel();
   out.csv = fit::csv_header();
   out.summary_csv =
-      "dataset,velocity,unit,floor,model,chosen,tau,tau_err,xmin,xmax,n_tail,n,status,stability,max_abs_z,"
+      "dataset,velocity,unit,floor,model,chosen,tau,tau_err,xmin,xmax,n_tail,n,status,stability,"
+      "max_abs_z,"
       "stability_text\n";
   out.stability_csv = fit::stability_csv_header();
   out.stability_verdicts_csv = fit::stability_verdict_csv_header();
-  const bool counts = f.particles.size() == f.impacts() &&
-                      std::all_of(f.particles.begin(), f.particles.end(), [](std::int64_t n) { return n > 0; });
+  const bool counts =
+      f.particles.size() == f.impacts() &&
+      std::all_of(f.particles.begin(), f.particles.end(), [](std::int64_t n) { return n > 0; });
   out.report = fmt::format(
       "# F(m) fits in {}{}; smallest xmin of the KS scan: {} particle(s){}\n# {}\n\n", unit,
-      particles ? " (k = n_particles, discrete estimators)" : " (continuous estimators)", p.kmin_floor,
+      particles ? " (k = n_particles, discrete estimators)" : " (continuous estimators)",
+      p.kmin_floor,
       particles ? ""
       : counts  ? " (in m/M0: (K - 1/2) mean particle masses, at least one particle's mass)"
                 : " (in m/M0: particle counts unknown, so one particle's mass)",
@@ -144,8 +151,10 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, 
     o.seed = p.seed;
     o.detection_limit = detection;
     o.bins_per_decade = p.mass_bins_per_decade;
-    // mass unit: (K - 1/2) mean particle masses (mp = 0 without particle counts: the detection limit only)
-    o.scan.xmin_floor = particles ? p.kmin_floor : (p.kmin_floor > 1 ? (p.kmin_floor - 0.5) * mp : 0.0);
+    // mass unit: (K - 1/2) mean particle masses (mp = 0 without particle counts: the detection
+    // limit only)
+    o.scan.xmin_floor =
+        particles ? p.kmin_floor : (p.kmin_floor > 1 ? (p.kmin_floor - 0.5) * mp : 0.0);
     o.validate();
     const double floor = std::max(o.scan.xmin_floor, detection);
     const auto d = fit::fit_dataset(ds.values, name, o);
@@ -174,7 +183,8 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, 
         so.models.push_back(m.model);
         so.xmin_refs.push_back(m.usable() ? m.xmin : floor);
       }
-      if (!particles && mp > 0) {  // rungs at (k - 1/2) mean particle masses, the first at one particle's mass
+      if (!particles &&
+          mp > 0) {  // rungs at (k - 1/2) mean particle masses, the first at one particle's mass
         so.unit = mp;
         double largest_value = *std::max_element(ds.values.begin(), ds.values.end());
         for (double k : fit::xmin_ladder(1, largest_value / mp)) {
@@ -193,7 +203,8 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, 
         }
       out.report += "  xmin stability (tau at fixed xmin, from each model's chosen xmin up):\n";
       for (const auto& sv : st.verdicts) out.report += "    " + sv.text + "\n";
-      const std::string label = particles ? "k_{min} [particles]" : "m_{min} / (mean particle mass)";
+      const std::string label =
+          particles ? "k_{min} [particles]" : "m_{min} / (mean particle mass)";
       out.stability_plots.push_back(
           {"xmin_stability_" + name, [st, label](const std::string& output) {
              return fit::stability_gnuplot_script(st, output, label);
@@ -207,23 +218,22 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, 
       out.summary_csv += fmt::format(
           "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", name, num(v), unit, num(floor),
           fit::to_string(m.model), static_cast<int>(i) == d.chosen ? 1 : 0, ok ? num(m.tau) : "",
-          ok ? num(m.tau_err) : "", ok ? num(m.xmin) : "", ok ? num(m.xmax) : "", ok ? num(m.n_tail) : "", num(d.n),
-          fit::to_string(m.status), sv ? fit::to_string(sv->verdict) : "", sv ? num(sv->max_abs_z) : "",
-          sv ? sv->text : "");
+          ok ? num(m.tau_err) : "", ok ? num(m.xmin) : "", ok ? num(m.xmax) : "",
+          ok ? num(m.n_tail) : "", num(d.n), fit::to_string(m.status),
+          sv ? fit::to_string(sv->verdict) : "", sv ? num(sv->max_abs_z) : "", sv ? sv->text : "");
     }
     const auto& b = d.binned_fit;
-    out.summary_csv += fmt::format("{},{},{},{},binned_lsq,0,{},{},{},{},,{},{},,,\"{}\"\n", name, num(v), unit,
-                                   num(floor), b.ok ? num(b.tau) : "", b.ok ? num(b.tau_err) : "", num(b.x_low),
-                                   num(b.x_high), num(d.n), b.ok ? "ok" : "unusable",
-                                   b.ok ? fmt::format("{} log bins with >= 5 fragments over the chosen model's range",
-                                                      b.bins)
-                                        : b.message);
+    out.summary_csv += fmt::format(
+        "{},{},{},{},binned_lsq,0,{},{},{},{},,{},{},,,\"{}\"\n", name, num(v), unit, num(floor),
+        b.ok ? num(b.tau) : "", b.ok ? num(b.tau_err) : "", num(b.x_low), num(b.x_high), num(d.n),
+        b.ok ? "ok" : "unusable",
+        b.ok ? fmt::format("{} log bins with >= 5 fragments over the chosen model's range", b.bins)
+             : b.message);
     out.rows.push_back(r);
   };
   for (const auto& [v, ds] : by_v) add(ds, fmt::format("v{:03}", v), v);
   if (!pooled.values.empty()) add(pooled, "at_and_above_vc", 0.0);
   return out;
 }
-
 
 }  // namespace fragkit::sim

@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "fragkit/error.hpp"
-#include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
+#include "fragkit/sim/packer.hpp"
 #include "fragkit/studies/sweep_file.hpp"
 
 namespace fragkit::sim {
@@ -32,8 +32,9 @@ double parse_number(const std::string& token, const std::string& spec) {
   double v = 0;
   auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   if (t.empty() || ec != std::errc() || p != t.data() + t.size())
-    throw Error::parameter(kOwner, "velocities", spec,
-                           fmt::format("a comma list of speeds or FROM:TO:STEP in m/s ('{}' is not a number)", t));
+    throw Error::parameter(
+        kOwner, "velocities", spec,
+        fmt::format("a comma list of speeds or FROM:TO:STEP in m/s ('{}' is not a number)", t));
   return v;
 }
 
@@ -62,27 +63,34 @@ std::vector<double> parse_velocities(const std::string& spec) {
                  step = parse_number(parts[2], spec);
     if (!(step > 0) || !std::isfinite(step))
       throw Error::parameter(kOwner, "velocities", spec, "STEP > 0 in FROM:TO:STEP");
-    if (!(to >= from)) throw Error::parameter(kOwner, "velocities", spec, "TO >= FROM in FROM:TO:STEP");
+    if (!(to >= from))
+      throw Error::parameter(kOwner, "velocities", spec, "TO >= FROM in FROM:TO:STEP");
     const double count = std::floor((to - from) / step + 1e-9) + 1;
     if (count > static_cast<double>(kMaxValues))
       throw Error::parameter(kOwner, "velocities", spec, "at most 100000 velocities");
     // from + i*step, not repeated addition, so that 50:100:0.1 has no drift
-    for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) v.push_back(from + static_cast<double>(i) * step);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i)
+      v.push_back(from + static_cast<double>(i) * step);
   } else {
     for (auto& tok : split(spec, ',')) v.push_back(parse_number(tok, spec));
-    if (v.size() > kMaxValues) throw Error::parameter(kOwner, "velocities", spec, "at most 100000 velocities");
+    if (v.size() > kMaxValues)
+      throw Error::parameter(kOwner, "velocities", spec, "at most 100000 velocities");
   }
   for (double x : v)
     if (!(x > 0) || !std::isfinite(x))
-      throw Error::parameter(kOwner, "velocities", spec, fmt::format("every velocity finite and > 0 (found {})", x));
+      throw Error::parameter(kOwner, "velocities", spec,
+                             fmt::format("every velocity finite and > 0 (found {})", x));
   std::sort(v.begin(), v.end());
   for (std::size_t i = 1; i < v.size(); ++i)
     if (v[i] == v[i - 1])
-      throw Error::parameter(kOwner, "velocities", spec, fmt::format("distinct velocities ({} repeats)", v[i]));
+      throw Error::parameter(kOwner, "velocities", spec,
+                             fmt::format("distinct velocities ({} repeats)", v[i]));
   return v;
 }
 
-const char* to_string(RealizationSeed v) { return v == RealizationSeed::packing ? "packing" : "disorder"; }
+const char* to_string(RealizationSeed v) {
+  return v == RealizationSeed::packing ? "packing" : "disorder";
+}
 
 RealizationSeed realization_seed_from_string(const std::string& s) {
   if (s == "packing") return RealizationSeed::packing;
@@ -91,26 +99,33 @@ RealizationSeed realization_seed_from_string(const std::string& s) {
 }
 
 void SweepParams::validate(const Scene& scene) const {
-  if (velocities.empty()) throw Error::parameter(kOwner, "velocities", "(none)", "at least one velocity");
+  if (velocities.empty())
+    throw Error::parameter(kOwner, "velocities", "(none)", "at least one velocity");
   for (std::size_t i = 0; i < velocities.size(); ++i) {
     if (!(velocities[i] > 0) || !std::isfinite(velocities[i]))
-      throw Error::parameter(kOwner, "velocities", velocities[i], "every velocity finite and > 0 [m/s]");
+      throw Error::parameter(kOwner, "velocities", velocities[i],
+                             "every velocity finite and > 0 [m/s]");
     if (i > 0 && !(velocities[i] > velocities[i - 1]))
       throw Error::parameter(kOwner, "velocities", velocities[i], "ascending and distinct");
   }
   if (realizations < 1)
-    throw Error::parameter(kOwner, "realizations", std::to_string(realizations), "realizations >= 1");
-  if (jobs < 0) throw Error::parameter(kOwner, "jobs", std::to_string(jobs), "jobs >= 0 (0 = all cores)");
+    throw Error::parameter(kOwner, "realizations", std::to_string(realizations),
+                           "realizations >= 1");
+  if (jobs < 0)
+    throw Error::parameter(kOwner, "jobs", std::to_string(jobs), "jobs >= 0 (0 = all cores)");
   if (impact_threads < 1)
-    throw Error::parameter(kOwner, "impact_threads", std::to_string(impact_threads), "impact_threads >= 1");
+    throw Error::parameter(kOwner, "impact_threads", std::to_string(impact_threads),
+                           "impact_threads >= 1");
   if (vary == RealizationSeed::disorder && !(scene.breaking.weibull_shape > 0))
-    throw Error::parameter(kOwner, "vary", "disorder",
-                           "breaking.weibull_shape > 0 (without threshold disorder all realizations are identical)");
+    throw Error::parameter(
+        kOwner, "vary", "disorder",
+        "breaking.weibull_shape > 0 (without threshold disorder all realizations are identical)");
   if (vary == RealizationSeed::packing && realizations > 1 && !scene.sample.packing_file.empty())
-    throw Error::parameter(kOwner, "vary", "packing",
-                           fmt::format("no sample.packing_file ('{}' gives the same packing for every seed; "
-                                       "use vary = disorder)",
-                                       scene.sample.packing_file));
+    throw Error::parameter(
+        kOwner, "vary", "packing",
+        fmt::format("no sample.packing_file ('{}' gives the same packing for every seed; "
+                    "use vary = disorder)",
+                    scene.sample.packing_file));
 }
 
 std::string impact_name(double velocity, int realization) {
@@ -247,9 +262,10 @@ class PackingCache {
 
 }  // namespace
 
-SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, const SweepParams& params,
-                             const std::vector<std::size_t>& ids, const ImpactFunction& impact,
-                             const PackingFunction& packing, const ProgressFunction& progress) {
+SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text,
+                             const SweepParams& params, const std::vector<std::size_t>& ids,
+                             const ImpactFunction& impact, const PackingFunction& packing,
+                             const ProgressFunction& progress) {
   params.validate(scene);
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds_since_start = [&] {
@@ -279,8 +295,9 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
   }
 
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  int jobs = params.jobs > 0 ? params.jobs
-                             : std::max(1, static_cast<int>(cores) / std::max(1, params.impact_threads));
+  int jobs = params.jobs > 0
+                 ? params.jobs
+                 : std::max(1, static_cast<int>(cores) / std::max(1, params.impact_threads));
   jobs = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
 
   auto seed_of = [&](std::size_t id) {
@@ -311,7 +328,8 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
         {
           std::lock_guard h5(hdf5_mutex());
           if (!params.final_state_dir.empty()) {
-            write_final_state_xdmf(rec.final_state, params.final_state_dir / (rec.task.name + ".xdmf"));
+            write_final_state_xdmf(rec.final_state,
+                                   params.final_state_dir / (rec.task.name + ".xdmf"));
             write_final_state_vtp(rec.final_state, params.final_state_dir / rec.task.name);
           }
           if (!params.parts_dir.empty())
@@ -331,12 +349,13 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
       } catch (const std::exception& e) {
         // name the impact; keep the kind of a fragkit::Error
         const auto* fe = dynamic_cast<const Error*>(&e);
-        Error named(fe ? fe->kind() : Error::Kind::numerical,
-                    fmt::format("impact {} (v0 = {} m/s, seed {}): {}{}", plan[id].name, plan[id].velocity,
-                                plan[id].seed, e.what(),
-                                params.parts_dir.empty()
-                                    ? ""
-                                    : fmt::format(" [finished impacts are kept in {}]", params.parts_dir.string())));
+        Error named(
+            fe ? fe->kind() : Error::Kind::numerical,
+            fmt::format("impact {} (v0 = {} m/s, seed {}): {}{}", plan[id].name, plan[id].velocity,
+                        plan[id].seed, e.what(),
+                        params.parts_dir.empty() ? ""
+                                                 : fmt::format(" [finished impacts are kept in {}]",
+                                                               params.parts_dir.string())));
         std::lock_guard lock(result_mutex);
         if (!first_error) first_error = std::make_exception_ptr(named);
         stop = true;
@@ -370,11 +389,12 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, 
 SweepResult run_sweep(const Scene& scene, const std::string& scene_text, const SweepParams& params,
                       const ImpactFunction& impact, const PackingFunction& packing,
                       const ProgressFunction& progress) {
-  return detail::run_sweep_subset(scene, scene_text, params, detail::execution_order(params), impact, packing,
-                                  progress);
+  return detail::run_sweep_subset(scene, scene_text, params, detail::execution_order(params),
+                                  impact, packing, progress);
 }
 
-FragmentTable merge_fragments(const std::vector<ImpactRecord>& impacts, const std::string& scene_text) {
+FragmentTable merge_fragments(const std::vector<ImpactRecord>& impacts,
+                              const std::string& scene_text) {
   FragmentTable t;
   t.source = Source::simulation;
   t.program = "fragsim sweep";
@@ -386,17 +406,21 @@ FragmentTable merge_fragments(const std::vector<ImpactRecord>& impacts, const st
   for (const auto& rec : impacts) {
     const auto& f = rec.fragments;
     if (f.n_particles.empty() == sim_columns)
+      throw Error::data(
+          "fragsim sweep",
+          fmt::format("impact {} {} the simulation columns (n_particles, velocity, phi) unlike "
+                      "impact {}",
+                      rec.task.name, sim_columns ? "lacks" : "has", impacts.front().task.name));
+    if (sim_columns && (f.n_particles.size() != f.size() || f.velocity.size() != f.size() ||
+                        f.phi.size() != f.size()))
       throw Error::data("fragsim sweep",
-                        fmt::format("impact {} {} the simulation columns (n_particles, velocity, phi) unlike "
-                                    "impact {}",
-                                    rec.task.name, sim_columns ? "lacks" : "has", impacts.front().task.name));
-    if (sim_columns && (f.n_particles.size() != f.size() || f.velocity.size() != f.size() || f.phi.size() != f.size()))
-      throw Error::data("fragsim sweep", fmt::format("impact {}: n_particles, velocity and phi need one entry per "
-                                                     "fragment ({} fragments, {}, {}, {} entries)",
-                                                     rec.task.name, f.size(), f.n_particles.size(),
-                                                     f.velocity.size(), f.phi.size()));
+                        fmt::format("impact {}: n_particles, velocity and phi need one entry per "
+                                    "fragment ({} fragments, {}, {}, {} entries)",
+                                    rec.task.name, f.size(), f.n_particles.size(),
+                                    f.velocity.size(), f.phi.size()));
     m0_sum += f.m0;
-    if (f.detection_limit > 0 && (detection == 0 || f.detection_limit < detection)) detection = f.detection_limit;
+    if (f.detection_limit > 0 && (detection == 0 || f.detection_limit < detection))
+      detection = f.detection_limit;
     t.version = f.version;
   }
   t.m0 = m0_sum / static_cast<double>(impacts.size());
@@ -405,7 +429,8 @@ FragmentTable merge_fragments(const std::vector<ImpactRecord>& impacts, const st
   for (const auto& rec : impacts) {
     const auto& f = rec.fragments;
     const auto id = rec.task.id;
-    if (static_cast<std::size_t>(id) >= t.sample_names.size()) t.sample_names.resize(static_cast<std::size_t>(id) + 1);
+    if (static_cast<std::size_t>(id) >= t.sample_names.size())
+      t.sample_names.resize(static_cast<std::size_t>(id) + 1);
     t.sample_names[static_cast<std::size_t>(id)] = rec.task.name;
     for (std::size_t i = 0; i < f.size(); ++i) {
       t.mass.push_back(f.mass[i]);

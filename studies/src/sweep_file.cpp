@@ -22,31 +22,35 @@ std::vector<T> column(const std::vector<ImpactRecord>& impacts, F get) {
 
 FragmentTable SweepFile::fragments_relative_to_impact() const {
   FragmentTable t = fragments;
-  for (std::size_t i = 0; i < t.size(); ++i) t.mass_rel[i] = t.mass[i] / m0[static_cast<std::size_t>(t.sample[i])];
+  for (std::size_t i = 0; i < t.size(); ++i)
+    t.mass_rel[i] = t.mass[i] / m0[static_cast<std::size_t>(t.sample[i])];
   return t;
 }
 
-SweepAggregates aggregate_sweep(const FragmentTable& rel, const std::vector<double>& velocity, int bootstrap,
-                                std::uint64_t seed) {
+SweepAggregates aggregate_sweep(const FragmentTable& rel, const std::vector<double>& velocity,
+                                int bootstrap, std::uint64_t seed) {
   SweepAggregates a;
   a.by_velocity = average_by_velocity(rel, velocity);
   a.critical = critical_velocity(rel, velocity, bootstrap, seed);
   return a;
 }
 
-void write_sweep_file(const std::filesystem::path& path, const SweepResult& result, const SweepParams& params,
-                      const std::string& scene_text, int bootstrap) {
+void write_sweep_file(const std::filesystem::path& path, const SweepResult& result,
+                      const SweepParams& params, const std::string& scene_text, int bootstrap) {
   const auto& im = result.impacts;
   if (!result.complete || im.empty())
-    throw Error::output("fragsim sweep", path, "the sweep is incomplete (only this rank's share, or no impacts)");
+    throw Error::output("fragsim sweep", path,
+                        "the sweep is incomplete (only this rank's share, or no impacts)");
   for (std::size_t i = 0; i < im.size(); ++i)
     if (im[i].task.id != static_cast<std::int64_t>(i))
-      throw Error::output("fragsim sweep", path, fmt::format("the sweep is incomplete (impact {} missing)", i));
+      throw Error::output("fragsim sweep", path,
+                          fmt::format("the sweep is incomplete (impact {} missing)", i));
   auto table = merge_fragments(im, scene_text);
   auto velocity = column<double>(im, [](const ImpactRecord& r) { return r.task.velocity; });
   auto m0 = column<double>(im, [](const ImpactRecord& r) { return r.fragments.m0; });
   auto rel = table;
-  for (std::size_t i = 0; i < rel.size(); ++i) rel.mass_rel[i] = rel.mass[i] / m0[static_cast<std::size_t>(rel.sample[i])];
+  for (std::size_t i = 0; i < rel.size(); ++i)
+    rel.mass_rel[i] = rel.mass[i] / m0[static_cast<std::size_t>(rel.sample[i])];
   const auto agg = aggregate_sweep(rel, velocity, bootstrap, params.base_seed);
 
   AtomicOutput out(path);
@@ -54,19 +58,29 @@ void write_sweep_file(const std::filesystem::path& path, const SweepResult& resu
     H5Writer w(out.temp_path());
     write_table_group(table, w);
     w.write("impacts/velocity", velocity);
-    w.write("impacts/realization", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.task.realization; }));
-    w.write("impacts/seed", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.task.seed; }));
-    w.write("impacts/steps", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.steps; }));
-    w.write("impacts/wall_time", column<double>(im, [](const ImpactRecord& r) { return r.wall_time; }));
-    w.write("impacts/stop_reason", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.stop_reason; }));
-    w.write("impacts/energy_error", column<double>(im, [](const ImpactRecord& r) { return r.energy_error; }));
+    w.write("impacts/realization",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.task.realization; }));
+    w.write("impacts/seed",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.task.seed; }));
+    w.write("impacts/steps",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.steps; }));
+    w.write("impacts/wall_time",
+            column<double>(im, [](const ImpactRecord& r) { return r.wall_time; }));
+    w.write("impacts/stop_reason",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.stop_reason; }));
+    w.write("impacts/energy_error",
+            column<double>(im, [](const ImpactRecord& r) { return r.energy_error; }));
     w.write("impacts/m0", m0);
-    w.write("impacts/particles", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.particles; }));
-    w.write("impacts/broken", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.broken; }));
-    w.write("impacts/healed", column<std::int64_t>(im, [](const ImpactRecord& r) { return r.healed; }));
-    w.attribute("/impacts", "units",
-                std::string("velocity: m/s; wall_time: s; m0: kg; stop_reason: 0 quiet, 1 max_time; "
-                            "energy_error: relative"));
+    w.write("impacts/particles",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.particles; }));
+    w.write("impacts/broken",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.broken; }));
+    w.write("impacts/healed",
+            column<std::int64_t>(im, [](const ImpactRecord& r) { return r.healed; }));
+    w.attribute(
+        "/impacts", "units",
+        std::string("velocity: m/s; wall_time: s; m0: kg; stop_reason: 0 quiet, 1 max_time; "
+                    "energy_error: relative"));
     const auto& bv = agg.by_velocity;
     auto acol = [&](auto get) {
       std::vector<double> v;
@@ -85,9 +99,10 @@ void write_sweep_file(const std::filesystem::path& path, const SweepResult& resu
     w.attribute("/aggregates", "v_c_err", agg.critical.v_c_err);
     w.attribute("/aggregates", "v_c_at_edge", static_cast<std::int64_t>(agg.critical.at_edge));
     w.attribute("/aggregates", "bootstrap", static_cast<std::int64_t>(agg.critical.bootstrap));
-    w.attribute("/aggregates", "units",
-                std::string("velocity, v_c, v_c_err: m/s; m_*: mass of the impact's largest (2nd largest) "
-                            "fragment / its sphere mass, mean and standard error over realizations"));
+    w.attribute(
+        "/aggregates", "units",
+        std::string("velocity, v_c, v_c_err: m/s; m_*: mass of the impact's largest (2nd largest) "
+                    "fragment / its sphere mass, mean and standard error over realizations"));
     w.write_string("scene", scene_text);
     w.attribute("/", "program", std::string("fragsim sweep"));
     w.attribute("/", "realizations", static_cast<std::int64_t>(params.realizations));
@@ -104,13 +119,18 @@ SweepFile read_sweep_file(const std::filesystem::path& path) {
   SweepFile f;
   for (const char* ds : {"impacts/velocity", "impacts/m0", "scene"})
     if (!in.has(ds))
-      throw Error::bad_file("fragsim analyze", path,
-                            fmt::format("no dataset /{} (not a sweep file written by fragsim sweep?)", ds));
+      throw Error::bad_file(
+          "fragsim analyze", path,
+          fmt::format("no dataset /{} (not a sweep file written by fragsim sweep?)", ds));
   f.fragments = read_table_group(in);
   f.velocity = in.read_doubles("impacts/velocity");
   f.m0 = in.read_doubles("impacts/m0");
-  auto ints = [&](const char* ds) { return in.has(ds) ? in.read_ints(ds) : std::vector<std::int64_t>{}; };
-  auto doubles = [&](const char* ds) { return in.has(ds) ? in.read_doubles(ds) : std::vector<double>{}; };
+  auto ints = [&](const char* ds) {
+    return in.has(ds) ? in.read_ints(ds) : std::vector<std::int64_t>{};
+  };
+  auto doubles = [&](const char* ds) {
+    return in.has(ds) ? in.read_doubles(ds) : std::vector<double>{};
+  };
   f.realization = ints("impacts/realization");
   f.seed = ints("impacts/seed");
   f.steps = ints("impacts/steps");
@@ -127,24 +147,28 @@ SweepFile read_sweep_file(const std::filesystem::path& path) {
   for (auto s : f.fragments.sample) max_id = std::max(max_id, s);
   const auto n = static_cast<std::size_t>(max_id + 1);
   if (f.velocity.size() < n || f.m0.size() != f.velocity.size())
-    throw Error::bad_file("fragsim analyze", path,
-                          fmt::format("/impacts/velocity has {} and /impacts/m0 {} entries, but /fragments/sample "
-                                      "has ids up to {}",
-                                      f.velocity.size(), f.m0.size(), max_id));
+    throw Error::bad_file(
+        "fragsim analyze", path,
+        fmt::format("/impacts/velocity has {} and /impacts/m0 {} entries, but /fragments/sample "
+                    "has ids up to {}",
+                    f.velocity.size(), f.m0.size(), max_id));
   for (std::size_t i = 0; i < f.m0.size(); ++i)
     if (!(f.m0[i] > 0))
-      throw Error::bad_file("fragsim analyze", path, fmt::format("/impacts/m0[{}] = {}: expected > 0", i, f.m0[i]));
+      throw Error::bad_file("fragsim analyze", path,
+                            fmt::format("/impacts/m0[{}] = {}: expected > 0", i, f.m0[i]));
   if (in.has("aggregates/velocity")) {
     auto v = in.read_doubles("aggregates/velocity");
     auto k = in.read_ints("aggregates/realizations");
     auto a = in.read_doubles("aggregates/m_max_mean"), ae = in.read_doubles("aggregates/m_max_err");
     auto b = in.read_doubles("aggregates/m_2nd_mean"), be = in.read_doubles("aggregates/m_2nd_err");
     for (std::size_t i = 0; i < v.size(); ++i)
-      f.aggregates.push_back({v[i], static_cast<int>(k.at(i)), a.at(i), ae.at(i), b.at(i), be.at(i)});
+      f.aggregates.push_back(
+          {v[i], static_cast<int>(k.at(i)), a.at(i), ae.at(i), b.at(i), be.at(i)});
     f.critical.v_c = in.attribute_double("/aggregates", "v_c").value_or(0);
     f.critical.v_c_err = in.attribute_double("/aggregates", "v_c_err").value_or(0);
     f.critical.at_edge = in.attribute_int("/aggregates", "v_c_at_edge").value_or(0) != 0;
-    f.critical.bootstrap = static_cast<int>(in.attribute_int("/aggregates", "bootstrap").value_or(0));
+    f.critical.bootstrap =
+        static_cast<int>(in.attribute_int("/aggregates", "bootstrap").value_or(0));
   }
   return f;
 }
@@ -153,8 +177,8 @@ std::filesystem::path part_path(const std::filesystem::path& dir, const ImpactTa
   return dir / (task.name + ".h5");
 }
 
-void write_part_file(const std::filesystem::path& path, const ImpactRecord& r, const SweepParams& params,
-                     const std::string& scene_text) {
+void write_part_file(const std::filesystem::path& path, const ImpactRecord& r,
+                     const SweepParams& params, const std::string& scene_text) {
   AtomicOutput out(path);
   {
     H5Writer w(out.temp_path());
@@ -179,33 +203,41 @@ void write_part_file(const std::filesystem::path& path, const ImpactRecord& r, c
   out.commit();
 }
 
-ImpactRecord read_part_file(const std::filesystem::path& path, const ImpactTask& task, const SweepParams& params,
-                            const std::string& scene_text) {
+ImpactRecord read_part_file(const std::filesystem::path& path, const ImpactTask& task,
+                            const SweepParams& params, const std::string& scene_text) {
   H5Reader in(path);
   auto need_d = [&](const char* name) {
     auto v = in.attribute_double("/impact", name);
-    if (!v) throw Error::bad_file("fragsim sweep", path, fmt::format("part file lacks attribute /impact@{}", name));
+    if (!v)
+      throw Error::bad_file("fragsim sweep", path,
+                            fmt::format("part file lacks attribute /impact@{}", name));
     return *v;
   };
   auto need_i = [&](const char* name) {
     auto v = in.attribute_int("/impact", name);
-    if (!v) throw Error::bad_file("fragsim sweep", path, fmt::format("part file lacks attribute /impact@{}", name));
+    if (!v)
+      throw Error::bad_file("fragsim sweep", path,
+                            fmt::format("part file lacks attribute /impact@{}", name));
     return *v;
   };
   auto stale = [&](const std::string& what) {
-    return Error::bad_file("fragsim sweep", path,
-                           fmt::format("part file of a different sweep ({}); delete it or choose another parts "
-                                       "folder",
-                                       what));
+    return Error::bad_file(
+        "fragsim sweep", path,
+        fmt::format("part file of a different sweep ({}); delete it or choose another parts "
+                    "folder",
+                    what));
   };
   if (!in.has("scene") || in.read_string("scene") != scene_text) throw stale("scene text differs");
-  if (need_d("velocity") != task.velocity) throw stale(fmt::format("velocity {} != {}", need_d("velocity"), task.velocity));
+  if (need_d("velocity") != task.velocity)
+    throw stale(fmt::format("velocity {} != {}", need_d("velocity"), task.velocity));
   if (static_cast<std::uint64_t>(need_i("seed")) != task.seed)
     throw stale(fmt::format("seed {} != {}", need_i("seed"), task.seed));
   if (in.attribute_string("/impact", "vary").value_or("") != to_string(params.vary))
-    throw stale(fmt::format("vary {} != {}", in.attribute_string("/impact", "vary").value_or(""), to_string(params.vary)));
+    throw stale(fmt::format("vary {} != {}", in.attribute_string("/impact", "vary").value_or(""),
+                            to_string(params.vary)));
   if (need_i("impact_threads") != params.impact_threads)
-    throw stale(fmt::format("impact_threads {} != {}", need_i("impact_threads"), params.impact_threads));
+    throw stale(
+        fmt::format("impact_threads {} != {}", need_i("impact_threads"), params.impact_threads));
   ImpactRecord r;
   r.task = task;
   r.fragments = read_table_group(in);

@@ -74,7 +74,8 @@ class In {
  private:
   void need(std::size_t n) const {
     if (pos_ + n > b_.size())
-      throw Error::data("fragsim sweep (MPI)", fmt::format("truncated record message ({} bytes)", b_.size()));
+      throw Error::data("fragsim sweep (MPI)",
+                        fmt::format("truncated record message ({} bytes)", b_.size()));
   }
   const std::vector<char>& b_;
   std::size_t pos_ = 0;
@@ -191,8 +192,8 @@ MpiSession::~MpiSession() {
 }
 
 SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::string& scene_text,
-                          const SweepParams& params, const ImpactFunction& impact, const PackingFunction& packing,
-                          const ProgressFunction& progress) {
+                          const SweepParams& params, const ImpactFunction& impact,
+                          const PackingFunction& packing, const ProgressFunction& progress) {
   params.validate(scene);
   const int rank = mpi.rank(), size = mpi.size();
   const double t0 = MPI_Wtime();
@@ -200,8 +201,10 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
   // Contiguous blocks of the realization-major order: a packing seed is needed on at most
   // two ranks (built once per rank), and each block still mixes all velocities.
   std::vector<std::size_t> share;
-  const std::size_t total = order.size(), ranks = static_cast<std::size_t>(size), me = static_cast<std::size_t>(rank);
-  for (std::size_t k = me * total / ranks; k < (me + 1) * total / ranks; ++k) share.push_back(order[k]);
+  const std::size_t total = order.size(), ranks = static_cast<std::size_t>(size),
+                    me = static_cast<std::size_t>(rank);
+  for (std::size_t k = me * total / ranks; k < (me + 1) * total / ranks; ++k)
+    share.push_back(order[k]);
 
   SweepResult local;
   std::string message;
@@ -218,7 +221,8 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
   MPI_Allgather(&failed, 1, MPI_INT, flags.data(), 1, MPI_INT, MPI_COMM_WORLD);
   std::string failed_ranks;
   for (int r = 0; r < size; ++r)
-    if (flags[static_cast<std::size_t>(r)]) failed_ranks += (failed_ranks.empty() ? "" : ", ") + std::to_string(r);
+    if (flags[static_cast<std::size_t>(r)])
+      failed_ranks += (failed_ranks.empty() ? "" : ", ") + std::to_string(r);
   if (!failed_ranks.empty()) {
     // rank 0 also collects the messages of the failed ranks
     std::vector<std::string> messages(static_cast<std::size_t>(size));
@@ -241,9 +245,10 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
     for (int r = 0; r < size && first.empty(); ++r)
       if (flags[static_cast<std::size_t>(r)]) first = messages[static_cast<std::size_t>(r)];
     if (failed && rank != 0) throw Error::numerical("fragsim sweep (MPI)", message);
-    throw Error::numerical("fragsim sweep (MPI)",
-                           fmt::format("rank(s) {} failed; finished impacts are kept in the parts folder. {}",
-                                       failed_ranks, rank == 0 ? first : "see rank 0"));
+    throw Error::numerical(
+        "fragsim sweep (MPI)",
+        fmt::format("rank(s) {} failed; finished impacts are kept in the parts folder. {}",
+                    failed_ranks, rank == 0 ? first : "see rank 0"));
   }
 
   // Gather the records on rank 0.
@@ -257,7 +262,8 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
     // in chunks below INT_MAX bytes
     constexpr std::uint64_t kChunk = 1u << 30;
     for (std::uint64_t off = 0; off < n; off += kChunk)
-      MPI_Send(bytes.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_CHAR, 0, 22, MPI_COMM_WORLD);
+      MPI_Send(bytes.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_CHAR, 0, 22,
+               MPI_COMM_WORLD);
     local.complete = false;
     return local;
   }
@@ -278,12 +284,13 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
     std::vector<char> bytes(n);
     constexpr std::uint64_t kChunk = 1u << 30;
     for (std::uint64_t off = 0; off < n; off += kChunk)
-      MPI_Recv(bytes.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_CHAR, r, 22, MPI_COMM_WORLD,
-               MPI_STATUS_IGNORE);
+      MPI_Recv(bytes.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_CHAR, r, 22,
+               MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     place(detail::unpack_records(bytes));
   }
   for (std::size_t id = 0; id < have.size(); ++id)
-    if (!have[id]) throw Error::data("fragsim sweep (MPI)", fmt::format("impact {} was not gathered", id));
+    if (!have[id])
+      throw Error::data("fragsim sweep (MPI)", fmt::format("impact {} was not gathered", id));
   all.ran = ran_all;
   all.resumed = resumed_all;
   all.complete = true;
@@ -298,12 +305,13 @@ MpiSession::MpiSession(int*, char***) {}
 MpiSession::~MpiSession() = default;
 
 SweepResult run_sweep_mpi(const MpiSession&, const Scene& scene, const std::string& scene_text,
-                          const SweepParams& params, const ImpactFunction& impact, const PackingFunction& packing,
-                          const ProgressFunction& progress) {
+                          const SweepParams& params, const ImpactFunction& impact,
+                          const PackingFunction& packing, const ProgressFunction& progress) {
   if (MpiSession::launched_by_mpirun())
-    throw Error::parameter("fragsim sweep", "mpi", "requested",
-                           "fragkit built with MPI (find_package(MPI) failed at configure time; install Open MPI "
-                           "and rebuild)");
+    throw Error::parameter(
+        "fragsim sweep", "mpi", "requested",
+        "fragkit built with MPI (find_package(MPI) failed at configure time; install Open MPI "
+        "and rebuild)");
   return run_sweep(scene, scene_text, params, impact, packing, progress);
 }
 

@@ -1,9 +1,9 @@
 #include "bench_imaging_common.hpp"
 
+#include <cstdio>
+
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
-
-#include <cstdio>
 
 namespace fragkit::bench {
 
@@ -11,7 +11,9 @@ BigScan big_scan() {
   const std::filesystem::path dir = std::filesystem::path(FRAGKIT_BENCH_TMP) / "imaging";
   std::filesystem::create_directories(dir);
   BigScan b{dir / "big8.tif", dir / "big16.tif", dir / "big8.png", 0};
-  if (std::filesystem::exists(b.tiff8) && std::filesystem::exists(b.tiff16) && std::filesystem::exists(b.png8)) return b;
+  if (std::filesystem::exists(b.tiff8) && std::filesystem::exists(b.tiff16) &&
+      std::filesystem::exists(b.png8))
+    return b;
   std::fprintf(stderr, "generating the 7000 x 5000 bench scans in %s ...\n", dir.string().c_str());
   imaging::SyntheticScanParams p;
   p.width_px = 7000;

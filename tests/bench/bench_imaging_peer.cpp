@@ -1,8 +1,5 @@
 // fragkit vs scikit-image (label + regionprops) on the same 7000 x 5000 scan, in one run,
 // so the ratio holds on a noisy shared machine. usage: bench_imaging_peer [REPS]
-#include "bench_imaging_common.hpp"
-#include "fragkit/imaging/scan_analysis.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,6 +8,9 @@
 #include <cstdlib>
 #include <memory>
 #include <vector>
+
+#include "bench_imaging_common.hpp"
+#include "fragkit/imaging/scan_analysis.hpp"
 
 int main(int argc, char** argv) {
   using namespace fragkit;
@@ -25,8 +25,11 @@ int main(int argc, char** argv) {
   }
   std::sort(t.begin(), t.end());
   const double ours = t[t.size() / 2];
-  fmt::print("fragkit  analyze_file (decode + flatten + threshold + label + moments): median {:.3f} s of {}, "
-             "decode {:.3f} s, {} fragments\n", ours, reps, r.seconds_decode, r.fragments.size());
+  fmt::print(
+      "fragkit  analyze_file (decode + flatten + threshold + label + moments): median {:.3f} s of "
+      "{}, "
+      "decode {:.3f} s, {} fragments\n",
+      ours, reps, r.seconds_decode, r.fragments.size());
   // The peer thresholds at one global level: fragkit's level at the image centre.
   const double level = r.background_level + r.threshold_level;
   const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' {} {}", FRAGKIT_SKIMAGE_SCRIPT,
@@ -38,9 +41,14 @@ int main(int argc, char** argv) {
     fmt::print("scikit-image peer did not run (apt-get install python3-skimage)\n");
     return 1;
   }
-  fmt::print("skimage  tifffile + label + regionprops: median {:.3f} s (label + regionprops only {:.3f} s), "
-             "{} regions at global level {:.1f}\n", total, core, n, level);
-  fmt::print("ratio    skimage / fragkit = {:.1f}x including decoding, {:.1f}x against skimage without decoding\n",
-             total / ours, core / ours);
+  fmt::print(
+      "skimage  tifffile + label + regionprops: median {:.3f} s (label + regionprops only {:.3f} "
+      "s), "
+      "{} regions at global level {:.1f}\n",
+      total, core, n, level);
+  fmt::print(
+      "ratio    skimage / fragkit = {:.1f}x including decoding, {:.1f}x against skimage without "
+      "decoding\n",
+      total / ours, core / ours);
   return 0;
 }

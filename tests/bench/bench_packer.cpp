@@ -25,7 +25,8 @@ static void BM_PackPeriodicBox(benchmark::State& state) {
   }
   state.counters["solid_fraction"] = phi;
   state.counters["iterations"] = static_cast<double>(iterations);
-  state.counters["spheres/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["spheres/s"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PackPeriodicBox)
     ->ArgsProduct({{2000, 8000, 32000}, {1, 2}})
@@ -42,8 +43,14 @@ static void BM_DelaunayEdges(benchmark::State& state) {
     benchmark::DoNotOptimize(edges);
   }
   state.counters["edges_per_point"] = static_cast<double>(edges) / static_cast<double>(n);
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_DelaunayEdges)->Arg(8000)->Arg(32000)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_DelaunayEdges)
+    ->Arg(8000)
+    ->Arg(32000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -9,11 +9,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <numeric>
 #include <string>
 #include <unordered_map>
 
@@ -58,21 +58,26 @@ int main(int argc, char** argv) {
       const double h = 2.0 * *std::max_element(p.radius.begin(), p.radius.end());
       std::vector<std::int64_t> key(p.size());
       for (std::size_t i = 0; i < p.size(); ++i) {
-        const auto c = [&](int d) { return static_cast<std::int64_t>(std::floor(p.position[i][d] / h)) + 1024; };
+        const auto c = [&](int d) {
+          return static_cast<std::int64_t>(std::floor(p.position[i][d] / h)) + 1024;
+        };
         key[i] = (c(2) * 2048 + c(1)) * 2048 + c(0);
       }
       std::vector<std::int32_t> order(p.size()), where(p.size());
       std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
       Packing q;
       for (std::size_t k = 0; k < order.size(); ++k) {
         where[order[k]] = static_cast<std::int32_t>(k);
         q.position.push_back(p.position[order[k]]);
         q.radius.push_back(p.radius[order[k]]);
       }
-      for (const auto& b : p.bonds) q.bonds.push_back({std::min(where[b.i], where[b.j]), std::max(where[b.i], where[b.j])});
-      std::sort(q.bonds.begin(), q.bonds.end(),
-                [](const BondPair& a, const BondPair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+      for (const auto& b : p.bonds)
+        q.bonds.push_back({std::min(where[b.i], where[b.j]), std::max(where[b.i], where[b.j])});
+      std::sort(q.bonds.begin(), q.bonds.end(), [](const BondPair& a, const BondPair& b) {
+        return a.i != b.i ? a.i < b.i : a.j < b.j;
+      });
       p = std::move(q);
     }
     Scene sc;
@@ -90,13 +95,15 @@ int main(int argc, char** argv) {
     Engine e(sc, placed, /*check_time_step=*/false);
     for (auto& v : e.mutable_state().v) v = {0, 0, -100.0};
     e.refresh();
-    std::printf("N=%zu bonds=%zu dt=%.3g s (our stable bound %.3g s) steps=%ld threads=%d\n", e.state().size(),
-                e.beams().size(), e.time_step(), e.stable_step().bound, steps, e.threads());
+    std::printf("N=%zu bonds=%zu dt=%.3g s (our stable bound %.3g s) steps=%ld threads=%d\n",
+                e.state().size(), e.beams().size(), e.time_step(), e.stable_step().bound, steps,
+                e.threads());
     const double e_start = e.energies().total();
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     for (long k = 0; k < steps; ++k) e.step();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     const Energies en = e.energies();
     double vz = 0, mass = 0, zmin = 1e300;
@@ -105,12 +112,14 @@ int main(int argc, char** argv) {
       mass += e.state().mass[i];
       zmin = std::min(zmin, e.state().x[i].z - e.state().radius[i]);
     }
-    std::printf("centre-of-mass vz %.4g m/s, lowest point z %.4g m, wall force %.4g N\n", vz / mass, zmin,
-                e.wall_force());
-    std::printf("wall %.4f s/step  cpu %.4f s/step  %.3g particle-steps/s (wall)\n", wall / steps, cpu / steps,
-                e.state().size() * steps / wall);
-    std::printf("energy: start %.6g J, end %.6g J (kinetic %.4g J, beams %.4g J, contacts %.4g J)\n", e_start,
-                en.total(), en.kinetic_translational + en.kinetic_rotational, en.beam_elastic, en.contact_elastic);
+    std::printf("centre-of-mass vz %.4g m/s, lowest point z %.4g m, wall force %.4g N\n", vz / mass,
+                zmin, e.wall_force());
+    std::printf("wall %.4f s/step  cpu %.4f s/step  %.3g particle-steps/s (wall)\n", wall / steps,
+                cpu / steps, e.state().size() * steps / wall);
+    std::printf(
+        "energy: start %.6g J, end %.6g J (kinetic %.4g J, beams %.4g J, contacts %.4g J)\n",
+        e_start, en.total(), en.kinetic_translational + en.kinetic_rotational, en.beam_elastic,
+        en.contact_elastic);
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "%s\n", ex.what());
     return 1;

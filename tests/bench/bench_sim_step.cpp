@@ -4,25 +4,25 @@
 // packing), at rest with small random velocities so contacts and the neighbour list do
 // real work. On a shared machine compare CPU time as well as real time.
 //
-// Separate mode, run once (minutes): bench_sim_step --full-impact [N] [threads] [max_time] packs the
-// default scene's sample with sample.target_particles = N (default 24 000) and runs one
-// default impact to its stop rule; prints the packing time, the run's wall time, steps,
-// particle-steps/s, fragments and energy error.
+// Separate mode, run once (minutes): bench_sim_step --full-impact [N] [threads] [max_time] packs
+// the default scene's sample with sample.target_particles = N (default 24 000) and runs one default
+// impact to its stop rule; prints the packing time, the run's wall time, steps, particle-steps/s,
+// fragments and energy error.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
-#include <cstdint>
 #include <map>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "fragkit/sim/engine.hpp"
-#include "fragkit/sim/packing.hpp"
 #include "fragkit/sim/packer.hpp"
+#include "fragkit/sim/packing.hpp"
 #include "fragkit/sim/scene.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/simulation.hpp"
@@ -45,10 +45,12 @@ Packing lattice_ball(std::int64_t n_target, double a, std::uint64_t seed) {
     for (int iy = -m; iy <= m; ++iy)
       for (int iz = -m; iz <= m; ++iz)
         for (int b = 0; b < 4; ++b) {
-          const double x = (ix + basis[b][0]) * c, y = (iy + basis[b][1]) * c, z = (iz + basis[b][2]) * c;
+          const double x = (ix + basis[b][0]) * c, y = (iy + basis[b][1]) * c,
+                       z = (iz + basis[b][2]) * c;
           if (x * x + y * y + z * z > 0.25 * diameter * diameter) continue;
           index[{ix, iy, iz, b}] = static_cast<int>(p.size());
-          p.position.push_back({x + 0.03 * a * u(rng), y + 0.03 * a * u(rng), 0.01 + z + 0.03 * a * u(rng)});
+          p.position.push_back(
+              {x + 0.03 * a * u(rng), y + 0.03 * a * u(rng), 0.01 + z + 0.03 * a * u(rng)});
           p.radius.push_back(0.5 * a);
         }
   // neighbours: search the 27 surrounding cells' sites
@@ -61,7 +63,8 @@ Packing lattice_ball(std::int64_t n_target, double a, std::uint64_t seed) {
             auto it = index.find({ix + dx, iy + dy, iz + dz, bb});
             if (it == index.end() || it->second <= i) continue;
             const int j = it->second;
-            const double ddx = p.position[j][0] - p.position[i][0], ddy = p.position[j][1] - p.position[i][1],
+            const double ddx = p.position[j][0] - p.position[i][0],
+                         ddy = p.position[j][1] - p.position[i][1],
                          ddz = p.position[j][2] - p.position[i][2];
             if (ddx * ddx + ddy * ddy + ddz * ddz < 1.44 * a * a) p.bonds.push_back({i, j});
           }
@@ -94,7 +97,8 @@ void BM_Step(benchmark::State& st) {
   st.counters["bytes/particle"] = static_cast<double>(e.memory_bytes()) / e.state().size();
   st.counters["particle_steps/s"] =
       benchmark::Counter(steps * e.state().size(), benchmark::Counter::kIsRate);
-  st.counters["beam_updates/s"] = benchmark::Counter(steps * e.beams().size(), benchmark::Counter::kIsRate);
+  st.counters["beam_updates/s"] =
+      benchmark::Counter(steps * e.beams().size(), benchmark::Counter::kIsRate);
 }
 
 }  // namespace
@@ -125,13 +129,16 @@ int full_impact(int argc, char** argv) {
   std::printf(
       "full default impact: N = %lld particles, %lld beams, threads %d, %s\n"
       "  packing %.1f s (box %zu spheres, bonding %.1f s)\n"
-      "  run %.1f s wall: %lld steps of %.3g s (%.3g s simulated, stop: %s), %.3g particle-steps/s\n"
-      "  %lld beams broken, %lld healed, %lld neighbour-list builds, %zu fragments, energy error %.2e\n",
+      "  run %.1f s wall: %lld steps of %.3g s (%.3g s simulated, stop: %s), %.3g "
+      "particle-steps/s\n"
+      "  %lld beams broken, %lld healed, %lld neighbour-list builds, %zu fragments, energy error "
+      "%.2e\n",
       static_cast<long long>(m.particles), static_cast<long long>(m.beams_initial), m.threads,
       m.integrator.c_str(), pack_s, pack.box_particles, pack.bond_seconds, m.wall_time,
       static_cast<long long>(m.steps), m.time_step, m.simulated_time, to_string(m.stop_reason),
-      m.particle_steps_per_second, static_cast<long long>(m.broken), static_cast<long long>(m.healed),
-      static_cast<long long>(m.neighbour_builds), r.fragments.mass.size(), m.energy_error);
+      m.particle_steps_per_second, static_cast<long long>(m.broken),
+      static_cast<long long>(m.healed), static_cast<long long>(m.neighbour_builds),
+      r.fragments.mass.size(), m.energy_error);
   return 0;
 }
 

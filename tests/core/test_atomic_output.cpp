@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -49,10 +48,12 @@ TEST_CASE("AtomicOutput: an abandoned output leaves nothing behind", "[table][ou
 
 TEST_CASE("AtomicOutput: commit without writing is an error naming the file", "[table][output]") {
   fragkit::AtomicOutput out(fs::path(FRAGKIT_TEST_TMP) / "atomic3" / "x.h5");
-  CHECK_THROWS_WITH(out.commit(), Catch::Contains("x.h5") && Catch::Contains("nothing was written"));
+  CHECK_THROWS_WITH(out.commit(),
+                    Catch::Contains("x.h5") && Catch::Contains("nothing was written"));
 }
 
-TEST_CASE("AtomicOutput: write_file_atomically writes exactly the bytes and names a bad path", "[table]") {
+TEST_CASE("AtomicOutput: write_file_atomically writes exactly the bytes and names a bad path",
+          "[table]") {
   const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "atomic_text";
   fs::remove_all(dir);
   const std::string text("a,b\n1,2\n\0tail", 13);
@@ -60,7 +61,8 @@ TEST_CASE("AtomicOutput: write_file_atomically writes exactly the bytes and name
   std::ifstream f(dir / "t.csv", std::ios::binary);
   const std::string back((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   CHECK(back == text);
-  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // no temporary left
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) ==
+        1);  // no temporary left
   fs::create_directories(dir / "is_a_dir");
   try {
     fragkit::write_file_atomically(dir / "is_a_dir", text, "test");

@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -111,7 +110,8 @@ TEST_CASE("Table: CSV header of an imaging table starts with the issue's columns
 
 TEST_CASE("Table: plain text, one mass a line, with comments and attributes", "[table]") {
   auto p = tmp("masses.txt");
-  write_text(p, "# my masses\n# m0: 2.0\n# detection_limit: 0.01\n1.0\n\n 0.5 \n2e-1\n# trailing\n");
+  write_text(p,
+             "# my masses\n# m0: 2.0\n# detection_limit: 0.01\n1.0\n\n 0.5 \n2e-1\n# trailing\n");
   auto t = fragkit::read_table(p);
   REQUIRE(t.size() == 3);
   CHECK(t.mass == std::vector<double>{1.0, 0.5, 0.2});
@@ -140,7 +140,8 @@ TEST_CASE("Table: append shifts sample ids and keeps names", "[table]") {
   auto one = a.select_sample(3);
   CHECK(one.size() == 2);
   CHECK(one.mass[1] == 2.2e-10);
-  CHECK_THROWS_WITH(a.append(simulation_table()), Catch::Contains("cannot append a 'simulation' table"));
+  CHECK_THROWS_WITH(a.append(simulation_table()),
+                    Catch::Contains("cannot append a 'simulation' table"));
 }
 
 TEST_CASE("Table: bad files give errors naming the file and the problem", "[table][errors]") {
@@ -149,9 +150,7 @@ TEST_CASE("Table: bad files give errors naming the file and the problem", "[tabl
     CHECK_THROWS_WITH(fragkit::read_table(tmp("nope.h5")),
                       Contains("nope.h5") && Contains("file does not exist"));
   }
-  SECTION("a directory") {
-    CHECK_THROWS_WITH(fragkit::read_table(tmp("")), Contains("directory"));
-  }
+  SECTION("a directory") { CHECK_THROWS_WITH(fragkit::read_table(tmp("")), Contains("directory")); }
   SECTION("empty text file") {
     auto p = tmp("empty.txt");
     write_text(p, "# nothing here\n\n");
@@ -162,13 +161,14 @@ TEST_CASE("Table: bad files give errors naming the file and the problem", "[tabl
       auto p = tmp("bad.txt");
       write_text(p, "1.0\n" + bad + "\n");
       CHECK_THROWS_WITH(fragkit::read_table(p), Contains("bad.txt") && Contains("line 2") &&
-                                                          Contains("not a finite mass > 0"));
+                                                    Contains("not a finite mass > 0"));
     }
   }
   SECTION("garbage in text") {
     auto p = tmp("garbage.txt");
     write_text(p, "1.0\n2.0 kg\n");
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("line 2") && Contains("expected one mass per line"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("line 2") && Contains("expected one mass per line"));
   }
   SECTION("CSV without a mass column") {
     auto p = tmp("nomass.csv");
@@ -178,22 +178,26 @@ TEST_CASE("Table: bad files give errors naming the file and the problem", "[tabl
   SECTION("CSV with a short row") {
     auto p = tmp("short.csv");
     write_text(p, "mass,sample\n1,0\n2\n");
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("line 3") && Contains("1 fields, expected 2"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("line 3") && Contains("1 fields, expected 2"));
   }
   SECTION("CSV with a non-number in a known column") {
     auto p = tmp("text.csv");
     write_text(p, "mass,sample\n1,zero\n");
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("column 'sample'") && Contains("'zero' is not a number"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("column 'sample'") && Contains("'zero' is not a number"));
   }
   SECTION("CSV with NaN mass") {
     auto p = tmp("nan.csv");
     write_text(p, "mass\n1\nnan\n");
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("column 'mass' row 1") && Contains("not a finite mass"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("column 'mass' row 1") && Contains("not a finite mass"));
   }
   SECTION("CSV with inconsistent mass and mass_rel") {
     auto p = tmp("inconsistent.csv");
     write_text(p, "# m0: 2\nmass,mass_rel\n1,0.5\n1,0.6\n");
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("column 'mass_rel' row 1") && Contains("differs from mass/m0"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("column 'mass_rel' row 1") && Contains("differs from mass/m0"));
   }
   SECTION("HDF5 without /fragments") {
     auto p = tmp("other.h5");
@@ -202,7 +206,8 @@ TEST_CASE("Table: bad files give errors naming the file and the problem", "[tabl
       std::vector<double> x{1, 2};
       w.write("something/else", x);
     }
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("other.h5") && Contains("no group '/fragments'"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("other.h5") && Contains("no group '/fragments'"));
   }
   SECTION("HDF5 with a missing dataset") {
     auto p = tmp("nosample.h5");
@@ -239,7 +244,8 @@ TEST_CASE("Table: bad files give errors naming the file and the problem", "[tabl
       w.write("fragments/sample", k);
       w.attribute("fragments", "m0", 1.0);
     }
-    CHECK_THROWS_WITH(fragkit::read_table(p), Contains("column 'sample' has 1 entries, expected 2"));
+    CHECK_THROWS_WITH(fragkit::read_table(p),
+                      Contains("column 'sample' has 1 entries, expected 2"));
   }
   SECTION("truncated HDF5") {
     auto p = tmp("full.h5");

@@ -1,7 +1,6 @@
 // The shared gnuplot runner: a good script makes its image from the script's folder, a bad
 // one fails with an error naming the wanted plot and carrying gnuplot's message.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -30,8 +29,9 @@ TEST_CASE("run_gnuplot runs in the script's folder and passes definitions", "[gn
   REQUIRE(fragkit::gnuplot_available());  // a build dependency (.ci/packages.txt)
   const fs::path d = scratch("gnuplot_ok");
   std::ofstream(d / "data.dat") << "1 1\n2 4\n3 9\n";
-  std::ofstream(d / "p.gp") << "set terminal " << fragkit::gnuplot_png_terminal()
-                            << " size 200,150\nset output outfile\nplot 'data.dat' using 1:2 with lines\n";
+  std::ofstream(d / "p.gp")
+      << "set terminal " << fragkit::gnuplot_png_terminal()
+      << " size 200,150\nset output outfile\nplot 'data.dat' using 1:2 with lines\n";
   fragkit::run_gnuplot(d / "p.gp", "test", d / "p.png", {"outfile='p.png'"});
   REQUIRE(fs::exists(d / "p.png"));
   CHECK(fs::file_size(d / "p.png") > 100);
@@ -53,7 +53,8 @@ TEST_CASE("run_gnuplot names the plot and gnuplot's complaint on a bad script", 
   }
 }
 
-TEST_CASE("write_and_run_gnuplot saves a rerunnable script and renames its plots into place", "[gnuplot]") {
+TEST_CASE("write_and_run_gnuplot saves a rerunnable script and renames its plots into place",
+          "[gnuplot]") {
   REQUIRE(fragkit::gnuplot_available());
   const fs::path d = scratch("gnuplot_atomic");
   auto build = [](const fragkit::PlotTarget& target) {
@@ -71,7 +72,8 @@ TEST_CASE("write_and_run_gnuplot saves a rerunnable script and renames its plots
   CHECK(fs::file_size(d / "b.png") > 100);
   std::ifstream f(d / "plots.gp");
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  CHECK(text.find("set output '" + (d / "a.png").string() + "'") != std::string::npos);  // final names
+  CHECK(text.find("set output '" + (d / "a.png").string() + "'") !=
+        std::string::npos);  // final names
   std::size_t entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++entries;
   CHECK(entries == 3);  // no temporaries, no run script, no log

@@ -118,8 +118,9 @@ TEST_CASE("fragfit: bad inputs are errors naming the file or option", "[fit][cli
   CHECK_THROWS_WITH(run_fit(p), Catch::Contains(".png or .svg"));
 }
 
-TEST_CASE("fragfit fit --particles: k = n_particles of a simulation table, floored above the debris peak",
-          "[fit][cli]") {
+TEST_CASE(
+    "fragfit fit --particles: k = n_particles of a simulation table, floored above the debris peak",
+    "[fit][cli]") {
   // A discrete power law k >= 1 (tau = 1.9) plus 3000 extra single particles (the simulations'
   // debris peak); masses are deliberately unrelated to k, so only the k column can give tau.
   GeneratorSpec g;

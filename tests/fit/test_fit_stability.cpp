@@ -53,7 +53,8 @@ FitOptions pure_with_floor(double floor) {
 }
 }  // namespace
 
-TEST_CASE("Stability: the ladder is 1, 2, 3, 5, 8, 13, 20, ... times the unit", "[fit][stability]") {
+TEST_CASE("Stability: the ladder is 1, 2, 3, 5, 8, 13, 20, ... times the unit",
+          "[fit][stability]") {
   const std::vector<double> want = {1, 2, 3, 5, 8, 13, 20, 30, 50, 80, 100, 130, 200, 300};
   auto l = xmin_ladder(1, 300);
   REQUIRE(l.size() == want.size());
@@ -64,8 +65,10 @@ TEST_CASE("Stability: the ladder is 1, 2, 3, 5, 8, 13, 20, ... times the unit", 
   CHECK(h.back() == Approx(4));
 }
 
-TEST_CASE("Floor: a debris spike of single particles traps the KS scan at k = 1, a floor of 2 "
-          "recovers tau", "[fit][stability]") {
+TEST_CASE(
+    "Floor: a debris spike of single particles traps the KS scan at k = 1, a floor of 2 "
+    "recovers tau",
+    "[fit][stability]") {
   // 300 power-law fragments (tau = 1.9; about 130 with k >= 2) and 3000 extra singles: 96 %
   // of all fragments single, a tail of ~100 as in the N = 2000 impacts at one velocity.
   // Measured over seeds 1..40: trapped (xmin = 1) 25 times without the floor; with the floor
@@ -94,8 +97,9 @@ TEST_CASE("Floor: a debris spike of single particles traps the KS scan at k = 1,
   CHECK(recovered >= seeds - 1);
 }
 
-TEST_CASE("Floor: with a large tail the spike does not trap the scan, and k beats m/M0 in precision",
-          "[fit][stability]") {
+TEST_CASE(
+    "Floor: with a large tail the spike does not trap the scan, and k beats m/M0 in precision",
+    "[fit][stability]") {
   // 3000 power-law fragments + 9000 singles; masses m = sum of k particle masses with radii
   // uniform in 1 +- 5 % (m ∝ r^3), fitted as continuous m above the smallest single.
   for (std::uint64_t seed : {1u, 2u, 3u}) {
@@ -117,9 +121,9 @@ TEST_CASE("Floor: with a large tail the spike does not trap the scan, and k beat
     REQUIRE(d.chosen_fit());
     REQUIRE(c.chosen_fit());
     REQUIRE_FALSE(c.discrete);
-    INFO("seed " << seed << ": k tau " << d.chosen_fit()->tau << " +- " << d.chosen_fit()->tau_err << " xmin "
-                 << d.chosen_fit()->xmin << "; m tau " << c.chosen_fit()->tau << " +- " << c.chosen_fit()->tau_err
-                 << " xmin " << c.chosen_fit()->xmin);
+    INFO("seed " << seed << ": k tau " << d.chosen_fit()->tau << " +- " << d.chosen_fit()->tau_err
+                 << " xmin " << d.chosen_fit()->xmin << "; m tau " << c.chosen_fit()->tau << " +- "
+                 << c.chosen_fit()->tau_err << " xmin " << c.chosen_fit()->xmin);
     CHECK(d.chosen_fit()->xmin == 2);
     CHECK(std::abs(d.chosen_fit()->tau - kTau) < 2 * d.chosen_fit()->tau_err);
     CHECK(std::abs(c.chosen_fit()->tau - kTau) < 2 * c.chosen_fit()->tau_err);
@@ -211,7 +215,8 @@ TEST_CASE("Stability: an exponential cutoff makes the pure law drift, the cutoff
   INFO(t.verdict(Model::cutoff)->text);
   CHECK(t.verdict(Model::powerlaw)->verdict == Stability::drift);
   CHECK(t.verdict(Model::cutoff)->verdict == Stability::plateau);
-  CHECK(std::abs(t.verdict(Model::cutoff)->tau_ref - 1.5) < 3 * t.verdict(Model::cutoff)->tau_ref_err);
+  CHECK(std::abs(t.verdict(Model::cutoff)->tau_ref - 1.5) <
+        3 * t.verdict(Model::cutoff)->tau_ref_err);
 }
 
 TEST_CASE("Stability: CSV rows and the plot", "[fit][stability]") {
@@ -230,8 +235,9 @@ TEST_CASE("Stability: CSV rows and the plot", "[fit][stability]") {
   CHECK_THAT(stability_csv_header(), Catch::StartsWith("dataset,model,xmin,xmin_unit,tau"));
   CHECK_THAT(stability_verdict_csv_rows(t), Catch::Contains("\"d\",truncated,"));
   const std::string gp = stability_gnuplot_script(t, "out.png", "k");
-  CHECK_THAT(gp, Catch::Contains("$m1 using 1:2:3 with yerrorlines") && Catch::Contains("title 'truncated (") &&
-                     Catch::Contains("$ref using 1:2") && Catch::Contains("noenhanced"));
+  CHECK_THAT(gp, Catch::Contains("$m1 using 1:2:3 with yerrorlines") &&
+                     Catch::Contains("title 'truncated (") && Catch::Contains("$ref using 1:2") &&
+                     Catch::Contains("noenhanced"));
   if (fragkit::gnuplot_available()) {
     const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "fit_stability";
     fs::remove_all(dir);
@@ -248,14 +254,15 @@ TEST_CASE("Stability: bad options name the field and the rule", "[fit][stability
   const Sample s = make_sample(debris_sample(200, 0, 1));
   StabilityOptions o;
   o.xmins = {1, 3, 2};
-  CHECK_THROWS_WITH(xmin_stability(s, "x", 1, o),
-                    Catch::Contains("StabilityOptions::xmins = 2") && Catch::Contains("strictly ascending"));
+  CHECK_THROWS_WITH(xmin_stability(s, "x", 1, o), Catch::Contains("StabilityOptions::xmins = 2") &&
+                                                      Catch::Contains("strictly ascending"));
   o = {};
   o.xmins = {0};
   CHECK_THROWS_WITH(xmin_stability(s, "x", 1, o), Catch::Contains("every xmin finite and > 0"));
   o = {};
   o.verdict_min_tail = 5;
-  CHECK_THROWS_WITH(xmin_stability(s, "x", 1, o), Catch::Contains("verdict_min_tail >= min_tail = 10"));
+  CHECK_THROWS_WITH(xmin_stability(s, "x", 1, o),
+                    Catch::Contains("verdict_min_tail >= min_tail = 10"));
   o = {};
   o.drift_z = 0;
   CHECK_THROWS_WITH(xmin_stability(s, "x", 1, o), Catch::Contains("StabilityOptions::drift_z = 0"));

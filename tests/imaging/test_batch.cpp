@@ -1,15 +1,14 @@
 // Batches -> fragment table: mass calibration, sample ids, empty scans, errors.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/imaging/batch.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
 #include "test_support.hpp"
-
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <numbers>
 
 using namespace fragkit::imaging;
 using namespace fragkit::imaging::test;
@@ -32,12 +31,16 @@ std::filesystem::path make_scan(const std::string& name, std::uint64_t seed, int
 }
 }  // namespace
 
-TEST_CASE("Batch: calibration to the weighed sample mass, sample ids per scan, empty scan kept", "[imaging][batch]") {
-  const std::vector<std::filesystem::path> paths{make_scan("b1.png", 1, 10), make_scan("b_empty.png", 2, 0),
-                                                 make_scan("b3.png", 3, 12)};
+TEST_CASE("Batch: calibration to the weighed sample mass, sample ids per scan, empty scan kept",
+          "[imaging][batch]") {
+  const std::vector<std::filesystem::path> paths{
+      make_scan("b1.png", 1, 10), make_scan("b_empty.png", 2, 0), make_scan("b3.png", 3, 12)};
   std::size_t calls = 0;
   const auto results = analyze_batch(paths, ScanParams{}, 2, tmp_dir() / "overlays",
-                                     [&](std::size_t, std::size_t total, const ScanResult&) { ++calls; CHECK(total == 3); });
+                                     [&](std::size_t, std::size_t total, const ScanResult&) {
+                                       ++calls;
+                                       CHECK(total == 3);
+                                     });
   CHECK(calls == 3);
   REQUIRE(results.size() == 3);
   CHECK(results[1].fragments.empty());
@@ -56,27 +59,33 @@ TEST_CASE("Batch: calibration to the weighed sample mass, sample ids per scan, e
   CHECK(t.m0 == 2.5e-3);
   CHECK(t.source == fragkit::Source::experiment);
   // m ~ w^(3/2): mass ratios equal area ratios to the power 3/2 (paper).
-  CHECK(t.mass[1] / t.mass[0] == Approx(std::pow(double(t.area_px[1]) / double(t.area_px[0]), 1.5)).epsilon(1e-12));
-  CHECK(t.detection_limit == Approx(sum.k_si * std::pow(5 * std::pow(0.0254 / 600, 2), 1.5)).epsilon(1e-12));
+  CHECK(t.mass[1] / t.mass[0] ==
+        Approx(std::pow(double(t.area_px[1]) / double(t.area_px[0]), 1.5)).epsilon(1e-12));
+  CHECK(t.detection_limit ==
+        Approx(sum.k_si * std::pow(5 * std::pow(0.0254 / 600, 2), 1.5)).epsilon(1e-12));
   CHECK(sum.recovered_mass_fraction < 0);  // undefined: calibrated to the weighed mass
   CHECK(sum.scans[1].n_fragments == 0);
   CHECK(sum.report().find("b_empty") != std::string::npos);
   write_summary_csv(sum, tmp_dir() / "summary.csv");
   const auto bytes = read_file(tmp_dir() / "summary.csv");
   const std::string text(bytes.begin(), bytes.end());
-  CHECK(text.find("scan,sample,dpi,n_fragments,n_border,n_specks,threshold_mode,threshold") != std::string::npos);
+  CHECK(text.find("scan,sample,dpi,n_fragments,n_border,n_specks,threshold_mode,threshold") !=
+        std::string::npos);
   CHECK(text.find("\nb_empty,1,600,0,0,") != std::string::npos);
   CHECK(text.find("# n_fragments: " + std::to_string(t.size())) != std::string::npos);
 }
 
-TEST_CASE("Batch: density and shape factor give absolute masses and the recovered fraction", "[imaging][batch]") {
+TEST_CASE("Batch: density and shape factor give absolute masses and the recovered fraction",
+          "[imaging][batch]") {
   // One disc of known pixel count at 600 dpi: m = F rho A^(3/2).
-  const auto disc = [](int x, int y) { return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 20 * 20; };
+  const auto disc = [](int x, int y) {
+    return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 20 * 20;
+  };
   const Direct d = direct_moments(60, 60, disc);
   ScanResult r = analyze_image(binary_image(60, 60, disc), 600, exact_params());
   r.name = "disc";
   MassCalibration cal;
-  cal.density_kg_m3 = 900;  // polypropylene
+  cal.density_kg_m3 = 900;                                   // polypropylene
   cal.shape_factor = 4 / (3 * std::sqrt(std::numbers::pi));  // sphere
   const double area = d.n * std::pow(0.0254 / 600, 2);
   const double mass = cal.shape_factor * cal.density_kg_m3 * std::pow(area, 1.5);
@@ -92,7 +101,8 @@ TEST_CASE("Batch: density and shape factor give absolute masses and the recovere
   CHECK(t.mass[0] == Approx(900 * 4.0 / 3 * std::numbers::pi * R * R * R).epsilon(1e-12));
 }
 
-TEST_CASE("Batch: the table round-trips through HDF5 and CSV with the imaging columns", "[imaging][batch]") {
+TEST_CASE("Batch: the table round-trips through HDF5 and CSV with the imaging columns",
+          "[imaging][batch]") {
   const auto results = analyze_batch({make_scan("rt.png", 4, 8)}, ScanParams{}, 1);
   MassCalibration cal;
   cal.sample_mass_kg = 1e-3;
@@ -109,7 +119,8 @@ TEST_CASE("Batch: the table round-trips through HDF5 and CSV with the imaging co
   }
   const auto lines = read_file(tmp_dir() / "rt.csv");
   const std::string text(lines.begin(), lines.end());
-  CHECK(text.find("image,label,area_px,area_m2,cx,cy,sqrt_I1_I2,touches_border,mass,mass_rel") != std::string::npos);
+  CHECK(text.find("image,label,area_px,area_m2,cx,cy,sqrt_I1_I2,touches_border,mass,mass_rel") !=
+        std::string::npos);
 }
 
 TEST_CASE("Batch: shape check bins sqrt(I1/I2) by mass", "[imaging][batch]") {
@@ -127,18 +138,21 @@ TEST_CASE("Batch: shape check bins sqrt(I1/I2) by mass", "[imaging][batch]") {
   CHECK(bins[0].mass_rel_lo == Approx(0.001));
 }
 
-TEST_CASE("Batch: no fragments anywhere, bad calibration and bad files are errors with names", "[imaging][batch][errors]") {
+TEST_CASE("Batch: no fragments anywhere, bad calibration and bad files are errors with names",
+          "[imaging][batch][errors]") {
   const auto e1 = make_scan("e1.png", 5, 0), e2 = make_scan("e2.png", 6, 0);
   const auto results = analyze_batch({e1, e2}, ScanParams{}, 2);
   MassCalibration cal;
   cal.sample_mass_kg = 1;
-  CHECK_THROWS_WITH(build_table(results, cal, ""), Contains("no fragments") && Contains("e1.png") && Contains("e2.png"));
+  CHECK_THROWS_WITH(build_table(results, cal, ""),
+                    Contains("no fragments") && Contains("e1.png") && Contains("e2.png"));
   MassCalibration none;
   CHECK_THROWS_WITH(none.validate(), Contains("MassCalibration::sample_mass_kg = 0") &&
                                          Contains("density_kg_m3 > 0 and shape_factor > 0"));
   MassCalibration half;
   half.density_kg_m3 = 900;
   CHECK_THROWS_WITH(half.validate(), Contains("MassCalibration::shape_factor = 0"));
-  CHECK_THROWS_WITH(analyze_batch({e1, tmp_dir() / "missing.png"}, ScanParams{}, 2), Contains("missing.png"));
+  CHECK_THROWS_WITH(analyze_batch({e1, tmp_dir() / "missing.png"}, ScanParams{}, 2),
+                    Contains("missing.png"));
   CHECK_THROWS_WITH(analyze_batch({e1}, ScanParams{}, 0), Contains("threads = 0"));
 }

@@ -1,13 +1,13 @@
 // Scan files: depth, resolution tags, and every bad-input path with its message.
+#include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/scan_analysis.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
 #include "test_support.hpp"
-
-#include <catch2/catch.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 using namespace fragkit::imaging;
 using namespace fragkit::imaging::test;
@@ -30,8 +30,10 @@ TEST_CASE("IO: 16-bit TIFF and PNG are read without losing depth", "[imaging][io
   const GreyImage img = small_scan(16);
   for (const char* name : {"deep.tif", "deep.png"}) {
     const auto path = tmp_dir() / name;
-    if (std::string(name).ends_with(".tif")) write_tiff(img, path, 1200);
-    else write_png(img, path, 1200);
+    if (std::string(name).ends_with(".tif"))
+      write_tiff(img, path, 1200);
+    else
+      write_png(img, path, 1200);
     std::optional<ResolutionTag> tag;
     const GreyImage back = read_grey_image(path, &tag);
     INFO(name);
@@ -42,7 +44,8 @@ TEST_CASE("IO: 16-bit TIFF and PNG are read without losing depth", "[imaging][io
   }
 }
 
-TEST_CASE("IO: resolution from PNG pHYs, TIFF tag and JPEG JFIF, --dpi overrides", "[imaging][io]") {
+TEST_CASE("IO: resolution from PNG pHYs, TIFF tag and JPEG JFIF, --dpi overrides",
+          "[imaging][io]") {
   const GreyImage img = small_scan(8);
   write_png(img, tmp_dir() / "r.png", 600);
   write_tiff(img, tmp_dir() / "r.tif", 2400, false);
@@ -65,10 +68,12 @@ TEST_CASE("IO: resolution from PNG pHYs, TIFF tag and JPEG JFIF, --dpi overrides
   CHECK(png.name == "r");
 }
 
-TEST_CASE("IO: colour PNG (8-bit) and TIFF (16-bit) are converted to grey with depth kept", "[imaging][io]") {
+TEST_CASE("IO: colour PNG (8-bit) and TIFF (16-bit) are converted to grey with depth kept",
+          "[imaging][io]") {
   for (int bits : {8, 16}) {
     const GreyImage img = small_scan(bits);
-    cv::Mat grey(img.height, img.width, CV_16UC1, const_cast<std::uint16_t*>(img.pixels.data())), g, bgr;
+    cv::Mat grey(img.height, img.width, CV_16UC1, const_cast<std::uint16_t*>(img.pixels.data())), g,
+        bgr;
     grey.convertTo(g, bits == 16 ? CV_16U : CV_8U);
     cv::cvtColor(g, bgr, cv::COLOR_GRAY2BGR);
     const auto path = tmp_dir() / (bits == 16 ? "colour16.tif" : "colour8.png");
@@ -80,25 +85,31 @@ TEST_CASE("IO: colour PNG (8-bit) and TIFF (16-bit) are converted to grey with d
     CHECK(back.pixels == img.pixels);  // equal channels: luminance = grey, exactly
     ScanParams p;
     p.dpi = 600;
-    CHECK(analyze_file(path, p).fragments.size() == analyze_image(img, 600, ScanParams{}).fragments.size());
+    CHECK(analyze_file(path, p).fragments.size() ==
+          analyze_image(img, 600, ScanParams{}).fragments.size());
   }
 }
 
-TEST_CASE("IO: a scan without resolution tag and without --dpi is refused, naming the file", "[imaging][io][errors]") {
+TEST_CASE("IO: a scan without resolution tag and without --dpi is refused, naming the file",
+          "[imaging][io][errors]") {
   write_png(small_scan(8), tmp_dir() / "notag.png", 0);
   CHECK_THROWS_WITH(analyze_file(tmp_dir() / "notag.png", ScanParams{}),
                     Contains("notag.png") && Contains("no resolution tag") && Contains("--dpi"));
 }
 
-TEST_CASE("IO: missing file, directory, empty, unknown, truncated and huge files are refused", "[imaging][io][errors]") {
+TEST_CASE("IO: missing file, directory, empty, unknown, truncated and huge files are refused",
+          "[imaging][io][errors]") {
   ScanParams p;
   p.dpi = 600;
-  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "nope.png", p), Contains("nope.png") && Contains("does not exist"));
+  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "nope.png", p),
+                    Contains("nope.png") && Contains("does not exist"));
   CHECK_THROWS_WITH(analyze_file(tmp_dir(), p), Contains("it is a directory"));
   write_file(tmp_dir() / "empty.png", {});
-  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "empty.png", p), Contains("empty.png") && Contains("empty file"));
+  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "empty.png", p),
+                    Contains("empty.png") && Contains("empty file"));
   write_file(tmp_dir() / "text.png", {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
-  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "text.png", p), Contains("unrecognised file signature"));
+  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "text.png", p),
+                    Contains("unrecognised file signature"));
 
   const GreyImage img = small_scan(8);
   write_png(img, tmp_dir() / "full.png", 600);
@@ -110,13 +121,18 @@ TEST_CASE("IO: missing file, directory, empty, unknown, truncated and huge files
     const auto cut = tmp_dir() / (std::string("cut.") + ext);
     write_file(cut, b);
     INFO(ext);
-    CHECK_THROWS_WITH(analyze_file(cut, p), Contains("cut.") && (Contains("truncated") || Contains("cannot be decoded")));
+    CHECK_THROWS_WITH(analyze_file(cut, p),
+                      Contains("cut.") && (Contains("truncated") || Contains("cannot be decoded")));
   }
   // A PNG whose header claims 100000 x 100000 pixels is refused before any allocation.
   std::vector<std::uint8_t> b = read_file(tmp_dir() / "full.png");
   for (int i : {16, 20}) {
-    b[i] = 0; b[i + 1] = 0x01; b[i + 2] = 0x86; b[i + 3] = 0xA0;  // 100000, big-endian
+    b[i] = 0;
+    b[i + 1] = 0x01;
+    b[i + 2] = 0x86;
+    b[i + 3] = 0xA0;  // 100000, big-endian
   }
   write_file(tmp_dir() / "huge.png", b);
-  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "huge.png", p), Contains("100000 x 100000") && Contains("max_pixels"));
+  CHECK_THROWS_WITH(analyze_file(tmp_dir() / "huge.png", p),
+                    Contains("100000 x 100000") && Contains("max_pixels"));
 }

@@ -1,17 +1,17 @@
 // Exact pixel areas and moments on binary images with known answers.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
 #include "fragkit/imaging/moments.hpp"
 #include "fragkit/imaging/scan_analysis.hpp"
 #include "test_support.hpp"
 
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <numbers>
-
 using namespace fragkit::imaging;
 using namespace fragkit::imaging::test;
 
-TEST_CASE("Moments: a 2 x 5 rectangle gives sqrt(I1/I2) = 2.5 with unit-square pixels", "[imaging][moments]") {
+TEST_CASE("Moments: a 2 x 5 rectangle gives sqrt(I1/I2) = 2.5 with unit-square pixels",
+          "[imaging][moments]") {
   // Pixel centres alone would give sqrt((25-1)/(4-1)) = 2.83 (scikit-image's convention).
   const auto inside = [](int x, int y) { return x >= 10 && x < 12 && y >= 20 && y < 25; };
   const ScanResult r = analyze_image(binary_image(40, 40, inside), 600, exact_params());
@@ -26,7 +26,8 @@ TEST_CASE("Moments: a 2 x 5 rectangle gives sqrt(I1/I2) = 2.5 with unit-square p
   CHECK_FALSE(f.touches_border);
 }
 
-TEST_CASE("Moments: an a x b rectangle has I = a^2/12, b^2/12 and sqrt(I1/I2) = a/b exactly", "[imaging][moments]") {
+TEST_CASE("Moments: an a x b rectangle has I = a^2/12, b^2/12 and sqrt(I1/I2) = a/b exactly",
+          "[imaging][moments]") {
   const auto inside = [](int x, int y) { return x >= 3 && x < 33 && y >= 5 && y < 12; };  // 30 x 7
   const ScanResult r = analyze_image(binary_image(50, 20, inside), 600, exact_params());
   REQUIRE(r.fragments.size() == 1);
@@ -36,8 +37,10 @@ TEST_CASE("Moments: an a x b rectangle has I = a^2/12, b^2/12 and sqrt(I1/I2) = 
   CHECK(r.fragments[0].sqrt_I1_I2 == Approx(30.0 / 7).epsilon(1e-12));
 }
 
-TEST_CASE("Moments: a one-pixel fragment has area 1, I1 = I2 = 1/12, sqrt(I1/I2) = 1", "[imaging][moments]") {
-  const ScanResult r = analyze_image(binary_image(9, 9, [](int x, int y) { return x == 4 && y == 6; }), 600, exact_params());
+TEST_CASE("Moments: a one-pixel fragment has area 1, I1 = I2 = 1/12, sqrt(I1/I2) = 1",
+          "[imaging][moments]") {
+  const ScanResult r = analyze_image(
+      binary_image(9, 9, [](int x, int y) { return x == 4 && y == 6; }), 600, exact_params());
   REQUIRE(r.fragments.size() == 1);
   CHECK(r.fragments[0].area_px == 1);
   CHECK(r.fragments[0].cx_px == 4.0);
@@ -47,16 +50,22 @@ TEST_CASE("Moments: a one-pixel fragment has area 1, I1 = I2 = 1/12, sqrt(I1/I2)
   CHECK(r.fragments[0].sqrt_I1_I2 == Approx(1.0).epsilon(1e-12));
 }
 
-TEST_CASE("Moments: a one-pixel-wide line of n pixels gives sqrt(I1/I2) = n", "[imaging][moments]") {
-  const ScanResult r = analyze_image(binary_image(40, 5, [](int x, int y) { return y == 2 && x >= 5 && x < 22; }), 600, exact_params());
+TEST_CASE("Moments: a one-pixel-wide line of n pixels gives sqrt(I1/I2) = n",
+          "[imaging][moments]") {
+  const ScanResult r =
+      analyze_image(binary_image(40, 5, [](int x, int y) { return y == 2 && x >= 5 && x < 22; }),
+                    600, exact_params());
   REQUIRE(r.fragments.size() == 1);
   CHECK(r.fragments[0].area_px == 17);
   CHECK(r.fragments[0].sqrt_I1_I2 == Approx(17.0).epsilon(1e-12));
 }
 
-TEST_CASE("Moments: a digital disc is isotropic and matches pi r^2 and I = r^2/4", "[imaging][moments]") {
+TEST_CASE("Moments: a digital disc is isotropic and matches pi r^2 and I = r^2/4",
+          "[imaging][moments]") {
   const double r0 = 25, x0 = 40.3, y0 = 38.7;
-  const auto inside = [&](int x, int y) { return (x - x0) * (x - x0) + (y - y0) * (y - y0) <= r0 * r0; };
+  const auto inside = [&](int x, int y) {
+    return (x - x0) * (x - x0) + (y - y0) * (y - y0) <= r0 * r0;
+  };
   const Direct d = direct_moments(80, 80, inside);
   const ScanResult r = analyze_image(binary_image(80, 80, inside), 600, exact_params());
   REQUIRE(r.fragments.size() == 1);
@@ -71,7 +80,8 @@ TEST_CASE("Moments: a digital disc is isotropic and matches pi r^2 and I = r^2/4
   CHECK(f.sqrt_I1_I2 == Approx(1.0).epsilon(0.005));
 }
 
-TEST_CASE("Moments: an ellipse and the same ellipse rotated by 30 degrees give sqrt(I1/I2) = a/b", "[imaging][moments]") {
+TEST_CASE("Moments: an ellipse and the same ellipse rotated by 30 degrees give sqrt(I1/I2) = a/b",
+          "[imaging][moments]") {
   const double a = 36, b = 12, x0 = 60.2, y0 = 59.6;
   for (double angle_deg : {0.0, 30.0}) {
     const double t = angle_deg * std::numbers::pi / 180, c = std::cos(t), s = std::sin(t);
@@ -107,7 +117,8 @@ TEST_CASE("Moments: run sums equal pixel-by-pixel sums", "[imaging][moments]") {
   CHECK(runs.sxy == pixels.sxy);
 }
 
-TEST_CASE("Components: corner-touching pixels are one fragment with 8- and two with 4-connectivity", "[imaging][components]") {
+TEST_CASE("Components: corner-touching pixels are one fragment with 8- and two with 4-connectivity",
+          "[imaging][components]") {
   const auto inside = [](int x, int y) { return (x == 3 && y == 3) || (x == 4 && y == 4); };
   ScanParams p = exact_params();
   CHECK(analyze_image(binary_image(10, 10, inside), 600, p).fragments.size() == 1);
@@ -115,10 +126,11 @@ TEST_CASE("Components: corner-touching pixels are one fragment with 8- and two w
   CHECK(analyze_image(binary_image(10, 10, inside), 600, p).fragments.size() == 2);
 }
 
-TEST_CASE("Components: border fragments are flagged and kept, specks dropped and counted", "[imaging][components]") {
+TEST_CASE("Components: border fragments are flagged and kept, specks dropped and counted",
+          "[imaging][components]") {
   const auto inside = [](int x, int y) {
-    return (x < 6 && y >= 10 && y < 16) ||                 // 36 px at the left edge
-           (x >= 20 && x < 30 && y >= 20 && y < 30) ||     // 100 px inside
+    return (x < 6 && y >= 10 && y < 16) ||                       // 36 px at the left edge
+           (x >= 20 && x < 30 && y >= 20 && y < 30) ||           // 100 px inside
            (x == 40 && y == 5) || (x == 45 && y >= 5 && y < 8);  // specks of 1 and 3 px
   };
   ScanParams p = exact_params();
@@ -137,22 +149,29 @@ TEST_CASE("Components: border fragments are flagged and kept, specks dropped and
   CHECK(r.fragments[1].label == 2);
 }
 
-TEST_CASE("Components: fill_holes adds the enclosed background of a ring", "[imaging][components]") {
+TEST_CASE("Components: fill_holes adds the enclosed background of a ring",
+          "[imaging][components]") {
   const auto ring = [](int x, int y) {
     const int r2 = (x - 20) * (x - 20) + (y - 20) * (y - 20);
     return r2 <= 15 * 15 && r2 > 6 * 6;
   };
-  const auto disc = [](int x, int y) { return (x - 20) * (x - 20) + (y - 20) * (y - 20) <= 15 * 15; };
+  const auto disc = [](int x, int y) {
+    return (x - 20) * (x - 20) + (y - 20) * (y - 20) <= 15 * 15;
+  };
   ScanParams p = exact_params();
   const Direct dr = direct_moments(41, 41, ring), dd = direct_moments(41, 41, disc);
-  CHECK(analyze_image(binary_image(41, 41, ring), 600, p).fragments.at(0).area_px == static_cast<std::int64_t>(dr.n));
+  CHECK(analyze_image(binary_image(41, 41, ring), 600, p).fragments.at(0).area_px ==
+        static_cast<std::int64_t>(dr.n));
   p.fill_holes = true;
-  CHECK(analyze_image(binary_image(41, 41, ring), 600, p).fragments.at(0).area_px == static_cast<std::int64_t>(dd.n));
+  CHECK(analyze_image(binary_image(41, 41, ring), 600, p).fragments.at(0).area_px ==
+        static_cast<std::int64_t>(dd.n));
 }
 
-TEST_CASE("Split: two overlapping discs become two pieces, area conserved, an ellipse stays whole", "[imaging][split]") {
+TEST_CASE("Split: two overlapping discs become two pieces, area conserved, an ellipse stays whole",
+          "[imaging][split]") {
   const auto pair = [](int x, int y) {
-    return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 18 * 18 || (x - 58) * (x - 58) + (y - 32) * (y - 32) <= 14 * 14;
+    return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 18 * 18 ||
+           (x - 58) * (x - 58) + (y - 32) * (y - 32) <= 14 * 14;
   };
   ScanParams p = exact_params();
   p.split_touching = true;
@@ -161,14 +180,18 @@ TEST_CASE("Split: two overlapping discs become two pieces, area conserved, an el
   REQUIRE(r.fragments.size() == 2);
   CHECK(r.fragments[0].area_px + r.fragments[1].area_px == static_cast<std::int64_t>(d.n));
   // Each piece is its disc up to the lens they share (lens area ~ 50 px here).
-  const Direct d1 = direct_moments(90, 60, [](int x, int y) { return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 18 * 18; });
-  const Direct d2 = direct_moments(90, 60, [](int x, int y) { return (x - 58) * (x - 58) + (y - 32) * (y - 32) <= 14 * 14; });
+  const Direct d1 = direct_moments(
+      90, 60, [](int x, int y) { return (x - 30) * (x - 30) + (y - 30) * (y - 30) <= 18 * 18; });
+  const Direct d2 = direct_moments(
+      90, 60, [](int x, int y) { return (x - 58) * (x - 58) + (y - 32) * (y - 32) <= 14 * 14; });
   const auto big = std::max(r.fragments[0].area_px, r.fragments[1].area_px);
   const auto small = std::min(r.fragments[0].area_px, r.fragments[1].area_px);
   CHECK(big == Approx(d1.n).epsilon(0.05));
   CHECK(small == Approx(d2.n).epsilon(0.08));
   CHECK(analyze_image(binary_image(90, 60, pair), 600, exact_params()).fragments.size() == 1);
 
-  const auto ellipse = [](int x, int y) { return (x - 45) * (x - 45) / (36.0 * 36) + (y - 30) * (y - 30) / (12.0 * 12) <= 1; };
+  const auto ellipse = [](int x, int y) {
+    return (x - 45) * (x - 45) / (36.0 * 36) + (y - 30) * (y - 30) / (12.0 * 12) <= 1;
+  };
   CHECK(analyze_image(binary_image(90, 60, ellipse), 600, p).fragments.size() == 1);
 }

@@ -1,11 +1,10 @@
 // Regression: the shipped sample scans against their ground truth files.
-#include "fragkit/imaging/scan_analysis.hpp"
-#include "test_support.hpp"
-
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <sstream>
+
+#include "fragkit/imaging/scan_analysis.hpp"
+#include "test_support.hpp"
 
 using namespace fragkit::imaging;
 using namespace fragkit::imaging::test;
@@ -34,10 +33,12 @@ std::vector<Truth> read_truth(const std::filesystem::path& p) {
 }
 }  // namespace
 
-TEST_CASE("Samples: data-samples/scans match their ground truth (found once, mass within 1 %)", "[imaging][samples]") {
+TEST_CASE("Samples: data-samples/scans match their ground truth (found once, mass within 1 %)",
+          "[imaging][samples]") {
   const std::filesystem::path dir = std::filesystem::path(FRAGKIT_DATA_DIR) / "scans";
   for (const char* stem : {"scan_a.png", "scan_b.tif", "scan_c.jpg"}) {
-    const auto truth = read_truth(dir / (std::filesystem::path(stem).stem().string() + "_truth.csv"));
+    const auto truth =
+        read_truth(dir / (std::filesystem::path(stem).stem().string() + "_truth.csv"));
     const ScanResult r = analyze_file(dir / stem, ScanParams{});
     INFO(stem);
     REQUIRE(!truth.empty());
@@ -49,7 +50,10 @@ TEST_CASE("Samples: data-samples/scans match their ground truth (found once, mas
       double bd = 1e300;
       for (std::size_t i = 0; i < r.fragments.size(); ++i) {
         const double d = std::hypot(r.fragments[i].cx_px - t.cx, r.fragments[i].cy_px - t.cy);
-        if (d < bd) { bd = d; best = i; }
+        if (d < bd) {
+          bd = d;
+          best = i;
+        }
       }
       CHECK(bd <= 1.0 + 0.1 * std::sqrt(double(t.area)));
       ++hits[best];

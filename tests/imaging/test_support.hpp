@@ -1,15 +1,15 @@
 // Helpers shared by the imaging tests: binary test images and scratch paths.
 #pragma once
 
-#include "fragkit/imaging/grey_image.hpp"
-#include "fragkit/imaging/scan_analysis.hpp"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "fragkit/imaging/grey_image.hpp"
+#include "fragkit/imaging/scan_analysis.hpp"
 
 namespace fragkit::imaging::test {
 
@@ -47,7 +47,11 @@ inline Direct direct_moments(int w, int h, const std::function<bool(int, int)>& 
   double sx = 0, sy = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      if (inside(x, y)) { d.n += 1; sx += x; sy += y; }
+      if (inside(x, y)) {
+        d.n += 1;
+        sx += x;
+        sy += y;
+      }
   d.cx = sx / d.n;
   d.cy = sy / d.n;
   for (int y = 0; y < h; ++y)
@@ -59,7 +63,8 @@ inline Direct direct_moments(int w, int h, const std::function<bool(int, int)>& 
       }
   d.vxx += 1.0 / 12;
   d.vyy += 1.0 / 12;
-  const double m = 0.5 * (d.vxx + d.vyy), r = std::sqrt(0.25 * (d.vxx - d.vyy) * (d.vxx - d.vyy) + d.vxy * d.vxy);
+  const double m = 0.5 * (d.vxx + d.vyy),
+               r = std::sqrt(0.25 * (d.vxx - d.vyy) * (d.vxx - d.vyy) + d.vxy * d.vxy);
   d.I1 = m + r;
   d.I2 = m - r;
   return d;

@@ -1,13 +1,12 @@
 // Automatic threshold on generated scans with exact ground truth, and extreme inputs.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <tuple>
+
 #include "fragkit/imaging/scan_analysis.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
 #include "test_support.hpp"
-
-#include <catch2/catch.hpp>
-
-#include <algorithm>
-#include <cmath>
-#include <tuple>
 
 using namespace fragkit::imaging;
 using namespace fragkit::imaging::test;
@@ -38,7 +37,10 @@ Match compare(const SyntheticScan& s, const ScanResult& r) {
     double bd = 1e300;
     for (std::size_t i = 0; i < r.fragments.size(); ++i) {
       const double d = std::hypot(r.fragments[i].cx_px - t.cx_px, r.fragments[i].cy_px - t.cy_px);
-      if (d < bd) { bd = d; best = static_cast<int>(i); }
+      if (d < bd) {
+        bd = d;
+        best = static_cast<int>(i);
+      }
     }
     if (best < 0 || bd > 1.0 + 0.1 * std::sqrt(double(t.area_px))) {
       if (t.area_px >= 10) ++m.missing;
@@ -55,8 +57,8 @@ Match compare(const SyntheticScan& s, const ScanResult& r) {
     const double minor = std::sqrt(double(t.area_px) / (3.14159265358979 * t.sqrt_I1_I2));
     for (const Tolerance& tol : kTol)
       if (t.area_px >= tol.min_area && minor >= 2.5) {
-        INFO("true component " << t.id << " area " << t.area_px << " found " << f.area_px << ", sqrt(I1/I2) "
-                               << t.sqrt_I1_I2 << " found " << f.sqrt_I1_I2);
+        INFO("true component " << t.id << " area " << t.area_px << " found " << f.area_px
+                               << ", sqrt(I1/I2) " << t.sqrt_I1_I2 << " found " << f.sqrt_I1_I2);
         CHECK(std::abs(double(f.area_px - t.area_px)) <= tol.area_rel * double(t.area_px));
         CHECK(std::abs(f.sqrt_I1_I2 - t.sqrt_I1_I2) <= tol.shape_rel * t.sqrt_I1_I2);
         break;
@@ -87,7 +89,8 @@ void check_scan(const SyntheticScanParams& gp, bool check_mass = true) {
 
 }  // namespace
 
-TEST_CASE("Threshold: generated scans, every true fragment found once within the stated tolerances", "[imaging][threshold]") {
+TEST_CASE("Threshold: generated scans, every true fragment found once within the stated tolerances",
+          "[imaging][threshold]") {
   for (std::uint64_t seed : {1, 2, 3}) {
     SyntheticScanParams gp;
     gp.seed = seed;
@@ -104,7 +107,8 @@ TEST_CASE("Threshold: strong gradient (30 %) and doubled noise", "[imaging][thre
   check_scan(gp);
 }
 
-TEST_CASE("Threshold: 16-bit scan gives the same fragments as its 8-bit twin", "[imaging][threshold]") {
+TEST_CASE("Threshold: 16-bit scan gives the same fragments as its 8-bit twin",
+          "[imaging][threshold]") {
   SyntheticScanParams gp;
   gp.seed = 5;
   gp.bit_depth = 16;
@@ -112,10 +116,12 @@ TEST_CASE("Threshold: 16-bit scan gives the same fragments as its 8-bit twin", "
   const SyntheticScan s16 = generate_scan(gp);
   gp.bit_depth = 8;
   const SyntheticScan s8 = generate_scan(gp);
-  CHECK(analyze_image(s16.image, 600, ScanParams{}).fragments.size() == analyze_image(s8.image, 600, ScanParams{}).fragments.size());
+  CHECK(analyze_image(s16.image, 600, ScanParams{}).fragments.size() ==
+        analyze_image(s8.image, 600, ScanParams{}).fragments.size());
 }
 
-TEST_CASE("Threshold: a scan with few fragments covering ~1 % of the area", "[imaging][threshold]") {
+TEST_CASE("Threshold: a scan with few fragments covering ~1 % of the area",
+          "[imaging][threshold]") {
   SyntheticScanParams gp;
   gp.seed = 6;
   gp.n_fragments = 3;
@@ -125,7 +131,8 @@ TEST_CASE("Threshold: a scan with few fragments covering ~1 % of the area", "[im
   check_scan(gp, false);  // a few mid-size pieces: per-fragment tolerances, not the 1 % on mass
 }
 
-TEST_CASE("Threshold: an empty scan (noise and gradient) gives no fragments", "[imaging][threshold][extreme]") {
+TEST_CASE("Threshold: an empty scan (noise and gradient) gives no fragments",
+          "[imaging][threshold][extreme]") {
   // Dust is left out here: on a scan without fragments nothing sets the fragment level,
   // the threshold falls back to noise_sigmas * sigma and a bright speck that exceeds it
   // over min_area_px pixels is reported, as a small fragment would be.
@@ -156,13 +163,17 @@ TEST_CASE("Threshold: an empty scan (noise and gradient) gives no fragments", "[
     if (w0 == 0 || w0 == total) continue;
     const double m0 = s0 / w0, m1 = (sum_all - s0) / (total - w0);
     const double between = w0 * (total - w0) * (m0 - m1) * (m0 - m1);
-    if (between > best) { best = between; otsu.fixed_level = t; }
+    if (between > best) {
+      best = between;
+      otsu.fixed_level = t;
+    }
   }
   otsu.min_area_px = 5;
   CHECK(analyze_image(s.image, 600, otsu).fragments.size() > 0);
 }
 
-TEST_CASE("Threshold: dust specks of 1-3 px stay below the detection limit beside fragments", "[imaging][threshold]") {
+TEST_CASE("Threshold: dust specks of 1-3 px stay below the detection limit beside fragments",
+          "[imaging][threshold]") {
   SyntheticScanParams gp;
   gp.seed = 8;
   gp.n_dust = 200;
@@ -173,7 +184,8 @@ TEST_CASE("Threshold: dust specks of 1-3 px stay below the detection limit besid
   CHECK(m.missing == 0);
 }
 
-TEST_CASE("Threshold: extreme images (all white, all black, 1 x 1) are valid results", "[imaging][threshold][extreme]") {
+TEST_CASE("Threshold: extreme images (all white, all black, 1 x 1) are valid results",
+          "[imaging][threshold][extreme]") {
   CHECK(analyze_image(GreyImage(64, 48, 8, 255), 600, ScanParams{}).fragments.empty());
   CHECK(analyze_image(GreyImage(64, 48, 16, 0), 600, ScanParams{}).fragments.empty());
   CHECK(analyze_image(GreyImage(1, 1, 8, 200), 600, ScanParams{}).fragments.empty());
@@ -195,14 +207,16 @@ TEST_CASE("Threshold: bad parameters name the field, value and rule", "[imaging]
   CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 600, p), Catch::Contains("min_area_px = 0"));
   p = ScanParams{};
   p.edge_fraction = 1.5;
-  CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 600, p), Catch::Contains("0 < edge_fraction < 1"));
+  CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 600, p),
+                    Catch::Contains("0 < edge_fraction < 1"));
   CHECK_THROWS_WITH(analyze_image(GreyImage(4, 4), 0, ScanParams{}), Catch::Contains("dpi = 0"));
   GreyImage bad(4, 4);
   bad.pixels.pop_back();
   CHECK_THROWS_WITH(analyze_image(bad, 600, ScanParams{}), Catch::Contains("holds 15 samples"));
 }
 
-TEST_CASE("Labelling: the one-pass run labeller and OpenCV's labelling give identical fragments", "[imaging][components]") {
+TEST_CASE("Labelling: the one-pass run labeller and OpenCV's labelling give identical fragments",
+          "[imaging][components]") {
   for (int connectivity : {8, 4}) {
     for (std::uint64_t seed : {1, 2}) {
       SyntheticScanParams gp;
@@ -246,7 +260,8 @@ TEST_CASE("Labelling: the one-pass run labeller and OpenCV's labelling give iden
   }
 }
 
-TEST_CASE("Split: generated touching pairs are split, single fragments are not (seeds 1-8)", "[imaging][split]") {
+TEST_CASE("Split: generated touching pairs are split, single fragments are not (seeds 1-8)",
+          "[imaging][split]") {
   int pairs = 0, pairs_split = 0, singles = 0, over_split = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     SyntheticScanParams gp;
@@ -263,28 +278,39 @@ TEST_CASE("Split: generated touching pairs are split, single fragments are not (
       int id = 0;
       for (const auto& t : s.truth) {
         const double d = std::hypot(t.cx_px - x, t.cy_px - y) / std::sqrt(double(t.area_px));
-        if (d < best) { best = d; id = static_cast<int>(t.id); }
+        if (d < best) {
+          best = d;
+          id = static_cast<int>(t.id);
+        }
       }
       return id;
     };
-    for (const Fragment& f : r.fragments) ++pieces[static_cast<std::size_t>(truth_at(int(f.cx_px), int(f.cy_px)))];
+    for (const Fragment& f : r.fragments)
+      ++pieces[static_cast<std::size_t>(truth_at(int(f.cx_px), int(f.cy_px)))];
     std::int64_t area_split = 0, area_whole = 0;
     for (const Fragment& f : r.fragments) area_split += f.area_px;
     for (const Fragment& f : analyze_image(s.image, 600, whole).fragments) area_whole += f.area_px;
     CHECK(area_split == area_whole);  // splitting moves pixels between pieces, never loses them
     for (const auto& t : s.truth) {
       const int k = pieces[static_cast<std::size_t>(t.id)];
-      if (t.n_parts == 2) { ++pairs; pairs_split += k == 2; }
-      else { ++singles; over_split += k > 1; }
+      if (t.n_parts == 2) {
+        ++pairs;
+        pairs_split += k == 2;
+      } else {
+        ++singles;
+        over_split += k > 1;
+      }
     }
   }
-  INFO(pairs_split << " of " << pairs << " pairs split, " << over_split << " of " << singles << " singles over-split");
+  INFO(pairs_split << " of " << pairs << " pairs split, " << over_split << " of " << singles
+                   << " singles over-split");
   CHECK(pairs == 16);
   CHECK(pairs_split >= 12);
   CHECK(over_split <= 2);
 }
 
-TEST_CASE("Threshold: a 7000 x 5000 generated scan, every fragment found once, mass within 1 %", "[imaging][threshold][slow]") {
+TEST_CASE("Threshold: a 7000 x 5000 generated scan, every fragment found once, mass within 1 %",
+          "[imaging][threshold][slow]") {
   SyntheticScanParams gp;
   gp.width_px = 7000;
   gp.height_px = 5000;
@@ -296,7 +322,8 @@ TEST_CASE("Threshold: a 7000 x 5000 generated scan, every fragment found once, m
   check_scan(gp);
 }
 
-TEST_CASE("Threshold: invert finds dark fragments on a light background exactly as light on dark", "[imaging][threshold]") {
+TEST_CASE("Threshold: invert finds dark fragments on a light background exactly as light on dark",
+          "[imaging][threshold]") {
   SyntheticScanParams gp;
   gp.seed = 9;
   const SyntheticScan s = generate_scan(gp);
@@ -304,7 +331,8 @@ TEST_CASE("Threshold: invert finds dark fragments on a light background exactly 
   for (auto& v : negative.pixels) v = static_cast<std::uint16_t>(255 - v);
   ScanParams p;
   p.invert = true;
-  const ScanResult a = analyze_image(s.image, 600, ScanParams{}), b = analyze_image(negative, 600, p);
+  const ScanResult a = analyze_image(s.image, 600, ScanParams{}),
+                   b = analyze_image(negative, 600, p);
   REQUIRE(a.fragments.size() == b.fragments.size());
   for (std::size_t i = 0; i < a.fragments.size(); ++i) {
     CHECK(a.fragments[i].area_px == b.fragments[i].area_px);

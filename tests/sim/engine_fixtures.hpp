@@ -48,13 +48,15 @@ inline Packing lattice_ball(double diameter, double a, double r, double jitter, 
         for (const auto& b : basis) {
           const double x = (ix + b[0]) * c, y = (iy + b[1]) * c, z = (iz + b[2]) * c;
           if (x * x + y * y + z * z > 0.25 * diameter * diameter) continue;
-          p.position.push_back({x + jitter * a * u(), y + jitter * a * u(), z0 + z + jitter * a * u()});
+          p.position.push_back(
+              {x + jitter * a * u(), y + jitter * a * u(), z0 + z + jitter * a * u()});
           p.radius.push_back(r);
         }
   const int n = static_cast<int>(p.size());
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
-      const double dx = p.position[j][0] - p.position[i][0], dy = p.position[j][1] - p.position[i][1],
+      const double dx = p.position[j][0] - p.position[i][0],
+                   dy = p.position[j][1] - p.position[i][1],
                    dz = p.position[j][2] - p.position[i][2];
       if (dx * dx + dy * dy + dz * dz < 1.44 * a * a) p.bonds.push_back({i, j});
     }

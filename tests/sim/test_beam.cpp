@@ -1,7 +1,6 @@
 // Beam element: static answers of a clamped chain, objectivity, order independence and
 // the exact balance of force and moment (DESIGN §7, notes §8).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -19,18 +18,19 @@ constexpr double kR = 1e-4;    // particle radius [m]
 constexpr double kA = 2.2e-4;  // spacing [m] (no Hertz overlap)
 }  // namespace
 
-TEST_CASE("Beam: clamped chain with tip load F balances at deflection F l^3/3EI and rotation F l^2/2EI",
-          "[sim][beam]") {
+TEST_CASE(
+    "Beam: clamped chain with tip load F balances at deflection F l^3/3EI and rotation F l^2/2EI",
+    "[sim][beam]") {
   Scene sc = unbreakable_scene();
   const int n = 11;
   Engine e(sc, chain(n, kA, kR, 1e-2));
   const double ei = beam_stiffness(e.material(), kR, kR, kA).bending * kA;
   const double ell = (n - 1) * kA;
-  const double tip = 1e-6 * ell;                     // small: linear theory
+  const double tip = 1e-6 * ell;                            // small: linear theory
   const double force = 3.0 * ei * tip / (ell * ell * ell);  // F from delta = F l^3 / (3 EI)
   ParticleState& s = e.mutable_state();
   for (int k = 0; k < n; ++k) {
-    const double x = k * kA;  // material coordinate along the beam
+    const double x = k * kA;                               // material coordinate along the beam
     s.x[k].y += force * x * x * (3 * ell - x) / (6 * ei);  // Euler-Bernoulli cantilever shape
     s.q[k] = quat_from_rotation_vector({0, 0, force * x * (2 * ell - x) / (2 * ei)});
     if (k > 0) {  // inextensible: keep each chord at its rest length
@@ -55,7 +55,8 @@ TEST_CASE("Beam: clamped chain with tip load F balances at deflection F l^3/3EI 
   CHECK(s.m[0].z == Approx(force * ell).epsilon(1e-5));
 }
 
-TEST_CASE("Beam: axial extension F l/(EA) and twist T l/(GJ) of a chain are in equilibrium", "[sim][beam]") {
+TEST_CASE("Beam: axial extension F l/(EA) and twist T l/(GJ) of a chain are in equilibrium",
+          "[sim][beam]") {
   Scene sc = unbreakable_scene();
   const int n = 6;
   Engine e(sc, chain(n, kA, kR, 1e-2));
@@ -77,7 +78,8 @@ TEST_CASE("Beam: axial extension F l/(EA) and twist T l/(GJ) of a chain are in e
   CHECK(s.m[n - 1].x == Approx(-torque).epsilon(1e-6));
 }
 
-TEST_CASE("Beam: a large rigid rotation and translation give zero force and moment", "[sim][beam]") {
+TEST_CASE("Beam: a large rigid rotation and translation give zero force and moment",
+          "[sim][beam]") {
   Scene sc = unbreakable_scene();
   Packing p = lattice_ball(8 * kA, kA, 0.4 * kA, 0.05, 7, 1e-2);
   Engine e(sc, p);
@@ -165,7 +167,8 @@ TEST_CASE("Beam: total force and moment of a deformed free cluster vanish", "[si
   CHECK(norm(lsum) < 1e-12 * labs);
 }
 
-TEST_CASE("Beam: breaking rule of Eq. (1) uses eps|eps|, so compression alone never breaks", "[sim][beam]") {
+TEST_CASE("Beam: breaking rule of Eq. (1) uses eps|eps|, so compression alone never breaks",
+          "[sim][beam]") {
   BeamLoads L{};
   L.sin2_i = L.sin2_j = 0.0;
   L.cos_i = L.cos_j = 1.0;

@@ -1,9 +1,8 @@
 // Block beam kernel (beam_block.hpp) against the scalar reference beam_loads (beam.hpp):
 // the same loads to rounding on random beams (large rotations, stretch and compression,
 // twist references near the bond axis), the same break decisions, and lane independence.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -76,17 +75,20 @@ double max_rel_difference(const Beams& bs, int* mode_mismatches) {
       const BeamLoads ref = beam_loads<false>(b, idx[l], bs.s);
       const BeamLoads got = blk.loads(l);
       const std::int32_t i = b.i[idx[l]], j = b.j[idx[l]];
-      const BeamStiffness st = beam_stiffness(b.material, bs.s.radius[i], bs.s.radius[j], b.rest_length[idx[l]]);
+      const BeamStiffness st =
+          beam_stiffness(b.material, bs.s.radius[i], bs.s.radius[j], b.rest_length[idx[l]]);
       // floors: the load scales of the beam (force EA/l0 x 1e-12 m, torque GJ/l0 x 1e-12 rad)
       worst = std::max(worst, rel(got.f_j, ref.f_j, st.axial * 1e-12));
       worst = std::max(worst, rel(got.m_i, ref.m_i, st.twist * 1e-12));
       worst = std::max(worst, rel(got.m_j, ref.m_j, st.twist * 1e-12));
-      worst = std::max(worst, std::abs(got.strain - ref.strain) / std::max(std::abs(ref.strain), 1e-12));
+      worst = std::max(worst,
+                       std::abs(got.strain - ref.strain) / std::max(std::abs(ref.strain), 1e-12));
       worst = std::max(worst, std::abs(got.sin2_i - ref.sin2_i) / std::max(ref.sin2_i, 1e-24));
       worst = std::max(worst, std::abs(got.sin2_j - ref.sin2_j) / std::max(ref.sin2_j, 1e-24));
       worst = std::max(worst, std::abs(got.cos_i - ref.cos_i));
       worst = std::max(worst, std::abs(got.cos_j - ref.cos_j));
-      if (mode_mismatches && breaking_test(got, 0.02, 0.3) != breaking_test(ref, 0.02, 0.3)) ++*mode_mismatches;
+      if (mode_mismatches && breaking_test(got, 0.02, 0.3) != breaking_test(ref, 0.02, 0.3))
+        ++*mode_mismatches;
     }
   }
   return worst;
@@ -94,10 +96,11 @@ double max_rel_difference(const Beams& bs, int* mode_mismatches) {
 
 }  // namespace
 
-TEST_CASE("Beam block: loads equal beam_loads to rounding on random beams, small and large rotations",
-          "[sim][beam]") {
+TEST_CASE(
+    "Beam block: loads equal beam_loads to rounding on random beams, small and large rotations",
+    "[sim][beam]") {
   const double max_angle = GENERATE(1e-6, 0.05, 0.5, 3.0);  // [rad]
-  const Beams bs = random_beams(203, max_angle, 11);          // 203: the last block is padded
+  const Beams bs = random_beams(203, max_angle, 11);        // 203: the last block is padded
   int mismatches = 0;
   INFO("max rotation " << max_angle << " rad");
   CHECK(max_rel_difference(bs, &mismatches) < 1e-14);
@@ -127,7 +130,8 @@ TEST_CASE("Beam block: twist reference along the bond axis (degenerate and near 
   }
 }
 
-TEST_CASE("Beam block: a lane's loads do not depend on the other lanes (bit for bit)", "[sim][beam]") {
+TEST_CASE("Beam block: a lane's loads do not depend on the other lanes (bit for bit)",
+          "[sim][beam]") {
   const Beams bs = random_beams(12, 1.0, 3);
   const std::int32_t first[kBeamLanes] = {0, 1, 2, 3};
   const std::int32_t other[kBeamLanes] = {7, 9, 0, 11};
@@ -144,8 +148,10 @@ TEST_CASE("Beam block: a lane's loads do not depend on the other lanes (bit for 
   CHECK(a.cos_j[0] == c.cos_j[2]);
 }
 
-TEST_CASE("Beam block: the break pre-filter keeps every beam breaking_test breaks, and rejects most intact ones",
-          "[sim][beam]") {
+TEST_CASE(
+    "Beam block: the break pre-filter keeps every beam breaking_test breaks, and rejects most "
+    "intact ones",
+    "[sim][beam]") {
   // thresholds per lane as with Weibull disorder: eps_th 0.005 ... 0.05, Theta_th 0.2 ... 200 deg
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -182,8 +188,9 @@ TEST_CASE("Beam block: the break pre-filter keeps every beam breaking_test break
   CHECK(candidates - breaking < (total - breaking) / 4);
 }
 
-TEST_CASE("Beam block: the elastic energy equals beam_loads<true> to rounding, and is 0 unless asked for",
-          "[sim][beam]") {
+TEST_CASE(
+    "Beam block: the elastic energy equals beam_loads<true> to rounding, and is 0 unless asked for",
+    "[sim][beam]") {
   for (const double max_angle : {0.0, 0.01, 1.0}) {
     const Beams bs = random_beams(203, max_angle, 21);
     const int n = static_cast<int>(bs.b.size());
@@ -211,7 +218,8 @@ TEST_CASE("Beam block: the elastic energy equals beam_loads<true> to rounding, a
     // 1e-11: the bending angles are cross products of nearly parallel unit vectors
     // (|theta| ~ 1e-3 here), so U ~ theta^2 carries ~1e-16/|theta| relative rounding per
     // operation (measured worst: 3e-12 at 0.01 rad)
-    INFO("max angle " << max_angle << " rad, worst relative difference " << std::scientific << worst);
+    INFO("max angle " << max_angle << " rad, worst relative difference " << std::scientific
+                      << worst);
     CHECK(worst < 1e-11);
   }
 }

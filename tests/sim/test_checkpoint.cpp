@@ -1,7 +1,6 @@
 // Checkpoint and restart: a run continued from a checkpoint is bit-identical to one that
 // never stopped (both integrators, breaking, healing with t_h = 0, friction, disorder).
 #include <catch2/catch.hpp>
-
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -11,8 +10,8 @@
 #include "engine_fixtures.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/simulation.hpp"
 
 using namespace fragkit::sim;
@@ -55,7 +54,8 @@ long first_diff(const std::vector<V3>& a, const std::vector<V3>& b) {
 long first_diff(const std::vector<Quat>& a, const std::vector<Quat>& b) {
   if (a.size() != b.size()) return 0;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (!(a[i].w == b[i].w && a[i].x == b[i].x && a[i].y == b[i].y && a[i].z == b[i].z)) return static_cast<long>(i);
+    if (!(a[i].w == b[i].w && a[i].x == b[i].x && a[i].y == b[i].y && a[i].z == b[i].z))
+      return static_cast<long>(i);
   return -1;
 }
 
@@ -82,10 +82,12 @@ void check_identical(const Engine& a, const Engine& b) {
 }
 }  // namespace
 
-TEST_CASE("Checkpoint: a continued run is bit-identical to an uninterrupted one", "[sim][checkpoint]") {
+TEST_CASE("Checkpoint: a continued run is bit-identical to an uninterrupted one",
+          "[sim][checkpoint]") {
   const Integrator integ = GENERATE(Integrator::velocity_verlet, Integrator::gear5);
   const bool any_touching = GENERATE(false, true);
-  INFO((integ == Integrator::gear5 ? "gear5" : "velocity_verlet") << (any_touching ? ", any touching pair" : ""));
+  INFO((integ == Integrator::gear5 ? "gear5" : "velocity_verlet")
+       << (any_touching ? ", any touching pair" : ""));
 
   Engine whole = impact_engine(integ, any_touching);
   for (int k = 0; k < 2 * kHalf; ++k) whole.step();
@@ -97,8 +99,9 @@ TEST_CASE("Checkpoint: a continued run is bit-identical to an uninterrupted one"
   REQUIRE(first.healed() > 0);
   REQUIRE(whole.broken() > first.broken());
   REQUIRE(whole.healed() > first.healed());
-  const fs::path file = tmp(std::string("checkpoint-") + (integ == Integrator::gear5 ? "gear" : "verlet") +
-                            (any_touching ? "-touch" : "") + ".h5");
+  const fs::path file =
+      tmp(std::string("checkpoint-") + (integ == Integrator::gear5 ? "gear" : "verlet") +
+          (any_touching ? "-touch" : "") + ".h5");
   write_checkpoint(first, file);
 
   Engine resumed = read_checkpoint(file);
@@ -113,17 +116,20 @@ TEST_CASE("Checkpoint: a continued run is bit-identical to an uninterrupted one"
   check_identical(whole, first);
 }
 
-TEST_CASE("Checkpoint: bad checkpoint files are refused with the file and what is wrong", "[sim][checkpoint]") {
+TEST_CASE("Checkpoint: bad checkpoint files are refused with the file and what is wrong",
+          "[sim][checkpoint]") {
   SECTION("missing file") {
     const fs::path p = tmp("no-such-checkpoint.h5");
     fs::remove(p);
     CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("no-such-checkpoint.h5") &&
-                                              Catch::Contains("checkpoint") && Catch::Contains("does not exist"));
+                                              Catch::Contains("checkpoint") &&
+                                              Catch::Contains("does not exist"));
   }
   SECTION("not an HDF5 file") {
     const fs::path p = tmp("checkpoint-text.h5");
     std::ofstream(p) << "step = 3\n";
-    CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-text.h5") && Catch::Contains("not an HDF5 file"));
+    CHECK_THROWS_WITH(read_checkpoint(p),
+                      Catch::Contains("checkpoint-text.h5") && Catch::Contains("not an HDF5 file"));
   }
   SECTION("an HDF5 file that is not a checkpoint") {
     const fs::path p = tmp("checkpoint-wrong.h5");
@@ -153,16 +159,19 @@ TEST_CASE("Checkpoint: bad checkpoint files are refused with the file and what i
         w.attribute("checkpoint", "version", std::int64_t{1});
         w.write_string("checkpoint/scene", r.read_string("checkpoint/scene"));
         w.write("checkpoint/engine/particles/radius", radius);
-        if (!drop) w.write("checkpoint/engine/particles/x", std::span<const double>(x.data(), x.size() - 3));
+        if (!drop)
+          w.write("checkpoint/engine/particles/x", std::span<const double>(x.data(), x.size() - 3));
       }
       if (drop)
-        CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-no-x.h5") &&
-                                                  Catch::Contains("checkpoint/engine/particles/x is missing"));
+        CHECK_THROWS_WITH(read_checkpoint(p),
+                          Catch::Contains("checkpoint-no-x.h5") &&
+                              Catch::Contains("checkpoint/engine/particles/x is missing"));
       else
-        CHECK_THROWS_WITH(read_checkpoint(p), Catch::Contains("checkpoint-short-x.h5") &&
-                                                  Catch::Contains("checkpoint/engine/particles/x has " +
-                                                                  std::to_string(x.size() - 3) + " values, expected " +
-                                                                  std::to_string(x.size())));
+        CHECK_THROWS_WITH(read_checkpoint(p),
+                          Catch::Contains("checkpoint-short-x.h5") &&
+                              Catch::Contains("checkpoint/engine/particles/x has " +
+                                              std::to_string(x.size() - 3) + " values, expected " +
+                                              std::to_string(x.size())));
     }
   }
 }
@@ -227,8 +236,9 @@ void check_same_run(const RunResult& a, const RunResult& b) {
 }
 }  // namespace
 
-TEST_CASE("Checkpoint: run_impact checkpoints, and a resumed run ends exactly where the whole run ends",
-          "[sim][checkpoint]") {
+TEST_CASE(
+    "Checkpoint: run_impact checkpoints, and a resumed run ends exactly where the whole run ends",
+    "[sim][checkpoint]") {
   const Integrator integ = GENERATE(Integrator::velocity_verlet, Integrator::gear5);
   const Scene sc = run_scene(integ);
   const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
@@ -237,7 +247,8 @@ TEST_CASE("Checkpoint: run_impact checkpoints, and a resumed run ends exactly wh
   REQUIRE(whole.summary.steps > 200);
 
   RunControl control;
-  control.checkpoint_path = tmp(std::string("run-checkpoint-") + (integ == Integrator::gear5 ? "gear" : "verlet") + ".h5");
+  control.checkpoint_path = tmp(std::string("run-checkpoint-") +
+                                (integ == Integrator::gear5 ? "gear" : "verlet") + ".h5");
   control.checkpoint_every = 0.4 * sc.integration.max_time;  // last one at 0.8 max_time
   fs::remove(control.checkpoint_path);
   const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);

@@ -1,6 +1,5 @@
 // Hertz contacts: sphere-wall contact time and restitution; pair contact symmetry.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "engine_fixtures.hpp"
@@ -77,12 +76,14 @@ TEST_CASE("Contact: two unbonded overlapping particles repel with equal and oppo
   p.radius = {r1, r2};
   Engine e(sc, p);
   const double reff = r1 * r2 / (r1 + r2);
-  const double expect = (4.0 / 3.0) * e.contact_law().e_star_pair * std::sqrt(reff) * std::pow(xi, 1.5);
+  const double expect =
+      (4.0 / 3.0) * e.contact_law().e_star_pair * std::sqrt(reff) * std::pow(xi, 1.5);
   CHECK(e.state().f[1].x == Approx(expect).epsilon(1e-6));
   CHECK(e.state().f[0].x == Approx(-expect).epsilon(1e-6));
   CHECK(e.contact_law().e_star_pair == Approx(1.3e9 / (2 * (1 - 0.35 * 0.35))));
-  CHECK(e.energies().contact_elastic == Approx((8.0 / 15.0) * e.contact_law().e_star_pair * std::sqrt(reff) *
-                                               std::pow(xi, 2.5)).epsilon(1e-6));
+  CHECK(e.energies().contact_elastic ==
+        Approx((8.0 / 15.0) * e.contact_law().e_star_pair * std::sqrt(reff) * std::pow(xi, 2.5))
+            .epsilon(1e-6));
 }
 
 TEST_CASE("Contact: the neighbour list is not rebuilt by a common translation", "[sim][contact]") {
@@ -98,8 +99,9 @@ TEST_CASE("Contact: the neighbour list is not rebuilt by a common translation", 
   CHECK(e.state().x[0].z - z0 > 100 * e.time_step() * 50.0 * 0.99);  // it did move
 }
 
-TEST_CASE("Contact: Coulomb friction opposes sliding, is capped by mu F_n and only exists with mu > 0",
-          "[sim][contact]") {
+TEST_CASE(
+    "Contact: Coulomb friction opposes sliding, is capped by mu F_n and only exists with mu > 0",
+    "[sim][contact]") {
   const double r = 1e-4, xi = 1e-6;
   Packing p;
   p.position = {{0, 0, 1e-2}, {2 * r - xi, 0, 1e-2}};
@@ -124,14 +126,16 @@ TEST_CASE("Contact: Coulomb friction opposes sliding, is capped by mu F_n and on
   }
 }
 
-TEST_CASE("Contact: through an impact the engine rebuilds its list exactly when needs_rebuild says so",
-          "[sim][contact]") {
+TEST_CASE(
+    "Contact: through an impact the engine rebuilds its list exactly when needs_rebuild says so",
+    "[sim][contact]") {
   // a shadow list with the engine's skin (0.2 x mean radius) built whenever the engine
   // built: the engine's skipping of the exact check (drift displacement box) must not
   // change a single decision
   Scene sc;
   sc.integration.threads = GENERATE(1, 2);
-  Packing p = fragkit::sim::test::lattice_ball(8 * 2.2e-4, 2.2e-4, 1.1e-4, 0.03, 5, 4.05 * 2.2e-4 + 1.1e-4);
+  Packing p =
+      fragkit::sim::test::lattice_ball(8 * 2.2e-4, 2.2e-4, 1.1e-4, 0.03, 5, 4.05 * 2.2e-4 + 1.1e-4);
   Engine e(sc, p);
   for (auto& v : e.mutable_state().v) v = {0, 0, -150.0};
   e.refresh();

@@ -1,9 +1,8 @@
 // Block contact kernel (contact_block.hpp) against the scalar reference pair_loads: the
 // same loads, powers and touching flags on random pairs (apart, touching, deep), with and
 // without damping and friction, a pair without slip, and lane independence.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 
@@ -49,8 +48,8 @@ ContactLaw law_with(double damping, double friction) {
 
 // worst relative difference of the block loads from pair_loads over all pairs, in blocks
 // of consecutive pairs (the last padded); counts touching-flag mismatches
-double max_rel_difference(const ParticleState& s, const ContactLaw& law, bool friction, int* flag_mismatches,
-                          int* touching_pairs) {
+double max_rel_difference(const ParticleState& s, const ContactLaw& law, bool friction,
+                          int* flag_mismatches, int* touching_pairs) {
   const int n = static_cast<int>(s.size() / 2);
   double worst = 0.0;
   for (int p0 = 0; p0 < n; p0 += kPairLanes) {
@@ -71,7 +70,8 @@ double max_rel_difference(const ParticleState& s, const ContactLaw& law, bool fr
       worst = std::max(worst, rel(blk.f_j(l), ref.f_j, f_scale));
       worst = std::max(worst, rel(blk.m_i(l), ref.m_i, f_scale * kR));
       worst = std::max(worst, rel(blk.m_j(l), ref.m_j, f_scale * kR));
-      worst = std::max(worst, std::abs(blk.power[l] - ref.power) / std::max(std::abs(ref.power), 1e-300));
+      worst = std::max(worst,
+                       std::abs(blk.power[l] - ref.power) / std::max(std::abs(ref.power), 1e-300));
     }
   }
   return worst;
@@ -79,20 +79,23 @@ double max_rel_difference(const ParticleState& s, const ContactLaw& law, bool fr
 
 }  // namespace
 
-TEST_CASE("Contact block: loads equal pair_loads to rounding, with and without damping and friction",
-          "[sim][contact]") {
+TEST_CASE(
+    "Contact block: loads equal pair_loads to rounding, with and without damping and friction",
+    "[sim][contact]") {
   const double damping = GENERATE(0.0, 1e3);
   const double friction = GENERATE(0.0, 0.5);
   const ParticleState s = random_pairs(401, 9);
   int flags = 0, touching = 0;
   INFO("damping " << damping << " 1/s, friction " << friction);
-  CHECK(max_rel_difference(s, law_with(damping, friction), friction > 0.0, &flags, &touching) < 1e-14);
+  CHECK(max_rel_difference(s, law_with(damping, friction), friction > 0.0, &flags, &touching) <
+        1e-14);
   CHECK(flags == 0);
   CHECK(touching > 100);  // about half of the pairs touch: both lanes kinds are exercised
   CHECK(touching < 300);
 }
 
-TEST_CASE("Contact block: no slip (v_t = 0) gives no friction load, as pair_loads", "[sim][contact]") {
+TEST_CASE("Contact block: no slip (v_t = 0) gives no friction load, as pair_loads",
+          "[sim][contact]") {
   ParticleState s;
   s.add({0, 0, 0}, kR, 2500.0);
   s.add({1.9 * kR, 0, 0}, kR, 2500.0);
@@ -111,7 +114,8 @@ TEST_CASE("Contact block: no slip (v_t = 0) gives no friction load, as pair_load
   CHECK(blk.power[0] == Approx(ref.power).epsilon(1e-14));
 }
 
-TEST_CASE("Contact block: a lane's loads do not depend on the other lanes (bit for bit)", "[sim][contact]") {
+TEST_CASE("Contact block: a lane's loads do not depend on the other lanes (bit for bit)",
+          "[sim][contact]") {
   const ParticleState s = random_pairs(8, 4);
   const ContactLaw law = law_with(1e3, 0.5);
   // find a touching pair, evaluate it in lane 0 and in lane 3 among others
@@ -131,7 +135,8 @@ TEST_CASE("Contact block: a lane's loads do not depend on the other lanes (bit f
   CHECK(a.power[0] == b.power[3]);
 }
 
-TEST_CASE("Contact block: the touching pre-filter flags exactly the lanes the full kernel flags", "[sim][contact]") {
+TEST_CASE("Contact block: the touching pre-filter flags exactly the lanes the full kernel flags",
+          "[sim][contact]") {
   const ParticleState s = random_pairs(2003, 17);
   const ContactLaw law = law_with(1e3, 0.5);
   int touching = 0, mismatches = 0;

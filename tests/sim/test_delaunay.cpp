@@ -29,7 +29,10 @@ TEST_CASE("Delaunay: a tetrahedron with its centre has 10 edges", "[sim][delauna
   for (int i = 0; i < 4; ++i) CHECK(has(b, i, 4));
 }
 
-TEST_CASE("Delaunay: a cubic lattice bonded at 1.2 x touching keeps exactly the 3 n^2 (n-1) lattice edges", "[sim][delaunay]") {
+TEST_CASE(
+    "Delaunay: a cubic lattice bonded at 1.2 x touching keeps exactly the 3 n^2 (n-1) lattice "
+    "edges",
+    "[sim][delaunay]") {
   const int n = 4;
   std::vector<Vec3> p;
   for (int z = 0; z < n; ++z)
@@ -48,7 +51,8 @@ TEST_CASE("Delaunay: a cubic lattice bonded at 1.2 x touching keeps exactly the 
   CHECK(delaunay_bonds(p, r, 1.5).size() > b.size());
 }
 
-TEST_CASE("Delaunay: bonds to dropped particles vanish and survivors are renumbered", "[sim][delaunay]") {
+TEST_CASE("Delaunay: bonds to dropped particles vanish and survivors are renumbered",
+          "[sim][delaunay]") {
   const std::vector<Vec3> p = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}, {0, 0, 0}};
   const std::vector<double> r(5, 1.0);
   const std::vector<std::int32_t> keep = {-1, 0, 1, 2, 3};  // drop particle 0, shift the rest

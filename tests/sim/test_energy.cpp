@@ -1,7 +1,6 @@
 // Energy conservation of both integrators, the automatic time step, the refusal of an
 // unstable requested step and the blow-up guard.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <random>

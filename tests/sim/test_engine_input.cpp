@@ -1,7 +1,6 @@
 // Engine set-up: bad packings are refused with messages naming the entry; the step loop
 // allocates nothing.
 #include <catch2/catch.hpp>
-
 #include <string>
 
 #include "engine_fixtures.hpp"
@@ -35,7 +34,8 @@ TEST_CASE("Engine: bad packings are refused naming the entry and the rule", "[si
   CHECK_THAT(error_of(p), Catch::Contains("radius[1] = -0.0001, expected a finite value > 0"));
   p = chain(3, 2.2e-4, 1e-4);
   p.bonds.push_back({1, 7});
-  CHECK_THAT(error_of(p), Catch::Contains("bond 2 = (1, 7): expected two different indices in [0, 3)"));
+  CHECK_THAT(error_of(p),
+             Catch::Contains("bond 2 = (1, 7): expected two different indices in [0, 3)"));
   p = chain(3, 2.2e-4, 1e-4);
   p.bonds.push_back({2, 2});
   CHECK_THAT(error_of(p), Catch::Contains("bond 2 = (2, 2)"));

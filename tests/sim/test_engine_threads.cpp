@@ -1,8 +1,7 @@
 // Engine work split over threads (engine.hpp: owner-computes ranges): the same loads and
 // breaks as one thread, deterministic for a fixed thread count.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -50,7 +49,8 @@ double max_diff(const std::vector<V3>& a, const std::vector<V3>& b) {
 
 }  // namespace
 
-TEST_CASE("Engine: 2 and 3 threads give the loads and breaks of 1 thread, to rounding", "[sim][engine]") {
+TEST_CASE("Engine: 2 and 3 threads give the loads and breaks of 1 thread, to rounding",
+          "[sim][engine]") {
   Engine one = falling_ball(1);
   const int threads = GENERATE(2, 3);
   Engine many = falling_ball(threads);
@@ -89,7 +89,8 @@ TEST_CASE("Engine: a fixed thread count gives bit-identical runs", "[sim][engine
   CHECK(same);
 }
 
-TEST_CASE("Engine: healing over thousands of candidates (the parallel pass) heals as on 1 thread", "[sim][engine]") {
+TEST_CASE("Engine: healing over thousands of candidates (the parallel pass) heals as on 1 thread",
+          "[sim][engine]") {
   // bending & healing with a tiny Theta_th: spinning particles break most beams, and the
   // pressed ones heal at once (t_h = 0); more than 4096 beams, so heal runs in parallel
   auto make = [](int threads) {
@@ -111,7 +112,8 @@ TEST_CASE("Engine: healing over thousands of candidates (the parallel pass) heal
     two.step();
     heals_seen += static_cast<std::int64_t>(one.last_heals().size());
   }
-  INFO("beams " << one.beams().size() << ", broken " << one.broken() << ", healed " << one.healed());
+  INFO("beams " << one.beams().size() << ", broken " << one.broken() << ", healed "
+                << one.healed());
   REQUIRE(one.beams().size() > 4096);  // heal's parallel cut
   REQUIRE(one.broken() - one.healed() > 4096);
   REQUIRE(heals_seen > 1000);
@@ -120,7 +122,8 @@ TEST_CASE("Engine: healing over thousands of candidates (the parallel pass) heal
   CHECK(max_diff(one.state().x, two.state().x) <= 1e-9 * kA);
 }
 
-TEST_CASE("Engine: the thread ranges follow the work (beams and pairs), not the particle count", "[sim][engine]") {
+TEST_CASE("Engine: the thread ranges follow the work (beams and pairs), not the particle count",
+          "[sim][engine]") {
   // a ball whose lower-index half carries no beams: an equal split by particles would give
   // thread 1 nearly all the beam work
   Packing p = lattice_ball(8 * kA, kA, 0.5 * kA, 0.03, 3, 0.5 * kA + 4.05 * kA);

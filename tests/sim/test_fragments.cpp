@@ -1,6 +1,5 @@
 // Fragments (union-find over intact beams) and whole impacts of small lattice balls.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -32,10 +31,13 @@ Packing ball(std::uint64_t seed, double diameter = 9 * kA) {
   return lattice_ball(diameter, kA, 0.5 * kA, 0.03, seed);
 }
 
-double mass_sum(const fragkit::FragmentTable& t) { return std::accumulate(t.mass.begin(), t.mass.end(), 0.0); }
+double mass_sum(const fragkit::FragmentTable& t) {
+  return std::accumulate(t.mass.begin(), t.mass.end(), 0.0);
+}
 }  // namespace
 
-TEST_CASE("Fragments: components over intact beams, sorted by mass, masses add up", "[sim][fragments]") {
+TEST_CASE("Fragments: components over intact beams, sorted by mass, masses add up",
+          "[sim][fragments]") {
   Scene sc;
   Engine e(sc, chain(6, kA, 1e-4));
   BeamSet b = e.beams();
@@ -53,12 +55,13 @@ TEST_CASE("Fragments: components over intact beams, sorted by mass, masses add u
   t.validate("test");
 }
 
-TEST_CASE("Fragments: phi is the angle of the fragment velocity to the impact direction", "[sim][fragments]") {
+TEST_CASE("Fragments: phi is the angle of the fragment velocity to the impact direction",
+          "[sim][fragments]") {
   Scene sc;
   Packing p = chain(2, kA, 1e-4);
   p.bonds.clear();
   Engine e(sc, p);
-  e.mutable_state().v[0] = {0, 0, 3};  // bounced straight back: pi
+  e.mutable_state().v[0] = {0, 0, 3};   // bounced straight back: pi
   e.mutable_state().v[1] = {1, 0, -1};  // 45 degrees
   const auto t = fragment_table(e.state(), e.beams(), {0, 0, -1});
   REQUIRE(t.size() == 2);
@@ -83,7 +86,8 @@ TEST_CASE("Fragments: v0 = 1 m/s bounces without breaking: one fragment of the w
   CHECK(r.final_state.x.size() == p.size());
 }
 
-TEST_CASE("Fragments: v0 = 500 m/s shatters without NaN, masses add up to the sphere", "[sim][fragments]") {
+TEST_CASE("Fragments: v0 = 500 m/s shatters without NaN, masses add up to the sphere",
+          "[sim][fragments]") {
   Scene sc = impact_scene(500.0);
   sc.integration.max_time = 1e-5;
   const Packing p = ball(3);
@@ -97,7 +101,8 @@ TEST_CASE("Fragments: v0 = 500 m/s shatters without NaN, masses add up to the sp
   r.fragments.validate("test");
 }
 
-TEST_CASE("Fragments: the same seed gives the same result (disorder and healing on)", "[sim][fragments]") {
+TEST_CASE("Fragments: the same seed gives the same result (disorder and healing on)",
+          "[sim][fragments]") {
   Scene sc = impact_scene(150.0);
   sc.integration.max_time = 3e-6;
   sc.breaking.weibull_shape = 3.0;
@@ -116,7 +121,8 @@ TEST_CASE("Fragments: the same seed gives the same result (disorder and healing 
   CHECK(c.final_state.x != a.final_state.x);
 }
 
-TEST_CASE("Fragments: Weibull thresholds are reproducible with the Weibull mean", "[sim][fragments]") {
+TEST_CASE("Fragments: Weibull thresholds are reproducible with the Weibull mean",
+          "[sim][fragments]") {
   Scene sc;
   Engine e(sc, chain(2001, kA, 1e-4));
   BeamSet b = e.beams();
@@ -124,7 +130,8 @@ TEST_CASE("Fragments: Weibull thresholds are reproducible with the Weibull mean"
   BeamSet c = e.beams();
   draw_weibull_thresholds(c, 0.02, 0.1, 3.0, 7);
   CHECK(b.threshold_strain == c.threshold_strain);
-  const double mean = std::accumulate(b.threshold_strain.begin(), b.threshold_strain.end(), 0.0) / b.size();
+  const double mean =
+      std::accumulate(b.threshold_strain.begin(), b.threshold_strain.end(), 0.0) / b.size();
   CHECK(mean == Approx(0.02 * std::tgamma(1.0 + 1.0 / 3.0)).epsilon(0.03));
 }
 
@@ -149,13 +156,14 @@ TEST_CASE("Fragments: Theta_th = 200 degrees breaks only by stretching, 1 degree
   const RunResult tension = run_impact(sc, p);
   REQUIRE(tension.summary.broken > 0);
   CHECK(tension.summary.broken_stretching == tension.summary.broken);
-  sc.breaking.threshold_bending_deg = 1.0;    // bending limit
+  sc.breaking.threshold_bending_deg = 1.0;  // bending limit
   const RunResult bending = run_impact(sc, p);
   CHECK(bending.summary.broken > tension.summary.broken);
   CHECK(bending.summary.broken_stretching < bending.summary.broken / 2);
 }
 
-TEST_CASE("Fragments: the status observer reports step, time, rate and counts", "[sim][fragments]") {
+TEST_CASE("Fragments: the status observer reports step, time, rate and counts",
+          "[sim][fragments]") {
   Scene sc = impact_scene(300.0);
   sc.integration.max_time = 1e-6;
   const Packing p = ball(7, 6 * kA);
@@ -204,5 +212,6 @@ TEST_CASE("Fragments: the stop rule's counter, step by step", "[sim][fragments]"
   q = 0;
   for (int k = 0; k < 1000; ++k) q = next_quiet_count(q, false, true, 2e-6);
   CHECK(q == 1000);
-  CHECK(next_quiet_count(q, false, true, 0.0) == 1001);  // p_z = 0 (at rest on the wall) is not loading
+  CHECK(next_quiet_count(q, false, true, 0.0) ==
+        1001);  // p_z = 0 (at rest on the wall) is not loading
 }

@@ -1,6 +1,5 @@
 // Healing: new undeformed beams between pressed pairs (DESIGN §3, notes §5).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "engine_fixtures.hpp"
@@ -41,8 +40,9 @@ long step_until(Engine& e, long max, bool (*cond)(const Engine&)) {
 }
 }  // namespace
 
-TEST_CASE("Healing: t_h = 0 heals a pressed broken pair at the next step, with zero force and energy",
-          "[sim][healing]") {
+TEST_CASE(
+    "Healing: t_h = 0 heals a pressed broken pair at the next step, with zero force and energy",
+    "[sim][healing]") {
   Scene sc = spinning_scene();
   sc.healing.healing_time = 0.0;
   sc.integration.safety = 0.05;
@@ -112,8 +112,10 @@ TEST_CASE("Healing: any_touching_pair bonds two unbonded pressed particles", "[s
   CHECK(f.beams().size() == 0);
 }
 
-TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap once compressed, overlap does not",
-          "[sim][healing]") {
+TEST_CASE(
+    "Healing: pressed_below_rest_length heals a broken beam across a gap once compressed, overlap "
+    "does not",
+    "[sim][healing]") {
   // A beam across a gap (rest length 2.1 r, particles not touching) breaks in bending; then
   // the pair approaches by 1 % of r: closer than l0 but still apart.
   for (const bool below_rest : {false, true}) {
@@ -124,7 +126,8 @@ TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap o
     REQUIRE(step_until(e, 200000, [](const Engine& x) { return x.broken() > 0; }) > 0);
     const double d_break = e.state().x[1].x - e.state().x[0].x;
     const int steps = 100;
-    const double u = 0.005 * kR / (steps * e.time_step());  // closes the distance by 0.01 r in `steps`
+    // closes the distance by 0.01 r in `steps`
+    const double u = 0.005 * kR / (steps * e.time_step());
     e.mutable_state().v[0] = {u, 0, 0};
     e.mutable_state().v[1] = {-u, 0, 0};
     for (int k = 0; k < steps && e.healed() == 0; ++k) e.step();
@@ -145,8 +148,10 @@ TEST_CASE("Healing: pressed_below_rest_length heals a broken beam across a gap o
   }
 }
 
-TEST_CASE("Healing: t_h = 0 through an impact, no broken pair is left pressed after a step (none skipped)",
-          "[sim][healing]") {
+TEST_CASE(
+    "Healing: t_h = 0 through an impact, no broken pair is left pressed after a step (none "
+    "skipped)",
+    "[sim][healing]") {
   // heal checks only the candidates that can be pressed before the next neighbour-list
   // build; with t_h = 0 every candidate pressed at the end of a step (positions do not
   // change after healing) must have healed, unless it broke in that step
@@ -169,8 +174,8 @@ TEST_CASE("Healing: t_h = 0 through an impact, no broken pair is left pressed af
       if (norm(s.x[b.j[q]] - s.x[b.i[q]]) < s.radius[b.i[q]] + s.radius[b.j[q]]) ++missed;
     }
   }
-  INFO("broken " << e.broken() << ", healed " << e.healed() << ", builds " << e.neighbour_builds() << ", checks "
-                 << checks);
+  INFO("broken " << e.broken() << ", healed " << e.healed() << ", builds " << e.neighbour_builds()
+                 << ", checks " << checks);
   REQUIRE(e.healed() > 100);
   REQUIRE(e.broken() - e.healed() > 100);  // candidates left apart: dormant ones exist
   CHECK(missed == 0);

@@ -3,9 +3,8 @@
 // sphere (no flattening, no cracks), broken beams placed along meridional planes (share 1),
 // along radii (share 0) and in random directions (1 - cos 30 deg within the binomial error),
 // break modes from the bond log, the run-file reader and the refusals of bad input.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,8 +15,8 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/morphology.hpp"
 #include "fragkit/sim/io/run_file.hpp"
+#include "fragkit/sim/morphology.hpp"
 #include "fragkit/sim/scene_file.hpp"
 
 using namespace fragkit::sim;
@@ -26,8 +25,10 @@ using Catch::Contains;
 
 namespace {
 
-constexpr double kR = 1e-4;         // particle radius [m]
-constexpr double kA = 2.02 * kR;   // lattice spacing [m]: just above one diameter, so no layer lies exactly d above another
+constexpr double kR = 1e-4;  // particle radius [m]
+constexpr double kA =
+    2.02 *
+    kR;  // lattice spacing [m]: just above one diameter, so no layer lies exactly d above another
 
 // Simple cubic lattice ball: spacing kA, sites (i, j, k) with i^2 + j^2 + k^2 <= n^2.
 Packing lattice_ball(int n) {
@@ -46,7 +47,8 @@ Packing lattice_ball(int n) {
 FinalState at_rest(const Packing& p) {
   FinalState f;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    f.x.push_back(p.position[i][0]), f.y.push_back(p.position[i][1]), f.z.push_back(p.position[i][2]);
+    f.x.push_back(p.position[i][0]), f.y.push_back(p.position[i][1]),
+        f.z.push_back(p.position[i][2]);
     f.vx.push_back(0), f.vy.push_back(0), f.vz.push_back(0);
     f.qw.push_back(1), f.qx.push_back(0), f.qy.push_back(0), f.qz.push_back(0);
     f.wx.push_back(0), f.wy.push_back(0), f.wz.push_back(0);
@@ -119,7 +121,8 @@ Pairs mirrored(Pairs s) {
     s.p.radius.push_back(kR);
   }
   for (std::size_t b = 0; b < bonds; ++b)
-    s.p.bonds.push_back({static_cast<std::int32_t>(s.p.bonds[b].i + n - 1), static_cast<std::int32_t>(s.p.bonds[b].j + n - 1)});
+    s.p.bonds.push_back({static_cast<std::int32_t>(s.p.bonds[b].i + n - 1),
+                         static_cast<std::int32_t>(s.p.bonds[b].j + n - 1)});
   return s;
 }
 
@@ -135,7 +138,8 @@ fs::path scratch(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("Morphology: an unbroken, undeformed sphere has flattening 0 and no cracks", "[sim][morphology]") {
+TEST_CASE("Morphology: an unbroken, undeformed sphere has flattening 0 and no cracks",
+          "[sim][morphology]") {
   Packing p = lattice_ball(4);
   bond_neighbours(p);
   const FinalState f = at_rest(p);
@@ -151,13 +155,17 @@ TEST_CASE("Morphology: an unbroken, undeformed sphere has flattening 0 and no cr
   CHECK(m.largest_mass_fraction == Approx(1.0));
   CHECK(m.tilt_deg == Approx(0.0).margin(1e-9));
   CHECK(m.region_beams > 0);
-  CHECK(morphology_report(m).find("cracks        none above the contact zone") != std::string::npos);
+  CHECK(morphology_report(m).find("cracks        none above the contact zone") !=
+        std::string::npos);
   // the lattice ball is centred on the origin, so it reaches below the wall plane z = 0
-  CHECK(morphology_report(m).find("(still pressed on the wall: not the permanent shape)") != std::string::npos);
+  CHECK(morphology_report(m).find("(still pressed on the wall: not the permanent shape)") !=
+        std::string::npos);
 }
 
-TEST_CASE("Morphology: a lattice ball squashed by a factor f gives the lattice's flattening and contact zone",
-          "[sim][morphology]") {
+TEST_CASE(
+    "Morphology: a lattice ball squashed by a factor f gives the lattice's flattening and contact "
+    "zone",
+    "[sim][morphology]") {
   const int n = 5;
   const Packing p = lattice_ball(n);
   for (const double f_z : {0.9, 0.7, 0.55}) {
@@ -216,14 +224,16 @@ TEST_CASE("Morphology: broken beams along meridional planes give share 1, radial
   // tilted by 25 deg out of the hoop direction towards z: still meridional (< 30 deg)
   auto tilted = [](const std::array<double, 3>& m, std::mt19937_64&) {
     const auto h = hoop(m);
-    const double c = std::cos(25 * std::numbers::pi / 180), s = std::sin(25 * std::numbers::pi / 180);
+    const double c = std::cos(25 * std::numbers::pi / 180),
+                 s = std::sin(25 * std::numbers::pi / 180);
     return std::array<double, 3>{c * h[0], c * h[1], s};
   };
   struct Case {
     const char* name;
     double share;
   };
-  for (const auto& [name, want] : {Case{"hoop", 1.0}, Case{"radial", 0.0}, Case{"tilted 25 deg", 1.0}}) {
+  for (const auto& [name, want] :
+       {Case{"hoop", 1.0}, Case{"radial", 0.0}, Case{"tilted 25 deg", 1.0}}) {
     INFO(name);
     const std::string nm = name;
     const Pairs s = mirrored(nm == "hoop"     ? pairs_above(200, along_hoop, 3)
@@ -239,8 +249,10 @@ TEST_CASE("Morphology: broken beams along meridional planes give share 1, radial
   }
 }
 
-TEST_CASE("Morphology: random bond directions give the isotropic share 1 - cos 30 deg within the binomial error",
-          "[sim][morphology]") {
+TEST_CASE(
+    "Morphology: random bond directions give the isotropic share 1 - cos 30 deg within the "
+    "binomial error",
+    "[sim][morphology]") {
   auto random_dir = [](const std::array<double, 3>&, std::mt19937_64& rng) {
     std::normal_distribution<double> g;  // isotropic: normalised Gaussian vector
     std::array<double, 3> v{g(rng), g(rng), g(rng)};
@@ -253,14 +265,18 @@ TEST_CASE("Morphology: random bond directions give the isotropic share 1 - cos 3
     break_all(f);
     const Morphology m = measure_morphology(f, s.p);
     REQUIRE(m.cracks == 4000);
-    const double sigma = std::sqrt(kIsotropicMeridionalShare * (1 - kIsotropicMeridionalShare) / 4000.0);
+    const double sigma =
+        std::sqrt(kIsotropicMeridionalShare * (1 - kIsotropicMeridionalShare) / 4000.0);
     CHECK(std::abs(m.meridional_share - kIsotropicMeridionalShare) < 3 * sigma);
-    CHECK(m.meridional_share_error == Approx(std::sqrt(m.meridional_share * (1 - m.meridional_share) / 4000.0)));
+    CHECK(m.meridional_share_error ==
+          Approx(std::sqrt(m.meridional_share * (1 - m.meridional_share) / 4000.0)));
   }
 }
 
-TEST_CASE("Morphology: cracks are broken beams above the contact zone, modes from the last break in the bond log",
-          "[sim][morphology]") {
+TEST_CASE(
+    "Morphology: cracks are broken beams above the contact zone, modes from the last break in the "
+    "bond log",
+    "[sim][morphology]") {
   Packing p = lattice_ball(3);
   bond_neighbours(p);
   FinalState f = at_rest(p);
@@ -273,15 +289,18 @@ TEST_CASE("Morphology: cracks are broken beams above the contact zone, modes fro
   // re-heal beam 0 if it is above: healed beams are intact, not cracks
   BondLog log;
   auto event = [&](std::size_t b, BondEventKind k) {
-    log.time.push_back(0), log.step.push_back(0), log.x.push_back(0), log.y.push_back(0), log.z.push_back(0);
-    log.i.push_back(p.bonds[b].i), log.j.push_back(p.bonds[b].j), log.kind.push_back(static_cast<std::int8_t>(k));
+    log.time.push_back(0), log.step.push_back(0), log.x.push_back(0), log.y.push_back(0),
+        log.z.push_back(0);
+    log.i.push_back(p.bonds[b].i), log.j.push_back(p.bonds[b].j),
+        log.kind.push_back(static_cast<std::int8_t>(k));
   };
   std::int64_t stretch = 0, bend = 0;
   for (std::size_t b = 0; b < p.bonds.size(); ++b) {
     // beams of even index: bent first, then stretched (the last break counts); odd: bent
     if (b % 2 == 0) event(b, BondEventKind::broken_bending), event(b, BondEventKind::healed);
     event(b, b % 2 == 0 ? BondEventKind::broken_stretching : BondEventKind::broken_bending);
-    const bool up = p.position[p.bonds[b].i][2] - kR >= low + d && p.position[p.bonds[b].j][2] - kR >= low + d;
+    const bool up =
+        p.position[p.bonds[b].i][2] - kR >= low + d && p.position[p.bonds[b].j][2] - kR >= low + d;
     if (up) (b % 2 == 0 ? stretch : bend) += 1;
   }
   Morphology m = measure_morphology(f, p, &log);
@@ -296,12 +315,15 @@ TEST_CASE("Morphology: cracks are broken beams above the contact zone, modes fro
   f.beam_intact.push_back(0), f.beam_rest_length.push_back(2 * kR), f.beam_heal_count.push_back(0);
   CHECK(measure_morphology(f, p, &log).cracks == above);
   f.beam_heal_count.back() = 1;
-  const bool last_up = p.position[p.bonds.back().i][2] - kR >= low + d && p.position[p.bonds.back().j][2] - kR >= low + d;
+  const bool last_up = p.position[p.bonds.back().i][2] - kR >= low + d &&
+                       p.position[p.bonds.back().j][2] - kR >= low + d;
   CHECK(measure_morphology(f, p, &log).cracks == above + (last_up ? 1 : 0));
 }
 
-TEST_CASE("Morphology: the largest fragment is fragment 0, debris elsewhere changes neither h nor the lateral extent",
-          "[sim][morphology]") {
+TEST_CASE(
+    "Morphology: the largest fragment is fragment 0, debris elsewhere changes neither h nor the "
+    "lateral extent",
+    "[sim][morphology]") {
   const Packing p = lattice_ball(3);
   FinalState f = at_rest(p);
   // one particle thrown 10 cm sideways and up: another fragment
@@ -321,7 +343,8 @@ TEST_CASE("Morphology: bad input is refused naming what is wrong", "[sim][morpho
     Packing q = p;
     q.position.pop_back(), q.radius.pop_back();
     q.bonds.clear();
-    CHECK_THROWS_WITH(measure_morphology(f, q), Contains("the initial sample has") && Contains("the final state"));
+    CHECK_THROWS_WITH(measure_morphology(f, q),
+                      Contains("the initial sample has") && Contains("the final state"));
   }
   SECTION("a column of the wrong length") {
     f.mass.pop_back();
@@ -329,7 +352,8 @@ TEST_CASE("Morphology: bad input is refused naming what is wrong", "[sim][morpho
   }
   SECTION("beams of another sample") {
     std::swap(f.beam_j[0], f.beam_j[1]);
-    CHECK_THROWS_WITH(measure_morphology(f, p), Contains("final state and sample of different runs?"));
+    CHECK_THROWS_WITH(measure_morphology(f, p),
+                      Contains("final state and sample of different runs?"));
   }
   SECTION("no largest fragment") {
     for (auto& id : f.fragment) id = 1;
@@ -345,15 +369,19 @@ TEST_CASE("Morphology: bad input is refused naming what is wrong", "[sim][morpho
     CHECK_THROWS_WITH(measure_morphology(f, p, nullptr, par), Contains("lateral_directions = 0"));
   }
   SECTION("a missing run file and a file that is not HDF5") {
-    CHECK_THROWS_WITH(read_morphology(scratch("no_such_run.h5")), Contains("no_such_run.h5") && Contains("does not exist"));
+    CHECK_THROWS_WITH(read_morphology(scratch("no_such_run.h5")),
+                      Contains("no_such_run.h5") && Contains("does not exist"));
     const fs::path txt = scratch("not_hdf5.h5");
     std::ofstream(txt) << "plain text\n";
-    CHECK_THROWS_WITH(read_morphology(txt), Contains("not_hdf5.h5") && Contains("not an HDF5 file"));
+    CHECK_THROWS_WITH(read_morphology(txt),
+                      Contains("not_hdf5.h5") && Contains("not an HDF5 file"));
   }
 }
 
-TEST_CASE("Morphology: read_morphology of a run file equals measure_morphology of its final state, CSV row",
-          "[sim][morphology]") {
+TEST_CASE(
+    "Morphology: read_morphology of a run file equals measure_morphology of its final state, CSV "
+    "row",
+    "[sim][morphology]") {
   Scene scene = default_scene();
   scene.sample.target_particles = 60;
   scene.integration.max_time = 5e-6;
@@ -370,8 +398,8 @@ TEST_CASE("Morphology: read_morphology of a run file equals measure_morphology o
   r.series.time = {0.0, 1e-6};
   r.series.kinetic_translational = {2.0, 1.5};
   r.series.kinetic_rotational = {0.0, 0.1};
-  for (auto* c : {&r.series.beam_elastic, &r.series.contact_elastic, &r.series.dissipated, &r.series.broken_beam_energy,
-                  &r.series.wall_force})
+  for (auto* c : {&r.series.beam_elastic, &r.series.contact_elastic, &r.series.dissipated,
+                  &r.series.broken_beam_energy, &r.series.wall_force})
     *c = {0.0, 0.0};
   r.series.step = {0, 10};
   r.series.broken = {0, 1};

@@ -2,7 +2,6 @@
 // same order) for any thread count, and the list holds exactly the pairs closer than
 // r_i + r_j + skin (brute force).
 #include <catch2/catch.hpp>
-
 #include <cstdint>
 #include <random>
 #include <set>
@@ -21,13 +20,15 @@ ParticleState cloud(int n, std::uint64_t seed) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double r = 1e-4, L = r * std::cbrt(n * 9.0);
   ParticleState s;
-  for (int k = 0; k < n; ++k) s.add({L * u(rng), L * u(rng), L * u(rng)}, r * (0.8 + 0.4 * u(rng)), 2500.0);
+  for (int k = 0; k < n; ++k)
+    s.add({L * u(rng), L * u(rng), L * u(rng)}, r * (0.8 + 0.4 * u(rng)), 2500.0);
   return s;
 }
 
 }  // namespace
 
-TEST_CASE("Neighbour list: 2, 3 and 5 threads build the 1-thread list, pair for pair", "[sim][contact]") {
+TEST_CASE("Neighbour list: 2, 3 and 5 threads build the 1-thread list, pair for pair",
+          "[sim][contact]") {
   const ParticleState s = cloud(5000, 3);
   NeighbourList one(2e-5);
   one.build(s, 1);
@@ -41,7 +42,8 @@ TEST_CASE("Neighbour list: 2, 3 and 5 threads build the 1-thread list, pair for 
   CHECK(many.second() == one.second());
 }
 
-TEST_CASE("Neighbour list: exactly the pairs closer than r_i + r_j + skin, ascending i", "[sim][contact]") {
+TEST_CASE("Neighbour list: exactly the pairs closer than r_i + r_j + skin, ascending i",
+          "[sim][contact]") {
   const ParticleState s = cloud(1500, 8);
   const double skin = 2e-5;
   NeighbourList nl(skin);

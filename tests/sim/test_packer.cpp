@@ -1,6 +1,5 @@
 // Packer: reproducible, dense, overlap-free, carved into the requested sphere, cached.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 
@@ -33,7 +32,8 @@ double min_contact_ratio(const Packing& p) {
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = i + 1; j < p.size(); ++j) {
       double d2 = 0;
-      for (int k = 0; k < 3; ++k) d2 += (p.position[i][k] - p.position[j][k]) * (p.position[i][k] - p.position[j][k]);
+      for (int k = 0; k < 3; ++k)
+        d2 += (p.position[i][k] - p.position[j][k]) * (p.position[i][k] - p.position[j][k]);
       worst = std::min(worst, std::sqrt(d2) / (p.radius[i] + p.radius[j]));
     }
   return worst;
@@ -50,7 +50,8 @@ SampleParams small_sample() {
 
 }  // namespace
 
-TEST_CASE("Packer: the same seed gives the same box packing, another seed a different one", "[sim][packer]") {
+TEST_CASE("Packer: the same seed gives the same box packing, another seed a different one",
+          "[sim][packer]") {
   const BoxPacking a = pack_periodic_box(300, 0.05, 5);
   const BoxPacking b = pack_periodic_box(300, 0.05, 5);
   const BoxPacking c = pack_periodic_box(300, 0.05, 6);
@@ -71,7 +72,10 @@ TEST_CASE("Packer: the result does not depend on the thread count", "[sim][packe
   CHECK(a.radius == b.radius);
 }
 
-TEST_CASE("Packer: a periodic box of 800 spheres is dense (0.60-0.65), overlap-free, radii within the spread", "[sim][packer]") {
+TEST_CASE(
+    "Packer: a periodic box of 800 spheres is dense (0.60-0.65), overlap-free, radii within the "
+    "spread",
+    "[sim][packer]") {
   const double spread = 0.05;
   const BoxPacking b = pack_periodic_box(800, spread, 3);
   CHECK(b.solid_fraction >= 0.60);
@@ -91,7 +95,9 @@ TEST_CASE("Packer: a periodic box of 800 spheres is dense (0.60-0.65), overlap-f
     }
 }
 
-TEST_CASE("Packer: the carved sample has N particles inside the sphere of diameter D about the origin", "[sim][packer]") {
+TEST_CASE(
+    "Packer: the carved sample has N particles inside the sphere of diameter D about the origin",
+    "[sim][packer]") {
   const SampleParams s = small_sample();
   PackReport rep;
   const Packing p = pack_sphere(s, &rep);
@@ -99,14 +105,17 @@ TEST_CASE("Packer: the carved sample has N particles inside the sphere of diamet
   CHECK(p.radius.size() == 150);
   double reach = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    reach = std::max(reach, std::hypot(p.position[i][0], p.position[i][1], p.position[i][2]) + p.radius[i]);
-  CHECK(reach == Approx(s.sphere_diameter / 2).epsilon(1e-12));  // the outermost particle touches the sphere
+    reach = std::max(
+        reach, std::hypot(p.position[i][0], p.position[i][1], p.position[i][2]) + p.radius[i]);
+  CHECK(reach ==
+        Approx(s.sphere_diameter / 2).epsilon(1e-12));  // the outermost particle touches the sphere
   CHECK(min_contact_ratio(p) >= 1.0 - 1e-12);
   CHECK(rep.box_particles > 150);
   CHECK(rep.bulk_solid_fraction >= 0.60);
   CHECK(rep.bulk_solid_fraction <= 0.65);
   CHECK(rep.sphere_solid_fraction == Approx(p.solid_fraction()));
-  CHECK(rep.sphere_solid_fraction > 0.30);  // far below bulk: the surface layer of a 150-particle sphere
+  CHECK(rep.sphere_solid_fraction >
+        0.30);  // far below bulk: the surface layer of a 150-particle sphere
   CHECK(rep.sphere_solid_fraction < rep.bulk_solid_fraction);
   // bonds: valid, no longer than bond_length_factor x touching distance, dense network
   p.check("test");
@@ -125,7 +134,8 @@ TEST_CASE("Packer: the carved sample has N particles inside the sphere of diamet
   CHECK(q.bonds.size() == p.bonds.size());
 }
 
-TEST_CASE("Packer: the cache returns the identical packing and is keyed by the parameters", "[sim][packer]") {
+TEST_CASE("Packer: the cache returns the identical packing and is keyed by the parameters",
+          "[sim][packer]") {
   SampleParams s = small_sample();
   s.target_particles = 60;
   s.cache_dir = std::string(FRAGKIT_TEST_TMP) + "/packer-cache";
@@ -140,7 +150,8 @@ TEST_CASE("Packer: the cache returns the identical packing and is keyed by the p
   CHECK(b.position == a.position);
   CHECK(b.radius == a.radius);
   REQUIRE(b.bonds.size() == a.bonds.size());
-  for (std::size_t k = 0; k < a.bonds.size(); ++k) CHECK((b.bonds[k].i == a.bonds[k].i && b.bonds[k].j == a.bonds[k].j));
+  for (std::size_t k = 0; k < a.bonds.size(); ++k)
+    CHECK((b.bonds[k].i == a.bonds[k].i && b.bonds[k].j == a.bonds[k].j));
   CHECK(r2.bulk_solid_fraction == r1.bulk_solid_fraction);
   s.seed += 1;
   const Packing c = pack_sphere(s, &r3);
@@ -165,15 +176,17 @@ TEST_CASE("Packer: N = 24 000 sphere (figures for the report)", "[sim][packer][s
   s.target_particles = 24000;
   PackReport rep;
   const Packing p = pack_sphere(s, &rep);
-  WARN("N = " << p.size() << ", box " << rep.box_particles << ", bulk solid fraction " << rep.bulk_solid_fraction
-              << ", sphere " << rep.sphere_solid_fraction << ", core " << rep.core_solid_fraction << ", coordination " << rep.coordination_number
-              << ", bonds " << p.bonds.size() << ", pack " << rep.pack_seconds << " s, Delaunay " << rep.bond_seconds
-              << " s, " << rep.iterations << " iterations");
+  WARN("N = " << p.size() << ", box " << rep.box_particles << ", bulk solid fraction "
+              << rep.bulk_solid_fraction << ", sphere " << rep.sphere_solid_fraction << ", core "
+              << rep.core_solid_fraction << ", coordination " << rep.coordination_number
+              << ", bonds " << p.bonds.size() << ", pack " << rep.pack_seconds << " s, Delaunay "
+              << rep.bond_seconds << " s, " << rep.iterations << " iterations");
   CHECK(p.size() == 24000);
   CHECK(rep.bulk_solid_fraction >= 0.60);
   CHECK(rep.bulk_solid_fraction <= 0.65);
   CHECK(rep.sphere_solid_fraction > 0.55);
-  CHECK(rep.core_solid_fraction == Approx(rep.bulk_solid_fraction).margin(0.02));  // the core is bulk
+  CHECK(rep.core_solid_fraction ==
+        Approx(rep.bulk_solid_fraction).margin(0.02));  // the core is bulk
   CHECK(rep.coordination_number > 10);
   CHECK(rep.coordination_number < 15);
 }

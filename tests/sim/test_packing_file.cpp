@@ -1,6 +1,5 @@
 // Packing files: text from other tools (ids, millimetres, bond lists) and fragkit HDF5.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 
@@ -26,7 +25,8 @@ fs::path write_text(const std::string& name, const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("Packing file: 'id x y z r' in millimetres with a bond list by id", "[sim][packing_file]") {
+TEST_CASE("Packing file: 'id x y z r' in millimetres with a bond list by id",
+          "[sim][packing_file]") {
   const auto pk = write_text("pk_ids.xyzr",
                              "# gengeo export\n"
                              "380195 -21.5 -5.25 -1.75 0.5\n"
@@ -59,12 +59,16 @@ TEST_CASE("Packing file: 'x y z r' in metres, bonds by 0-based index", "[sim][pa
   CHECK(p.solid_fraction() == Approx(2.0 / 8.0));  // two spheres of r in a bounding sphere of 2r
 }
 
-TEST_CASE("Packing file: every malformed line is refused with the file name and line number", "[sim][packing_file]") {
+TEST_CASE("Packing file: every malformed line is refused with the file name and line number",
+          "[sim][packing_file]") {
   using Catch::Contains;
   const auto cols = write_text("bad_cols.txt", "0 0 0 1\n1 1 1\n");
-  CHECK_THROWS_WITH(read_packing_text(cols), Contains("bad_cols.txt") && Contains("line 2") && Contains("expected 4 columns"));
+  CHECK_THROWS_WITH(read_packing_text(cols), Contains("bad_cols.txt") && Contains("line 2") &&
+                                                 Contains("expected 4 columns"));
   const auto first = write_text("bad_first.txt", "# x y\n1 2\n");
-  CHECK_THROWS_WITH(read_packing_text(first), Contains("line 2") && Contains("expected 4 columns (x y z r) or 5 (id x y z r), found 2"));
+  CHECK_THROWS_WITH(
+      read_packing_text(first),
+      Contains("line 2") && Contains("expected 4 columns (x y z r) or 5 (id x y z r), found 2"));
   const auto num = write_text("bad_num.txt", "0 0 0 1\n0 abc 0 1\n");
   CHECK_THROWS_WITH(read_packing_text(num), Contains("line 2: y = 'abc' is not a finite number"));
   const auto rad = write_text("bad_rad.txt", "0 0 0 -1\n");
@@ -73,18 +77,22 @@ TEST_CASE("Packing file: every malformed line is refused with the file name and 
   CHECK_THROWS_WITH(read_packing_text(dup), Contains("line 2: id 5 already used on line 1"));
   const auto empty = write_text("bad_empty.txt", "# nothing\n");
   CHECK_THROWS_WITH(read_packing_text(empty), Contains("no particles"));
-  CHECK_THROWS_WITH(read_packing_text(tmp("does_not_exist.xyzr")), Contains("does_not_exist.xyzr") && Contains("file does not exist"));
+  CHECK_THROWS_WITH(read_packing_text(tmp("does_not_exist.xyzr")),
+                    Contains("does_not_exist.xyzr") && Contains("file does not exist"));
   CHECK_THROWS_WITH(read_packing_text(empty, 0.0), Contains("length_unit = 0"));
 
   const std::vector<std::int64_t> ids = {10, 11};
   const auto bid = write_text("bad_bond_id.bonds", "10 11\n10 99\n");
-  CHECK_THROWS_WITH(read_bonds_text(bid, 2, ids), Contains("bad_bond_id.bonds") && Contains("line 2: particle id 99 is not in the packing"));
+  CHECK_THROWS_WITH(
+      read_bonds_text(bid, 2, ids),
+      Contains("bad_bond_id.bonds") && Contains("line 2: particle id 99 is not in the packing"));
   const auto bix = write_text("bad_bond_ix.bonds", "0 2\n");
   CHECK_THROWS_WITH(read_bonds_text(bix, 2), Contains("line 1: index 2 outside [0, 2)"));
   const auto bself = write_text("bad_bond_self.bonds", "1 1\n");
   CHECK_THROWS_WITH(read_bonds_text(bself, 2), Contains("line 1: particle 1 bonded to itself"));
   const auto bcol = write_text("bad_bond_cols.bonds", "0 1\n0 1 2 3\n");
-  CHECK_THROWS_WITH(read_bonds_text(bcol, 2), Contains("line 2: expected 'i j' or 'i j tag', found 4 columns"));
+  CHECK_THROWS_WITH(read_bonds_text(bcol, 2),
+                    Contains("line 2: expected 'i j' or 'i j tag', found 4 columns"));
   const auto bint = write_text("bad_bond_int.bonds", "0 1.5\n");
   CHECK_THROWS_WITH(read_bonds_text(bint, 2), Contains("line 1: '1.5' is not an integer"));
 }
@@ -109,24 +117,28 @@ TEST_CASE("Packing file: HDF5 round trip is exact", "[sim][packing_file]") {
   CHECK(in.attribute_double("/packing", "coordination_number").value() == Approx(4.0 / 3.0));
 }
 
-TEST_CASE("Packing file: an HDF5 file without /packing or with bad bonds is refused", "[sim][packing_file]") {
+TEST_CASE("Packing file: an HDF5 file without /packing or with bad bonds is refused",
+          "[sim][packing_file]") {
   const auto path = tmp("pk_nopacking.h5");
   {
     fragkit::H5Writer w(path);
     const std::vector<double> x = {1, 2};
     w.write("other/x", std::span<const double>(x));
   }
-  CHECK_THROWS_WITH(read_packing_hdf5(path), Catch::Contains("dataset /packing/position is missing"));
+  CHECK_THROWS_WITH(read_packing_hdf5(path),
+                    Catch::Contains("dataset /packing/position is missing"));
   Packing p;
   p.position = {{0, 0, 0}, {1, 0, 0}};
   p.radius = {0.5, 0.5};
   p.bonds = {{0, 5}};
   const auto bad = tmp("pk_badbond.h5");
   write_packing_hdf5(p, bad);
-  CHECK_THROWS_WITH(read_packing_hdf5(bad), Catch::Contains("bond 0 = (0, 5): expected 0 <= i < j < 2"));
+  CHECK_THROWS_WITH(read_packing_hdf5(bad),
+                    Catch::Contains("bond 0 = (0, 5): expected 0 <= i < j < 2"));
 }
 
-TEST_CASE("Packing file: the cache path is a stable hash of the sample parameters", "[sim][packing_file]") {
+TEST_CASE("Packing file: the cache path is a stable hash of the sample parameters",
+          "[sim][packing_file]") {
   SampleParams a;
   a.cache_dir = "/tmp/c";
   SampleParams b = a;
@@ -160,7 +172,8 @@ TEST_CASE("Packing: solid fraction within a ball uses exact lens volumes", "[sim
 
 #include "fragkit/sim/packer.hpp"
 
-TEST_CASE("Packing file: a scene's packing_file without bonds is bonded along Delaunay edges", "[sim][packing_file]") {
+TEST_CASE("Packing file: a scene's packing_file without bonds is bonded along Delaunay edges",
+          "[sim][packing_file]") {
   // 3 x 3 x 3 cubic lattice in millimetres, touching spheres: 3 n^2 (n-1) = 54 lattice bonds.
   std::string text;
   for (int z = 0; z < 3; ++z)
@@ -182,5 +195,6 @@ TEST_CASE("Packing file: a scene's packing_file without bonds is bonded along De
   s.bond_file = bonds.string();
   CHECK(load_sample(s).bonds.size() == 2);
   s.packing_file = (fs::path(FRAGKIT_TEST_TMP) / "no_such_packing.xyzr").string();
-  CHECK_THROWS_WITH(load_sample(s), Catch::Contains("no_such_packing.xyzr") && Catch::Contains("file does not exist"));
+  CHECK_THROWS_WITH(load_sample(s), Catch::Contains("no_such_packing.xyzr") &&
+                                        Catch::Contains("file does not exist"));
 }

@@ -1,9 +1,9 @@
 // Pictures of a final state: the rasterizer (disc size and centre, depth order, shading,
 // fragment colours), the PNG encoder (round trip through a decoder written here on zlib),
 // the run-file reader and the refusals of bad input.
-#include <catch2/catch.hpp>
 #include <zlib.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -15,9 +15,9 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/render/png_writer.hpp"
 #include "fragkit/sim/render/render.hpp"
-#include "fragkit/sim/io/run_file.hpp"
 
 using namespace fragkit::sim;
 namespace fs = std::filesystem;
@@ -31,7 +31,8 @@ fs::path scratch(const std::string& name) {
 }
 
 // Particles at the given positions [m], radius r [m], fragment ids.
-FinalState spheres(const std::vector<std::array<double, 3>>& x, double r, const std::vector<std::int64_t>& frag) {
+FinalState spheres(const std::vector<std::array<double, 3>>& x, double r,
+                   const std::vector<std::int64_t>& frag) {
   FinalState s;
   for (const auto& p : x) {
     s.x.push_back(p[0]);
@@ -54,12 +55,13 @@ struct Decoded {
   std::vector<std::uint8_t> rgb;
 };
 std::uint32_t get32(const std::vector<std::uint8_t>& b, std::size_t k) {
-  return (std::uint32_t{b.at(k)} << 24) | (std::uint32_t{b.at(k + 1)} << 16) | (std::uint32_t{b.at(k + 2)} << 8) |
-         std::uint32_t{b.at(k + 3)};
+  return (std::uint32_t{b.at(k)} << 24) | (std::uint32_t{b.at(k + 1)} << 16) |
+         (std::uint32_t{b.at(k + 2)} << 8) | std::uint32_t{b.at(k + 3)};
 }
 Decoded decode_png(const std::vector<std::uint8_t>& b) {
   const std::vector<std::uint8_t> sig = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (b.size() < 8 || !std::equal(sig.begin(), sig.end(), b.begin())) throw std::runtime_error("bad signature");
+  if (b.size() < 8 || !std::equal(sig.begin(), sig.end(), b.begin()))
+    throw std::runtime_error("bad signature");
   Decoded d;
   std::vector<std::uint8_t> idat;
   bool end = false;
@@ -98,7 +100,8 @@ bool is_background(const Image& img, int x, int y) { return img.pixel(x, y) == k
 
 }  // namespace
 
-TEST_CASE("Render: one sphere is a disc of its true radius at its projected centre", "[sim][render]") {
+TEST_CASE("Render: one sphere is a disc of its true radius at its projected centre",
+          "[sim][render]") {
   // r = 0.2 mm at 1e5 px/m: 20 px; centre (x, z) = (0.5 mm, 0.4 mm) below the top edge z = 0.7 mm
   const double r = 2e-4;
   const FinalState s = spheres({{5e-4, 3e-4, 4e-4}}, r, {1});
@@ -137,8 +140,8 @@ TEST_CASE("Render: a nearer sphere hides a farther one (depth buffer)", "[sim][r
   cam.width = cam.height = 100;
   for (const bool grey_in_front : {true, false}) {
     // centres on the centre of pixel (50, 50): (x, z) = (50.5, 100 - 50.5) px / 1e5 px/m
-    const FinalState s =
-        spheres({{5.05e-4, grey_in_front ? -1e-3 : 1e-3, 4.95e-4}, {5.05e-4, 0.0, 4.95e-4}}, 3e-4, {0, 1});
+    const FinalState s = spheres(
+        {{5.05e-4, grey_in_front ? -1e-3 : 1e-3, 4.95e-4}, {5.05e-4, 0.0, 4.95e-4}}, 3e-4, {0, 1});
     const auto colour = fragment_colours(s.fragment);
     const Image img = render_spheres(s, colour, cam);
     const Rgb c = img.pixel(50, 50);  // centre: the surface faces the viewer
@@ -150,10 +153,13 @@ TEST_CASE("Render: a nearer sphere hides a farther one (depth buffer)", "[sim][r
   // order of drawing does not matter: the far sphere listed last still loses
   const FinalState s = spheres({{5e-4, -1e-3, 5e-4}, {5e-4, 1e-3, 5e-4}}, 3e-4, {0, 1});
   const FinalState t = spheres({{5e-4, 1e-3, 5e-4}, {5e-4, -1e-3, 5e-4}}, 3e-4, {1, 0});
-  CHECK(render_spheres(s, fragment_colours(s.fragment), cam).rgb == render_spheres(t, fragment_colours(t.fragment), cam).rgb);
+  CHECK(render_spheres(s, fragment_colours(s.fragment), cam).rgb ==
+        render_spheres(t, fragment_colours(t.fragment), cam).rgb);
 }
 
-TEST_CASE("Render: Lambert shading is brightest towards the light (upper left) and darkest opposite", "[sim][render]") {
+TEST_CASE(
+    "Render: Lambert shading is brightest towards the light (upper left) and darkest opposite",
+    "[sim][render]") {
   Camera cam;
   cam.pixels_per_metre = 1e5;
   cam.top = 1e-3;
@@ -167,7 +173,8 @@ TEST_CASE("Render: Lambert shading is brightest towards the light (upper left) a
   CHECK(dark == Approx(0.35 * kLargestFragmentColour[0]).margin(1.0));
 }
 
-TEST_CASE("Render: fragments get their own colours, the largest is grey, single particles dark", "[sim][render]") {
+TEST_CASE("Render: fragments get their own colours, the largest is grey, single particles dark",
+          "[sim][render]") {
   const std::vector<std::int64_t> frag = {0, 0, 1, 1, 2, 2, 3, 4, 5, 5, 6, 6};
   const auto c = fragment_colours(frag);
   CHECK(c[0] == kLargestFragmentColour);
@@ -182,7 +189,8 @@ TEST_CASE("Render: fragments get their own colours, the largest is grey, single 
   CHECK_THROWS_WITH(fragment_colours({0, -1}), Contains("particle 1 has fragment id -1"));
 }
 
-TEST_CASE("Render: the picture frames the particles, draws the wall, a scale bar and the caption", "[sim][render]") {
+TEST_CASE("Render: the picture frames the particles, draws the wall, a scale bar and the caption",
+          "[sim][render]") {
   // a 2 mm row of touching spheres on the wall
   std::vector<std::array<double, 3>> x;
   std::vector<std::int64_t> f;
@@ -232,12 +240,15 @@ TEST_CASE("PNG: encode then decode gives the exact pixels back", "[sim][render][
   const fs::path file = scratch("roundtrip.png");
   write_png_rgb(file, w, h, rgb);
   std::ifstream is(file, std::ios::binary);
-  const std::vector<std::uint8_t> back((std::istreambuf_iterator<char>(is)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> back((std::istreambuf_iterator<char>(is)),
+                                       std::istreambuf_iterator<char>());
   CHECK(back == bytes);
   CHECK(decode_png(back).rgb == rgb);
 
-  CHECK_THROWS_WITH(encode_png_rgb(0, 5, {}), Contains("0 x 5 pixels") && Contains("[1, 2^31 - 1]"));
-  CHECK_THROWS_WITH(encode_png_rgb(2, 2, std::vector<std::uint8_t>(11)), Contains("needs 12 RGB bytes, got 11"));
+  CHECK_THROWS_WITH(encode_png_rgb(0, 5, {}),
+                    Contains("0 x 5 pixels") && Contains("[1, 2^31 - 1]"));
+  CHECK_THROWS_WITH(encode_png_rgb(2, 2, std::vector<std::uint8_t>(11)),
+                    Contains("needs 12 RGB bytes, got 11"));
 }
 
 TEST_CASE("Render: bad input is refused naming what is wrong", "[sim][render]") {
@@ -248,22 +259,28 @@ TEST_CASE("Render: bad input is refused naming what is wrong", "[sim][render]") 
   const auto colour = fragment_colours(s.fragment);
   Camera zero = cam;
   zero.width = 0;
-  CHECK_THROWS_WITH(render_spheres(s, colour, zero), Contains("Camera::width x height = 0 x 10") && Contains("> 0"));
+  CHECK_THROWS_WITH(render_spheres(s, colour, zero),
+                    Contains("Camera::width x height = 0 x 10") && Contains("> 0"));
   PictureParams p;
   p.width = 0;
-  CHECK_THROWS_WITH(render_picture(s, p), Contains("PictureParams::width = 0") && Contains("[64, 20000]"));
+  CHECK_THROWS_WITH(render_picture(s, p),
+                    Contains("PictureParams::width = 0") && Contains("[64, 20000]"));
   s.y[1] = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH(render_spheres(s, colour, cam), Contains("particle 1 has a non-finite position"));
+  CHECK_THROWS_WITH(render_spheres(s, colour, cam),
+                    Contains("particle 1 has a non-finite position"));
   s.y[1] = 0.0;
   s.radius[0] = 0.0;
   CHECK_THROWS_WITH(render_picture(s, PictureParams{}), Contains("particle 0 has radius 0 m"));
   s.radius[0] = 5e-5;
   s.fragment.pop_back();
-  CHECK_THROWS_WITH(render_picture(s, PictureParams{}), Contains("column fragment has 1 entries, x has 2"));
-  CHECK_THROWS_WITH(picture_views_from_string("front"), Contains("--view = front") && Contains("side, top or both"));
+  CHECK_THROWS_WITH(render_picture(s, PictureParams{}),
+                    Contains("column fragment has 1 entries, x has 2"));
+  CHECK_THROWS_WITH(picture_views_from_string("front"),
+                    Contains("--view = front") && Contains("side, top or both"));
 }
 
-TEST_CASE("Run file: read_final_state returns what the run file holds, or names what is missing", "[sim][render]") {
+TEST_CASE("Run file: read_final_state returns what the run file holds, or names what is missing",
+          "[sim][render]") {
   FinalState s = spheres({{0, 0, 1e-4}, {1e-4, 2e-4, 3e-4}, {5e-4, 0, 1e-4}}, 5e-5, {0, 0, 1});
   s.vx = {1, 2, 3};
   s.beam_i = {0, 1};
@@ -297,11 +314,14 @@ TEST_CASE("Run file: read_final_state returns what the run file holds, or names 
     w.write("fragments/mass", m);
   }
   CHECK_THROWS_WITH(read_final_state(fragkit::H5Reader(empty)),
-                    Contains("no_final.h5") && Contains("no final state") && Contains("output.final_state = false"));
+                    Contains("no_final.h5") && Contains("no final state") &&
+                        Contains("output.final_state = false"));
 }
 
-TEST_CASE("Render: framing holds the central 98 % of the mass and all of the largest fragment, debris outside is counted",
-          "[sim][render]") {
+TEST_CASE(
+    "Render: framing holds the central 98 % of the mass and all of the largest fragment, debris "
+    "outside is counted",
+    "[sim][render]") {
   // a 7 x 7 x 7 block of spheres (fragment 0) on the wall, and one debris particle 10 cm away
   std::vector<std::array<double, 3>> x;
   for (int k = 0; k < 7; ++k)
@@ -359,5 +379,6 @@ TEST_CASE("Render: framing holds the central 98 % of the mass and all of the lar
   CHECK(picture_frame(one, View::top, 0.98).u1 == Approx(0.1 + 1e-4));
 
   p.frame_mass_fraction = 0.0;
-  CHECK_THROWS_WITH(render_picture(debris, p), Contains("PictureParams::frame_mass_fraction = 0") && Contains("in (0, 1]"));
+  CHECK_THROWS_WITH(render_picture(debris, p),
+                    Contains("PictureParams::frame_mass_fraction = 0") && Contains("in (0, 1]"));
 }

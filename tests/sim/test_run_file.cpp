@@ -1,6 +1,5 @@
 // Run file: a synthetic RunResult written and read back dataset by dataset.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 
 #include "fragkit/error.hpp"
@@ -168,7 +167,8 @@ TEST_CASE("Run file: only what [output] asks for is written", "[sim][run_file]")
   CHECK(in.has("packing/position"));
 }
 
-TEST_CASE("Run file: no partial file is left when writing fails, and non-run files are refused", "[sim][run_file]") {
+TEST_CASE("Run file: no partial file is left when writing fails, and non-run files are refused",
+          "[sim][run_file]") {
   RunResult bad = synthetic_result();
   bad.fragments.mass_rel = {0.5, 0.5};  // inconsistent with mass / m0: the table writer refuses
   const fs::path path = tmp("run_failed.h5");

@@ -10,7 +10,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const auto a = fragkit::sim::read_sweep_file(argv[1]), b = fragkit::sim::read_sweep_file(argv[2]);
+    const auto a = fragkit::sim::read_sweep_file(argv[1]),
+               b = fragkit::sim::read_sweep_file(argv[2]);
     int bad = 0;
     auto same = [&](bool ok, const char* what) {
       if (!ok) {
@@ -34,7 +35,8 @@ int main(int argc, char** argv) {
     same(a.broken == b.broken, "/impacts/broken");
     same(a.healed == b.healed, "/impacts/healed");
     same(a.scene_text == b.scene_text, "/scene");
-    same(a.critical.v_c == b.critical.v_c && a.critical.v_c_err == b.critical.v_c_err, "/aggregates v_c");
+    same(a.critical.v_c == b.critical.v_c && a.critical.v_c_err == b.critical.v_c_err,
+         "/aggregates v_c");
     if (bad) return 1;
     std::printf("identical: %zu impacts, %zu fragments\n", a.impacts(), a.fragments.size());
     return 0;

@@ -77,7 +77,8 @@ inline ImpactFunction impact_function(Counters& c, double fail_at = -1) {
     auto [big, second] = largest_two(v, s.sample.seed);
     add(big, 0.0);
     if (second > 0) add(second, std::numbers::pi);
-    for (int i = 0; i < 100 - big - second; ++i) add(1, std::fmod((i + 0.5) * 10.0, 180.0) * std::numbers::pi / 180);
+    for (int i = 0; i < 100 - big - second; ++i)
+      add(1, std::fmod((i + 0.5) * 10.0, 180.0) * std::numbers::pi / 180);
     if (s.output.final_state) {  // a chain of the 100 particles, bonds broken between fragments
       auto& st = r.final_state;
       std::int64_t frag = 0;
@@ -103,13 +104,15 @@ inline ImpactFunction impact_function(Counters& c, double fail_at = -1) {
         ++frag;
       }
     }
-    r.summary.steps = 1000 + static_cast<std::int64_t>(v) + static_cast<std::int64_t>(s.sample.seed);
+    r.summary.steps =
+        1000 + static_cast<std::int64_t>(v) + static_cast<std::int64_t>(s.sample.seed);
     r.summary.stop_reason = StopReason::quiet;
     r.summary.energy_error = 1e-4 * v;
     r.summary.particles = 100;
     r.summary.broken = 100 - big;
     r.summary.healed = s.integration.threads;  // lets tests see the impact thread count
-    r.summary.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.summary.wall_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   };
 }

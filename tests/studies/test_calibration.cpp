@@ -1,7 +1,6 @@
 // Calibration (virtual uniaxial test): exact answers of a simple cubic lattice block with
 // beams along the three axes only, loaded along a lattice axis, and the refused options.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,9 +10,9 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/sim/beam.hpp"
-#include "fragkit/studies/calibration.hpp"
 #include "fragkit/sim/contact.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/studies/calibration.hpp"
 
 using namespace fragkit::sim;
 
@@ -70,7 +69,8 @@ CalibrationParams small_strain(LoadingMode mode, double max_strain) {
 
 }  // namespace
 
-TEST_CASE("Calibration: cubic lattice in tension has E = E_b A_b / a^2 and nu = 0", "[sim][calibration]") {
+TEST_CASE("Calibration: cubic lattice in tension has E = E_b A_b / a^2 and nu = 0",
+          "[sim][calibration]") {
   const Scene sc = lattice_scene();
   const Packing block = cubic_block(3, 3, 10);
   const CalibrationResult r = calibrate_sample(sc, block, small_strain(LoadingMode::tension, 2e-3));
@@ -80,7 +80,7 @@ TEST_CASE("Calibration: cubic lattice in tension has E = E_b A_b / a^2 and nu = 
   CHECK(r.gauge_length == Approx(7 * kA).epsilon(1e-12));
   CHECK(r.grip_particles == 36);
   // quasi-static: measured 3e-5 off the static answer, kinetic/elastic 2.5e-6
-  CHECK(r.youngs_modulus == Approx(e_exact).epsilon(1e-4));           // interior (Love-Weber) stress
+  CHECK(r.youngs_modulus == Approx(e_exact).epsilon(1e-4));  // interior (Love-Weber) stress
   CHECK(r.youngs_modulus_boundary == Approx(e_exact).epsilon(1e-4));  // grip force / area
   CHECK(r.youngs_modulus_grip == Approx(e_exact).epsilon(1e-4));      // ... against grip strain
   // interior and grip stress agree along the curve, up to the residual oscillation: its
@@ -96,19 +96,23 @@ TEST_CASE("Calibration: cubic lattice in tension has E = E_b A_b / a^2 and nu = 
   CHECK(r.steps > 0);
 }
 
-TEST_CASE("Calibration: E_macro scales linearly with the beam modulus and as diameter_ratio^2", "[sim][calibration]") {
+TEST_CASE("Calibration: E_macro scales linearly with the beam modulus and as diameter_ratio^2",
+          "[sim][calibration]") {
   Scene sc = lattice_scene();
   sc.beam.youngs_modulus = 2.6e9;
   sc.beam.diameter_ratio = 0.8;
-  const CalibrationResult r = calibrate_sample(sc, cubic_block(3, 3, 9), small_strain(LoadingMode::tension, 1e-3));
+  const CalibrationResult r =
+      calibrate_sample(sc, cubic_block(3, 3, 9), small_strain(LoadingMode::tension, 1e-3));
   CHECK(r.youngs_modulus == Approx(lattice_modulus(sc)).epsilon(1e-4));
 }
 
-TEST_CASE("Calibration: compression follows beams + Hertz exactly, E equals tension's at small strain",
-          "[sim][calibration]") {
+TEST_CASE(
+    "Calibration: compression follows beams + Hertz exactly, E equals tension's at small strain",
+    "[sim][calibration]") {
   const Scene sc = lattice_scene();
   const Packing block = cubic_block(3, 3, 9);
-  const CalibrationResult c = calibrate_sample(sc, block, small_strain(LoadingMode::compression, 2e-3));
+  const CalibrationResult c =
+      calibrate_sample(sc, block, small_strain(LoadingMode::compression, 2e-3));
   const CalibrationResult t = calibrate_sample(sc, block, small_strain(LoadingMode::tension, 2e-3));
   // Each column: beams and Hertz contacts (touching at rest) in series, shortening
   // delta = |eps| a per pair: sigma = (k_b delta + F_H(delta)) / a^2 (contact.hpp convention).
@@ -122,7 +126,8 @@ TEST_CASE("Calibration: compression follows beams + Hertz exactly, E equals tens
       fit_hertz.push_back(-hertz_force(law.e_star_pair, kR / 2, -p.strain * kA) / (kA * kA));
     }
     if (p.time < 2 * c.ramp_time) continue;  // after the velocity ramp
-    INFO("strain " << p.strain << ", t " << p.time << ", Hertz " << hertz_force(law.e_star_pair, kR / 2, -p.strain * kA));
+    INFO("strain " << p.strain << ", t " << p.time << ", Hertz "
+                   << hertz_force(law.e_star_pair, kR / 2, -p.strain * kA));
     const double delta = -p.strain * kA;
     const double expected = -(kb * delta + hertz_force(law.e_star_pair, kR / 2, delta)) / (kA * kA);
     CHECK(p.stress == Approx(expected).epsilon(2e-4));
@@ -136,16 +141,19 @@ TEST_CASE("Calibration: compression follows beams + Hertz exactly, E equals tens
   // the least-squares slope of the Hertz part over the same records (2 % at |eps| <= 2e-3)
   REQUIRE(fit_strain.size() == static_cast<std::size_t>(c.fit_points));
   double ms = 0, mh = 0, sxx = 0, sxy = 0;
-  for (std::size_t k = 0; k < fit_strain.size(); ++k) ms += fit_strain[k] / fit_strain.size(), mh += fit_hertz[k] / fit_strain.size();
   for (std::size_t k = 0; k < fit_strain.size(); ++k)
-    sxx += (fit_strain[k] - ms) * (fit_strain[k] - ms), sxy += (fit_strain[k] - ms) * (fit_hertz[k] - mh);
+    ms += fit_strain[k] / fit_strain.size(), mh += fit_hertz[k] / fit_strain.size();
+  for (std::size_t k = 0; k < fit_strain.size(); ++k)
+    sxx += (fit_strain[k] - ms) * (fit_strain[k] - ms),
+        sxy += (fit_strain[k] - ms) * (fit_hertz[k] - mh);
   const double hertz_slope = sxy / sxx;
   CHECK(hertz_slope > 0.01 * t.youngs_modulus);
   CHECK(c.youngs_modulus == Approx(t.youngs_modulus + hertz_slope).epsilon(1e-4));
   CHECK(t.youngs_modulus == Approx(lattice_modulus(sc)).epsilon(1e-4));
 }
 
-TEST_CASE("Calibration: lattice strength is E_macro eps_th and scales with eps_th", "[sim][calibration]") {
+TEST_CASE("Calibration: lattice strength is E_macro eps_th and scales with eps_th",
+          "[sim][calibration]") {
   for (double eps_th : {0.005, 0.01}) {
     const Scene sc = lattice_scene(eps_th);
     CalibrationParams p;
@@ -160,14 +168,16 @@ TEST_CASE("Calibration: lattice strength is E_macro eps_th and scales with eps_t
     CHECK(r.strength <= e * eps_th * (1 + 1e-4));
     CHECK(r.strength >= e * (eps_th - 2 * step_strain) * (1 - 1e-4));
     CHECK(r.strain_at_peak == Approx(eps_th).epsilon(2 * step_strain / eps_th + 1e-4));
-    CHECK(r.strength_interior <= r.strength * (1 + 1e-3));  // records may miss the last step before the break
+    CHECK(r.strength_interior <=
+          r.strength * (1 + 1e-3));  // records may miss the last step before the break
     CHECK(r.strength_interior >= r.strength * (1 - 1e-2));
     CHECK(r.curve.back().broken > 0);
     CHECK(std::abs(r.curve.back().stress) < 0.5 * r.strength);
   }
 }
 
-TEST_CASE("Calibration: bad parameters are refused naming the option and the range", "[sim][calibration]") {
+TEST_CASE("Calibration: bad parameters are refused naming the option and the range",
+          "[sim][calibration]") {
   const Scene sc = lattice_scene();
   const Packing block = cubic_block(3, 3, 8);
   auto message = [&](CalibrationParams p) {
@@ -180,10 +190,12 @@ TEST_CASE("Calibration: bad parameters are refused naming the option and the ran
   };
   CalibrationParams p;
   p.strain_rate = -1;
-  CHECK_THAT(message(p), Catch::Contains("strain_rate (--strain-rate) = -1") && Catch::Contains("strain_rate >= 0"));
+  CHECK_THAT(message(p), Catch::Contains("strain_rate (--strain-rate) = -1") &&
+                             Catch::Contains("strain_rate >= 0"));
   p = {};
   p.max_strain = 0;
-  CHECK_THAT(message(p), Catch::Contains("--max-strain") && Catch::Contains("0 < max_strain <= 0.5"));
+  CHECK_THAT(message(p),
+             Catch::Contains("--max-strain") && Catch::Contains("0 < max_strain <= 0.5"));
   p = {};
   p.local_damping = 1.5;
   CHECK_THAT(message(p), Catch::Contains("--damping") && Catch::Contains("0 <= local_damping < 1"));
@@ -196,15 +208,17 @@ TEST_CASE("Calibration: bad parameters are refused naming the option and the ran
   p = {};
   p.grip_diameters = 4;  // valid option, but this 8-layer block then has no free particles
   CHECK_THAT(message(p), Catch::Contains("free particles") && Catch::Contains("--grip"));
-  CHECK_THROWS_WITH(loading_mode_from_string("shear"), Catch::Contains("--mode") && Catch::Contains("shear") &&
-                                                             Catch::Contains("tension or compression"));
+  CHECK_THROWS_WITH(loading_mode_from_string("shear"),
+                    Catch::Contains("--mode") && Catch::Contains("shear") &&
+                        Catch::Contains("tension or compression"));
   Scene file_scene = sc;
   file_scene.sample.packing_file = "some.txt";
   CHECK_THROWS_WITH(calibration_block(file_scene, CalibrationParams{}, 1e-4),
                     Catch::Contains("sample.packing_file") && Catch::Contains("some.txt"));
 }
 
-TEST_CASE("Calibration: the block builder makes a bonded block of the scene's packing kind", "[sim][calibration]") {
+TEST_CASE("Calibration: the block builder makes a bonded block of the scene's packing kind",
+          "[sim][calibration]") {
   Scene sc = default_scene();
   sc.integration.threads = 1;
   CalibrationParams p;
@@ -220,16 +234,18 @@ TEST_CASE("Calibration: the block builder makes a bonded block of the scene's pa
     xmax = std::max(xmax, b.position[i][0] + b.radius[i]);
     dsum += 2 * b.radius[i];
   }
-  CHECK(dsum / b.size() == Approx(2e-4).epsilon(1e-12));   // scaled to the asked mean diameter
-  CHECK(xmax - xmin <= 4 * 2e-4 * 1.02);                   // carved within the width
-  CHECK(zmax - zmin <= 8 * 2e-4 * 1.02);                   // ... and the height
+  CHECK(dsum / b.size() == Approx(2e-4).epsilon(1e-12));  // scaled to the asked mean diameter
+  CHECK(xmax - xmin <= 4 * 2e-4 * 1.02);                  // carved within the width
+  CHECK(zmax - zmin <= 8 * 2e-4 * 1.02);                  // ... and the height
   CHECK(zmax - zmin > 8 * 2e-4 * 0.85);
-  CHECK(zmin > (zmax - zmin) * 0.9);                       // about one block height above the wall
-  CHECK(b.coordination_number() > 6);                      // Delaunay bonds (bulk ~12), fewer at the faces
-  double worst = 0;  // the scene's bonding rule: no bond longer than bond_length_factor x (r_i + r_j)
+  CHECK(zmin > (zmax - zmin) * 0.9);   // about one block height above the wall
+  CHECK(b.coordination_number() > 6);  // Delaunay bonds (bulk ~12), fewer at the faces
+  // the scene's bonding rule: no bond longer than bond_length_factor x (r_i + r_j)
+  double worst = 0;
   for (const auto& [i, j] : b.bonds) {
     double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += (b.position[j][k] - b.position[i][k]) * (b.position[j][k] - b.position[i][k]);
+    for (int k = 0; k < 3; ++k)
+      d2 += (b.position[j][k] - b.position[i][k]) * (b.position[j][k] - b.position[i][k]);
     worst = std::max(worst, std::sqrt(d2) / (b.radius[i] + b.radius[j]));
   }
   CHECK(worst <= sc.sample.bond_length_factor);
@@ -242,9 +258,10 @@ TEST_CASE("Calibration: the block builder makes a bonded block of the scene's pa
   CHECK(calibration_block(sc, p, 2e-4).position != b.position);
 }
 
-TEST_CASE("Calibration: the curve CSV has its header and one row per record", "[sim][calibration]") {
-  const CalibrationResult r =
-      calibrate_sample(lattice_scene(), cubic_block(3, 3, 8), small_strain(LoadingMode::tension, 5e-4));
+TEST_CASE("Calibration: the curve CSV has its header and one row per record",
+          "[sim][calibration]") {
+  const CalibrationResult r = calibrate_sample(lattice_scene(), cubic_block(3, 3, 8),
+                                               small_strain(LoadingMode::tension, 5e-4));
   const std::filesystem::path dir = std::filesystem::path(FRAGKIT_TEST_TMP) / "calibration";
   std::filesystem::create_directories(dir);
   write_calibration_csv(r, (dir / "c.csv").string());
@@ -256,12 +273,15 @@ TEST_CASE("Calibration: the curve CSV has its header and one row per record", "[
   while (std::getline(f, line)) ++rows;
   CHECK(rows == r.curve.size());
   // a path below a regular file cannot be written
-  CHECK_THROWS_WITH(write_calibration_csv(r, (dir / "c.csv" / "d.csv").string()), Catch::Contains("d.csv"));
+  CHECK_THROWS_WITH(write_calibration_csv(r, (dir / "c.csv" / "d.csv").string()),
+                    Catch::Contains("d.csv"));
   const std::string md = calibration_report(r, "lattice");
-  CHECK_THAT(md, Catch::Contains("Young's modulus") && Catch::Contains("Poisson") && Catch::Contains("steps"));
+  CHECK_THAT(md, Catch::Contains("Young's modulus") && Catch::Contains("Poisson") &&
+                     Catch::Contains("steps"));
 }
 
-TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-similar test)", "[sim][calibration]") {
+TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-similar test)",
+          "[sim][calibration]") {
   // Scaling E_b, G_b and the contact modulus by s scales every stress by s and every time
   // by 1/sqrt(s) (time step included; the strain rate is scaled by sqrt(s) here, as the
   // automatic one would be): E must scale by s, whatever the rate (fast here, to be cheap).
@@ -282,7 +302,8 @@ TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-
   sc.contact.youngs_modulus *= 3;
   p.strain_rate *= std::sqrt(3.0);
   const CalibrationResult b = calibrate_sample(sc, block, p);
-  INFO("E " << a.youngs_modulus << " -> " << b.youngs_modulus << ", boundary " << a.youngs_modulus_boundary);
+  INFO("E " << a.youngs_modulus << " -> " << b.youngs_modulus << ", boundary "
+            << a.youngs_modulus_boundary);
   CHECK(b.time_step == Approx(a.time_step / std::sqrt(3.0)).epsilon(1e-9));
   CHECK(b.youngs_modulus == Approx(3 * a.youngs_modulus).epsilon(1e-6));
   CHECK(b.youngs_modulus_boundary == Approx(3 * a.youngs_modulus_boundary).epsilon(1e-6));
@@ -293,7 +314,8 @@ TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-
   CHECK(a.poisson_ratio > 0);
 }
 
-TEST_CASE("Calibration: default scene's bulk E does not depend on block size or strain rate", "[sim][calibration][slow]") {
+TEST_CASE("Calibration: default scene's bulk E does not depend on block size or strain rate",
+          "[sim][calibration][slow]") {
   // The interior (Love-Weber) modulus is a bulk property: blocks 6 and 8 diameters wide and
   // half the strain rate must agree; the bounding-box modulus grows towards it with width.
   Scene sc = default_scene();
@@ -310,8 +332,9 @@ TEST_CASE("Calibration: default scene's bulk E does not depend on block size or 
   CalibrationParams slow = p;
   slow.strain_rate = 0.5 * big.strain_rate;
   const CalibrationResult half = calibrate_sample(sc, block8, slow);
-  INFO("E interior " << small.youngs_modulus << " " << big.youngs_modulus << " " << half.youngs_modulus
-                     << ", boundary " << small.youngs_modulus_boundary << " " << big.youngs_modulus_boundary);
+  INFO("E interior " << small.youngs_modulus << " " << big.youngs_modulus << " "
+                     << half.youngs_modulus << ", boundary " << small.youngs_modulus_boundary << " "
+                     << big.youngs_modulus_boundary);
   CHECK(big.youngs_modulus == Approx(small.youngs_modulus).epsilon(0.02));
   CHECK(half.youngs_modulus == Approx(big.youngs_modulus).epsilon(1e-3));  // measured 2.4e-5
   CHECK(big.youngs_modulus_boundary > small.youngs_modulus_boundary);

@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "fragkit/error.hpp"
@@ -66,7 +65,8 @@ TEST_CASE("Largest fragments: v_c is the vertex of a parabolic <M_2nd> peak", "[
   CHECK(c.v_c_err == Approx(0).margin(1e-9));  // identical realizations: no spread
 }
 
-TEST_CASE("Largest fragments: scatter between realizations gives a bootstrap error on v_c", "[sim][sweep]") {
+TEST_CASE("Largest fragments: scatter between realizations gives a bootstrap error on v_c",
+          "[sim][sweep]") {
   FragmentTable t;
   std::vector<double> velocity;
   std::int64_t id = 0;

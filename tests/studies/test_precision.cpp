@@ -3,7 +3,6 @@
 // noise floor exact on a fake runner, blow-ups kept as rows), the 1/sqrt(k) fall of the
 // pooled exponent's error, bad options named, outputs atomic.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,8 +14,8 @@
 #include "../sim/engine_fixtures.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/gnuplot.hpp"
-#include "fragkit/studies/precision.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/studies/precision.hpp"
 
 using namespace fragkit::sim;
 namespace fs = std::filesystem;
@@ -43,11 +42,13 @@ PrecisionRunner fake_runner(int* calls, double blow_up_safety = -1) {
   return [calls, blow_up_safety](const Scene& s) {
     ++*calls;
     const double safety = s.integration.safety;
-    if (safety == blow_up_safety) throw fragkit::Error::numerical("run", "blow-up at step 7: particle 3 energy");
-    if (safety == 0.9) throw fragkit::Error::parameter("IntegrationParams", "safety", 0.9, "fake refusal");
+    if (safety == blow_up_safety)
+      throw fragkit::Error::numerical("run", "blow-up at step 7: particle 3 energy");
+    if (safety == 0.9)
+      throw fragkit::Error::parameter("IntegrationParams", "safety", 0.9, "fake refusal");
     const bool gear = s.integration.integrator == Integrator::gear5;
-    const double m_max = 0.3 + 0.5 * safety + 0.01 * static_cast<double>(s.sample.seed) + (gear ? 0.001 : 0.0) +
-                         (s.impact.velocity != 75.0 ? 0.002 : 0.0);
+    const double m_max = 0.3 + 0.5 * safety + 0.01 * static_cast<double>(s.sample.seed) +
+                         (gear ? 0.001 : 0.0) + (s.impact.velocity != 75.0 ? 0.002 : 0.0);
     const int n = 10 + static_cast<int>(s.sample.seed);
     RunnerResult rr;
     auto& t = rr.result.fragments;
@@ -98,8 +99,10 @@ PrecisionParams only_dt(std::vector<double> safety, std::vector<Integrator> inte
 
 }  // namespace
 
-TEST_CASE("Precision: velocity Verlet's energy error falls ~4x per halved dt in an elastic impact (second order)",
-          "[sim][precision]") {
+TEST_CASE(
+    "Precision: velocity Verlet's energy error falls ~4x per halved dt in an elastic impact "
+    "(second order)",
+    "[sim][precision]") {
   // No breaking, no damping: the energy error is the integrator's alone. Fixed end time
   // (no quiet stop), so every dt ends at the same instant after the bounce.
   Scene sc = test::unbreakable_scene();
@@ -112,7 +115,8 @@ TEST_CASE("Precision: velocity Verlet's energy error falls ~4x per halved dt in 
   for (const auto& r : st.dt_runs) {
     REQUIRE(r.error.empty());
     CHECK(r.fragments == 1);
-    std::printf("Verlet safety %.2f dt %.3g s: energy error %.3e\n", r.safety, r.time_step_s, r.energy_error);
+    std::printf("Verlet safety %.2f dt %.3g s: energy error %.3e\n", r.safety, r.time_step_s,
+                r.energy_error);
   }
   const double e4 = std::abs(st.dt_runs[0].energy_error), e2 = std::abs(st.dt_runs[1].energy_error),
                e1 = std::abs(st.dt_runs[2].energy_error);
@@ -122,7 +126,8 @@ TEST_CASE("Precision: velocity Verlet's energy error falls ~4x per halved dt in 
   CHECK(e2 / e1 == Approx(4.0).margin(0.8));
 }
 
-TEST_CASE("Precision: one row per setting, a scene met again is run once and marked reused", "[sim][precision]") {
+TEST_CASE("Precision: one row per setting, a scene met again is run once and marked reused",
+          "[sim][precision]") {
   Scene sc = default_scene();  // velocity Verlet, safety 0.2, N = 2000, seed 1
   PrecisionParams p;
   p.safety = {0.1, 0.2};
@@ -132,23 +137,25 @@ TEST_CASE("Precision: one row per setting, a scene met again is run once and mar
   p.realizations = 3;
   int calls = 0;
   int reports = 0;
-  const PrecisionStudy st = run_precision_study(sc, p, fake_runner(&calls),
-                                                [&](const std::string&, const PrecisionRun&, int done, int total) {
-                                                  ++reports;
-                                                  CHECK(done == reports);
-                                                  CHECK(total == 13);
-                                                });
+  const PrecisionStudy st =
+      run_precision_study(sc, p, fake_runner(&calls),
+                          [&](const std::string&, const PrecisionRun&, int done, int total) {
+                            ++reports;
+                            CHECK(done == reports);
+                            CHECK(total == 13);
+                          });
   CHECK(st.dt_runs.size() == 4);
   CHECK(st.noise_runs.size() == 3);
   CHECK(st.n_runs.size() == 2);
   CHECK(st.realization_runs.size() == 3);
   CHECK(st.realizations.size() == 3);
-  // unique scenes: 4 dt + noise seeds 2, 3 + chaos probe + N = 500 + realization seeds 2, 3 at safety 0.2
+  // unique scenes: 4 dt + noise seeds 2, 3 + chaos probe + N = 500 + realization seeds 2, 3 at
+  // safety 0.2
   CHECK(calls == 10);
   REQUIRE(st.chaos_runs.size() == 1);
-  CHECK(st.noise_runs[0].reused);       // = the dt reference (Verlet 0.1, seed 1)
-  CHECK(st.n_runs[1].reused);           // N = 2000 = the dt run Verlet 0.2
-  CHECK(st.realization_runs[0].reused); // seed 1 = the same
+  CHECK(st.noise_runs[0].reused);        // = the dt reference (Verlet 0.1, seed 1)
+  CHECK(st.n_runs[1].reused);            // N = 2000 = the dt run Verlet 0.2
+  CHECK(st.realization_runs[0].reused);  // seed 1 = the same
   CHECK_FALSE(st.realization_runs[1].reused);
   CHECK(st.reference_integrator == "velocity_verlet");
   CHECK(st.reference_safety == 0.1);
@@ -165,7 +172,8 @@ TEST_CASE("Precision: one row per setting, a scene met again is run once and mar
   CHECK(e.fragments_rel.error == Approx(0.0));
   CHECK(e.fragments_rel.floor == Approx(1.0 / 11.0));
   CHECK_FALSE(e.fragments_rel.above_floor);
-  const RunErrors g = run_errors(st.dt_runs[2], ref, st.noise_runs, st.chaos_runs);  // Gear 0.1: +0.001 only
+  // Gear 0.1: +0.001 only
+  const RunErrors g = run_errors(st.dt_runs[2], ref, st.noise_runs, st.chaos_runs);
   CHECK(g.m_max.error == Approx(0.001));
   CHECK_FALSE(g.m_max.above_floor);
   CHECK(g.m_max.chaos == Approx(0.002));  // the perturbed rerun of the reference
@@ -180,40 +188,50 @@ TEST_CASE("Precision: one row per setting, a scene met again is run once and mar
   CHECK(data_lines(dir / "precision_n.csv") == 2);
   CHECK(data_lines(dir / "precision_realizations.csv") == 3);
   const std::string dt = read(dir / "precision_dt.csv");
-  CHECK_THAT(dt, Catch::StartsWith("integrator,safety,seed,particles,time_step_s,steps,simulated_time_s"));
+  CHECK_THAT(
+      dt, Catch::StartsWith("integrator,safety,seed,particles,time_step_s,steps,simulated_time_s"));
   CHECK_THAT(dt, Catch::Contains("wall_time_s"));
-  CHECK_THAT(dt, Catch::Contains(",4e-05,m_max,0,2,75\n"));  // Verlet 0.2: M_max beyond the floor, M_2nd not
+  CHECK_THAT(dt, Catch::Contains(
+                     ",4e-05,m_max,0,2,75\n"));  // Verlet 0.2: M_max beyond the floor, M_2nd not
   const std::string md = read(dir / "precision.md");
   // Gear 0.1 is the cheapest within the floor (both 0.2 runs are off in M_max)
   CHECK_THAT(md, Catch::Contains("**Recommended: gear5 at safety 0.1**"));
   CHECK_THAT(md, Catch::Contains("Energy error of each integrator at the scene's safety 0.2"));
-  CHECK_THAT(md, Catch::Contains("Chaos probe: the reference rerun with the impact velocity changed by a relative 1e-06 "
-                                 "(v0 = 75.000075 m/s"));
+  CHECK_THAT(
+      md,
+      Catch::Contains(
+          "Chaos probe: the reference rerun with the impact velocity changed by a relative 1e-06 "
+          "(v0 = 75.000075 m/s"));
   CHECK(st.chaos_runs[0].velocity == 75.0 * (1 + 1e-6));
 }
 
-TEST_CASE("Precision: a blown-up run is a row with its message, other errors propagate", "[sim][precision]") {
+TEST_CASE("Precision: a blown-up run is a row with its message, other errors propagate",
+          "[sim][precision]") {
   Scene sc = default_scene();
   int calls = 0;
-  const PrecisionStudy st =
-      run_precision_study(sc, only_dt({0.1, 0.8}, {Integrator::velocity_verlet}), fake_runner(&calls, 0.8));
+  const PrecisionStudy st = run_precision_study(
+      sc, only_dt({0.1, 0.8}, {Integrator::velocity_verlet}), fake_runner(&calls, 0.8));
   REQUIRE(st.dt_runs.size() == 2);
   CHECK(st.dt_runs[1].stop_reason == "blow-up");
   CHECK_THAT(st.dt_runs[1].error, Catch::Contains("blow-up at step 7"));
   const fs::path dir = fs::path(FRAGKIT_TEST_TMP) / "precision-blowup";
   fs::remove_all(dir);
   write_precision_outputs(st, only_dt({0.1, 0.8}, {Integrator::velocity_verlet}), dir, false);
-  CHECK_THAT(read(dir / "precision.md"), Catch::Contains("| velocity_verlet | 0.8 | | | | | | | | | blow-up | run: blow-up at step 7"));
+  CHECK_THAT(read(dir / "precision.md"),
+             Catch::Contains(
+                 "| velocity_verlet | 0.8 | | | | | | | | | blow-up | run: blow-up at step 7"));
   // the reference itself failing is named
   calls = 0;
-  const PrecisionStudy bad =
-      run_precision_study(sc, only_dt({0.1, 0.8}, {Integrator::velocity_verlet}), fake_runner(&calls, 0.1));
+  const PrecisionStudy bad = run_precision_study(
+      sc, only_dt({0.1, 0.8}, {Integrator::velocity_verlet}), fake_runner(&calls, 0.1));
   CHECK_THROWS_WITH(dt_reference(bad), Catch::Contains("the reference run (smallest dt) failed"));
-  CHECK_THROWS_WITH(run_precision_study(sc, only_dt({0.1, 0.9}, {Integrator::velocity_verlet}), fake_runner(&calls)),
+  CHECK_THROWS_WITH(run_precision_study(sc, only_dt({0.1, 0.9}, {Integrator::velocity_verlet}),
+                                        fake_runner(&calls)),
                     Catch::Contains("fake refusal"));
 }
 
-TEST_CASE("Precision: the pooled exponent's error falls like 1/sqrt(k) and tau is recovered", "[sim][precision]") {
+TEST_CASE("Precision: the pooled exponent's error falls like 1/sqrt(k) and tau is recovered",
+          "[sim][precision]") {
   // Each fake impact: 400 fragments m/M0 from a pure power law F(m) ~ m^-2 above 1e-3
   // (inverse transform), seeded by the packing seed.
   PrecisionRunner runner = [](const Scene& s) {
@@ -243,19 +261,20 @@ TEST_CASE("Precision: the pooled exponent's error falls like 1/sqrt(k) and tau i
   const auto& first = st.realizations.front().pooled;
   const auto& last = st.realizations.back().pooled;
   for (const auto& r : st.realizations)
-    std::printf("k = %d: %s tau %.3f +- %.3f n_tail %.0f\n", r.k, r.pooled.model.c_str(), r.pooled.tau, r.pooled.tau_err,
-                r.pooled.n_tail);
+    std::printf("k = %d: %s tau %.3f +- %.3f n_tail %.0f\n", r.k, r.pooled.model.c_str(),
+                r.pooled.tau, r.pooled.tau_err, r.pooled.n_tail);
   REQUIRE(first.usable());
   REQUIRE(last.usable());
-  std::printf("pooled tau: k = 1: %.3f +- %.3f (n_tail %.0f); k = 8: %.3f +- %.3f (n_tail %.0f)\n", first.tau,
-              first.tau_err, first.n_tail, last.tau, last.tau_err, last.n_tail);
+  std::printf("pooled tau: k = 1: %.3f +- %.3f (n_tail %.0f); k = 8: %.3f +- %.3f (n_tail %.0f)\n",
+              first.tau, first.tau_err, first.n_tail, last.tau, last.tau_err, last.n_tail);
   CHECK(std::abs(last.tau - 2.0) < 3 * last.tau_err);
   // The pure power law's MLE error is (tau - 1)/sqrt(n_tail) (Clauset, Shalizi, Newman 2009,
   // Eq. 3.2): wherever that model is chosen, the pooled error follows the pooled tail size.
   const RealizationRow* first_pure = nullptr;
   for (const auto& r : st.realizations)
     if (r.pooled.model == "powerlaw") {
-      CHECK(r.pooled.tau_err * std::sqrt(r.pooled.n_tail) / (r.pooled.tau - 1) == Approx(1.0).epsilon(0.05));
+      CHECK(r.pooled.tau_err * std::sqrt(r.pooled.n_tail) / (r.pooled.tau - 1) ==
+            Approx(1.0).epsilon(0.05));
       if (!first_pure) first_pure = &r;
     }
   REQUIRE(first_pure);
@@ -268,17 +287,21 @@ TEST_CASE("Precision: the pooled exponent's error falls like 1/sqrt(k) and tau i
 
 TEST_CASE("Precision: bad options are refused with messages naming them", "[sim][precision]") {
   using Catch::Contains;
-  CHECK_THROWS_WITH(parse_safety_list("0.1,1.5", "--safety"), Contains("--safety = 0.1,1.5") && Contains("(1.5 is not)"));
+  CHECK_THROWS_WITH(parse_safety_list("0.1,1.5", "--safety"),
+                    Contains("--safety = 0.1,1.5") && Contains("(1.5 is not)"));
   CHECK_THROWS_WITH(parse_safety_list("0.1,,0.2", "--safety"), Contains("'' is not a number"));
-  CHECK_THROWS_WITH(parse_integrator_list("gear5,rk4", "--integrators"), Contains("'rk4' is neither"));
-  CHECK_THROWS_WITH(parse_particle_list("500,1e3.5", "--particles"), Contains("--particles = 500,1e3.5"));
+  CHECK_THROWS_WITH(parse_integrator_list("gear5,rk4", "--integrators"),
+                    Contains("'rk4' is neither"));
+  CHECK_THROWS_WITH(parse_particle_list("500,1e3.5", "--particles"),
+                    Contains("--particles = 500,1e3.5"));
   CHECK_THROWS_WITH(parse_particle_list("1", "--particles"), Contains("[2, 1e8] (1 is not)"));
   CHECK(parse_safety_list("none", "--safety").empty());
   CHECK(parse_particle_list("500, 1000", "--particles") == std::vector<std::int64_t>{500, 1000});
 
   PrecisionParams p;
   p.safety = {0.1, 0.1};
-  CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::safety = 0.1,0.1") && Contains("no safety factor repeated"));
+  CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::safety = 0.1,0.1") &&
+                                      Contains("no safety factor repeated"));
   p = PrecisionParams{};
   p.noise_seeds = 1;
   CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::noise_seeds = 1"));
@@ -287,7 +310,8 @@ TEST_CASE("Precision: bad options are refused with messages naming them", "[sim]
   CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::realizations = 1"));
   p = PrecisionParams{};
   p.integrators.clear();
-  CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::integrators") && Contains("the dt axis needs both"));
+  CHECK_THROWS_WITH(p.validate(),
+                    Contains("PrecisionParams::integrators") && Contains("the dt axis needs both"));
   p = PrecisionParams{};
   p.chaos_perturbation = 0.5;
   CHECK_THROWS_WITH(p.validate(), Contains("PrecisionParams::chaos_perturbation = 0.5"));
@@ -302,7 +326,8 @@ TEST_CASE("Precision: bad options are refused with messages naming them", "[sim]
   CHECK_THROWS_WITH(p.validate(), Contains("at least one axis on"));
 }
 
-TEST_CASE("Precision: outputs are written atomically, and an unwritable folder is named", "[sim][precision]") {
+TEST_CASE("Precision: outputs are written atomically, and an unwritable folder is named",
+          "[sim][precision]") {
   int calls = 0;
   const PrecisionParams p = only_dt({0.1, 0.2}, {Integrator::velocity_verlet, Integrator::gear5});
   const PrecisionStudy st = run_precision_study(default_scene(), p, fake_runner(&calls));
@@ -325,5 +350,6 @@ TEST_CASE("Precision: outputs are written atomically, and an unwritable folder i
   const fs::path blocker = fs::path(FRAGKIT_TEST_TMP) / "precision-blocker";
   fs::remove_all(blocker);
   std::ofstream(blocker) << "x";
-  CHECK_THROWS_WITH(write_precision_outputs(st, p, blocker, false), Catch::Contains("precision-blocker"));
+  CHECK_THROWS_WITH(write_precision_outputs(st, p, blocker, false),
+                    Catch::Contains("precision-blocker"));
 }

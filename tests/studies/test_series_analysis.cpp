@@ -1,15 +1,14 @@
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 
 #include "fragkit/error.hpp"
-#include <random>
+#include "fragkit/fit/pipeline.hpp"
 #include "fragkit/studies/series_analysis.hpp"
 #include "fragkit/studies/sweep_file.hpp"
-#include "fragkit/fit/pipeline.hpp"
 #include "series_fake.hpp"
 
 using namespace fragkit::sim;
@@ -27,12 +26,14 @@ fs::path fake_sweep(const std::string& name) {
   p.realizations = 2;
   p.jobs = 1;
   series_fake::Counters c;
-  auto r = run_sweep(Scene{}, "S", p, series_fake::impact_function(c), series_fake::packing_function(c));
+  auto r =
+      run_sweep(Scene{}, "S", p, series_fake::impact_function(c), series_fake::packing_function(c));
   write_sweep_file(dir / "sweep.h5", r, p, "S", 20);
   return dir;
 }
 
-const HistogramBin& bin(const std::vector<HistogramBin>& h, double v, std::size_t k, std::size_t bins) {
+const HistogramBin& bin(const std::vector<HistogramBin>& h, double v, std::size_t k,
+                        std::size_t bins) {
   std::size_t first = 0;
   while (h.at(first).velocity != v) first += bins;
   return h.at(first + k);
@@ -53,7 +54,8 @@ TEST_CASE("Analysis: P(Phi) per velocity from known fragment angles", "[sim][ser
   auto h = phi_distribution(f, p);
   REQUIRE(h.size() == 3 * 18);
   // v0 = 40: per impact largest (Phi 0, bin 0) and second (Phi 180, last bin); singles at
-  // 5, 15, ... degrees: 9 (seed 1: 100-80-11) and 10 (seed 2) of them -> bins 0..8 twice, bin 9 once.
+  // 5, 15, ... degrees: 9 (seed 1: 100-80-11) and 10 (seed 2) of them -> bins 0..8 twice, bin 9
+  // once.
   const double total = 2 * 2 + 19;
   CHECK(bin(h, 40, 0, 18).count == 4);
   CHECK(bin(h, 40, 0, 18).value == Approx(4 / (total * 10)));
@@ -90,7 +92,8 @@ TEST_CASE("Analysis: F(m) per velocity from known fragment masses", "[sim][serie
   CHECK(n == 2 * 2 + 20 + 19);
 }
 
-TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and plots", "[sim][series]") {
+TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and plots",
+          "[sim][series]") {
   const auto dir = fake_sweep("analyze");
   AnalysisParams p;
   p.bootstrap = 20;
@@ -99,14 +102,16 @@ TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and pl
   CHECK(rep.aggregates.critical.v_c == Approx(50).epsilon(1e-12));
   CHECK(rep.warnings.empty());  // every fake impact stopped quietly
   const auto largest = read(dir / "out" / "largest_fragments.csv");
-  CHECK_THAT(largest, Catch::Contains("v0,v0_over_vc,realizations,m_max_mean,m_max_err,m_2nd_mean,m_2nd_err\n"
-                                      "40,0.8,2,0.8,"));
+  CHECK_THAT(largest, Catch::Contains(
+                          "v0,v0_over_vc,realizations,m_max_mean,m_max_err,m_2nd_mean,m_2nd_err\n"
+                          "40,0.8,2,0.8,"));
   CHECK_THAT(largest, Catch::Contains("\n50,1,2,0.5,"));
   CHECK_THAT(read(dir / "out" / "critical_velocity.csv"), Catch::Contains("\n50,"));
   const auto impacts = read(dir / "out" / "impacts.csv");
   CHECK_THAT(impacts, Catch::Contains("\nv050_r01,50,1,2,1052,"));
   CHECK_THAT(read(dir / "out" / "phi_distribution.csv"), Catch::Contains("\n40,0,10,5,4,"));
-  for (const char* name : {"largest_fragments", "largest_fragments_scaled", "phi_distribution", "mass_distribution"})
+  for (const char* name :
+       {"largest_fragments", "largest_fragments_scaled", "phi_distribution", "mass_distribution"})
     for (const char* ext : {".png", ".svg"}) {
       INFO(name << ext);
       REQUIRE(fs::exists(dir / "out" / (std::string(name) + ext)));
@@ -123,7 +128,9 @@ TEST_CASE("Analysis: analyze writes the tables with the known aggregates, and pl
 TEST_CASE("Analysis: invalid options name the field and the rule", "[sim][series]") {
   AnalysisParams p;
   p.phi_bins = 0;
-  CHECK_THROWS_WITH(p.validate(), Catch::Contains("AnalysisParams::phi_bins = 0. Violated constraint: 1 <= phi_bins"));
+  CHECK_THROWS_WITH(
+      p.validate(),
+      Catch::Contains("AnalysisParams::phi_bins = 0. Violated constraint: 1 <= phi_bins"));
   p = {};
   p.mass_bins_per_decade = 1000;
   CHECK_THROWS_WITH(p.validate(), Catch::Contains("mass_bins_per_decade = 1000"));
@@ -135,7 +142,8 @@ TEST_CASE("Analysis: invalid options name the field and the rule", "[sim][series
   CHECK_THROWS_WITH(p.validate(), Catch::Contains("bootstrap >= 0"));
 }
 
-TEST_CASE("Analysis: F(m) fits through the fit pipeline recover a known exponent", "[sim][series]") {
+TEST_CASE("Analysis: F(m) fits through the fit pipeline recover a known exponent",
+          "[sim][series]") {
   // Each impact: 1500 fragments with masses drawn from a pure power law, tau = 1.6, m >= 1e-9 kg.
   constexpr double kTau = 1.6, kMin = 1e-9;
   ImpactFunction power_law = [](const Scene& s, const Packing&) {

@@ -2,7 +2,6 @@
 // xmin-stability outputs, on synthetic sweeps with a known exponent and a debris peak;
 // `fragsim analyze --mass-unit particles` end to end.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -73,7 +72,8 @@ fs::path debris_sweep(const std::string& name, double spread, bool n_particles =
   sp.realizations = 1;
   sp.jobs = 1;
   series_fake::Counters c;
-  auto r = run_sweep(Scene{}, "S", sp, debris_impact(spread, n_particles), series_fake::packing_function(c));
+  auto r = run_sweep(Scene{}, "S", sp, debris_impact(spread, n_particles),
+                     series_fake::packing_function(c));
   write_sweep_file(dir / "sweep.h5", r, sp, "S", 0);
   return dir;
 }
@@ -86,7 +86,8 @@ std::string read(const fs::path& p) {
 }
 
 // Fields of the mass_fit_summary.csv row of (dataset, model); empty when missing.
-std::vector<std::string> summary_row(const std::string& csv, const std::string& dataset, const std::string& model) {
+std::vector<std::string> summary_row(const std::string& csv, const std::string& dataset,
+                                     const std::string& model) {
   std::istringstream is(csv);
   std::string line;
   while (std::getline(is, line)) {
@@ -103,7 +104,8 @@ int run(const std::string& cmd) { return std::system(cmd.c_str()); }
 
 }  // namespace
 
-TEST_CASE("Series fits: particle_mass_spread measures mass / (k x mean particle mass)", "[sim][series]") {
+TEST_CASE("Series fits: particle_mass_spread measures mass / (k x mean particle mass)",
+          "[sim][series]") {
   const auto f = read_sweep_file(debris_sweep("spread", 0.01) / "sweep.h5");
   const auto s = particle_mass_spread(f);
   REQUIRE(s.available);
@@ -120,8 +122,10 @@ TEST_CASE("Series fits: particle_mass_spread measures mass / (k x mean particle 
   CHECK_THAT(s.text, Catch::Contains("k = 1: rms 0.01, max 0.01"));
 }
 
-TEST_CASE("Series fits: in particles the floor recovers tau above the debris peak, the k = 1 rung shows the peak",
-          "[sim][series]") {
+TEST_CASE(
+    "Series fits: in particles the floor recovers tau above the debris peak, the k = 1 rung shows "
+    "the peak",
+    "[sim][series]") {
   const fs::path dir = debris_sweep("particles", 0.0);
   AnalysisParams p;
   p.plots = false;
@@ -157,8 +161,10 @@ TEST_CASE("Series fits: in particles the floor recovers tau above the debris pea
   CHECK(seen);
 }
 
-TEST_CASE("Series fits: the mass unit fits m/M0 with continuous estimators and the floor in particle masses",
-          "[sim][series]") {
+TEST_CASE(
+    "Series fits: the mass unit fits m/M0 with continuous estimators and the floor in particle "
+    "masses",
+    "[sim][series]") {
   const fs::path dir = debris_sweep("mass", 0.01);
   AnalysisParams p;
   p.plots = false;
@@ -180,15 +186,17 @@ TEST_CASE("Series fits: the mass unit fits m/M0 with continuous estimators and t
   REQUIRE(impacts > 0);
   inv_n /= impacts;
   CHECK(pooled.xmin >= 1.5 * inv_n * (1 - 1e-12));
-  const auto row = summary_row(read(dir / "out" / "mass_fit_summary.csv"), "at_and_above_vc", "powerlaw");
+  const auto row =
+      summary_row(read(dir / "out" / "mass_fit_summary.csv"), "at_and_above_vc", "powerlaw");
   REQUIRE(row.size() > 5);  // the floor: 1.5 mean particle masses, or one particle's mass if larger
   CHECK(std::stod(row[3]) ==
         Approx(std::max(1.5 * inv_n, f.fragments_relative_to_impact().detection_limit_rel())));
 }
 
 TEST_CASE("Series fits: bad options and a table without n_particles are named", "[sim][series]") {
-  CHECK_THROWS_WITH(parse_mass_unit("grams"),
-                    Catch::Contains("AnalysisParams::mass_unit = 'grams'") && Catch::Contains("'particles'"));
+  CHECK_THROWS_WITH(
+      parse_mass_unit("grams"),
+      Catch::Contains("AnalysisParams::mass_unit = 'grams'") && Catch::Contains("'particles'"));
   CHECK(parse_mass_unit("mass") == MassUnit::mass);
   CHECK(std::string(to_string(MassUnit::particles)) == "particles");
   AnalysisParams p;
@@ -200,8 +208,9 @@ TEST_CASE("Series fits: bad options and a table without n_particles are named", 
   p = {};
   p.plots = false;
   p.mass_unit = MassUnit::particles;
-  CHECK_THROWS_WITH(analyze_sweep(dir / "sweep.h5", dir / "out", p),
-                    Catch::Contains("no n_particles column") && Catch::Contains("--mass-unit mass"));
+  CHECK_THROWS_WITH(
+      analyze_sweep(dir / "sweep.h5", dir / "out", p),
+      Catch::Contains("no n_particles column") && Catch::Contains("--mass-unit mass"));
   p.mass_unit = MassUnit::auto_;  // falls back to m/M0 without n_particles
   p.stability = false;
   const auto rep = analyze_sweep(dir / "sweep.h5", dir / "out", p);
@@ -214,10 +223,10 @@ TEST_CASE("Series fits: fragsim analyze --mass-unit particles end to end", "[sim
   const fs::path dir = debris_sweep("cli", 0.0);
   const std::string exe = FRAGKIT_FRAGSIM;
   const fs::path out = dir / "analysis", log = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = "'" + exe + "' analyze '" + (dir / "sweep.h5").string() + "' --out '" + out.string() +
-                          "' --mass-unit particles --kmin-floor 2 --bootstrap 10 --no-plots > '" + log.string() +
-                          "' 2> '" +
-                          err.string() + "'";
+  const std::string cmd = "'" + exe + "' analyze '" + (dir / "sweep.h5").string() + "' --out '" +
+                          out.string() +
+                          "' --mass-unit particles --kmin-floor 2 --bootstrap 10 --no-plots > '" +
+                          log.string() + "' 2> '" + err.string() + "'";
   REQUIRE(run(cmd) == 0);
   const std::string text = read(log);
   INFO(text << read(err));
@@ -231,7 +240,8 @@ TEST_CASE("Series fits: fragsim analyze --mass-unit particles end to end", "[sim
   CHECK(std::stod(row[8]) >= 2);
   CHECK(row[13] == "plateau");
   CHECK(fs::exists(out / "xmin_stability.csv"));
-  CHECK_FALSE(fs::exists(out / "xmin_stability_at_and_above_vc.png"));  // --no-plots (plots: test_series_analysis)
+  CHECK_FALSE(fs::exists(
+      out / "xmin_stability_at_and_above_vc.png"));  // --no-plots (plots: test_series_analysis)
   for (const auto& e : fs::directory_iterator(out))
     CHECK_THAT(e.path().filename().string(), !Catch::Contains(".tmp"));
 

@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,10 +8,10 @@
 #include "../sim/engine_fixtures.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
-#include "fragkit/sim/render/render.hpp"
 #include "fragkit/sim/io/run_file.hpp"
-#include "fragkit/sim/simulation.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
+#include "fragkit/sim/render/render.hpp"
+#include "fragkit/sim/simulation.hpp"
 #include "fragkit/studies/sweep.hpp"
 #include "series_fake.hpp"
 
@@ -56,7 +55,8 @@ std::string read(const fs::path& p) {
 
 }  // namespace
 
-TEST_CASE("Snapshot: XDMF + HDF5 of a final state with particles and beam states", "[sim][series]") {
+TEST_CASE("Snapshot: XDMF + HDF5 of a final state with particles and beam states",
+          "[sim][series]") {
   const auto dir = scratch("snapshot");
   write_final_state_xdmf(three(), dir / "final.xdmf");
   fragkit::H5Reader in(dir / "final.h5");
@@ -69,21 +69,28 @@ TEST_CASE("Snapshot: XDMF + HDF5 of a final state with particles and beam states
   CHECK_THAT(x, Catch::Contains("TopologyType=\"Polyvertex\" NumberOfElements=\"3\""));
   // the vertex connectivity without which Xdmf3 readers (ParaView's default) make no cells
   CHECK(in.read_ints("particles/vertex") == std::vector<std::int64_t>{0, 1, 2});
-  CHECK_THAT(x, Catch::Contains("NodesPerElement=\"1\">\n    <DataItem Dimensions=\"3\" NumberType=\"Int\" "
-                                "Precision=\"4\" Format=\"HDF\">final.h5:/particles/vertex</DataItem>"));
-  CHECK_THAT(x, Catch::Contains("TopologyType=\"Polyline\" NumberOfElements=\"2\" NodesPerElement=\"2\""));
-  CHECK_THAT(x, Catch::Contains("Dimensions=\"3 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-                                "final.h5:/particles/position<"));
+  CHECK_THAT(x, Catch::Contains(
+                    "NodesPerElement=\"1\">\n    <DataItem Dimensions=\"3\" NumberType=\"Int\" "
+                    "Precision=\"4\" Format=\"HDF\">final.h5:/particles/vertex</DataItem>"));
+  CHECK_THAT(
+      x, Catch::Contains("TopologyType=\"Polyline\" NumberOfElements=\"2\" NodesPerElement=\"2\""));
+  CHECK_THAT(
+      x, Catch::Contains("Dimensions=\"3 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
+                         "final.h5:/particles/position<"));
   CHECK_THAT(x, Catch::Contains("Name=\"velocity\" AttributeType=\"Vector\""));
   CHECK_THAT(x, Catch::Contains("final.h5:/beams/state"));
 }
 
-TEST_CASE("Snapshot: VTK PolyData files of particles (vertices) and beams (lines with state)", "[sim][series]") {
+TEST_CASE("Snapshot: VTK PolyData files of particles (vertices) and beams (lines with state)",
+          "[sim][series]") {
   const auto dir = scratch("snapshot_vtp");
   write_final_state_vtp(three(), dir / "final");
   const auto p = read(dir / "final_particles.vtp"), b = read(dir / "final_beams.vtp");
   CHECK_THAT(p, Catch::Contains("NumberOfPoints=\"3\" NumberOfVerts=\"3\""));
-  CHECK_THAT(p, Catch::Contains("Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n1 0 -4 2 0 -5 3 0 -6\n"));
+  CHECK_THAT(
+      p,
+      Catch::Contains(
+          "Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n1 0 -4 2 0 -5 3 0 -6\n"));
   CHECK_THAT(p, Catch::Contains("Name=\"fragment\" format=\"ascii\">\n0 1 1\n"));
   CHECK_THAT(b, Catch::Contains("NumberOfLines=\"2\""));
   CHECK_THAT(b, Catch::Contains("Name=\"state\" format=\"ascii\">\n0 2\n"));
@@ -93,7 +100,8 @@ TEST_CASE("Snapshot: VTK PolyData files of particles (vertices) and beams (lines
 
 TEST_CASE("Snapshot: inconsistent final states are refused naming the column", "[sim][series]") {
   const auto dir = scratch("snapshot_bad");
-  CHECK_THROWS_WITH(write_final_state_xdmf(FinalState{}, dir / "a.xdmf"), Catch::Contains("no final state"));
+  CHECK_THROWS_WITH(write_final_state_xdmf(FinalState{}, dir / "a.xdmf"),
+                    Catch::Contains("no final state"));
   auto s = three();
   s.radius.pop_back();
   CHECK_THROWS_WITH(write_final_state_xdmf(s, dir / "a.xdmf"),
@@ -106,14 +114,16 @@ TEST_CASE("Snapshot: inconsistent final states are refused naming the column", "
   CHECK_FALSE(fs::exists(dir / "a.h5"));
 }
 
-TEST_CASE("Snapshot: a sweep with final_state_dir writes one snapshot per impact", "[sim][series]") {
+TEST_CASE("Snapshot: a sweep with final_state_dir writes one snapshot per impact",
+          "[sim][series]") {
   const auto dir = scratch("snapshot_sweep");
   SweepParams p;
   p.velocities = {40, 60};
   p.realizations = 1;
   p.final_state_dir = dir;
   series_fake::Counters c;
-  auto r = run_sweep(Scene{}, "S", p, series_fake::impact_function(c), series_fake::packing_function(c));
+  auto r =
+      run_sweep(Scene{}, "S", p, series_fake::impact_function(c), series_fake::packing_function(c));
   CHECK(r.impacts[0].final_state.x.empty());  // not kept in memory without keep_final_state
   REQUIRE(fs::exists(dir / "v040_r00.xdmf"));
   REQUIRE(fs::exists(dir / "v060_r00.h5"));
@@ -152,7 +162,8 @@ Scene snapshot_scene(bool snapshots) {
 }
 Packing ball() { return test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5); }
 
-std::vector<double> rows3(const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& c) {
+std::vector<double> rows3(const std::vector<double>& a, const std::vector<double>& b,
+                          const std::vector<double>& c) {
   std::vector<double> out;
   for (std::size_t i = 0; i < a.size(); ++i) out.insert(out.end(), {a[i], b[i], c[i]});
   return out;
@@ -160,8 +171,10 @@ std::vector<double> rows3(const std::vector<double>& a, const std::vector<double
 
 }  // namespace
 
-TEST_CASE("Snapshot: interval snapshots of an impact go into the run file, the last one is the final state",
-          "[sim][series][snapshot]") {
+TEST_CASE(
+    "Snapshot: interval snapshots of an impact go into the run file, the last one is the final "
+    "state",
+    "[sim][series][snapshot]") {
   const auto dir = scratch("interval");
   const Scene sc = snapshot_scene(true);
   const Packing p = ball();
@@ -169,7 +182,8 @@ TEST_CASE("Snapshot: interval snapshots of an impact go into the run file, the l
   const RunSummary& sum = r.summary;
   INFO("steps " << sum.steps << ", broken " << sum.broken << ", dt " << sum.time_step);
   REQUIRE(sum.broken > 0);  // beam states change during the run
-  const std::int64_t k = std::max<std::int64_t>(1, std::llround(sc.output.snapshot_interval / sum.time_step));
+  const std::int64_t k =
+      std::max<std::int64_t>(1, std::llround(sc.output.snapshot_interval / sum.time_step));
   const std::int64_t expected = sum.steps / k + 1 + (sum.steps % k != 0 ? 1 : 0);
   REQUIRE(sum.steps % k != 0);  // the case with an extra final snapshot
   CHECK(sum.snapshots == expected);
@@ -194,7 +208,8 @@ TEST_CASE("Snapshot: interval snapshots of an impact go into the run file, the l
   CHECK(in.read_doubles(ds(expected - 1, "velocity")) == rows3(f.vx, f.vy, f.vz));
   CHECK(in.read_ints(ds(expected - 1, "fragment")) == f.fragment);
   const auto st = beam_states(f);
-  CHECK(in.read_ints(ds(expected - 1, "beam_state")) == std::vector<std::int64_t>(st.begin(), st.end()));
+  CHECK(in.read_ints(ds(expected - 1, "beam_state")) ==
+        std::vector<std::int64_t>(st.begin(), st.end()));
   CHECK(in.read_doubles("snapshots/radius") == f.radius);
   // the first snapshot is the sample placed on the wall, every beam intact, one fragment
   const Packing placed = place_on_wall(p);
@@ -205,7 +220,8 @@ TEST_CASE("Snapshot: interval snapshots of an impact go into the run file, the l
   CHECK(std::count(s0.begin(), s0.end(), 1) == static_cast<long>(p.bonds.size()));
   CHECK(in.read_ints("snapshots/fragments").front() == 1);
   const auto sl = in.read_ints(ds(expected - 1, "beam_state"));
-  CHECK(std::count(sl.begin(), sl.end(), 0) == std::count(f.beam_intact.begin(), f.beam_intact.end(), 0));
+  CHECK(std::count(sl.begin(), sl.end(), 0) ==
+        std::count(f.beam_intact.begin(), f.beam_intact.end(), 0));
   CHECK(std::count(sl.begin(), sl.end(), 0) > 0);  // broken beams at the end
   CHECK(std::count(sl.begin(), sl.end(), 2) > 0);  // and healed ones
   // beam pairs are stored once while the beam count does not change
@@ -220,10 +236,12 @@ TEST_CASE("Snapshot: the XDMF series references existing run-file datasets with 
   REQUIRE(fs::exists(dir / "run_snapshots.xdmf"));
   const std::string x = read(dir / "run_snapshots.xdmf");
   fragkit::H5Reader in(dir / "run.h5");
-  const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\" NumberType=\"[A-Za-z]+\" Precision=\"[0-9]\" "
-                        "Format=\"HDF\">([^:<]+):/([^<]+)</DataItem>");
+  const std::regex item(
+      "<DataItem Dimensions=\"([0-9 ]+)\" NumberType=\"[A-Za-z]+\" Precision=\"[0-9]\" "
+      "Format=\"HDF\">([^:<]+):/([^<]+)</DataItem>");
   std::size_t items = 0;
-  for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator(); ++it, ++items) {
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator();
+       ++it, ++items) {
     const std::string dims = (*it)[1], file = (*it)[2], dataset = (*it)[3];
     INFO(dataset);
     CHECK(file == "run.h5");
@@ -241,7 +259,8 @@ TEST_CASE("Snapshot: the XDMF series references existing run-file datasets with 
   CHECK(items == 8 * count);
   const std::regex time_tag("<Time Value=\"([^\"]+)\"/>");
   std::vector<double> times;
-  for (auto it = std::sregex_iterator(x.begin(), x.end(), time_tag); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), time_tag); it != std::sregex_iterator();
+       ++it)
     times.push_back(std::stod((*it)[1]));
   REQUIRE(times.size() == 2 * count);  // particles and beams collections
   const auto t = in.read_doubles("snapshots/time");
@@ -249,11 +268,15 @@ TEST_CASE("Snapshot: the XDMF series references existing run-file datasets with 
     CHECK(times[k] == t[k]);  // printed with 17 digits: exact
     CHECK(times[count + k] == t[k]);
   }
-  CHECK_THAT(x, Catch::Contains("<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
-  CHECK_THAT(x, Catch::Contains("<Grid Name=\"beams\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
+  CHECK_THAT(x,
+             Catch::Contains(
+                 "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
+  CHECK_THAT(x, Catch::Contains(
+                    "<Grid Name=\"beams\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
 }
 
-TEST_CASE("Snapshot: with output.snapshots false nothing is taken, stored or written", "[sim][series][snapshot]") {
+TEST_CASE("Snapshot: with output.snapshots false nothing is taken, stored or written",
+          "[sim][series][snapshot]") {
   const auto dir = scratch("interval_off");
   const Scene sc = snapshot_scene(false);
   int calls = 0;
@@ -271,22 +294,26 @@ TEST_CASE("Snapshot: with output.snapshots false nothing is taken, stored or wri
                     Catch::Contains("run.h5") && Catch::Contains("no interval snapshots"));
 }
 
-TEST_CASE("Snapshot: snapshots without a sink, or with checkpoints, are refused naming output.snapshots",
-          "[sim][series][snapshot]") {
+TEST_CASE(
+    "Snapshot: snapshots without a sink, or with checkpoints, are refused naming output.snapshots",
+    "[sim][series][snapshot]") {
   const Scene sc = snapshot_scene(true);
-  CHECK_THROWS_WITH(run_impact(sc, ball()),
-                    Catch::Contains("Scene::output.snapshots = true") && Catch::Contains("a snapshot sink"));
+  CHECK_THROWS_WITH(run_impact(sc, ball()), Catch::Contains("Scene::output.snapshots = true") &&
+                                                Catch::Contains("a snapshot sink"));
   RunControl c;
   c.snapshot_sink = [](const Snapshot&) {};
   c.checkpoint_path = scratch("interval_ck") / "ck.h5";
   c.checkpoint_every = 1e-6;
   CHECK_THROWS_WITH(run_impact(sc, ball(), nullptr, &c),
-                    Catch::Contains("Scene::output.snapshots = true") && Catch::Contains("false with checkpoints"));
+                    Catch::Contains("Scene::output.snapshots = true") &&
+                        Catch::Contains("false with checkpoints"));
   CHECK_FALSE(fs::exists(c.checkpoint_path));
 }
 
-TEST_CASE("Snapshot: read_snapshot_state gives a snapshot back for fragsim picture, the last draws as the final state",
-          "[sim][series][snapshot]") {
+TEST_CASE(
+    "Snapshot: read_snapshot_state gives a snapshot back for fragsim picture, the last draws as "
+    "the final state",
+    "[sim][series][snapshot]") {
   const auto dir = scratch("interval_read");
   const RunResult r = run_impact_to_file(snapshot_scene(true), ball(), dir / "run.h5");
   const fragkit::H5Reader in(dir / "run.h5");
@@ -311,7 +338,8 @@ TEST_CASE("Snapshot: read_snapshot_state gives a snapshot back for fragsim pictu
   p.width = 300;
   p.views = PictureViews::both;
   CHECK(render_picture(s, p).rgb == render_picture(f, p).rgb);
-  CHECK(read_snapshot_state(in, 0).fragment == std::vector<std::int64_t>(f.x.size(), 0));  // one piece at the start
+  CHECK(read_snapshot_state(in, 0).fragment ==
+        std::vector<std::int64_t>(f.x.size(), 0));  // one piece at the start
   CHECK_THROWS_WITH(read_snapshot_state(in, last + 1),
                     Catch::Contains("fragsim::--snapshot = " + std::to_string(last + 1)) &&
                         Catch::Contains("in [0, " + std::to_string(last) + "]"));

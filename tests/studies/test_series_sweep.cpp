@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <string>
 
@@ -53,13 +52,16 @@ TEST_CASE("Sweep: velocities from a list and from FROM:TO:STEP", "[sim][series]"
 
 TEST_CASE("Sweep: bad velocity lists are refused with the spec and the rule", "[sim][series]") {
   CHECK_THAT(message_of([] { parse_velocities("50,abc"); }),
-             Catch::Contains("SweepParams::velocities = 50,abc") && Catch::Contains("'abc' is not a number"));
+             Catch::Contains("SweepParams::velocities = 50,abc") &&
+                 Catch::Contains("'abc' is not a number"));
   CHECK_THAT(message_of([] { parse_velocities(""); }), Catch::Contains("'' is not a number"));
   CHECK_THAT(message_of([] { parse_velocities("60:50:5"); }), Catch::Contains("TO >= FROM"));
   CHECK_THAT(message_of([] { parse_velocities("50:60:0"); }), Catch::Contains("STEP > 0"));
   CHECK_THAT(message_of([] { parse_velocities("50:60"); }), Catch::Contains("FROM:TO:STEP"));
-  CHECK_THAT(message_of([] { parse_velocities("50,-5"); }), Catch::Contains("finite and > 0 (found -5)"));
-  CHECK_THAT(message_of([] { parse_velocities("50,50"); }), Catch::Contains("distinct velocities (50 repeats)"));
+  CHECK_THAT(message_of([] { parse_velocities("50,-5"); }),
+             Catch::Contains("finite and > 0 (found -5)"));
+  CHECK_THAT(message_of([] { parse_velocities("50,50"); }),
+             Catch::Contains("distinct velocities (50 repeats)"));
   CHECK_THAT(message_of([] { parse_velocities("1:1e9:1"); }), Catch::Contains("at most 100000"));
 }
 
@@ -95,8 +97,9 @@ TEST_CASE("Sweep: invalid parameters name the field and the rule", "[sim][series
   Scene scene;
   auto p = params_3x2();
   p.realizations = 0;
-  CHECK_THAT(message_of([&] { p.validate(scene); }),
-             Catch::Contains("SweepParams::realizations = 0. Violated constraint: realizations >= 1"));
+  CHECK_THAT(
+      message_of([&] { p.validate(scene); }),
+      Catch::Contains("SweepParams::realizations = 0. Violated constraint: realizations >= 1"));
   p = params_3x2();
   p.velocities = {50, 40};
   CHECK_THAT(message_of([&] { p.validate(scene); }), Catch::Contains("ascending and distinct"));
@@ -105,16 +108,19 @@ TEST_CASE("Sweep: invalid parameters name the field and the rule", "[sim][series
   CHECK_THAT(message_of([&] { p.validate(scene); }), Catch::Contains("breaking.weibull_shape > 0"));
   p = params_3x2();
   scene.sample.packing_file = "sphere.txt";
-  CHECK_THAT(message_of([&] { p.validate(scene); }), Catch::Contains("'sphere.txt'") && Catch::Contains("disorder"));
+  CHECK_THAT(message_of([&] { p.validate(scene); }),
+             Catch::Contains("'sphere.txt'") && Catch::Contains("disorder"));
   CHECK_THAT(message_of([] { realization_seed_from_string("grain"); }),
              Catch::Contains("SweepParams::vary = grain") && Catch::Contains("packing, disorder"));
 }
 
-TEST_CASE("Sweep: one table with a sample id and name per impact, each packing built once", "[sim][series]") {
+TEST_CASE("Sweep: one table with a sample id and name per impact, each packing built once",
+          "[sim][series]") {
   series_fake::Counters c;
   Scene scene;
   const auto p = params_3x2();
-  auto r = run_sweep(scene, "scene text", p, series_fake::impact_function(c), series_fake::packing_function(c));
+  auto r = run_sweep(scene, "scene text", p, series_fake::impact_function(c),
+                     series_fake::packing_function(c));
   CHECK(c.impacts == 6);
   CHECK(c.packings == 2);  // seeds 1 and 2, reused over the three velocities
   REQUIRE(r.impacts.size() == 6);
@@ -146,12 +152,14 @@ TEST_CASE("Sweep: a resumed sweep skips the impacts whose part files exist", "[s
   auto p = params_3x2();
   p.parts_dir = dir / "parts";
   series_fake::Counters c1;
-  auto first = run_sweep(scene, "S", p, series_fake::impact_function(c1), series_fake::packing_function(c1));
+  auto first =
+      run_sweep(scene, "S", p, series_fake::impact_function(c1), series_fake::packing_function(c1));
   CHECK(c1.impacts == 6);
   CHECK(fs::exists(p.parts_dir / "v050_r01.h5"));
 
   series_fake::Counters c2;
-  auto again = run_sweep(scene, "S", p, series_fake::impact_function(c2), series_fake::packing_function(c2));
+  auto again =
+      run_sweep(scene, "S", p, series_fake::impact_function(c2), series_fake::packing_function(c2));
   CHECK(c2.impacts == 0);
   CHECK(c2.packings == 0);
   CHECK(again.resumed == 6);
@@ -161,7 +169,8 @@ TEST_CASE("Sweep: a resumed sweep skips the impacts whose part files exist", "[s
 
   fs::remove(p.parts_dir / "v050_r01.h5");
   series_fake::Counters c3;
-  auto third = run_sweep(scene, "S", p, series_fake::impact_function(c3), series_fake::packing_function(c3));
+  auto third =
+      run_sweep(scene, "S", p, series_fake::impact_function(c3), series_fake::packing_function(c3));
   CHECK(c3.impacts == 1);
   CHECK(c3.packings == 1);
   CHECK(third.resumed == 5);
@@ -170,26 +179,32 @@ TEST_CASE("Sweep: a resumed sweep skips the impacts whose part files exist", "[s
   // parts of another scene are refused, not mixed in
   series_fake::Counters c4;
   CHECK_THAT(message_of([&] {
-               run_sweep(scene, "other scene", p, series_fake::impact_function(c4), series_fake::packing_function(c4));
+               run_sweep(scene, "other scene", p, series_fake::impact_function(c4),
+                         series_fake::packing_function(c4));
              }),
-             Catch::Contains("v040_r00.h5") && Catch::Contains("part file of a different sweep (scene text differs)"));
+             Catch::Contains("v040_r00.h5") &&
+                 Catch::Contains("part file of a different sweep (scene text differs)"));
   auto q = p;
   q.impact_threads = 2;
   CHECK_THAT(message_of([&] {
-               run_sweep(scene, "S", q, series_fake::impact_function(c4), series_fake::packing_function(c4));
+               run_sweep(scene, "S", q, series_fake::impact_function(c4),
+                         series_fake::packing_function(c4));
              }),
              Catch::Contains("impact_threads 1 != 2"));
 }
 
-TEST_CASE("Sweep: an impact error stops the sweep, finished impacts stay resumable", "[sim][series]") {
+TEST_CASE("Sweep: an impact error stops the sweep, finished impacts stay resumable",
+          "[sim][series]") {
   const auto dir = scratch("error");
   Scene scene;
   auto p = params_3x2();
   p.parts_dir = dir / "parts";
   series_fake::Counters c;
-  CHECK_THROWS_WITH(run_sweep(scene, "S", p, series_fake::impact_function(c, 60), series_fake::packing_function(c)),
-                    Catch::Contains("impact v060_r00 (v0 = 60 m/s, seed 1): fake engine: blow-up at v0 = 60") &&
-                        Catch::Contains("finished impacts are kept in"));
+  CHECK_THROWS_WITH(
+      run_sweep(scene, "S", p, series_fake::impact_function(c, 60),
+                series_fake::packing_function(c)),
+      Catch::Contains("impact v060_r00 (v0 = 60 m/s, seed 1): fake engine: blow-up at v0 = 60") &&
+          Catch::Contains("finished impacts are kept in"));
   // realization-major order with one job: v40_r00 and v50_r00 finished before v60_r00 failed
   CHECK(fs::exists(p.parts_dir / "v040_r00.h5"));
   CHECK(fs::exists(p.parts_dir / "v050_r00.h5"));
@@ -197,16 +212,19 @@ TEST_CASE("Sweep: an impact error stops the sweep, finished impacts stay resumab
   CHECK_FALSE(fs::exists(p.parts_dir / "v040_r01.h5"));
 }
 
-TEST_CASE("Sweep: 4 worker threads write the same sweep file as 1 (except wall times)", "[sim][series]") {
+TEST_CASE("Sweep: 4 worker threads write the same sweep file as 1 (except wall times)",
+          "[sim][series]") {
   const auto dir = scratch("threads");
   Scene scene;
   auto p = params_3x2();
   p.velocities = {40, 50, 60, 70, 80};
   p.realizations = 3;
   series_fake::Counters c1, c4;
-  auto r1 = run_sweep(scene, "S", p, series_fake::impact_function(c1), series_fake::packing_function(c1));
+  auto r1 =
+      run_sweep(scene, "S", p, series_fake::impact_function(c1), series_fake::packing_function(c1));
   p.jobs = 4;
-  auto r4 = run_sweep(scene, "S", p, series_fake::impact_function(c4), series_fake::packing_function(c4));
+  auto r4 =
+      run_sweep(scene, "S", p, series_fake::impact_function(c4), series_fake::packing_function(c4));
   CHECK(c4.packings == 3);
   write_sweep_file(dir / "one.h5", r1, p, "S");
   write_sweep_file(dir / "four.h5", r4, p, "S");
@@ -232,7 +250,8 @@ TEST_CASE("Sweep: 4 worker threads write the same sweep file as 1 (except wall t
   CHECK(a.critical.v_c_err == b.critical.v_c_err);
 }
 
-TEST_CASE("Sweep file: impacts, aggregates with per-impact M0, scene, fragfit reads /fragments", "[sim][series]") {
+TEST_CASE("Sweep file: impacts, aggregates with per-impact M0, scene, fragfit reads /fragments",
+          "[sim][series]") {
   const auto dir = scratch("file");
   series_fake::Counters c;
   Scene scene;
@@ -270,7 +289,8 @@ TEST_CASE("Sweep file: impacts, aggregates with per-impact M0, scene, fragfit re
 
   // an incomplete result is not written
   r.complete = false;
-  CHECK_THAT(message_of([&] { write_sweep_file(dir / "bad.h5", r, p, "S"); }), Catch::Contains("incomplete"));
+  CHECK_THAT(message_of([&] { write_sweep_file(dir / "bad.h5", r, p, "S"); }),
+             Catch::Contains("incomplete"));
   r.complete = true;
   r.impacts.erase(r.impacts.begin() + 2);
   CHECK_THAT(message_of([&] { write_sweep_file(dir / "bad.h5", r, p, "S"); }),
@@ -293,7 +313,8 @@ TEST_CASE("Sweep file: files that are not sweep files are refused by name", "[si
 TEST_CASE("Sweep: MPI record messages round-trip exactly", "[sim][series]") {
   series_fake::Counters c;
   Scene scene;
-  auto r = run_sweep(scene, "S", params_3x2(), series_fake::impact_function(c), series_fake::packing_function(c));
+  auto r = run_sweep(scene, "S", params_3x2(), series_fake::impact_function(c),
+                     series_fake::packing_function(c));
   auto bytes = detail::pack_records(r.impacts);
   auto back = detail::unpack_records(bytes);
   REQUIRE(back.size() == r.impacts.size());

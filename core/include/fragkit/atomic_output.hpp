@@ -32,6 +32,7 @@ class AtomicOutput {
 
 /// Writes `text` to `path` through an AtomicOutput (binary, exactly these bytes). Throws
 /// fragkit::Error (output) from `who`, naming the path, when writing or renaming fails.
-void write_file_atomically(const std::filesystem::path& path, std::string_view text, std::string_view who);
+void write_file_atomically(const std::filesystem::path& path, std::string_view text,
+                           std::string_view who);
 
 }  // namespace fragkit

@@ -26,29 +26,29 @@ const char* to_string(Source s);
 /// empty or have one entry per fragment.
 struct FragmentTable {
   // --- required, one entry per fragment
-  std::vector<double> mass;           ///< fragment mass [kg] (user data: any unit, see m0)
-  std::vector<double> mass_rel;       ///< mass / m0 [1]; F(m) is plotted against this
-  std::vector<std::int64_t> sample;   ///< id (>= 0) of the scan or impact the fragment came from
+  std::vector<double> mass;          ///< fragment mass [kg] (user data: any unit, see m0)
+  std::vector<double> mass_rel;      ///< mass / m0 [1]; F(m) is plotted against this
+  std::vector<std::int64_t> sample;  ///< id (>= 0) of the scan or impact the fragment came from
 
   // --- imaging only (empty otherwise)
-  std::vector<std::int64_t> label;        ///< component label in its scan
-  std::vector<std::int64_t> area_px;      ///< projected area w [pixels]
-  std::vector<double> area_m2;            ///< projected area [m^2] (from the dpi)
-  std::vector<double> cx_px, cy_px;       ///< centroid [pixels], x to the right, y down
-  std::vector<double> sqrt_I1_I2;         ///< shape isotropy sqrt(I1/I2) >= 1 [1]
+  std::vector<std::int64_t> label;           ///< component label in its scan
+  std::vector<std::int64_t> area_px;         ///< projected area w [pixels]
+  std::vector<double> area_m2;               ///< projected area [m^2] (from the dpi)
+  std::vector<double> cx_px, cy_px;          ///< centroid [pixels], x to the right, y down
+  std::vector<double> sqrt_I1_I2;            ///< shape isotropy sqrt(I1/I2) >= 1 [1]
   std::vector<std::uint8_t> touches_border;  ///< 1 when the fragment touches the image border
 
   // --- simulation only (empty otherwise)
-  std::vector<std::int64_t> n_particles;           ///< particles in the fragment
-  std::vector<std::array<double, 3>> velocity;     ///< centre-of-mass velocity [m/s]
-  std::vector<double> phi;                          ///< angle of velocity to impact direction [rad]
+  std::vector<std::int64_t> n_particles;        ///< particles in the fragment
+  std::vector<std::array<double, 3>> velocity;  ///< centre-of-mass velocity [m/s]
+  std::vector<double> phi;                      ///< angle of velocity to impact direction [rad]
 
   // --- per sample (index = sample id; may be empty)
   std::vector<std::string> sample_names;  ///< scan file stem or impact name per sample id
 
   // --- attributes
   Source source = Source::user;
-  double m0 = 1.0;               ///< reference mass [kg]: the sample's initial mass (mass_rel = mass/m0)
+  double m0 = 1.0;  ///< reference mass [kg]: the sample's initial mass (mass_rel = mass/m0)
   double detection_limit = 0.0;  ///< smallest mass the source resolves [kg]; 0 = unknown
   std::string program;           ///< producing program, e.g. "fragscan"
   std::string version;           ///< its version

@@ -21,7 +21,8 @@ std::string gnuplot_png_terminal();
 /// each of `definitions` passed first as `-e` (e.g. "outfile='x.png'"). Throws
 /// fragkit::Error (output) from `who`, naming `target` (the plot the caller wanted),
 /// when gnuplot is missing or exits non-zero; the message carries gnuplot's stderr.
-void run_gnuplot(const std::filesystem::path& script, std::string_view who, const std::filesystem::path& target,
+void run_gnuplot(const std::filesystem::path& script, std::string_view who,
+                 const std::filesystem::path& target,
                  const std::vector<std::string>& definitions = {});
 
 /// Maps an output file name (e.g. "plot.png") to the path a script should write it to.
@@ -34,10 +35,9 @@ using PlotTarget = std::function<std::string(const std::string& name)>;
 /// gnuplot succeeded. Returns the script's path followed by the outputs' final paths.
 /// Throws fragkit::Error (output) from `who` like run_gnuplot; then no output file exists
 /// (temporaries removed) and the saved script stays for inspection.
-std::vector<std::filesystem::path> write_and_run_gnuplot(const std::filesystem::path& dir,
-                                                         const std::string& script_name,
-                                                         const std::function<std::string(const PlotTarget&)>& build,
-                                                         std::string_view who);
+std::vector<std::filesystem::path> write_and_run_gnuplot(
+    const std::filesystem::path& dir, const std::string& script_name,
+    const std::function<std::string(const PlotTarget&)>& build, std::string_view who);
 
 /// `s` in single quotes for a POSIX shell or a gnuplot string ('' inside -> '\'').
 std::string shell_quote(std::string_view s);

@@ -22,8 +22,10 @@ class H5Writer {
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
 
-  void write(std::string_view dataset, std::span<const double> v, std::vector<std::size_t> dims = {});
-  void write(std::string_view dataset, std::span<const float> v, std::vector<std::size_t> dims = {});
+  void write(std::string_view dataset, std::span<const double> v,
+             std::vector<std::size_t> dims = {});
+  void write(std::string_view dataset, std::span<const float> v,
+             std::vector<std::size_t> dims = {});
   void write(std::string_view dataset, std::span<const std::int64_t> v,
              std::vector<std::size_t> dims = {});
   void write(std::string_view dataset, std::span<const std::int32_t> v,

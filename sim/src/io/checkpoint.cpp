@@ -32,7 +32,8 @@ class ColumnReader {
   std::string path(const std::string& name) const { return g_ + "/" + name; }
   void require(const std::string& name) const {
     if (!r_.has(path(name)))
-      throw Error::bad_file("fragsim", r_.path(), "checkpoint dataset " + path(name) + " is missing");
+      throw Error::bad_file("fragsim", r_.path(),
+                            "checkpoint dataset " + path(name) + " is missing");
   }
   void check_size(const std::string& name, std::size_t got, std::size_t want) const {
     if (got != want)
@@ -81,9 +82,15 @@ class ColumnReader {
 
 void Engine::save_state(H5Writer& w, const std::string& group) const {
   const std::string g = group + "/";
-  auto scalar = [&](const char* name, double v) { w.write(g + name, std::span<const double>(&v, 1)); };
-  auto integer = [&](const char* name, std::int64_t v) { w.write(g + name, std::span<const std::int64_t>(&v, 1)); };
-  auto vec = [&](const std::string& name, const std::vector<V3>& v) { w.write(g + name, flat(v), {v.size(), 3}); };
+  auto scalar = [&](const char* name, double v) {
+    w.write(g + name, std::span<const double>(&v, 1));
+  };
+  auto integer = [&](const char* name, std::int64_t v) {
+    w.write(g + name, std::span<const std::int64_t>(&v, 1));
+  };
+  auto vec = [&](const std::string& name, const std::vector<V3>& v) {
+    w.write(g + name, flat(v), {v.size(), 3});
+  };
   integer("step", step_);
   scalar("time", time_);
   scalar("time_step", dt_);
@@ -139,15 +146,18 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   const std::vector<double> radius = c.doubles("particles/radius", n);
   for (std::size_t i = 0; i < n; ++i)
     if (radius[i] != s_.radius[i])
-      throw Error::bad_file("fragsim", r.path(), "checkpoint particle radii differ from the engine's");
+      throw Error::bad_file("fragsim", r.path(),
+                            "checkpoint particle radii differ from the engine's");
   step_ = c.integer("step");
   time_ = c.scalar("time");
   dt_ = c.scalar("time_step");
-  bound_ = {c.scalar("stable_bound"), c.scalar("stable_translational"), c.scalar("stable_rotational")};
+  bound_ = {c.scalar("stable_bound"), c.scalar("stable_translational"),
+            c.scalar("stable_rotational")};
   const std::int64_t threads = c.integer("threads");
   if (threads < 1 || threads > 4096)
-    throw Error::bad_file("fragsim", r.path(), "checkpoint dataset " + c.path("threads") + " = " +
-                                                   std::to_string(threads) + ", expected 1 to 4096");
+    throw Error::bad_file("fragsim", r.path(),
+                          "checkpoint dataset " + c.path("threads") + " = " +
+                              std::to_string(threads) + ", expected 1 to 4096");
   threads_ = static_cast<int>(threads);  // same thread count: same force summation order
   size_thread_buffers();
   dissipated_ = c.scalar("dissipated");
@@ -177,10 +187,11 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   b.i = c.ints<std::int32_t>("beams/i", nb);
   b.j = c.ints<std::int32_t>("beams/j", nb);
   for (std::size_t k = 0; k < nb; ++k)
-    if (b.i[k] < 0 || b.j[k] < 0 || static_cast<std::size_t>(b.i[k]) >= n || static_cast<std::size_t>(b.j[k]) >= n)
+    if (b.i[k] < 0 || b.j[k] < 0 || static_cast<std::size_t>(b.i[k]) >= n ||
+        static_cast<std::size_t>(b.j[k]) >= n)
       throw Error::bad_file("fragsim", r.path(),
-                            "checkpoint beam " + std::to_string(k) + " joins particles outside [0, " +
-                                std::to_string(n) + ")");
+                            "checkpoint beam " + std::to_string(k) +
+                                " joins particles outside [0, " + std::to_string(n) + ")");
   b.rest_length = c.doubles("beams/rest_length", nb);
   b.material = mat_;
   b.frame_i = c.quats("beams/frame_i", nb);
@@ -197,19 +208,22 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
   // beams: a dormant beam is not pressed before the next list build, which marks anew)
   const std::size_t nh_dormant = healing_ ? nb : 0;
   dormant_ = r.has(c.path("healing/dormant")) ? c.ints<std::uint8_t>("healing/dormant", nh_dormant)
-                                               : std::vector<std::uint8_t>(nh_dormant, 0);
+                                              : std::vector<std::uint8_t>(nh_dormant, 0);
   pair_beam_.clear();
   if (any_touching_)
-    for (std::size_t k = 0; k < nb; ++k) pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |
-                                                    static_cast<std::uint32_t>(b_.j[k])] = static_cast<std::int32_t>(k);
+    for (std::size_t k = 0; k < nb; ++k)
+      pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |
+                 static_cast<std::uint32_t>(b_.j[k])] = static_cast<std::int32_t>(k);
 
   const std::size_t np = c.length("neighbours/first");
   std::vector<std::int32_t> pi = c.ints<std::int32_t>("neighbours/first", np);
   std::vector<std::int32_t> pj = c.ints<std::int32_t>("neighbours/second", np);
   for (std::size_t p = 0; p < np; ++p)
-    if (pi[p] < 0 || pj[p] < 0 || static_cast<std::size_t>(pi[p]) >= n || static_cast<std::size_t>(pj[p]) >= n)
-      throw Error::bad_file("fragsim", r.path(), "checkpoint neighbour pair " + std::to_string(p) +
-                                                     " has a particle outside [0, " + std::to_string(n) + ")");
+    if (pi[p] < 0 || pj[p] < 0 || static_cast<std::size_t>(pi[p]) >= n ||
+        static_cast<std::size_t>(pj[p]) >= n)
+      throw Error::bad_file("fragsim", r.path(),
+                            "checkpoint neighbour pair " + std::to_string(p) +
+                                " has a particle outside [0, " + std::to_string(n) + ")");
   nl_.restore(std::move(pi), std::move(pj), c.vectors("neighbours/reference_positions", n),
               c.integer("neighbours/builds"));
   build_partition();  // this thread count, these beams; pairs are split at the next evaluation
@@ -219,7 +233,10 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
     const std::vector<std::int32_t> ranges = c.ints<std::int32_t>("thread_ranges", part_.size());
     bool ok = ranges.front() == 0 && ranges.back() == static_cast<std::int32_t>(n);
     for (std::size_t t = 1; t < ranges.size(); ++t) ok = ok && ranges[t - 1] <= ranges[t];
-    if (!ok) throw Error::bad_file("fragsim", r.path(), "checkpoint thread_ranges is not ascending from 0 to " + std::to_string(n));
+    if (!ok)
+      throw Error::bad_file(
+          "fragsim", r.path(),
+          "checkpoint thread_ranges is not ascending from 0 to " + std::to_string(n));
     part_ = ranges;
     assign_ranges();
   }
@@ -231,8 +248,12 @@ namespace {
 
 void write_progress(H5Writer& w, const std::string& group, const RunProgress& p) {
   const std::string g = group + "/";
-  auto scalar = [&](const char* name, double v) { w.write(g + name, std::span<const double>(&v, 1)); };
-  auto integer = [&](const char* name, std::int64_t v) { w.write(g + name, std::span<const std::int64_t>(&v, 1)); };
+  auto scalar = [&](const char* name, double v) {
+    w.write(g + name, std::span<const double>(&v, 1));
+  };
+  auto integer = [&](const char* name, std::int64_t v) {
+    w.write(g + name, std::span<const std::int64_t>(&v, 1));
+  };
   scalar("energy_input", p.energy_input);
   scalar("first_contact_time", p.first_contact_time);
   integer("quiet", p.quiet);
@@ -300,8 +321,8 @@ RunProgress read_progress(const H5Reader& r, const std::string& group) {
 
 }  // namespace
 
-void write_checkpoint(const Engine& engine, const std::filesystem::path& path, const RunProgress* progress,
-                      const Packing* packing) {
+void write_checkpoint(const Engine& engine, const std::filesystem::path& path,
+                      const RunProgress* progress, const Packing* packing) {
   AtomicOutput out(path);
   {
     H5Writer w(out.temp_path());
@@ -319,17 +340,22 @@ void write_checkpoint(const Engine& engine, const std::filesystem::path& path, c
 
 Restart read_restart(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error::missing_file("fragsim", path, "checkpoint");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error::missing_file("fragsim", path, "checkpoint");
   const H5Reader r(path);
-  if (r.attribute_string("checkpoint", "format").value_or("") != kFormat || !r.has("checkpoint/scene"))
-    throw Error::bad_file("fragsim", path,
-                          "not a fragsim checkpoint (expected group /checkpoint with attribute format = \"" +
-                              std::string(kFormat) + "\", written by fragsim run --checkpoint)");
+  if (r.attribute_string("checkpoint", "format").value_or("") != kFormat ||
+      !r.has("checkpoint/scene"))
+    throw Error::bad_file(
+        "fragsim", path,
+        "not a fragsim checkpoint (expected group /checkpoint with attribute format = \"" +
+            std::string(kFormat) + "\", written by fragsim run --checkpoint)");
   const std::int64_t version = r.attribute_int("checkpoint", "version").value_or(0);
   if (version != kVersion)
-    throw Error::bad_file("fragsim", path, "checkpoint version " + std::to_string(version) + ", expected " +
-                                               std::to_string(kVersion));
-  const Scene scene = parse_scene(r.read_string("checkpoint/scene"), path.string() + ":/checkpoint/scene");
+    throw Error::bad_file(
+        "fragsim", path,
+        "checkpoint version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
+  const Scene scene =
+      parse_scene(r.read_string("checkpoint/scene"), path.string() + ":/checkpoint/scene");
   const ColumnReader c(r, "checkpoint/engine");
   const std::size_t n = c.length("particles/radius");
   const std::vector<double> radius = c.doubles("particles/radius", n);
@@ -347,18 +373,22 @@ Restart read_restart(const std::filesystem::path& path) {
   return out;
 }
 
-Engine read_checkpoint(const std::filesystem::path& path) { return std::move(read_restart(path).engine); }
+Engine read_checkpoint(const std::filesystem::path& path) {
+  return std::move(read_restart(path).engine);
+}
 
-ResumedRun resume_run(const std::filesystem::path& path, const RunObserver* observer, const RunControl* control) {
+ResumedRun resume_run(const std::filesystem::path& path, const RunObserver* observer,
+                      const RunControl* control) {
   return resume_run(read_restart(path), path, observer, control);
 }
 
 ResumedRun resume_run(Restart rs, const std::filesystem::path& path, const RunObserver* observer,
                       const RunControl* control) {
   if (!rs.progress || !rs.packing)
-    throw Error::bad_file("fragsim", path,
-                          "checkpoint of an engine only (no /checkpoint/run and /packing): written by "
-                          "write_checkpoint, not by fragsim run --checkpoint, so there is no run to continue");
+    throw Error::bad_file(
+        "fragsim", path,
+        "checkpoint of an engine only (no /checkpoint/run and /packing): written by "
+        "write_checkpoint, not by fragsim run --checkpoint, so there is no run to continue");
   RunControl c = control ? *control : RunControl{};
   c.packing = &*rs.packing;
   ResumedRun out{{}, *rs.packing, rs.engine.scene()};

@@ -51,7 +51,8 @@ std::ifstream open_text(const std::filesystem::path& path, std::string_view what
 
 TextPacking read_packing_text(const std::filesystem::path& path, double length_unit) {
   if (!(length_unit > 0 && std::isfinite(length_unit)))
-    throw Error::parameter("read_packing_text", "length_unit", length_unit, "length_unit > 0 (metres per file unit)");
+    throw Error::parameter("read_packing_text", "length_unit", length_unit,
+                           "length_unit > 0 (metres per file unit)");
   std::ifstream in = open_text(path, "packing text file");
   TextPacking out;
   std::unordered_map<std::int64_t, std::size_t> seen;
@@ -63,31 +64,45 @@ TextPacking read_packing_text(const std::filesystem::path& path, double length_u
     if (f.empty()) continue;
     if (columns == 0) {
       if (f.size() != 4 && f.size() != 5)
-        throw Error::bad_file(kComponent, path, fmt::format("line {}: expected 4 columns (x y z r) or 5 (id x y z r), found {}", line_no, f.size()));
+        throw Error::bad_file(
+            kComponent, path,
+            fmt::format("line {}: expected 4 columns (x y z r) or 5 (id x y z r), found {}",
+                        line_no, f.size()));
       columns = f.size();
     } else if (f.size() != columns) {
-      throw Error::bad_file(kComponent, path, fmt::format("line {}: expected {} columns like the first data line, found {}", line_no, columns, f.size()));
+      throw Error::bad_file(
+          kComponent, path,
+          fmt::format("line {}: expected {} columns like the first data line, found {}", line_no,
+                      columns, f.size()));
     }
     const std::size_t off = columns - 4;
     if (off == 1) {
       std::int64_t id = 0;
       if (!parse_number(f[0], id))
-        throw Error::bad_file(kComponent, path, fmt::format("line {}: id '{}' is not an integer", line_no, f[0]));
+        throw Error::bad_file(kComponent, path,
+                              fmt::format("line {}: id '{}' is not an integer", line_no, f[0]));
       if (auto [it, fresh] = seen.emplace(id, line_no); !fresh)
-        throw Error::bad_file(kComponent, path, fmt::format("line {}: id {} already used on line {}", line_no, id, it->second));
+        throw Error::bad_file(
+            kComponent, path,
+            fmt::format("line {}: id {} already used on line {}", line_no, id, it->second));
       out.id.push_back(id);
     }
     double v[4];
     static constexpr const char* kName[4] = {"x", "y", "z", "r"};
     for (int k = 0; k < 4; ++k)
       if (!parse_number(f[off + k], v[k]) || !std::isfinite(v[k]))
-        throw Error::bad_file(kComponent, path, fmt::format("line {}: {} = '{}' is not a finite number", line_no, kName[k], f[off + k]));
+        throw Error::bad_file(kComponent, path,
+                              fmt::format("line {}: {} = '{}' is not a finite number", line_no,
+                                          kName[k], f[off + k]));
     if (!(v[3] > 0))
-      throw Error::bad_file(kComponent, path, fmt::format("line {}: radius {} must be > 0", line_no, v[3]));
+      throw Error::bad_file(kComponent, path,
+                            fmt::format("line {}: radius {} must be > 0", line_no, v[3]));
     out.packing.position.push_back({v[0] * length_unit, v[1] * length_unit, v[2] * length_unit});
     out.packing.radius.push_back(v[3] * length_unit);
   }
-  if (out.packing.position.empty()) throw Error::bad_file(kComponent, path, "no particles (expected lines 'x y z r' or 'id x y z r')");
+  if (out.packing.position.empty())
+    throw Error::bad_file(kComponent, path,
+                          "no particles (expected lines 'x y z r' or 'id x y z r')");
   out.packing.origin = path.string();
   return out;
 }
@@ -105,31 +120,43 @@ std::vector<BondPair> read_bonds_text(const std::filesystem::path& path, std::si
     const auto f = fields(line);
     if (f.empty()) continue;
     if (f.size() != 2 && f.size() != 3)
-      throw Error::bad_file(kComponent, path, fmt::format("line {}: expected 'i j' or 'i j tag', found {} columns", line_no, f.size()));
+      throw Error::bad_file(
+          kComponent, path,
+          fmt::format("line {}: expected 'i j' or 'i j tag', found {} columns", line_no, f.size()));
     std::int32_t ends[2];
     for (int k = 0; k < 2; ++k) {
       std::int64_t v = 0;
       if (!parse_number(f[k], v))
-        throw Error::bad_file(kComponent, path, fmt::format("line {}: '{}' is not an integer", line_no, f[k]));
+        throw Error::bad_file(kComponent, path,
+                              fmt::format("line {}: '{}' is not an integer", line_no, f[k]));
       if (!id.empty()) {
         const auto it = index.find(v);
         if (it == index.end())
-          throw Error::bad_file(kComponent, path, fmt::format("line {}: particle id {} is not in the packing", line_no, v));
+          throw Error::bad_file(
+              kComponent, path,
+              fmt::format("line {}: particle id {} is not in the packing", line_no, v));
         ends[k] = it->second;
       } else {
         if (v < 0 || v >= static_cast<std::int64_t>(particles))
-          throw Error::bad_file(kComponent, path, fmt::format("line {}: index {} outside [0, {})", line_no, v, particles));
+          throw Error::bad_file(
+              kComponent, path,
+              fmt::format("line {}: index {} outside [0, {})", line_no, v, particles));
         ends[k] = static_cast<std::int32_t>(v);
       }
     }
     if (ends[0] == ends[1])
-      throw Error::bad_file(kComponent, path, fmt::format("line {}: particle {} bonded to itself", line_no, f[0]));
+      throw Error::bad_file(kComponent, path,
+                            fmt::format("line {}: particle {} bonded to itself", line_no, f[0]));
     bonds.push_back({std::min(ends[0], ends[1]), std::max(ends[0], ends[1])});
   }
-  auto less = [](const BondPair& a, const BondPair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; };
+  auto less = [](const BondPair& a, const BondPair& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  };
   std::sort(bonds.begin(), bonds.end(), less);
-  bonds.erase(std::unique(bonds.begin(), bonds.end(), [](const BondPair& a, const BondPair& b) { return a.i == b.i && a.j == b.j; }),
-              bonds.end());
+  bonds.erase(
+      std::unique(bonds.begin(), bonds.end(),
+                  [](const BondPair& a, const BondPair& b) { return a.i == b.i && a.j == b.j; }),
+      bonds.end());
   return bonds;
 }
 
@@ -157,18 +184,21 @@ Packing read_packing_group(const H5Reader& in) {
   const std::string g = kPackingGroup;
   const std::string where = fmt::format("{}: '{}'", kComponent, in.path().string());
   for (const char* d : {"/position", "/radius"})
-    if (!in.has(g + d)) throw Error::bad_file(kComponent, in.path(), fmt::format("dataset {}{} is missing", g, d));
+    if (!in.has(g + d))
+      throw Error::bad_file(kComponent, in.path(), fmt::format("dataset {}{} is missing", g, d));
   const auto dims = in.dims(g + "/position");
   if (dims.size() != 2 || dims[1] != 3)
     throw Error::bad_file(kComponent, in.path(), fmt::format("{}/position must be n x 3", g));
   Packing p;
   const auto pos = in.read_doubles(g + "/position");
   p.position.resize(dims[0]);
-  for (std::size_t i = 0; i < dims[0]; ++i) p.position[i] = {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]};
+  for (std::size_t i = 0; i < dims[0]; ++i)
+    p.position[i] = {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]};
   p.radius = in.read_doubles(g + "/radius");
   if (in.has(g + "/bonds")) {
     const auto bd = in.dims(g + "/bonds");
-    if (!(bd.size() == 2 && bd[1] == 2) && !(bd.size() == 2 && bd[0] == 0) && !(bd.size() == 1 && bd[0] == 0))
+    if (!(bd.size() == 2 && bd[1] == 2) && !(bd.size() == 2 && bd[0] == 0) &&
+        !(bd.size() == 1 && bd[0] == 0))
       throw Error::bad_file(kComponent, in.path(), fmt::format("{}/bonds must be m x 2", g));
     const auto b = in.read_ints(g + "/bonds");
     p.bonds.resize(b.size() / 2);
@@ -181,7 +211,8 @@ Packing read_packing_group(const H5Reader& in) {
   return p;
 }
 
-void write_packing_hdf5(const Packing& packing, const std::filesystem::path& path, const std::string& cache_key) {
+void write_packing_hdf5(const Packing& packing, const std::filesystem::path& path,
+                        const std::string& cache_key) {
   AtomicOutput out(path);
   {
     H5Writer w(out.temp_path());
@@ -194,12 +225,14 @@ void write_packing_hdf5(const Packing& packing, const std::filesystem::path& pat
 }
 
 Packing read_packing_hdf5(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error::missing_file(kComponent, path, "packing HDF5 file");
+  if (!std::filesystem::is_regular_file(path))
+    throw Error::missing_file(kComponent, path, "packing HDF5 file");
   const H5Reader in(path);
   return read_packing_group(in);
 }
 
-Packing read_packing(const std::filesystem::path& path, double length_unit, const std::filesystem::path& bond_file) {
+Packing read_packing(const std::filesystem::path& path, double length_unit,
+                     const std::filesystem::path& bond_file) {
   Packing p;
   std::vector<std::int64_t> id;
   if (std::filesystem::is_regular_file(path) && is_hdf5_file(path)) {
@@ -217,8 +250,10 @@ Packing read_packing(const std::filesystem::path& path, double length_unit, cons
 // Bump the version whenever the packer would give a different packing for the same
 // parameters (v2: FIRE dt_max 0.4).
 std::string packing_cache_key(const SampleParams& s) {
-  return fmt::format("fragkit-packer-v2 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} bond_length_factor={:.17g}",
-                     s.sphere_diameter, s.target_particles, s.size_spread, s.seed, s.bond_length_factor);
+  return fmt::format(
+      "fragkit-packer-v2 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} "
+      "bond_length_factor={:.17g}",
+      s.sphere_diameter, s.target_particles, s.size_spread, s.seed, s.bond_length_factor);
 }
 
 std::filesystem::path packing_cache_path(const SampleParams& s) {

@@ -9,8 +9,8 @@
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/io/packing_file.hpp"
-#include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
+#include "fragkit/sim/scene_file.hpp"
 
 namespace fragkit::sim {
 
@@ -30,7 +30,8 @@ std::vector<double> rows(std::initializer_list<const std::vector<double>*> cols)
   return out;
 }
 
-std::vector<std::int32_t> pairs(const std::vector<std::int32_t>& a, const std::vector<std::int32_t>& b) {
+std::vector<std::int32_t> pairs(const std::vector<std::int32_t>& a,
+                                const std::vector<std::int32_t>& b) {
   std::vector<std::int32_t> out(2 * a.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     out[2 * i] = a[i];
@@ -82,7 +83,8 @@ void write_bond_log(H5Writer& out, const BondLog& b) {
 
 }  // namespace
 
-void write_run_groups(H5Writer& out, const Scene& scene, const Packing& packing, const RunResult& r) {
+void write_run_groups(H5Writer& out, const Scene& scene, const Packing& packing,
+                      const RunResult& r) {
   out.write_string("scene", scene_to_toml(scene));
   write_packing_group(packing, out);
   if (scene.output.final_state && !r.final_state.x.empty()) write_final(out, r.final_state);
@@ -127,8 +129,8 @@ void write_run_file(const std::filesystem::path& path, const Scene& scene, const
   out.commit();
 }
 
-RunResult run_impact_to_file(const Scene& scene, const Packing& packing, const std::filesystem::path& path,
-                             const RunObserver* observer) {
+RunResult run_impact_to_file(const Scene& scene, const Packing& packing,
+                             const std::filesystem::path& path, const RunObserver* observer) {
   if (!scene.output.snapshots) {
     RunResult r = run_impact(scene, packing, observer);
     write_run_file(path, scene, packing, r);
@@ -162,7 +164,9 @@ RunSummary read_run_summary(const H5Reader& in) {
   s.wall_time = dbl("wall_time");
   s.time_step = dbl("time_step");
   s.stable_time_step = dbl("stable_time_step");
-  s.stop_reason = in.attribute_string("summary", "stop_reason").value_or("") == "quiet" ? StopReason::quiet : StopReason::max_time;
+  s.stop_reason = in.attribute_string("summary", "stop_reason").value_or("") == "quiet"
+                      ? StopReason::quiet
+                      : StopReason::max_time;
   s.first_contact_time = dbl("first_contact_time");
   s.energy_input = dbl("energy_input");
   s.energy_error = dbl("energy_error");
@@ -181,18 +185,22 @@ RunSummary read_run_summary(const H5Reader& in) {
 FinalState read_final_state(const H5Reader& in) {
   if (!in.has("final/particles/position"))
     throw Error::bad_file("fragsim", in.path(),
-                          "no final state in the run file (/final/particles; the scene had output.final_state = false)");
+                          "no final state in the run file (/final/particles; the scene had "
+                          "output.final_state = false)");
   const std::size_t n = in.dims("final/particles/position").at(0);
   auto column = [&](const std::string& name, std::size_t width) {
-    if (!in.has(name)) throw Error::bad_file("fragsim", in.path(), "dataset /" + name + " is missing");
+    if (!in.has(name))
+      throw Error::bad_file("fragsim", in.path(), "dataset /" + name + " is missing");
     auto v = in.read_doubles(name);
     if (v.size() != n * width)
-      throw Error::bad_file("fragsim", in.path(),
-                            fmt::format("dataset /{} has {} values, expected {} ({} particles x {})", name, v.size(),
-                                        n * width, n, width));
+      throw Error::bad_file(
+          "fragsim", in.path(),
+          fmt::format("dataset /{} has {} values, expected {} ({} particles x {})", name, v.size(),
+                      n * width, n, width));
     return v;
   };
-  auto split = [&](const std::vector<double>& v, std::size_t width, std::initializer_list<std::vector<double>*> cols) {
+  auto split = [&](const std::vector<double>& v, std::size_t width,
+                   std::initializer_list<std::vector<double>*> cols) {
     std::size_t c = 0;
     for (auto* col : cols) {
       col->resize(n);
@@ -211,8 +219,10 @@ FinalState read_final_state(const H5Reader& in) {
     throw Error::bad_file("fragsim", in.path(), "dataset /final/particles/fragment is missing");
   f.fragment = in.read_ints("final/particles/fragment");
   if (f.fragment.size() != n)
-    throw Error::bad_file("fragsim", in.path(),
-                          fmt::format("dataset /final/particles/fragment has {} values, expected {}", f.fragment.size(), n));
+    throw Error::bad_file(
+        "fragsim", in.path(),
+        fmt::format("dataset /final/particles/fragment has {} values, expected {}",
+                    f.fragment.size(), n));
   if (in.has("final/beams/pairs")) {
     const auto pr = in.read_ints("final/beams/pairs");
     const std::size_t m = pr.size() / 2;
@@ -220,27 +230,33 @@ FinalState read_final_state(const H5Reader& in) {
       f.beam_i.push_back(static_cast<std::int32_t>(pr[2 * b]));
       f.beam_j.push_back(static_cast<std::int32_t>(pr[2 * b + 1]));
     }
-    for (const auto v : in.read_ints("final/beams/intact")) f.beam_intact.push_back(static_cast<std::uint8_t>(v));
+    for (const auto v : in.read_ints("final/beams/intact"))
+      f.beam_intact.push_back(static_cast<std::uint8_t>(v));
     f.beam_rest_length = in.read_doubles("final/beams/rest_length");
-    for (const auto v : in.read_ints("final/beams/heal_count")) f.beam_heal_count.push_back(static_cast<std::int32_t>(v));
-    if (f.beam_intact.size() != m || f.beam_rest_length.size() != m || f.beam_heal_count.size() != m)
-      throw Error::bad_file("fragsim", in.path(), fmt::format("the /final/beams columns do not all have {} rows", m));
+    for (const auto v : in.read_ints("final/beams/heal_count"))
+      f.beam_heal_count.push_back(static_cast<std::int32_t>(v));
+    if (f.beam_intact.size() != m || f.beam_rest_length.size() != m ||
+        f.beam_heal_count.size() != m)
+      throw Error::bad_file("fragsim", in.path(),
+                            fmt::format("the /final/beams columns do not all have {} rows", m));
   }
   return f;
 }
 
 std::string run_file_report(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error::missing_file("fragsim", path, "run file");
-  if (!is_hdf5_file(path)) throw Error::bad_file("fragsim", path, "not an HDF5 file (expected a fragsim run file)");
+  if (!std::filesystem::is_regular_file(path))
+    throw Error::missing_file("fragsim", path, "run file");
+  if (!is_hdf5_file(path))
+    throw Error::bad_file("fragsim", path, "not an HDF5 file (expected a fragsim run file)");
   const H5Reader in(path);
   const RunSummary s = read_run_summary(in);
   std::string out = fmt::format("run file      {}\nscene         {}\n", path.string(),
                                 in.attribute_string("/", "scene_name").value_or("?"));
-  out += fmt::format("particles     {}   beams {}   broken {} (stretching {})   healed {}\n", s.particles,
-                     s.beams_initial, s.broken, s.broken_stretching, s.healed);
+  out += fmt::format("particles     {}   beams {}   broken {} (stretching {})   healed {}\n",
+                     s.particles, s.beams_initial, s.broken, s.broken_stretching, s.healed);
   if (const auto z = in.attribute_double(kPackingGroup, "coordination_number"))
-    out += fmt::format("sample        coordination {:.4f}   solid fraction {:.4f} (core {:.4f})\n", *z,
-                       in.attribute_double(kPackingGroup, "solid_fraction").value_or(0.0),
+    out += fmt::format("sample        coordination {:.4f}   solid fraction {:.4f} (core {:.4f})\n",
+                       *z, in.attribute_double(kPackingGroup, "solid_fraction").value_or(0.0),
                        in.attribute_double(kPackingGroup, "core_solid_fraction").value_or(0.0));
   if (in.has(kFragmentGroup)) {
     const FragmentTable t = read_table_group(in);
@@ -248,26 +264,32 @@ std::string run_file_report(const std::filesystem::path& path) {
     std::sort(m.begin(), m.end(), std::greater<>());
     const double m1 = m.empty() ? 0 : m[0], m2 = m.size() > 1 ? m[1] : 0;
     out += fmt::format("fragments     {}   sphere mass m0 = {:.6g} kg\n", t.size(), t.m0);
-    out += fmt::format("largest       {:.6g} kg  ({:.4g} m0)\nsecond        {:.6g} kg  ({:.4g} m0)\n", m1, m1 / t.m0,
-                       m2, m2 / t.m0);
+    out +=
+        fmt::format("largest       {:.6g} kg  ({:.4g} m0)\nsecond        {:.6g} kg  ({:.4g} m0)\n",
+                    m1, m1 / t.m0, m2, m2 / t.m0);
   } else {
     out += "fragments     (none written)\n";
   }
-  out += fmt::format("energy        input {:.6g} J   relative error at end {:.3g}\n", s.energy_input, s.energy_error);
+  out += fmt::format("energy        input {:.6g} J   relative error at end {:.3g}\n",
+                     s.energy_input, s.energy_error);
   if (in.has("time_series/time") && !in.read_doubles("time_series/time").empty()) {
-    auto last = [&](const char* d) { return in.read_doubles(std::string("time_series/") + d).back(); };
-    out += fmt::format("  at end      kinetic {:.6g} J (rotation {:.6g} J), beams {:.6g} J, contacts {:.6g} J,\n"
-                       "              dissipated {:.6g} J, carried off by broken beams {:.6g} J\n",
-                       last("kinetic_translational"), last("kinetic_rotational"), last("beam_elastic"),
-                       last("contact_elastic"), last("dissipated"), last("broken_beam_energy"));
+    auto last = [&](const char* d) {
+      return in.read_doubles(std::string("time_series/") + d).back();
+    };
+    out += fmt::format(
+        "  at end      kinetic {:.6g} J (rotation {:.6g} J), beams {:.6g} J, contacts {:.6g} J,\n"
+        "              dissipated {:.6g} J, carried off by broken beams {:.6g} J\n",
+        last("kinetic_translational"), last("kinetic_rotational"), last("beam_elastic"),
+        last("contact_elastic"), last("dissipated"), last("broken_beam_energy"));
   }
   if (s.snapshots > 0)
     out += fmt::format("snapshots     {} in /snapshots (ParaView: {})\n", s.snapshots,
                        snapshot_xdmf_path(path).filename().string());
-  out += fmt::format("steps         {}   dt {:.4g} s (stable bound {:.4g} s)   simulated {:.6g} s   stop: {}\n", s.steps,
-                     s.time_step, s.stable_time_step, s.simulated_time, to_string(s.stop_reason));
-  out += fmt::format("run time      {:.3f} s on {} threads, {:.3g} particle-steps/s, {}\n", s.wall_time, s.threads,
-                     s.particle_steps_per_second, s.integrator);
+  out += fmt::format(
+      "steps         {}   dt {:.4g} s (stable bound {:.4g} s)   simulated {:.6g} s   stop: {}\n",
+      s.steps, s.time_step, s.stable_time_step, s.simulated_time, to_string(s.stop_reason));
+  out += fmt::format("run time      {:.3f} s on {} threads, {:.3g} particle-steps/s, {}\n",
+                     s.wall_time, s.threads, s.particle_steps_per_second, s.integrator);
   return out;
 }
 

@@ -23,7 +23,8 @@ void chunk(std::vector<std::uint8_t>& out, const char type[4], std::span<const s
   const std::size_t start = out.size();
   out.insert(out.end(), type, type + 4);
   out.insert(out.end(), data.begin(), data.end());
-  const uLong crc = crc32(crc32(0L, Z_NULL, 0), out.data() + start, static_cast<uInt>(out.size() - start));
+  const uLong crc =
+      crc32(crc32(0L, Z_NULL, 0), out.data() + start, static_cast<uInt>(out.size() - start));
   put32(out, static_cast<std::uint32_t>(crc));
 }
 
@@ -33,12 +34,13 @@ std::vector<std::uint8_t> encode_png_rgb(std::uint32_t width, std::uint32_t heig
                                          std::span<const std::uint8_t> rgb) {
   constexpr std::uint32_t kMax = 0x7fffffffu;  // PNG spec: dimensions in [1, 2^31 - 1]
   if (width == 0 || height == 0 || width > kMax || height > kMax)
-    throw Error::data("png", fmt::format("image of {} x {} pixels: width and height must be in [1, 2^31 - 1]",
-                                         width, height));
+    throw Error::data(
+        "png", fmt::format("image of {} x {} pixels: width and height must be in [1, 2^31 - 1]",
+                           width, height));
   const std::size_t row = 3 * static_cast<std::size_t>(width);
   if (rgb.size() != row * height)
-    throw Error::data("png", fmt::format("image of {} x {} pixels needs {} RGB bytes, got {}", width, height,
-                                         row * height, rgb.size()));
+    throw Error::data("png", fmt::format("image of {} x {} pixels needs {} RGB bytes, got {}",
+                                         width, height, row * height, rgb.size()));
   // Every scanline starts with its filter type; 0 (none) keeps the encoder trivial.
   std::vector<std::uint8_t> raw;
   raw.reserve((row + 1) * height);
@@ -49,7 +51,8 @@ std::vector<std::uint8_t> encode_png_rgb(std::uint32_t width, std::uint32_t heig
   }
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
   std::vector<std::uint8_t> packed(packed_size);
-  if (const int rc = compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), 6);
+  if (const int rc =
+          compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), 6);
       rc != Z_OK)
     throw Error::numerical("png", fmt::format("zlib compress2 failed with code {}", rc));
   packed.resize(packed_size);
@@ -58,7 +61,9 @@ std::vector<std::uint8_t> encode_png_rgb(std::uint32_t width, std::uint32_t heig
   std::vector<std::uint8_t> ihdr;
   put32(ihdr, width);
   put32(ihdr, height);
-  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // bit depth 8, colour type 2 (RGB), deflate, filter 0, no interlace
+  ihdr.insert(
+      ihdr.end(),
+      {8, 2, 0, 0, 0});  // bit depth 8, colour type 2 (RGB), deflate, filter 0, no interlace
   chunk(out, "IHDR", ihdr);
   chunk(out, "IDAT", packed);
   chunk(out, "IEND", {});
@@ -71,7 +76,8 @@ void write_png_rgb(const std::filesystem::path& path, std::uint32_t width, std::
   AtomicOutput out(path);
   {
     std::ofstream os(out.temp_path(), std::ios::binary);
-    os.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    os.write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
     os.close();
     if (!os) throw Error::output("png", path, "write failed");
   }

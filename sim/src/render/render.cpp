@@ -35,7 +35,8 @@ Image blank(int w, int h) {
   img.height = h;
   img.rgb.resize(3 * static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   for (std::size_t k = 0; k < img.rgb.size(); k += 3)
-    img.rgb[k] = kBackgroundColour[0], img.rgb[k + 1] = kBackgroundColour[1], img.rgb[k + 2] = kBackgroundColour[2];
+    img.rgb[k] = kBackgroundColour[0], img.rgb[k + 1] = kBackgroundColour[1],
+    img.rgb[k + 2] = kBackgroundColour[2];
   return img;
 }
 
@@ -47,7 +48,8 @@ void draw_text(Image& img, int x, int y, int scale, const std::string& text, Rgb
     for (int r = 0; r < detail::kGlyphHeight; ++r)
       for (int col = 0; col < detail::kGlyphWidth; ++col)
         if (g[r] & (1u << (detail::kGlyphWidth - 1 - col)))
-          fill(img, gx + col * scale, y + r * scale, gx + (col + 1) * scale, y + (r + 1) * scale, c);
+          fill(img, gx + col * scale, y + r * scale, gx + (col + 1) * scale, y + (r + 1) * scale,
+               c);
   }
 }
 
@@ -72,29 +74,46 @@ Rgb hsv(double h, double s, double v) {
   const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   double r = v, g = t, b = p;
   switch (sector) {
-    case 0: r = v, g = t, b = p; break;
-    case 1: r = q, g = v, b = p; break;
-    case 2: r = p, g = v, b = t; break;
-    case 3: r = p, g = q, b = v; break;
-    case 4: r = t, g = p, b = v; break;
-    default: r = v, g = p, b = q; break;
+    case 0:
+      r = v, g = t, b = p;
+      break;
+    case 1:
+      r = q, g = v, b = p;
+      break;
+    case 2:
+      r = p, g = v, b = t;
+      break;
+    case 3:
+      r = p, g = q, b = v;
+      break;
+    case 4:
+      r = t, g = p, b = v;
+      break;
+    default:
+      r = v, g = p, b = q;
+      break;
   }
-  auto byte = [](double c) { return static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(c, 0.0, 1.0))); };
+  auto byte = [](double c) {
+    return static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(c, 0.0, 1.0)));
+  };
   return {byte(r), byte(g), byte(b)};
 }
 
 void check_camera(const Camera& cam) {
   if (cam.width <= 0 || cam.height <= 0)
-    throw Error::parameter("Camera", "width x height", fmt::format("{} x {}", cam.width, cam.height),
-                           "both > 0 pixels");
+    throw Error::parameter("Camera", "width x height",
+                           fmt::format("{} x {}", cam.width, cam.height), "both > 0 pixels");
   if (!(cam.pixels_per_metre > 0) || !std::isfinite(cam.pixels_per_metre))
-    throw Error::parameter("Camera", "pixels_per_metre", cam.pixels_per_metre, "finite and > 0 [px/m]");
+    throw Error::parameter("Camera", "pixels_per_metre", cam.pixels_per_metre,
+                           "finite and > 0 [px/m]");
   if (!std::isfinite(cam.left) || !std::isfinite(cam.top))
-    throw Error::parameter("Camera", "left, top", fmt::format("{}, {}", cam.left, cam.top), "finite [m]");
+    throw Error::parameter("Camera", "left, top", fmt::format("{}, {}", cam.left, cam.top),
+                           "finite [m]");
 }
 
 // Spheres into the cam.width x cam.height rectangle of `img` whose top-left pixel is (ox, oy).
-void draw_spheres(Image& img, int ox, int oy, const Camera& cam, const FinalState& s, const std::vector<Rgb>& colour) {
+void draw_spheres(Image& img, int ox, int oy, const Camera& cam, const FinalState& s,
+                  const std::vector<Rgb>& colour) {
   const int pw = cam.width, ph = cam.height;
   const double ppm = cam.pixels_per_metre;
   std::vector<double> depth(static_cast<std::size_t>(pw) * static_cast<std::size_t>(ph),
@@ -106,8 +125,10 @@ void draw_spheres(Image& img, int ox, int oy, const Camera& cam, const FinalStat
     const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
     const double pu = (c.u - cam.left) * ppm, pv = (cam.top - c.v) * ppm;  // centre [px], y down
     const double pr = s.radius[i] * ppm;
-    const int x0 = std::max(0, static_cast<int>(std::floor(pu - pr))), x1 = std::min(pw - 1, static_cast<int>(std::ceil(pu + pr)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(pv - pr))), y1 = std::min(ph - 1, static_cast<int>(std::ceil(pv + pr)));
+    const int x0 = std::max(0, static_cast<int>(std::floor(pu - pr))),
+              x1 = std::min(pw - 1, static_cast<int>(std::ceil(pu + pr)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(pv - pr))),
+              y1 = std::min(ph - 1, static_cast<int>(std::ceil(pv + pr)));
     if (pu + pr < 0 || pv + pr < 0 || pu - pr > pw || pv - pr > ph) continue;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
@@ -124,7 +145,8 @@ void draw_spheres(Image& img, int ox, int oy, const Camera& cam, const FinalStat
         const double shade = 0.35 + 0.65 * cosine;
         const Rgb& base = colour[i];
         set(img, ox + x, oy + y,
-            {static_cast<std::uint8_t>(std::lround(base[0] * shade)), static_cast<std::uint8_t>(std::lround(base[1] * shade)),
+            {static_cast<std::uint8_t>(std::lround(base[0] * shade)),
+             static_cast<std::uint8_t>(std::lround(base[1] * shade)),
              static_cast<std::uint8_t>(std::lround(base[2] * shade))});
       }
   }
@@ -141,7 +163,8 @@ std::vector<Rgb> fragment_colours(const std::vector<std::int64_t>& fragment) {
   std::int64_t max_id = -1;
   for (std::size_t i = 0; i < fragment.size(); ++i) {
     if (fragment[i] < 0)
-      throw Error::data("render", fmt::format("particle {} has fragment id {}; ids must be >= 0", i, fragment[i]));
+      throw Error::data("render", fmt::format("particle {} has fragment id {}; ids must be >= 0", i,
+                                              fragment[i]));
     max_id = std::max(max_id, fragment[i]);
   }
   std::vector<std::int64_t> count(static_cast<std::size_t>(max_id + 1), 0);
@@ -149,8 +172,10 @@ std::vector<Rgb> fragment_colours(const std::vector<std::int64_t>& fragment) {
   std::vector<Rgb> out(fragment.size());
   for (std::size_t i = 0; i < fragment.size(); ++i) {
     const std::int64_t f = fragment[i];
-    if (f == 0) out[i] = kLargestFragmentColour;
-    else if (count[static_cast<std::size_t>(f)] == 1) out[i] = kDebrisColour;
+    if (f == 0)
+      out[i] = kLargestFragmentColour;
+    else if (count[static_cast<std::size_t>(f)] == 1)
+      out[i] = kDebrisColour;
     else {
       // golden-ratio hue steps: consecutive ids land far apart on the colour wheel
       const double h = 0.02 + 0.6180339887498949 * static_cast<double>(f);
@@ -162,9 +187,12 @@ std::vector<Rgb> fragment_colours(const std::vector<std::int64_t>& fragment) {
 
 void check_render_input(const FinalState& s) {
   const std::size_t n = s.x.size();
-  if (n == 0) throw Error::data("render", "no particles to draw (the run kept no final state? output.final_state)");
+  if (n == 0)
+    throw Error::data("render",
+                      "no particles to draw (the run kept no final state? output.final_state)");
   auto same = [&](std::size_t got, const char* col) {
-    if (got != n) throw Error::data("render", fmt::format("column {} has {} entries, x has {}", col, got, n));
+    if (got != n)
+      throw Error::data("render", fmt::format("column {} has {} entries, x has {}", col, got, n));
   };
   same(s.y.size(), "y");
   same(s.z.size(), "z");
@@ -172,17 +200,21 @@ void check_render_input(const FinalState& s) {
   same(s.fragment.size(), "fragment");
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.z[i]))
-      throw Error::data("render", fmt::format("particle {} has a non-finite position ({}, {}, {}) m", i, s.x[i],
-                                              s.y[i], s.z[i]));
+      throw Error::data(
+          "render", fmt::format("particle {} has a non-finite position ({}, {}, {}) m", i, s.x[i],
+                                s.y[i], s.z[i]));
     if (!(s.radius[i] > 0) || !std::isfinite(s.radius[i]))
-      throw Error::data("render", fmt::format("particle {} has radius {} m; expected finite and > 0", i, s.radius[i]));
+      throw Error::data(
+          "render",
+          fmt::format("particle {} has radius {} m; expected finite and > 0", i, s.radius[i]));
   }
 }
 
 Image render_spheres(const FinalState& s, const std::vector<Rgb>& colour, const Camera& cam) {
   check_render_input(s);
   if (colour.size() != s.x.size())
-    throw Error::data("render", fmt::format("{} colours for {} particles", colour.size(), s.x.size()));
+    throw Error::data("render",
+                      fmt::format("{} colours for {} particles", colour.size(), s.x.size()));
   check_camera(cam);
   Image img = blank(cam.width, cam.height);
   draw_spheres(img, 0, 0, cam, s, colour);
@@ -258,7 +290,8 @@ PictureFrame picture_frame(const FinalState& s, View view, double fraction) {
 
 Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* outside) {
   if (p.width < 64 || p.width > 20000)
-    throw Error::parameter("PictureParams", "width", std::to_string(p.width), "an image width in [64, 20000] px");
+    throw Error::parameter("PictureParams", "width", std::to_string(p.width),
+                           "an image width in [64, 20000] px");
   check_render_input(s);
   const std::vector<Rgb> colour = fragment_colours(s.fragment);
 
@@ -286,8 +319,8 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
   }
   int panel_h = 0;
   for (std::size_t k = 0; k < views.size(); ++k)
-    panel_h = std::max(panel_h, static_cast<int>(std::ceil((ext[k].v1 - ext[k].v0) * ppm)) + 2 * margin +
-                                    (views[k] == View::side ? wall_px : 0));
+    panel_h = std::max(panel_h, static_cast<int>(std::ceil((ext[k].v1 - ext[k].v0) * ppm)) +
+                                    2 * margin + (views[k] == View::side ? wall_px : 0));
 
   std::vector<Camera> cams;
   for (std::size_t k = 0; k < views.size(); ++k) {
@@ -297,7 +330,8 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
     cam.width = panel_w;
     cam.height = panel_h;
     cam.left = 0.5 * (ext[k].u0 + ext[k].u1) - 0.5 * panel_w / ppm;
-    cam.top = views[k] == View::side ? ext[k].v1 + margin / ppm : 0.5 * (ext[k].v0 + ext[k].v1) + 0.5 * panel_h / ppm;
+    cam.top = views[k] == View::side ? ext[k].v1 + margin / ppm
+                                     : 0.5 * (ext[k].v0 + ext[k].v1) + 0.5 * panel_h / ppm;
     cams.push_back(cam);
   }
   // particles whose centre lies outside a drawn panel (the side panel's wall band excluded)
@@ -307,15 +341,16 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
     for (const Camera& cam : cams) {
       const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
       const double bottom = cam.top - cam.height / ppm;
-      out = out || c.u < cam.left || c.u > cam.left + cam.width / ppm || c.v > cam.top || c.v < bottom;
+      out = out || c.u < cam.left || c.u > cam.left + cam.width / ppm || c.v > cam.top ||
+            c.v < bottom;
     }
     out_count += out;
   }
   if (outside) *outside = out_count;
   std::string caption = p.caption;
   if (out_count > 0)
-    caption += fmt::format("{}{} particle{} outside the frame", caption.empty() ? "" : "   ", out_count,
-                           out_count == 1 ? "" : "s");
+    caption += fmt::format("{}{} particle{} outside the frame", caption.empty() ? "" : "   ",
+                           out_count, out_count == 1 ? "" : "s");
 
   const int ts = std::clamp(p.width / 400, 1, 5);  // text scale
   const int line = (detail::kGlyphHeight + 4) * ts;
@@ -332,7 +367,8 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
     }
     draw_spheres(img, ox, 0, cam, s, colour);
     if (views.size() > 1) {
-      draw_text(img, ox + margin / 2, margin / 2, ts, views[k] == View::side ? "side" : "top", kLabelColour);
+      draw_text(img, ox + margin / 2, margin / 2, ts, views[k] == View::side ? "side" : "top",
+                kLabelColour);
       if (k > 0) fill(img, ox, 0, ox + 1, panel_h, kLabelColour);
     }
   }
@@ -345,14 +381,16 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
   const int mid = y_bar + detail::kGlyphHeight * ts / 2;
   fill(img, margin, mid - thick / 2, margin + bar_px, mid - thick / 2 + thick, kInk);
   fill(img, margin, mid - 2 * thick, margin + std::max(1, ts), mid + 2 * thick, kInk);
-  fill(img, margin + bar_px - std::max(1, ts), mid - 2 * thick, margin + bar_px, mid + 2 * thick, kInk);
-  draw_text(img, margin + bar_px + 3 * ts * detail::kGlyphAdvance / 2, y_bar, ts, fmt::format("{:g} mm", bar_m * 1e3),
-            kInk);
+  fill(img, margin + bar_px - std::max(1, ts), mid - 2 * thick, margin + bar_px, mid + 2 * thick,
+       kInk);
+  draw_text(img, margin + bar_px + 3 * ts * detail::kGlyphAdvance / 2, y_bar, ts,
+            fmt::format("{:g} mm", bar_m * 1e3), kInk);
   if (!caption.empty()) {
     int cs = ts;  // shrink the caption's text until it fits
     while (cs > 1 && text_width(caption, cs) > p.width - 2 * margin) --cs;
     std::string cap = caption;
-    const std::size_t fit = static_cast<std::size_t>(std::max(0, (p.width - 2 * margin) / (detail::kGlyphAdvance * cs)));
+    const std::size_t fit = static_cast<std::size_t>(
+        std::max(0, (p.width - 2 * margin) / (detail::kGlyphAdvance * cs)));
     if (cap.size() > fit) cap = cap.substr(0, fit);
     draw_text(img, margin, y_bar + line, cs, cap, kInk);
   }

@@ -32,8 +32,8 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* fits = nullptr
 struct CompareCommand {
   std::vector<std::filesystem::path> files;  ///< at least two tables
   FitOptions options;                        ///< the identical pipeline for each
-  std::filesystem::path
-      out_dir;  ///< gets compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg
+  /// gets compare.md, compare.csv, compare_pairs.csv, compare.png, compare.svg
+  std::filesystem::path out_dir;
 };
 /// z-test of two exponents: z = (t1 - t2) / sqrt(e1^2 + e2^2), p = erfc(|z| / sqrt 2).
 struct ExponentDifference {

@@ -39,33 +39,33 @@ struct ModelFit {
   std::string message;  ///< why the status is not ok; warnings otherwise (may be empty)
 
   double tau = std::numeric_limits<double>::quiet_NaN();  ///< exponent [1]
-  double tau_err =
-      std::numeric_limits<double>::quiet_NaN();  ///< analytic (Fisher) standard error [1]
-  double lambda = 0;                             ///< cutoff rate [1/unit of x] (cutoff model only)
-  double lambda_err = 0;                         ///< its Fisher standard error [1/unit of x]
-  double xmin =
-      std::numeric_limits<double>::quiet_NaN();  ///< lower end of the fitted range [unit of x]
+  /// analytic (Fisher) standard error [1]
+  double tau_err = std::numeric_limits<double>::quiet_NaN();
+  double lambda = 0;      ///< cutoff rate [1/unit of x] (cutoff model only)
+  double lambda_err = 0;  ///< its Fisher standard error [1/unit of x]
+  /// lower end of the fitted range [unit of x]
+  double xmin = std::numeric_limits<double>::quiet_NaN();
   double xmax = std::numeric_limits<double>::infinity();  ///< upper end (inf unless truncated)
   double n_tail = 0;                                      ///< number of data points in [xmin, xmax]
   double log_norm = 0;  ///< normalisation constant in the log density above
   double log_likelihood = std::numeric_limits<double>::quiet_NaN();  ///< at the estimate
-  double ks =
-      std::numeric_limits<double>::quiet_NaN();  ///< Kolmogorov-Smirnov distance on the tail
-  bool at_bound =
-      false;  ///< an estimate sits on a parameter bound (see message), not clamped silently
+  /// Kolmogorov-Smirnov distance on the tail
+  double ks = std::numeric_limits<double>::quiet_NaN();
+  /// an estimate sits on a parameter bound (see message), not clamped silently
+  bool at_bound = false;
   double seconds = 0;  ///< wall time of this fit (including the xmin scan) [s]
 
   // Bootstrap of the whole procedure (filled by bootstrap_ci / goodness_of_fit).
   double ci_low = std::numeric_limits<double>::quiet_NaN();   ///< 2.5 % percentile of tau
   double ci_high = std::numeric_limits<double>::quiet_NaN();  ///< 97.5 % percentile of tau
-  double boot_err =
-      std::numeric_limits<double>::quiet_NaN();  ///< bootstrap standard deviation of tau
-  std::size_t n_boot = 0;                        ///< bootstrap resamples that gave a usable fit
-  double boot_seconds = 0;                       ///< wall time of the bootstrap [s]
-  double p_value =
-      std::numeric_limits<double>::quiet_NaN();  ///< goodness of fit (semi-parametric bootstrap)
-  std::size_t n_gof = 0;                         ///< resamples behind p_value
-  double gof_seconds = 0;                        ///< wall time of the goodness-of-fit bootstrap [s]
+  /// bootstrap standard deviation of tau
+  double boot_err = std::numeric_limits<double>::quiet_NaN();
+  std::size_t n_boot = 0;   ///< bootstrap resamples that gave a usable fit
+  double boot_seconds = 0;  ///< wall time of the bootstrap [s]
+  /// goodness of fit (semi-parametric bootstrap)
+  double p_value = std::numeric_limits<double>::quiet_NaN();
+  std::size_t n_gof = 0;   ///< resamples behind p_value
+  double gof_seconds = 0;  ///< wall time of the goodness-of-fit bootstrap [s]
 
   bool usable() const { return status == FitStatus::ok; }
   /// ln f(x) of the fitted model (x in the unit of the data, inside [xmin, xmax]).

@@ -30,8 +30,8 @@ enum class XmaxMode { auto_, none, value };
 struct FitOptions {
   ModelChoice model = ModelChoice::auto_;  ///< models reported; auto picks one by tests
   double xmin = 0;                         ///< fixed xmin [unit of x]; 0 = chosen by the KS scan
-  XmaxMode xmax_mode =
-      XmaxMode::auto_;        ///< auto: largest value (its MLE); none: no truncated model
+  /// auto: largest value (its MLE); none: no truncated model
+  XmaxMode xmax_mode = XmaxMode::auto_;
   double xmax = 0;            ///< fixed upper end of the truncated model when xmax_mode = value
   std::size_t bootstrap = 0;  ///< resamples for the confidence interval (0 = none)
   std::size_t gof = std::numeric_limits<std::size_t>::max();  ///< goodness-of-fit resamples (max =
@@ -56,11 +56,11 @@ void parse_xmax(const std::string& s, FitOptions& o);
 
 /// Tests between the models on one dataset.
 struct ModelTests {
-  double upper_log_p =
-      std::numeric_limits<double>::quiet_NaN();  ///< ln P(max this small | pure fit)
-  NestedTest pure_vs_cutoff;                     ///< nested LR test at the pure model's xmin
-  VuongTest
-      truncated_vs_cutoff;  ///< on the truncated model's range (when the pure law does not apply)
+  /// ln P(max this small | pure fit)
+  double upper_log_p = std::numeric_limits<double>::quiet_NaN();
+  NestedTest pure_vs_cutoff;  ///< nested LR test at the pure model's xmin
+  /// on the truncated model's range (when the pure law does not apply)
+  VuongTest truncated_vs_cutoff;
   VuongTest vs_lognormal;  ///< chosen model vs lognormal on its range (R > 0 favours the power law)
   VuongTest vs_exponential;  ///< chosen model vs exponential on its range
 };

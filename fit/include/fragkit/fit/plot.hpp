@@ -21,6 +21,7 @@ struct PlotResult {
 /// Binned points F(m) per dataset and, for the chosen model, (n_tail/n) f(m) over its range.
 /// x_label names the variable on the x axis (gnuplot enhanced text).
 PlotResult plot_distributions(const std::vector<DatasetFit>& fits,
-                              const std::filesystem::path& image, const std::string& x_label = "m / m_0");
+                              const std::filesystem::path& image,
+                              const std::string& x_label = "m / m_0");
 
 }  // namespace fragkit::fit

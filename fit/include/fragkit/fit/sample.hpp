@@ -14,8 +14,8 @@ namespace fragkit::fit {
 struct Sample {
   std::vector<double> value;      ///< distinct values, ascending, all finite and > 0
   std::vector<double> log_value;  ///< ln(value)
-  std::vector<double>
-      count;         ///< multiplicity of each value (whole numbers, may be 0 in a resample)
+  /// multiplicity of each value (whole numbers, may be 0 in a resample)
+  std::vector<double> count;
   double total = 0;  ///< sum of counts: the number of data points
   /// > 0 when every value is a whole multiple of it (counts of particles, integer data):
   /// the discrete models then apply to k = value / lattice_unit. 0 for continuous data.

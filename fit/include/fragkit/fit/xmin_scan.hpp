@@ -16,14 +16,14 @@ namespace fragkit::fit {
 struct ScanOptions {
   double xmin_floor = 0;      ///< no xmin below this: the source's detection limit [unit of x]
   std::size_t min_tail = 50;  ///< minimum points in the tail (max(10, n/2) when n < 2 min_tail)
-  std::size_t exact_limit =
-      2000;  ///< with at most this many candidates every distinct value is tried
-  double grid_ratio =
-      0.95;  ///< above it: candidates whose tail sizes shrink by this ratio (log-spaced)
-  std::size_t discrete_candidates =
-      40;  ///< candidate cap for discrete models (each costs zeta sums)
-  std::size_t cutoff_candidates =
-      24;  ///< candidate cap for the cutoff model (2D fit + incomplete-gamma KS each)
+  /// with at most this many candidates every distinct value is tried
+  std::size_t exact_limit = 2000;
+  /// above it: candidates whose tail sizes shrink by this ratio (log-spaced)
+  double grid_ratio = 0.95;
+  /// candidate cap for discrete models (each costs zeta sums)
+  std::size_t discrete_candidates = 40;
+  /// candidate cap for the cutoff model (2D fit + incomplete-gamma KS each)
+  std::size_t cutoff_candidates = 24;
   /// Upper-end guard for the pure power law: a candidate is refused when the probability
   /// that n draws from the fitted law all stay below the observed largest value is < this.
   double upper_guard_p = 0.01;

@@ -60,9 +60,10 @@ struct StabilityVerdict {
   double xmin_ref = std::numeric_limits<double>::quiet_NaN();  ///< reference rung [unit of x]
   double tau_ref = std::numeric_limits<double>::quiet_NaN();   ///< tau there [1]
   double tau_ref_err = std::numeric_limits<double>::quiet_NaN();
-  double max_abs_z = std::numeric_limits<double>::quiet_NaN();  ///< largest |z| above it
+  double max_abs_z = std::numeric_limits<double>::quiet_NaN();    ///< largest |z| above it
   double xmin_at_max = std::numeric_limits<double>::quiet_NaN();  ///< the rung where it occurs
-  double tau_low = std::numeric_limits<double>::quiet_NaN();   ///< smallest tau in the verdict's rungs
+  /// smallest tau in the verdict's rungs
+  double tau_low = std::numeric_limits<double>::quiet_NaN();
   double tau_high = std::numeric_limits<double>::quiet_NaN();  ///< largest tau in them
   std::size_t rungs = 0;  ///< usable rungs in the verdict (the reference included)
   std::string text;       ///< one sentence
@@ -71,9 +72,9 @@ struct StabilityVerdict {
 /// The table of one dataset.
 struct StabilityTable {
   std::string dataset;
-  double unit = 1;                    ///< ladder unit [unit of x] (StabilityOptions::unit)
-  bool discrete = false;              ///< discrete estimators used
-  std::vector<StabilityRow> rows;     ///< per model, rungs ascending
+  double unit = 1;                         ///< ladder unit [unit of x] (StabilityOptions::unit)
+  bool discrete = false;                   ///< discrete estimators used
+  std::vector<StabilityRow> rows;          ///< per model, rungs ascending
   std::vector<StabilityVerdict> verdicts;  ///< one per model, in options order
 
   /// The verdict of model m (nullptr when m was not in the options).
@@ -109,8 +110,8 @@ std::string stability_gnuplot_script(const StabilityTable& t, const std::string&
                                      const std::string& x_label);
 
 /// Writes dir/<stem>.gp and dir/<stem>.png (through fragkit::write_and_run_gnuplot: nothing
-/// half-written). Returns the paths written (none when no rung has a usable fit). Throws fragkit::Error (output) from `who` naming
-/// the image when gnuplot is missing or fails.
+/// half-written). Returns the paths written (none when no rung has a usable fit). Throws
+/// fragkit::Error (output) from `who` naming the image when gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_xmin_stability(const StabilityTable& t,
                                                        const std::filesystem::path& dir,
                                                        const std::string& stem,

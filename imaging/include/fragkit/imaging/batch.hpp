@@ -2,14 +2,14 @@
 // per-scan and batch summaries, the shape check of the paper's Fig. 1 inset.
 #pragma once
 
-#include "fragkit/fragment_table.hpp"
-#include "fragkit/imaging/scan_analysis.hpp"
-
 #include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "fragkit/fragment_table.hpp"
+#include "fragkit/imaging/scan_analysis.hpp"
 
 namespace fragkit::imaging {
 
@@ -31,10 +31,11 @@ std::vector<ScanResult> analyze_batch(const std::vector<std::filesystem::path>& 
 /// from above has shape_factor 4 / (3 sqrt(pi)) = 0.7523), or, when only the weighed
 /// sample mass is given, from sum(m) = sample_mass over the batch's kept fragments.
 struct MassCalibration {
-  double sample_mass_kg = 0;   ///< weighed mass of all fragments of the batch [kg]; 0 = not weighed
-  double density_kg_m3 = 0;    ///< material density [kg/m^3]; 0 = not given
-  double shape_factor = 0;     ///< m / (density A^(3/2)) [1]; 0 = not given
-  double m0_kg = 0;            ///< reference mass m0 [kg]; 0 = sample_mass_kg if given, else the batch's total fragment mass
+  double sample_mass_kg = 0;  ///< weighed mass of all fragments of the batch [kg]; 0 = not weighed
+  double density_kg_m3 = 0;   ///< material density [kg/m^3]; 0 = not given
+  double shape_factor = 0;    ///< m / (density A^(3/2)) [1]; 0 = not given
+  double m0_kg = 0;  ///< reference mass m0 [kg]; 0 = sample_mass_kg if given, else the batch's
+                     ///< total fragment mass
   /// Needs sample_mass_kg > 0, or density_kg_m3 > 0 and shape_factor > 0 (both or neither).
   void validate() const;
 };
@@ -45,27 +46,30 @@ struct ScanSummary {
   std::int64_t sample_id = 0;
   std::size_t n_fragments = 0, n_border = 0;
   std::int64_t n_specks = 0;
-  double dpi = 0;                    ///< resolution used [dots per inch]
-  std::string threshold_mode;        ///< "auto" or "fixed"
-  double threshold_level = 0;        ///< as ScanResult::threshold_level [grey levels]
-  double background_level = 0, noise_sigma = 0, fragment_contrast = 0;  ///< as ScanResult [grey levels]
-  double detection_limit_px = 0;     ///< min area [px]
-  double detection_limit_kg = 0;     ///< mass of a min-area fragment [kg]
-  double mass_kg = 0;                ///< sum of fragment masses [kg]
-  double kept_mass_fraction = 1;     ///< sum w^(3/2) kept / (kept + specks): mass above the detection limit
+  double dpi = 0;              ///< resolution used [dots per inch]
+  std::string threshold_mode;  ///< "auto" or "fixed"
+  double threshold_level = 0;  ///< as ScanResult::threshold_level [grey levels]
+  double background_level = 0, noise_sigma = 0,
+         fragment_contrast = 0;   ///< as ScanResult [grey levels]
+  double detection_limit_px = 0;  ///< min area [px]
+  double detection_limit_kg = 0;  ///< mass of a min-area fragment [kg]
+  double mass_kg = 0;             ///< sum of fragment masses [kg]
+  /// sum w^(3/2) kept / (kept + specks): mass above the detection limit
+  double kept_mass_fraction = 1;
 };
 
 /// Batch summary.
 struct BatchSummary {
   std::vector<ScanSummary> scans;
   std::size_t n_fragments = 0;
-  double mass_kg = 0;                ///< sum of all fragment masses [kg]
-  double kept_mass_fraction = 1;     ///< as ScanSummary, over the batch
+  double mass_kg = 0;             ///< sum of all fragment masses [kg]
+  double kept_mass_fraction = 1;  ///< as ScanSummary, over the batch
   /// sum(m) / sample_mass when the masses are absolute (density and shape factor) and
-  /// the sample was weighed; negative when not defined (calibrated to sample mass: 1 by construction).
+  /// the sample was weighed; negative when not defined (calibrated to sample mass: 1 by
+  /// construction).
   double recovered_mass_fraction = -1;
-  double detection_limit_kg = 0;     ///< largest per-scan detection limit (coarsest scan) [kg]
-  double k_si = 0;                   ///< calibration constant k in m = k A^(3/2) [kg / m^3]
+  double detection_limit_kg = 0;  ///< largest per-scan detection limit (coarsest scan) [kg]
+  double k_si = 0;                ///< calibration constant k in m = k A^(3/2) [kg / m^3]
   /// Multi-line human-readable report.
   std::string report() const;
 };
@@ -74,7 +78,7 @@ struct BatchSummary {
 /// sample_names = file stems) and the summary. Throws fragkit::Error (data) naming the
 /// files when no scan has a fragment.
 FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
-                               const std::string& configuration, BatchSummary* summary = nullptr);
+                          const std::string& configuration, BatchSummary* summary = nullptr);
 
 /// Writes the summary as CSV, one row per scan (scan, sample, dpi, n_fragments, n_border,
 /// n_specks, threshold_mode, threshold, background, noise_sigma, contrast,
@@ -86,7 +90,7 @@ void write_summary_csv(const BatchSummary& summary, const std::filesystem::path&
 struct ShapeBin {
   double mass_rel_lo = 0, mass_rel_hi = 0;  ///< bin edges in m/m0
   std::size_t count = 0;
-  double mean = 0, sd = 0;                  ///< mean and standard deviation of sqrt(I1/I2)
+  double mean = 0, sd = 0;  ///< mean and standard deviation of sqrt(I1/I2)
 };
 
 /// sqrt(I1/I2) binned logarithmically in mass_rel (paper Fig. 1 inset), empty bins left out.

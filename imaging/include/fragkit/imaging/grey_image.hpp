@@ -11,15 +11,17 @@ namespace fragkit::imaging {
 /// [0, 2^bit_depth - 1]; fragments are bright on a dark background (paper: white spots
 /// on black).
 struct GreyImage {
-  int width = 0;                        ///< columns [pixels]
-  int height = 0;                       ///< rows [pixels]
-  int bit_depth = 8;                    ///< 8 or 16
-  std::vector<std::uint16_t> pixels;    ///< width*height samples, row y at y*width
+  int width = 0;                      ///< columns [pixels]
+  int height = 0;                     ///< rows [pixels]
+  int bit_depth = 8;                  ///< 8 or 16
+  std::vector<std::uint16_t> pixels;  ///< width*height samples, row y at y*width
 
   GreyImage() = default;
   /// A width x height image filled with `value`.
   GreyImage(int w, int h, int depth = 8, std::uint16_t value = 0)
-      : width(w), height(h), bit_depth(depth),
+      : width(w),
+        height(h),
+        bit_depth(depth),
         pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), value) {}
 
   std::uint16_t& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }

@@ -1,20 +1,20 @@
 // Reading and writing scan images with their resolution tag, without depth loss.
 #pragma once
 
-#include "fragkit/imaging/grey_image.hpp"
-
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <span>
 #include <string>
 
+#include "fragkit/imaging/grey_image.hpp"
+
 namespace fragkit::imaging {
 
 /// A resolution read from a file's own tag.
 struct ResolutionTag {
-  double dpi = 0;        ///< dots per inch (x; y must agree)
-  std::string source;    ///< "TIFF tag", "PNG pHYs", "JPEG JFIF"
+  double dpi = 0;      ///< dots per inch (x; y must agree)
+  std::string source;  ///< "TIFF tag", "PNG pHYs", "JPEG JFIF"
 };
 
 /// Parses the resolution tag of an encoded PNG (pHYs, unit metre), TIFF (XResolution,

@@ -6,10 +6,13 @@
 // frame as a unit quaternion c_k (its first axis the bond direction at insertion d_k, its
 // second a transverse reference u_k for twist): R_k d_k and R_k u_k are the first two
 // columns of R(q_k c_k). Stiffnesses are recomputed from the radii (beam_stiffness), so a
-// beam costs 81 bytes. With t_k = R_k d_k, r^ = (x_j - x_i)/l and theta_k = r^ x t_k (|theta_k| = sin Theta_k):
-//   U = EA/(2 l0) dl^2 + (EI/l0)(2 theta_i^2 + 2 theta_j^2 + 2 theta_i.theta_j) + (GJ/l0)(1 - cos phi)
+// beam costs 81 bytes. With t_k = R_k d_k, r^ = (x_j - x_i)/l and theta_k = r^ x t_k (|theta_k| =
+// sin Theta_k):
+//   U = EA/(2 l0) dl^2 + (EI/l0)(2 theta_i^2 + 2 theta_j^2 + 2 theta_i.theta_j) + (GJ/l0)(1 - cos
+//   phi)
 // For small rotations the loads are exactly those of DESIGN §3:
-//   F_j = -(EA dl/l0) r^ + (6EI/l^2)(theta_i + theta_j) x r^,  M_i = -(EI/l)(4theta_i + 2theta_j) + ...
+//   F_j = -(EA dl/l0) r^ + (6EI/l^2)(theta_i + theta_j) x r^,  M_i = -(EI/l)(4theta_i + 2theta_j) +
+//   ...
 // (the moments use l0, the shear 1/(l l0); they differ from DESIGN's l only at second order).
 // Large rotations soften as sin Theta, which keeps a potential and exact momentum balance.
 // Twist phi is the signed angle about r^ between the projected references; its torque is a
@@ -28,9 +31,9 @@ namespace fragkit::sim {
 
 /// Material of the beams: moduli and the beam diameter rule.
 struct BeamMaterial {
-  double youngs_modulus = 1.3e9;   ///< E_b [Pa]
-  double shear_modulus = 0.5e9;    ///< G_b [Pa]
-  double diameter_ratio = 1.0;     ///< beam diameter / mean particle diameter [1]
+  double youngs_modulus = 1.3e9;  ///< E_b [Pa]
+  double shear_modulus = 0.5e9;   ///< G_b [Pa]
+  double diameter_ratio = 1.0;    ///< beam diameter / mean particle diameter [1]
 };
 
 /// Stiffnesses of one beam: EA/l0 [N/m], EI/l0 [N m], GJ/l0 [N m].
@@ -49,21 +52,23 @@ inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double 
           mat.shear_modulus * 2.0 * second_moment * inv_l0};
 }
 
-/// Beams in structure-of-arrays form (81 bytes a beam without healing or disorder). Columns marked (healing) are empty unless healing is on;
-/// per-beam thresholds are empty unless Weibull disorder is on.
+/// Beams in structure-of-arrays form (81 bytes a beam without healing or disorder). Columns marked
+/// (healing) are empty unless healing is on; per-beam thresholds are empty unless Weibull disorder
+/// is on.
 struct BeamSet {
-  std::vector<std::int32_t> i, j;       ///< particle indices (i < j)
-  std::vector<double> rest_length;      ///< l0 [m]
+  std::vector<std::int32_t> i, j;   ///< particle indices (i < j)
+  std::vector<double> rest_length;  ///< l0 [m]
   /// Rest frame of the beam in the body frames of i and j [1]: axis 1 = bond direction
   /// i->j at insertion, axis 2 = transverse twist reference (frame_axes gives both).
   std::vector<Quat> frame_i, frame_j;
-  BeamMaterial material;                ///< of every beam (set by add and reset_undeformed)
-  std::vector<std::uint8_t> intact;     ///< 1 carries load, 0 broken
+  BeamMaterial material;                  ///< of every beam (set by add and reset_undeformed)
+  std::vector<std::uint8_t> intact;       ///< 1 carries load, 0 broken
   std::vector<double> threshold_strain;   ///< per-beam eps_th [1] (disorder only)
   std::vector<double> threshold_bending;  ///< per-beam Theta_th [rad] (disorder only)
   std::vector<std::int64_t> broken_step;  ///< step of the last break, -1 never (healing)
-  std::vector<double> pressed_time;       ///< time the pair has been pressed without a beam [s] (healing)
-  std::vector<std::int32_t> heal_count;   ///< heals of this pair (healing)
+  /// time the pair has been pressed without a beam [s] (healing)
+  std::vector<double> pressed_time;
+  std::vector<std::int32_t> heal_count;  ///< heals of this pair (healing)
 
   std::size_t size() const { return i.size(); }
   /// Reserves room for n beams in every column in use.
@@ -78,11 +83,12 @@ struct BeamSet {
 
 /// Loads and deformation of one beam.
 struct BeamLoads {
-  V3 f_j;            ///< force on particle j [N] (particle i gets -f_j)
-  V3 m_i, m_j;       ///< torques on i and j, world frame [N m]
-  double strain;     ///< eps = (l - l0)/l0, signed [1]
-  double sin2_i, cos_i, sin2_j, cos_j;  ///< sin^2 and cos of the bending angles Theta_i, Theta_j [1]
-  double energy;     ///< elastic energy U [J] (only when asked for)
+  V3 f_j;         ///< force on particle j [N] (particle i gets -f_j)
+  V3 m_i, m_j;    ///< torques on i and j, world frame [N m]
+  double strain;  ///< eps = (l - l0)/l0, signed [1]
+  double sin2_i, cos_i, sin2_j,
+      cos_j;      ///< sin^2 and cos of the bending angles Theta_i, Theta_j [1]
+  double energy;  ///< elastic energy U [J] (only when asked for)
 };
 
 /// Evaluates beam k at the current state (see the file comment for the formulas); uses
@@ -90,7 +96,8 @@ struct BeamLoads {
 /// force loop runs beam_block_loads (beam_block.hpp, four beams a vector); this is its
 /// scalar reference.
 template <bool kEnergy>
-[[gnu::always_inline]] inline BeamLoads beam_loads(const BeamSet& b, std::size_t k, const ParticleState& s) {
+[[gnu::always_inline]] inline BeamLoads beam_loads(const BeamSet& b, std::size_t k,
+                                                   const ParticleState& s) {
   const std::int32_t i = b.i[k], j = b.j[k];
   const double l0 = b.rest_length[k];
   const BeamStiffness st = beam_stiffness(b.material, s.radius[i], s.radius[j], l0);
@@ -155,15 +162,17 @@ enum class BreakMode : std::int8_t { none = -1, stretching = 0, bending = 1 };
 /// atan2: Theta_crit = Theta_th (1 - strain term) > pi, or Theta_crit > 0, both cos > 0
 /// and max sin^2 < (2 Theta_crit / pi)^2 (from Theta <= (pi/2) sin Theta for cos > 0).
 template <class T>
-inline auto break_ruled_out(const T& strain, const T& sin2_i, const T& sin2_j, const T& cos_i, const T& cos_j,
-                            const T& eps_th, const T& theta_th_rad, T& strain_term) {
+inline auto break_ruled_out(const T& strain, const T& sin2_i, const T& sin2_j, const T& cos_i,
+                            const T& cos_j, const T& eps_th, const T& theta_th_rad,
+                            T& strain_term) {
   const T abs_strain = strain < 0.0 ? -strain : strain;
   strain_term = strain * abs_strain / (eps_th * eps_th);
   const T theta_crit = theta_th_rad * (1.0 - strain_term);  // break iff Theta >= theta_crit
   const T s2max = sin2_i > sin2_j ? sin2_i : sin2_j;
   const T cmin = cos_i < cos_j ? cos_i : cos_j;
   const T lim = theta_crit * (2.0 / std::numbers::pi);
-  return (theta_crit > std::numbers::pi) | ((theta_crit > 0.0) & (cmin > 0.0) & (s2max < lim * lim));
+  return (theta_crit > std::numbers::pi) |
+         ((theta_crit > 0.0) & (cmin > 0.0) & (s2max < lim * lim));
 }
 
 /// Breaking rule, paper Eq. (1): eps|eps|/eps_th^2 + max(Theta_i, Theta_j)/Theta_th >= 1,
@@ -171,7 +180,8 @@ inline auto break_ruled_out(const T& strain, const T& sin2_i, const T& sin2_j, c
 /// evaluated when break_ruled_out cannot rule a break out.
 inline BreakMode breaking_test(const BeamLoads& L, double eps_th, double theta_th_rad) {
   double strain_term;
-  if (break_ruled_out(L.strain, L.sin2_i, L.sin2_j, L.cos_i, L.cos_j, eps_th, theta_th_rad, strain_term))
+  if (break_ruled_out(L.strain, L.sin2_i, L.sin2_j, L.cos_i, L.cos_j, eps_th, theta_th_rad,
+                      strain_term))
     return BreakMode::none;
   const double theta =
       std::max(std::atan2(std::sqrt(L.sin2_i), L.cos_i), std::atan2(std::sqrt(L.sin2_j), L.cos_j));

@@ -19,13 +19,13 @@ inline constexpr int kBeamLanes = 4;
 
 /// Loads of a block of beams, lane l = the l-th beam index given to beam_block_loads.
 struct BeamBlock {
-  double fx[kBeamLanes], fy[kBeamLanes], fz[kBeamLanes];  ///< force on particle j [N]
+  double fx[kBeamLanes], fy[kBeamLanes], fz[kBeamLanes];     ///< force on particle j [N]
   double mix[kBeamLanes], miy[kBeamLanes], miz[kBeamLanes];  ///< torque on i, world frame [N m]
   double mjx[kBeamLanes], mjy[kBeamLanes], mjz[kBeamLanes];  ///< torque on j, world frame [N m]
-  double strain[kBeamLanes];                 ///< (l - l0)/l0 [1]
+  double strain[kBeamLanes];                                 ///< (l - l0)/l0 [1]
   double sin2_i[kBeamLanes], cos_i[kBeamLanes];  ///< bending angle Theta_i: sin^2, cos [1]
   double sin2_j[kBeamLanes], cos_j[kBeamLanes];  ///< bending angle Theta_j: sin^2, cos [1]
-  double energy[kBeamLanes];                 ///< elastic energy U [J] (only when asked for)
+  double energy[kBeamLanes];                     ///< elastic energy U [J] (only when asked for)
 
   V3 f_j(int l) const { return {fx[l], fy[l], fz[l]}; }
   V3 m_i(int l) const { return {mix[l], miy[l], miz[l]}; }
@@ -49,12 +49,13 @@ struct BeamBlock {
 /// Loads of the kBeamLanes beams k[0..kBeamLanes) (indices into b; repeat an index to pad
 /// a short block) at the current state, as beam_loads<with_energy> gives them one at a
 /// time (energy 0 unless with_energy).
-void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s, BeamBlock& out,
-                      bool with_energy = false);
+void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s,
+                      BeamBlock& out, bool with_energy = false);
 
 /// Lanes of blk that breaking_test (beam.hpp) might break with thresholds eps_th[l],
 /// theta_th_rad[l]: bit l clear iff break_ruled_out (beam.hpp, breaking_test's cheap half)
 /// holds for lane l, so only the set bits need breaking_test.
-int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th, const double* theta_th_rad);
+int beam_block_break_candidates(const BeamBlock& blk, const double* eps_th,
+                                const double* theta_th_rad);
 
 }  // namespace fragkit::sim

@@ -21,10 +21,10 @@ namespace fragkit::sim {
 
 /// Contact law parameters derived from a scene.
 struct ContactLaw {
-  double e_star_pair = 0.0;     ///< E* particle-particle [Pa]
-  double e_star_wall = 0.0;     ///< E* particle-wall [Pa]
-  double normal_damping = 0.0;  ///< gamma_n [1/s]: F_d = -gamma_n m_eff v_n
-  double friction = 0.0;        ///< Coulomb mu [1]; 0 = no friction
+  double e_star_pair = 0.0;         ///< E* particle-particle [Pa]
+  double e_star_wall = 0.0;         ///< E* particle-wall [Pa]
+  double normal_damping = 0.0;      ///< gamma_n [1/s]: F_d = -gamma_n m_eff v_n
+  double friction = 0.0;            ///< Coulomb mu [1]; 0 = no friction
   double tangential_damping = 0.0;  ///< gamma_t [1/s]: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^
 
   static ContactLaw from_scene(const ContactParams& c, const WallParams& w);
@@ -81,8 +81,8 @@ class NeighbourList {
   const std::vector<V3>& reference_positions() const { return x_ref_; }
   /// Replaces the list by a saved one (pairs, positions at its build [m], build count), so
   /// a restored run rebuilds exactly when the uninterrupted one does (checkpoints).
-  void restore(std::vector<std::int32_t> first, std::vector<std::int32_t> second, std::vector<V3> x_ref,
-               std::int64_t builds) {
+  void restore(std::vector<std::int32_t> first, std::vector<std::int32_t> second,
+               std::vector<V3> x_ref, std::int64_t builds) {
     pi_ = std::move(first);
     pj_ = std::move(second);
     x_ref_ = std::move(x_ref);
@@ -90,8 +90,10 @@ class NeighbourList {
   }
   /// Heap memory of the list and its grid [bytes].
   std::size_t memory_bytes() const {
-    std::size_t m = (pi_.capacity() + pj_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
-                     sorted_.capacity()) * sizeof(std::int32_t) + x_ref_.capacity() * sizeof(V3);
+    std::size_t m = (pi_.capacity() + pj_.capacity() + cell_of_.capacity() +
+                     cell_start_.capacity() + sorted_.capacity()) *
+                        sizeof(std::int32_t) +
+                    x_ref_.capacity() * sizeof(V3);
     for (const auto& v : range_pairs_) m += v.capacity() * sizeof(std::int32_t);
     return m;
   }
@@ -101,8 +103,9 @@ class NeighbourList {
   std::vector<std::int32_t> pi_, pj_;
   std::vector<V3> x_ref_;
   std::vector<std::int32_t> cell_of_, cell_start_, sorted_;
-  std::vector<std::vector<std::int32_t>> range_pairs_;  // parallel build: pairs of each range (contact.cpp)
-  std::vector<std::size_t> range_count_;                // parallel build: first pair of each range
+  std::vector<std::vector<std::int32_t>>
+      range_pairs_;                       // parallel build: pairs of each range (contact.cpp)
+  std::vector<std::size_t> range_count_;  // parallel build: first pair of each range
   std::int64_t builds_ = 0;
 };
 

@@ -17,15 +17,15 @@ namespace fragkit::sim {
 
 /// Loads of one contact pair.
 struct PairLoads {
-  V3 f_j, m_i, m_j;     ///< force on j (i gets -f_j) [N], torques on i and j [N m]
-  double power = 0.0;   ///< power dissipated by damping and friction [W]
+  V3 f_j, m_i, m_j;    ///< force on j (i gets -f_j) [N], torques on i and j [N m]
+  double power = 0.0;  ///< power dissipated by damping and friction [W]
   bool touching = false;
 };
 
 /// Loads of the pair (i, j) at the current state: Hertz F_n = (4/3) E* sqrt(R xi) xi
 /// (Johnson §4), damping -gamma_n m_eff v_n, friction -min(mu |F_n|, gamma_t m_eff |v_t|) v_t^.
-inline PairLoads pair_loads(const ParticleState& s, const ContactLaw& law, bool friction, std::int32_t i,
-                            std::int32_t j) {
+inline PairLoads pair_loads(const ParticleState& s, const ContactLaw& law, bool friction,
+                            std::int32_t i, std::int32_t j) {
   PairLoads out;
   const V3 r = s.x[j] - s.x[i];
   const double rsum = s.radius[i] + s.radius[j];
@@ -52,7 +52,8 @@ inline PairLoads pair_loads(const ParticleState& s, const ContactLaw& law, bool 
     const V3 vt = vc - dot(vc, nrm) * nrm;
     const double vt_abs = norm(vt);
     if (vt_abs > 0.0) {
-      const double ft = std::min(law.friction * std::abs(fn), law.tangential_damping * m_eff * vt_abs);
+      const double ft =
+          std::min(law.friction * std::abs(fn), law.tangential_damping * m_eff * vt_abs);
       const V3 ftj = (-ft / vt_abs) * vt;
       out.f_j += ftj;
       out.m_j = cross((-s.radius[j]) * nrm, ftj);
@@ -87,7 +88,7 @@ int pair_block_touching(const ParticleState& s, const std::int32_t* i, const std
 
 /// Loads of the kPairLanes pairs (i[l], j[l]) as pair_loads gives them one at a time
 /// (repeat a pair to pad a short block).
-void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool friction, const std::int32_t* i,
-                      const std::int32_t* j, PairBlock& out);
+void pair_block_loads(const ParticleState& s, const ContactLaw& law, bool friction,
+                      const std::int32_t* i, const std::int32_t* j, PairBlock& out);
 
 }  // namespace fragkit::sim

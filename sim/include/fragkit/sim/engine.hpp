@@ -3,16 +3,16 @@
 // chains and pairs. One step = (predict/drift) -> neighbour-list check -> healing ->
 // forces (with breaking) -> (correct/kick). Healing visits the broken beams in beam order
 // and skips those found too far apart at the last list build to be pressed before the
-// next. Contact pairs pass a touching pre-filter first. Forces use OpenMP with an owner-computes split: thread t owns the
-// contiguous particle range [n t/T, n (t+1)/T) and writes only its particles' loads;
-// a beam or contact pair with ends in two ranges is evaluated by both owners, each adding
-// its own end. No atomics, no per-thread force buffers, results deterministic for a fixed
-// thread count (and with 1 thread in plain beam, pair order). Beams and contact pairs are
+// next. Contact pairs pass a touching pre-filter first. Forces use OpenMP with an owner-computes
+// split: thread t owns the contiguous particle range [n t/T, n (t+1)/T) and writes only its
+// particles' loads; a beam or contact pair with ends in two ranges is evaluated by both owners,
+// each adding its own end. No atomics, no per-thread force buffers, results deterministic for a
+// fixed thread count (and with 1 thread in plain beam, pair order). Beams and contact pairs are
 // evaluated four at a time, one per SIMD lane (beam_block.hpp, contact_block.hpp), their
-// loads added in list order; a beam or pair gets the same bits in any block and lane. Particles that are near in
-// space should be near in index (the packers sort them), so few beams cross ranges. The
-// step loop allocates nothing (except when healing creates beams for never-bonded pairs,
-// healing.any_touching_pair, or the neighbour list outgrows its capacity). On a machine
+// loads added in list order; a beam or pair gets the same bits in any block and lane. Particles
+// that are near in space should be near in index (the packers sort them), so few beams cross
+// ranges. The step loop allocates nothing (except when healing creates beams for never-bonded
+// pairs, healing.any_touching_pair, or the neighbour list outgrows its capacity). On a machine
 // shared with other jobs run with OMP_WAIT_POLICY=passive: spinning threads at the
 // barriers of a step cost 3x (measured at N = 24 000, 2 threads, load 10).
 #pragma once
@@ -42,7 +42,9 @@ struct Energies {
   double kinetic_rotational = 0.0;     ///< sum J w^2/2
   double beam_elastic = 0.0;           ///< intact beams
   double contact_elastic = 0.0;        ///< Hertz, particle pairs and wall
-  double total() const { return kinetic_translational + kinetic_rotational + beam_elastic + contact_elastic; }
+  double total() const {
+    return kinetic_translational + kinetic_rotational + beam_elastic + contact_elastic;
+  }
 };
 
 /// A beam that broke in the last step.
@@ -80,21 +82,23 @@ class Engine {
   const ContactLaw& contact_law() const { return law_; }
   const Scene& scene() const { return scene_; }
 
-  double time_step() const { return dt_; }            ///< [s]
+  double time_step() const { return dt_; }  ///< [s]
   const StableStep& stable_step() const { return bound_; }
   std::int64_t step_count() const { return step_; }
-  double time() const { return time_; }               ///< simulated time [s]
+  double time() const { return time_; }  ///< simulated time [s]
   int threads() const { return threads_; }
   /// The force loop's particle ranges: thread t owns [r[t], r[t+1]); rebalanced at every
   /// neighbour-list build to equal work (intact beams and listed pairs of first end i).
   const std::vector<std::int32_t>& thread_ranges() const { return part_; }
 
-  double dissipated() const { return dissipated_; }   ///< cumulative damping + friction work [J]
-  double broken_energy() const { return broken_energy_; }  ///< elastic energy of beams at breaking [J]
+  double dissipated() const { return dissipated_; }  ///< cumulative damping + friction work [J]
+  double broken_energy() const {
+    return broken_energy_;
+  }  ///< elastic energy of beams at breaking [J]
   std::int64_t broken() const { return broken_; }
   std::int64_t broken_stretching() const { return broken_stretching_; }
   std::int64_t healed() const { return healed_; }
-  double wall_force() const { return wall_force_; }   ///< wall normal force, last evaluation [N]
+  double wall_force() const { return wall_force_; }      ///< wall normal force, last evaluation [N]
   bool touching_wall() const { return touching_wall_; }  ///< some particle overlaps the wall
   std::size_t contact_pairs() const { return nl_.size(); }
   /// Heap memory held by the state, beams, neighbour list and force buffers [bytes].
@@ -145,12 +149,12 @@ class Engine {
   void step_gear();
   void gear_init();
   void check_finite(bool bad) const;
-  void build_partition();   // equal particle ranges and per-range beam lists (set-up, load_state)
-  void assign_ranges();     // per-range beam lists for the ranges part_
+  void build_partition();  // equal particle ranges and per-range beam lists (set-up, load_state)
+  void assign_ranges();    // per-range beam lists for the ranges part_
   /// After a neighbour-list build: ranges of equal force-loop work (beams and pairs).
   void rebalance();
   void add_to_partition(std::int32_t k);
-  void split_pairs();       // per-range pair bounds and cross lists (after each list build)
+  void split_pairs();  // per-range pair bounds and cross lists (after each list build)
   int owner(std::int32_t i) const;
 
   Scene scene_;
@@ -178,22 +182,24 @@ class Engine {
   // owner-computes split (engine.cpp): range t = particles [part_[t], part_[t+1])
   std::vector<std::int32_t> part_;
   std::vector<std::int32_t> cost_;  // rebalance: work per particle
-  struct BeamRun {  // beams first .. first + count - 1
+  struct BeamRun {                  // beams first .. first + count - 1
     std::int32_t first, count;
   };
-  std::vector<std::vector<BeamRun>> own_beams_;         // per range: beams with i in it, as runs (ascending)
+  // per range: beams with i in it, as runs (ascending)
+  std::vector<std::vector<BeamRun>> own_beams_;
   std::vector<std::vector<std::int32_t>> cross_beams_;  // per range: beams with only j in it
   std::vector<std::int64_t> pair_lo_;                   // per range: first pair with i in it
   std::vector<std::vector<std::int32_t>> cross_pairs_;  // per range: pairs with only j in it
-  bool list_updated_ = false;                            // update_neighbour_list ran this step
-  bool list_surely_valid_ = false;                      // set by the drift, used once by compute_forces
-  std::int64_t split_builds_ = -1;                      // neighbour build the split is for
-  std::vector<std::vector<BreakRecord>> breaks_tl_;      // per thread
-  mutable std::vector<double> partial_;                  // per thread sums, padded
+  bool list_updated_ = false;                           // update_neighbour_list ran this step
+  bool list_surely_valid_ = false;  // set by the drift, used once by compute_forces
+  std::int64_t split_builds_ = -1;  // neighbour build the split is for
+  std::vector<std::vector<BreakRecord>> breaks_tl_;  // per thread
+  mutable std::vector<double> partial_;              // per thread sums, padded
   std::vector<BreakRecord> last_breaks_;
   std::vector<std::int32_t> last_heals_;
-  std::vector<std::uint8_t> dormant_;                    // per beam: broken, not pressed before the next build (healing)
-  std::vector<std::vector<std::int32_t>> heals_tl_;      // per thread: beams healing this step (heal)
+  std::vector<std::uint8_t>
+      dormant_;  // per beam: broken, not pressed before the next build (healing)
+  std::vector<std::vector<std::int32_t>> heals_tl_;  // per thread: beams healing this step (heal)
   std::unordered_map<std::uint64_t, std::int32_t> pair_beam_;  // any_touching_pair only
   // Gear scaled derivatives k = 2..5 in [k - 1] (translation, rotation); [0] stays empty:
   // the first, dt v and dt w, is carried by v and w (48 bytes a particle less)

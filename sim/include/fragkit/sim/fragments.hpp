@@ -13,7 +13,8 @@ namespace fragkit::sim {
 
 /// Fragment id of every particle; fragments numbered by decreasing mass (ties: lowest
 /// particle index first). Returns the number of fragments in *count.
-std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams, std::size_t* count);
+std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams,
+                                          std::size_t* count);
 
 /// The fragment table: per fragment mass [kg] (sum of particle masses), mass_rel = mass/m0,
 /// sample 0, n_particles, centre-of-mass velocity [m/s] and phi = angle of that velocity to
@@ -21,6 +22,6 @@ std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet&
 /// mass, detection_limit = the smallest particle mass. Rows in the order of label_fragments;
 /// particle_fragment (if not null) receives the per-particle ids.
 FragmentTable fragment_table(const ParticleState& s, const BeamSet& beams, V3 impact_direction,
-                                  std::vector<std::int64_t>* particle_fragment = nullptr);
+                             std::vector<std::int64_t>* particle_fragment = nullptr);
 
 }  // namespace fragkit::sim

@@ -26,8 +26,8 @@ struct BoxPacking {
 /// Tuning of pack_periodic_box. The defaults (one quench of the gas at 0.625, the
 /// fast-quench jamming point of soft spheres being about 0.64) give about 0.62.
 struct BoxPackerOptions {
-  double start_fraction = 0.625;     ///< solid fraction of the initial random gas [1]
-  double fraction_step = 0.0;        ///< first compression step in solid fraction; 0 = one quench [1]
+  double start_fraction = 0.625;  ///< solid fraction of the initial random gas [1]
+  double fraction_step = 0.0;     ///< first compression step in solid fraction; 0 = one quench [1]
   double min_fraction_step = 0.005;  ///< stop when the step has been halved below this [1]
   double overlap_tolerance = 2e-3;   ///< stage converged when every overlap < tol x (r_i + r_j) [1]
   int stage_iterations = 500;        ///< minimiser iterations allowed per compression stage
@@ -37,11 +37,11 @@ struct BoxPackerOptions {
 };
 
 /// Packs n spheres, diameters uniform in [1 - size_spread, 1 + size_spread] (mean 1 before
-/// the final scaling), in a periodic cube: random gas, then optional compression in stages, each relaxed by FIRE minimisation
-/// of the harmonic overlap energy (Bitzek et al., PRL 97, 170201, 2006) on a Verlet list;
-/// a stage that does not relax ends the compression (jamming), the last relaxed state is
-/// kept and all radii are scaled so that no two spheres overlap. Deterministic for a seed
-/// (independent of the thread count). Throws fragkit::Error (parameter) for n < 1 or a
+/// the final scaling), in a periodic cube: random gas, then optional compression in stages, each
+/// relaxed by FIRE minimisation of the harmonic overlap energy (Bitzek et al., PRL 97, 170201,
+/// 2006) on a Verlet list; a stage that does not relax ends the compression (jamming), the last
+/// relaxed state is kept and all radii are scaled so that no two spheres overlap. Deterministic for
+/// a seed (independent of the thread count). Throws fragkit::Error (parameter) for n < 1 or a
 /// spread outside [0, 0.5).
 BoxPacking pack_periodic_box(std::size_t n, double size_spread, std::uint64_t seed,
                              const BoxPackerOptions& options = {});
@@ -52,16 +52,17 @@ void sort_spatially(std::vector<Vec3>& position, std::vector<double>& radius, do
 
 /// What pack_sphere did, for reports and tests.
 struct PackReport {
-  std::size_t box_particles = 0;       ///< spheres in the larger periodic packing
-  double bulk_solid_fraction = 0;      ///< solid fraction of the periodic packing [1]
-  double sphere_solid_fraction = 0;    ///< Packing::solid_fraction() of the carved sphere [1]
-  double core_solid_fraction = 0;      ///< Packing::core_solid_fraction(): the sphere without its surface layer [1]
-  double coordination_number = 0;      ///< bonds per particle in the sphere [1]
-  std::int64_t iterations = 0;         ///< minimiser iterations
-  double pack_seconds = 0;             ///< wall time of the packing [s]
-  double bond_seconds = 0;             ///< wall time of the Delaunay bonding [s]
-  bool from_cache = false;             ///< true when read from SampleParams::cache_dir
-  std::string cache_file;              ///< cache file used or written (empty if no cache)
+  std::size_t box_particles = 0;     ///< spheres in the larger periodic packing
+  double bulk_solid_fraction = 0;    ///< solid fraction of the periodic packing [1]
+  double sphere_solid_fraction = 0;  ///< Packing::solid_fraction() of the carved sphere [1]
+  /// Packing::core_solid_fraction(): the sphere without its surface layer [1]
+  double core_solid_fraction = 0;
+  double coordination_number = 0;  ///< bonds per particle in the sphere [1]
+  std::int64_t iterations = 0;     ///< minimiser iterations
+  double pack_seconds = 0;         ///< wall time of the packing [s]
+  double bond_seconds = 0;         ///< wall time of the Delaunay bonding [s]
+  bool from_cache = false;         ///< true when read from SampleParams::cache_dir
+  std::string cache_file;          ///< cache file used or written (empty if no cache)
 };
 
 /// Makes the sample of a scene: packs about 3 x target_particles spheres in a periodic box

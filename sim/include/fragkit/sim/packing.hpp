@@ -21,11 +21,11 @@ struct BondPair {
 /// Particle centres [m], radii [m] and bonds of a sample. Units are SI. Packings made by
 /// the packer are centred on the origin.
 struct Packing {
-  std::vector<Vec3> position;     ///< particle centres [m]
-  std::vector<double> radius;     ///< particle radii [m]
-  std::vector<BondPair> bonds;    ///< beams (i < j), empty until bonded
-  std::uint64_t seed = 0;         ///< seed it was made from (0 when read from a file)
-  std::string origin;             ///< how it was made (packer parameters or file name)
+  std::vector<Vec3> position;   ///< particle centres [m]
+  std::vector<double> radius;   ///< particle radii [m]
+  std::vector<BondPair> bonds;  ///< beams (i < j), empty until bonded
+  std::uint64_t seed = 0;       ///< seed it was made from (0 when read from a file)
+  std::string origin;           ///< how it was made (packer parameters or file name)
 
   std::size_t size() const { return position.size(); }
   /// Solid fraction of the spheres inside the bounding sphere of the sample [1]: total

@@ -13,39 +13,41 @@ namespace fragkit::sim {
 
 /// How the sample is made.
 struct SampleParams {
-  double sphere_diameter = 4e-3;        ///< diameter D of the sphere [m]
+  double sphere_diameter = 4e-3;  ///< diameter D of the sphere [m]
   /// particle count N carved into the sphere. The default (2000) keeps a default impact to
   /// about a minute on 2 cores; the letter used N = 24 000 (data-samples/scenes/*.toml).
   std::int64_t target_particles = 2000;
-  double size_spread = 0.05;            ///< radii uniform in r_mean*(1 +- size_spread) [1]
-  double density = 900.0;               ///< particle material density [kg/m^3]
-  std::uint64_t seed = 1;               ///< packing seed (positions, radii)
-  std::string packing_file;             ///< if set: read positions/radii (+bonds) from here
-  double packing_length_unit = 1.0;     ///< metres per length unit of a text packing_file (1e-3: mm) [m]
-  std::string bond_file;                ///< if set: bond list 'i j [tag]' for packing_file (ids as in it)
-  std::string cache_dir;                ///< if set: cache packings here, keyed by parameters
-  double bond_length_factor = 1.5;      ///< drop Delaunay edges longer than this x touching distance [1]
+  double size_spread = 0.05;  ///< radii uniform in r_mean*(1 +- size_spread) [1]
+  double density = 900.0;     ///< particle material density [kg/m^3]
+  std::uint64_t seed = 1;     ///< packing seed (positions, radii)
+  std::string packing_file;   ///< if set: read positions/radii (+bonds) from here
+  /// metres per length unit of a text packing_file (1e-3: mm) [m]
+  double packing_length_unit = 1.0;
+  std::string bond_file;  ///< if set: bond list 'i j [tag]' for packing_file (ids as in it)
+  std::string cache_dir;  ///< if set: cache packings here, keyed by parameters
+  /// drop Delaunay edges longer than this x touching distance [1]
+  double bond_length_factor = 1.5;
 };
 
 /// Elastic beams along Delaunay edges (DESIGN §3).
 struct BeamParams {
-  double youngs_modulus = 1.3e9;        ///< beam Young's modulus E_b [Pa]
-  double shear_modulus = 0.5e9;         ///< beam shear modulus G_b [Pa]
-  double diameter_ratio = 1.0;          ///< beam diameter / mean diameter of its two particles [1]
+  double youngs_modulus = 1.3e9;  ///< beam Young's modulus E_b [Pa]
+  double shear_modulus = 0.5e9;   ///< beam shear modulus G_b [Pa]
+  double diameter_ratio = 1.0;    ///< beam diameter / mean diameter of its two particles [1]
 };
 
 /// Breaking rule, paper Eq. (1), with optional Weibull disorder of the thresholds.
 struct BreakingParams {
-  double threshold_strain = 0.02;       ///< eps_th [1]
-  double threshold_bending_deg = 1.0;   ///< Theta_th [degrees] (scene files use degrees)
-  double weibull_shape = 0.0;           ///< Weibull shape k of the thresholds; 0 = no disorder
-  std::uint64_t disorder_seed = 1;      ///< seed of the threshold disorder
+  double threshold_strain = 0.02;      ///< eps_th [1]
+  double threshold_bending_deg = 1.0;  ///< Theta_th [degrees] (scene files use degrees)
+  double weibull_shape = 0.0;          ///< Weibull shape k of the thresholds; 0 = no disorder
+  std::uint64_t disorder_seed = 1;     ///< seed of the threshold disorder
 };
 
 /// Healing of broken contacts under compression (plasticity).
 struct HealingParams {
-  std::optional<double> healing_time;   ///< t_h [s]; absent = brittle (no healing at all)
-  bool any_touching_pair = false;       ///< false: only pairs whose beam broke may heal
+  std::optional<double> healing_time;  ///< t_h [s]; absent = brittle (no healing at all)
+  bool any_touching_pair = false;      ///< false: only pairs whose beam broke may heal
   /// What "pressed" means: false = the particles overlap (DESIGN §3); true = closer than the
   /// rest length l0 of the pair's last beam (pairs that never had one: closer than r_i + r_j),
   /// so a broken Delaunay beam across a gap heals once compressed.
@@ -54,22 +56,23 @@ struct HealingParams {
 
 /// Hertz contacts between overlapping particles (bonded or not) and with the wall.
 struct ContactParams {
-  double youngs_modulus = 1.3e9;        ///< particle Young's modulus for Hertz [Pa]
-  double poisson_ratio = 0.35;          ///< particle Poisson ratio [1]
-  double normal_damping = 0.0;          ///< normal damping rate gamma_n [1/s] (F = -gamma_n m_eff v_n)
-  double friction_coefficient = 0.0;    ///< Coulomb mu; 0 = no friction, no tangential history
-  double tangential_damping = 1e6;      ///< gamma_t [1/s]: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^ (only with mu > 0)
+  double youngs_modulus = 1.3e9;  ///< particle Young's modulus for Hertz [Pa]
+  double poisson_ratio = 0.35;    ///< particle Poisson ratio [1]
+  double normal_damping = 0.0;    ///< normal damping rate gamma_n [1/s] (F = -gamma_n m_eff v_n)
+  double friction_coefficient = 0.0;  ///< Coulomb mu; 0 = no friction, no tangential history
+  /// gamma_t [1/s]: F_t = -min(mu F_n, gamma_t m_eff |v_t|) v_t^ (only with mu > 0)
+  double tangential_damping = 1e6;
 };
 
 /// The rigid, fixed, frictionless wall (plane z = 0, normal +z).
 struct WallParams {
-  double youngs_modulus = 70e9;         ///< wall Young's modulus [Pa]
-  double poisson_ratio = 0.22;          ///< wall Poisson ratio [1]
+  double youngs_modulus = 70e9;  ///< wall Young's modulus [Pa]
+  double poisson_ratio = 0.22;   ///< wall Poisson ratio [1]
 };
 
 /// Loading: the sphere starts just above the wall moving towards it.
 struct ImpactParams {
-  double velocity = 75.0;               ///< impact speed v0 [m/s] along -z
+  double velocity = 75.0;  ///< impact speed v0 [m/s] along -z
 };
 
 enum class Integrator { velocity_verlet, gear5 };
@@ -77,22 +80,25 @@ enum class Integrator { velocity_verlet, gear5 };
 /// Time stepping and stopping.
 struct IntegrationParams {
   Integrator integrator = Integrator::velocity_verlet;
-  std::optional<double> time_step;      ///< dt [s]; absent = automatic; above the stable bound = refused
-  double safety = 0.2;                  ///< automatic dt = safety x stable bound [1] (Gear's bound is half Verlet's)
-  double max_time = 2e-4;               ///< stop at this simulated time [s]
-  std::int64_t quiet_steps = 1000;      ///< stop after this many steps without breaking, counted once the sample has left the wall
-  std::int32_t threads = 0;             ///< OpenMP threads; 0 = all cores
+  /// dt [s]; absent = automatic; above the stable bound = refused
+  std::optional<double> time_step;
+  /// automatic dt = safety x stable bound [1] (Gear's bound is half Verlet's)
+  double safety = 0.2;
+  double max_time = 2e-4;           ///< stop at this simulated time [s]
+  std::int64_t quiet_steps = 1000;  ///< stop after this many steps without breaking, counted once
+                                    ///< the sample has left the wall
+  std::int32_t threads = 0;         ///< OpenMP threads; 0 = all cores
 };
 
 /// What the run writes. Nothing else is computed for output.
 struct OutputParams {
-  bool time_series = true;              ///< energies, broken/healed counts, wall force vs time
-  double time_series_interval = 1e-7;   ///< sampling interval of the time series [s]
-  bool bond_log = true;                 ///< every break and heal (time, position, mode)
-  bool final_state = true;              ///< final particle and beam states
-  bool snapshots = false;               ///< snapshots + XDMF for ParaView
-  double snapshot_interval = 1e-6;      ///< [s]
-  bool progress = true;                 ///< status line on stderr
+  bool time_series = true;             ///< energies, broken/healed counts, wall force vs time
+  double time_series_interval = 1e-7;  ///< sampling interval of the time series [s]
+  bool bond_log = true;                ///< every break and heal (time, position, mode)
+  bool final_state = true;             ///< final particle and beam states
+  bool snapshots = false;              ///< snapshots + XDMF for ParaView
+  double snapshot_interval = 1e-6;     ///< [s]
+  bool progress = true;                ///< status line on stderr
 };
 
 /// The whole scene.

@@ -25,21 +25,22 @@ using KeyValue = std::variant<std::monostate, double, std::int64_t, bool, std::s
 /// One scene key: where it lives, its type, range, unit and meaning, and how to read and
 /// write it in a Scene.
 struct SceneKey {
-  std::string section;               ///< TOML section ("" for the top-level key `name`)
-  std::string name;                  ///< key inside the section
+  std::string section;  ///< TOML section ("" for the top-level key `name`)
+  std::string name;     ///< key inside the section
   KeyType type = KeyType::real;
-  bool optional = false;             ///< may be absent (e.g. healing.healing_time: absent = brittle)
-  double lo = 0, hi = 0;             ///< numeric range [lo, hi] (numbers only)
+  bool optional = false;  ///< may be absent (e.g. healing.healing_time: absent = brittle)
+  double lo = 0, hi = 0;  ///< numeric range [lo, hi] (numbers only)
   bool lo_open = false, hi_open = false;  ///< open ends: lo < v, v < hi
-  std::vector<std::string> choices;  ///< allowed strings (choice only)
-  std::string unit;                  ///< SI unit ("m", "Pa", "deg", "1" for ratios, "" for none)
-  std::string doc;                   ///< one-line meaning
+  std::vector<std::string> choices;       ///< allowed strings (choice only)
+  std::string unit;  ///< SI unit ("m", "Pa", "deg", "1" for ratios, "" for none)
+  std::string doc;   ///< one-line meaning
   std::function<KeyValue(const Scene&)> get;
   std::function<void(Scene&, const KeyValue&)> set;
 
   /// "section.name" (or "name" for top-level keys).
   std::string full_name() const;
-  /// Human-readable rule, e.g. "0 < sphere_diameter [m], finite" or "one of velocity_verlet, gear5".
+  /// Human-readable rule, e.g. "0 < sphere_diameter [m], finite" or "one of velocity_verlet,
+  /// gear5".
   std::string rule() const;
   /// Empty when `v` satisfies the type and range, else the rule it breaks.
   std::string check(const KeyValue& v) const;
@@ -54,7 +55,8 @@ const SceneKey* find_scene_key(std::string_view full_name);
 const std::vector<std::string>& scene_sections();
 
 /// The embedded default scene: a 4 mm polypropylene sphere (900 kg/m^3, E = 1.3 GPa),
-/// N = 2000 (the letter: 24 000, see data-samples/scenes), v0 = 75 m/s, eps_th = 0.02, Theta_th = 1 deg, t_h = 0 (bending & healing).
+/// N = 2000 (the letter: 24 000, see data-samples/scenes), v0 = 75 m/s, eps_th = 0.02, Theta_th = 1
+/// deg, t_h = 0 (bending & healing).
 Scene default_scene();
 
 /// Parses scene TOML text. Keys the text omits keep the Scene struct defaults (so an

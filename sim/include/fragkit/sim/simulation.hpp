@@ -19,17 +19,18 @@ namespace fragkit::sim {
 /// Energies, counts and wall force sampled every OutputParams::time_series_interval.
 /// One entry per sample in every column.
 struct TimeSeries {
-  std::vector<std::int64_t> step;            ///< step number
-  std::vector<double> time;                  ///< simulated time [s]
-  std::vector<double> kinetic_translational; ///< sum m v^2 / 2 [J]
-  std::vector<double> kinetic_rotational;    ///< sum J w^2 / 2 [J]
-  std::vector<double> beam_elastic;          ///< elastic energy of intact beams [J]
-  std::vector<double> contact_elastic;       ///< Hertz energy of particle and wall contacts [J]
-  std::vector<double> dissipated;            ///< cumulative work of damping and friction [J]
-  std::vector<double> broken_beam_energy;    ///< cumulative elastic energy carried off by broken beams [J]
-  std::vector<std::int64_t> broken;          ///< cumulative number of beams broken
-  std::vector<std::int64_t> healed;          ///< cumulative number of beams inserted by healing
-  std::vector<double> wall_force;            ///< total normal force of the wall on the sample [N]
+  std::vector<std::int64_t> step;             ///< step number
+  std::vector<double> time;                   ///< simulated time [s]
+  std::vector<double> kinetic_translational;  ///< sum m v^2 / 2 [J]
+  std::vector<double> kinetic_rotational;     ///< sum J w^2 / 2 [J]
+  std::vector<double> beam_elastic;           ///< elastic energy of intact beams [J]
+  std::vector<double> contact_elastic;        ///< Hertz energy of particle and wall contacts [J]
+  std::vector<double> dissipated;             ///< cumulative work of damping and friction [J]
+  /// cumulative elastic energy carried off by broken beams [J]
+  std::vector<double> broken_beam_energy;
+  std::vector<std::int64_t> broken;  ///< cumulative number of beams broken
+  std::vector<std::int64_t> healed;  ///< cumulative number of beams inserted by healing
+  std::vector<double> wall_force;    ///< total normal force of the wall on the sample [N]
 
   std::size_t size() const { return time.size(); }
 };
@@ -43,11 +44,11 @@ enum class BondEventKind : std::int8_t {
 
 /// Every break and heal, in the order they happened (within a step: by beam index).
 struct BondLog {
-  std::vector<double> time;              ///< simulated time [s]
-  std::vector<std::int64_t> step;        ///< step number
-  std::vector<std::int32_t> i, j;        ///< particle indices of the pair (i < j)
-  std::vector<double> x, y, z;           ///< midpoint of the pair [m]
-  std::vector<std::int8_t> kind;         ///< BondEventKind as integer (0 stretch, 1 bend, 2 heal)
+  std::vector<double> time;        ///< simulated time [s]
+  std::vector<std::int64_t> step;  ///< step number
+  std::vector<std::int32_t> i, j;  ///< particle indices of the pair (i < j)
+  std::vector<double> x, y, z;     ///< midpoint of the pair [m]
+  std::vector<std::int8_t> kind;   ///< BondEventKind as integer (0 stretch, 1 bend, 2 heal)
 
   std::size_t size() const { return time.size(); }
 };
@@ -55,75 +56,79 @@ struct BondLog {
 /// Final particle and beam states (only filled when OutputParams::final_state).
 struct FinalState {
   // particles, one entry each
-  std::vector<double> x, y, z;           ///< position [m]
-  std::vector<double> vx, vy, vz;        ///< velocity [m/s]
-  std::vector<double> qw, qx, qy, qz;    ///< orientation quaternion (body to world) [1]
-  std::vector<double> wx, wy, wz;        ///< angular velocity, world frame [rad/s]
-  std::vector<double> radius;            ///< [m]
-  std::vector<double> mass;              ///< [kg]
-  std::vector<std::int64_t> fragment;    ///< fragment id (row in RunResult::fragments)
+  std::vector<double> x, y, z;         ///< position [m]
+  std::vector<double> vx, vy, vz;      ///< velocity [m/s]
+  std::vector<double> qw, qx, qy, qz;  ///< orientation quaternion (body to world) [1]
+  std::vector<double> wx, wy, wz;      ///< angular velocity, world frame [rad/s]
+  std::vector<double> radius;          ///< [m]
+  std::vector<double> mass;            ///< [kg]
+  std::vector<std::int64_t> fragment;  ///< fragment id (row in RunResult::fragments)
   // beams, one entry each (initial beams first, then beams created for healing)
-  std::vector<std::int32_t> beam_i, beam_j;  ///< particle indices (i < j)
-  std::vector<std::uint8_t> beam_intact;     ///< 1 intact, 0 broken
-  std::vector<double> beam_rest_length;      ///< current rest length l0 [m]
-  std::vector<std::int32_t> beam_heal_count; ///< how often this pair healed
+  std::vector<std::int32_t> beam_i, beam_j;   ///< particle indices (i < j)
+  std::vector<std::uint8_t> beam_intact;      ///< 1 intact, 0 broken
+  std::vector<double> beam_rest_length;       ///< current rest length l0 [m]
+  std::vector<std::int32_t> beam_heal_count;  ///< how often this pair healed
 };
 
 /// Why the run stopped.
 enum class StopReason : std::int8_t {
-  quiet = 0,     ///< quiet_steps steps without breaking (or healing) off the wall, after first wall contact
+  quiet = 0,     ///< quiet_steps steps without breaking (or healing) off the wall, after first wall
+                 ///< contact
   max_time = 1,  ///< reached IntegrationParams::max_time
 };
 const char* to_string(StopReason r);
 
 /// Run summary a person reads (and the run file stores as attributes).
 struct RunSummary {
-  std::int64_t steps = 0;               ///< steps taken
-  double simulated_time = 0.0;          ///< [s]
-  double wall_time = 0.0;               ///< wall-clock time of the step loop [s]
-  double time_step = 0.0;               ///< dt used [s]
-  double stable_time_step = 0.0;        ///< stable bound dt_max derived from the stiffest beam/contact [s]
+  std::int64_t steps = 0;       ///< steps taken
+  double simulated_time = 0.0;  ///< [s]
+  double wall_time = 0.0;       ///< wall-clock time of the step loop [s]
+  double time_step = 0.0;       ///< dt used [s]
+  /// stable bound dt_max derived from the stiffest beam/contact [s]
+  double stable_time_step = 0.0;
   StopReason stop_reason = StopReason::max_time;
-  double first_contact_time = -1.0;     ///< first wall contact [s]; < 0 if never
-  double energy_input = 0.0;            ///< kinetic + elastic energy at t = 0 [J]
-  double energy_error = 0.0;            ///< (E_now + dissipated + broken - E_input) / E_input at the end [1]
-  std::int64_t beams_initial = 0;       ///< beams at t = 0
-  std::int64_t broken = 0;              ///< beams broken
-  std::int64_t broken_stretching = 0;   ///< of which by the strain term
-  std::int64_t healed = 0;              ///< beams inserted by healing
-  std::int64_t neighbour_builds = 0;    ///< contact neighbour-list builds (engine life, checkpoints included)
-  std::int64_t particles = 0;           ///< N
+  double first_contact_time = -1.0;  ///< first wall contact [s]; < 0 if never
+  double energy_input = 0.0;         ///< kinetic + elastic energy at t = 0 [J]
+  double energy_error = 0.0;  ///< (E_now + dissipated + broken - E_input) / E_input at the end [1]
+  std::int64_t beams_initial = 0;      ///< beams at t = 0
+  std::int64_t broken = 0;             ///< beams broken
+  std::int64_t broken_stretching = 0;  ///< of which by the strain term
+  std::int64_t healed = 0;             ///< beams inserted by healing
+  /// contact neighbour-list builds (engine life, checkpoints included)
+  std::int64_t neighbour_builds = 0;
+  std::int64_t particles = 0;              ///< N
   double particle_steps_per_second = 0.0;  ///< N * steps / wall_time
-  int threads = 1;                      ///< OpenMP threads used
-  std::string integrator;               ///< "velocity_verlet" or "gear5"
-  std::int64_t snapshots = 0;           ///< interval snapshots taken (0 unless OutputParams::snapshots)
+  int threads = 1;                         ///< OpenMP threads used
+  std::string integrator;                  ///< "velocity_verlet" or "gear5"
+  std::int64_t snapshots = 0;  ///< interval snapshots taken (0 unless OutputParams::snapshots)
 };
 
 /// Everything a run produces.
 struct RunResult {
   FragmentTable fragments;  ///< source simulation, m0 = sphere mass, detection_limit = one particle
-  TimeSeries series;             ///< empty unless OutputParams::time_series
-  BondLog bond_log;              ///< empty unless OutputParams::bond_log
-  FinalState final_state;        ///< empty unless OutputParams::final_state
+  TimeSeries series;        ///< empty unless OutputParams::time_series
+  BondLog bond_log;         ///< empty unless OutputParams::bond_log
+  FinalState final_state;   ///< empty unless OutputParams::final_state
   RunSummary summary;
 };
 
 /// A status report for the stderr status line, given every ~0.5 s of wall time.
 struct RunStatus {
   std::int64_t step = 0;
-  double time = 0.0;                     ///< simulated time [s]
-  double max_time = 0.0;                 ///< IntegrationParams::max_time [s]
+  double time = 0.0;      ///< simulated time [s]
+  double max_time = 0.0;  ///< IntegrationParams::max_time [s]
   double particle_steps_per_second = 0.0;
-  double estimated_seconds_left = 0.0;   ///< wall time to max_time at the current rate [s] (upper bound)
+  /// wall time to max_time at the current rate [s] (upper bound)
+  double estimated_seconds_left = 0.0;
   std::int64_t broken = 0;
   std::int64_t healed = 0;
-  double energy_error = 0.0;             ///< as RunSummary::energy_error [1]
+  double energy_error = 0.0;  ///< as RunSummary::energy_error [1]
 };
 
 /// Receives status reports during a run (called on the calling thread, between steps).
 struct RunObserver {
   std::function<void(const RunStatus&)> on_status;
-  double interval_seconds = 0.5;         ///< wall time between reports [s]
+  double interval_seconds = 0.5;  ///< wall time between reports [s]
 };
 
 /// One interval snapshot (OutputParams::snapshots): particles and beams at one instant.
@@ -132,16 +137,19 @@ struct RunObserver {
 /// floor(S / k) + 1 snapshots, plus one when S is not a multiple of k; the last one is the
 /// final state.
 struct Snapshot {
-  std::int64_t index = 0;                 ///< 0, 1, 2, ... in time order
-  std::int64_t step = 0;                  ///< step number
-  double time = 0.0;                      ///< simulated time [s]
-  std::vector<double> position;           ///< n x 3, row-major [m]
-  std::vector<double> velocity;           ///< n x 3, row-major [m/s]
-  std::vector<double> radius;             ///< n [m]
-  std::vector<std::int64_t> fragment;     ///< fragment id per particle at this instant (union-find over intact beams, label_fragments)
-  std::int64_t fragments = 0;             ///< number of fragments at this instant
-  std::vector<std::int32_t> beam_pairs;   ///< m x 2 particle indices (beams created by healing appended)
-  std::vector<std::uint8_t> beam_state;   ///< m, BeamState: 0 broken, 1 intact, 2 intact after healing
+  std::int64_t index = 0;              ///< 0, 1, 2, ... in time order
+  std::int64_t step = 0;               ///< step number
+  double time = 0.0;                   ///< simulated time [s]
+  std::vector<double> position;        ///< n x 3, row-major [m]
+  std::vector<double> velocity;        ///< n x 3, row-major [m/s]
+  std::vector<double> radius;          ///< n [m]
+  std::vector<std::int64_t> fragment;  ///< fragment id per particle at this instant (union-find
+                                       ///< over intact beams, label_fragments)
+  std::int64_t fragments = 0;          ///< number of fragments at this instant
+  std::vector<std::int32_t>
+      beam_pairs;  ///< m x 2 particle indices (beams created by healing appended)
+  std::vector<std::uint8_t>
+      beam_state;  ///< m, BeamState: 0 broken, 1 intact, 2 intact after healing
 };
 
 /// Receives each snapshot as it is taken (on the calling thread, between steps). The object
@@ -151,9 +159,11 @@ using SnapshotSink = std::function<void(const Snapshot&)>;
 /// Checkpoints during a run (fragsim run --checkpoint FILE --checkpoint-every SECONDS), and
 /// where interval snapshots go.
 struct RunControl {
-  std::filesystem::path checkpoint_path;  ///< checkpoint file, replaced atomically each time; empty: none
-  double checkpoint_every = 0.0;          ///< simulated time between checkpoints [s]; <= 0: none
-  const Packing* packing = nullptr;       ///< input packing stored with the checkpoint (run_impact sets it)
+  /// checkpoint file, replaced atomically each time; empty: none
+  std::filesystem::path checkpoint_path;
+  double checkpoint_every = 0.0;  ///< simulated time between checkpoints [s]; <= 0: none
+  /// input packing stored with the checkpoint (run_impact sets it)
+  const Packing* packing = nullptr;
   /// Receives the snapshots when the scene has output.snapshots (required then; never called
   /// otherwise). Snapshots are handed over as they are taken, never buffered by the run loop.
   SnapshotSink snapshot_sink;
@@ -161,14 +171,14 @@ struct RunControl {
 
 /// The run loop's own state between steps, stored in checkpoints next to the engine's.
 struct RunProgress {
-  TimeSeries series;                      ///< samples so far
-  BondLog bond_log;                       ///< events so far
-  double energy_input = 0.0;              ///< energy at t = 0 [J] (guard and energy error)
-  double first_contact_time = -1.0;       ///< [s]; < 0 before wall contact
-  std::int64_t quiet = 0;                 ///< steps without break or heal since contact (stop rule)
-  std::int64_t steps = 0;                 ///< steps since the run started (sampling phase)
-  std::int64_t beams_initial = 0;         ///< beams at t = 0
-  double wall_time = 0.0;                 ///< wall-clock time of the step loop so far [s]
+  TimeSeries series;                 ///< samples so far
+  BondLog bond_log;                  ///< events so far
+  double energy_input = 0.0;         ///< energy at t = 0 [J] (guard and energy error)
+  double first_contact_time = -1.0;  ///< [s]; < 0 before wall contact
+  std::int64_t quiet = 0;            ///< steps without break or heal since contact (stop rule)
+  std::int64_t steps = 0;            ///< steps since the run started (sampling phase)
+  std::int64_t beams_initial = 0;    ///< beams at t = 0
+  double wall_time = 0.0;            ///< wall-clock time of the step loop so far [s]
 };
 
 /// Runs one impact: the packing is placed just above the wall z = 0 (lowest particle
@@ -196,7 +206,7 @@ Packing place_on_wall(const Packing& packing);
 /// the key is false. Throws fragkit::Error (parameter) naming output.snapshots when snapshots
 /// are asked for without a sink, or together with checkpoints or a resume (the snapshots of
 /// the interrupted part would be lost, so the combination is refused).
-RunResult run_engine(Engine& engine, const RunObserver* observer = nullptr, const RunControl* control = nullptr,
-                     const RunProgress* resume = nullptr);
+RunResult run_engine(Engine& engine, const RunObserver* observer = nullptr,
+                     const RunControl* control = nullptr, const RunProgress* resume = nullptr);
 
 }  // namespace fragkit::sim

@@ -14,17 +14,17 @@ namespace fragkit::sim {
 
 /// Positions, velocities, orientations and the loads of the last force evaluation.
 struct ParticleState {
-  std::vector<V3> x;              ///< centre position [m]
-  std::vector<V3> v;              ///< velocity [m/s]
-  std::vector<Quat> q;            ///< orientation (body -> world) [1]
-  std::vector<V3> w;              ///< angular velocity, world frame [rad/s]
-  std::vector<double> radius;     ///< [m]
-  std::vector<double> mass;       ///< [kg]
-  std::vector<double> inertia;    ///< moment of inertia (2/5) m r^2 [kg m^2]
-  std::vector<double> inv_mass;   ///< 1/mass [1/kg]
+  std::vector<V3> x;                ///< centre position [m]
+  std::vector<V3> v;                ///< velocity [m/s]
+  std::vector<Quat> q;              ///< orientation (body -> world) [1]
+  std::vector<V3> w;                ///< angular velocity, world frame [rad/s]
+  std::vector<double> radius;       ///< [m]
+  std::vector<double> mass;         ///< [kg]
+  std::vector<double> inertia;      ///< moment of inertia (2/5) m r^2 [kg m^2]
+  std::vector<double> inv_mass;     ///< 1/mass [1/kg]
   std::vector<double> inv_inertia;  ///< 1/inertia [1/(kg m^2)]
-  std::vector<V3> f;              ///< total force of the last evaluation [N]
-  std::vector<V3> m;              ///< total torque of the last evaluation, world frame [N m]
+  std::vector<V3> f;                ///< total force of the last evaluation [N]
+  std::vector<V3> m;                ///< total torque of the last evaluation, world frame [N m]
 
   std::size_t size() const { return x.size(); }
   /// Reserves room for n particles in every column.

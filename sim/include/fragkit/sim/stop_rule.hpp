@@ -16,7 +16,8 @@ namespace fragkit::sim {
 /// The quiet-step counter after one step. event: a beam broke or healed in the step;
 /// on_wall: some particle overlaps the wall; momentum_z: total momentum sum m v_z of the
 /// sample after the step [kg m/s] (only read when on_wall).
-inline std::int64_t next_quiet_count(std::int64_t quiet, bool event, bool on_wall, double momentum_z) {
+inline std::int64_t next_quiet_count(std::int64_t quiet, bool event, bool on_wall,
+                                     double momentum_z) {
   if (event) return 0;
   if (on_wall && momentum_z < 0.0) return 0;  // loading phase
   return quiet + 1;

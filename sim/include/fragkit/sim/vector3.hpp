@@ -16,8 +16,18 @@ inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline V3 operator-(V3 a) { return {-a.x, -a.y, -a.z}; }
 inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
 inline V3 operator*(V3 a, double s) { return {s * a.x, s * a.y, s * a.z}; }
-inline V3& operator+=(V3& a, V3 b) { a.x += b.x; a.y += b.y; a.z += b.z; return a; }
-inline V3& operator-=(V3& a, V3 b) { a.x -= b.x; a.y -= b.y; a.z -= b.z; return a; }
+inline V3& operator+=(V3& a, V3 b) {
+  a.x += b.x;
+  a.y += b.y;
+  a.z += b.z;
+  return a;
+}
+inline V3& operator-=(V3& a, V3 b) {
+  a.x -= b.x;
+  a.y -= b.y;
+  a.z -= b.z;
+  return a;
+}
 inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 inline V3 cross(V3 a, V3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
@@ -47,8 +57,9 @@ struct Quat {
 
 /// Hamilton product a b (apply b first, then a).
 inline Quat mul(Quat a, Quat b) {
-  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+  return {
+      a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+      a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 inline Quat normalized(Quat q) {
   const double s = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
@@ -84,8 +95,8 @@ inline Quat conj(Quat q) { return {q.w, -q.x, -q.y, -q.z}; }
 /// largest of w, x, y, z for accuracy.
 inline Quat quat_from_frame(V3 e0, V3 e1) {
   const V3 e2 = cross(e0, e1);
-  const double m00 = e0.x, m10 = e0.y, m20 = e0.z, m01 = e1.x, m11 = e1.y, m21 = e1.z, m02 = e2.x, m12 = e2.y,
-               m22 = e2.z;
+  const double m00 = e0.x, m10 = e0.y, m20 = e0.z, m01 = e1.x, m11 = e1.y, m21 = e1.z, m02 = e2.x,
+               m12 = e2.y, m22 = e2.z;
   const double tr = m00 + m11 + m22;
   Quat q;
   if (tr > 0.0) {
@@ -105,8 +116,8 @@ inline Quat quat_from_frame(V3 e0, V3 e1) {
 }
 /// The first two columns of rotation_matrix(q), R e_x and R e_y, for a unit quaternion.
 inline void frame_axes(Quat q, V3& ex, V3& ey) {
-  const double xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z, xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z,
-               wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
+  const double xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z, xy = q.x * q.y, xz = q.x * q.z,
+               yz = q.y * q.z, wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
   ex = {1 - 2 * (yy + zz), 2 * (xy + wz), 2 * (xz - wy)};
   ey = {2 * (xy - wz), 1 - 2 * (xx + zz), 2 * (yz + wx)};
 }
@@ -114,9 +125,15 @@ inline void frame_axes(Quat q, V3& ex, V3& ey) {
 inline M33 rotation_matrix(Quat q) {
   const double w = q.w, x = q.x, y = q.y, z = q.z;
   M33 r;
-  r.a[0] = 1 - 2 * (y * y + z * z); r.a[1] = 2 * (x * y - w * z);     r.a[2] = 2 * (x * z + w * y);
-  r.a[3] = 2 * (x * y + w * z);     r.a[4] = 1 - 2 * (x * x + z * z); r.a[5] = 2 * (y * z - w * x);
-  r.a[6] = 2 * (x * z - w * y);     r.a[7] = 2 * (y * z + w * x);     r.a[8] = 1 - 2 * (x * x + y * y);
+  r.a[0] = 1 - 2 * (y * y + z * z);
+  r.a[1] = 2 * (x * y - w * z);
+  r.a[2] = 2 * (x * z + w * y);
+  r.a[3] = 2 * (x * y + w * z);
+  r.a[4] = 1 - 2 * (x * x + z * z);
+  r.a[5] = 2 * (y * z - w * x);
+  r.a[6] = 2 * (x * z - w * y);
+  r.a[7] = 2 * (y * z + w * x);
+  r.a[8] = 1 - 2 * (x * x + y * y);
   return r;
 }
 

@@ -52,18 +52,20 @@ struct CalibrationParams {
   /// axial strain rate [1/s]; 0 = automatic: min(eps_th, max_strain) is reached after 50
   /// transit times of a wave at c = sqrt(E_b / density) along the gauge length
   double strain_rate = 0.0;
-  double max_strain = 0.03;         ///< stop when |grip strain| reaches this [1]
+  double max_strain = 0.03;  ///< stop when |grip strain| reaches this [1]
   /// stop once the stress has fallen below this fraction of its peak after beams broke [1]
   double failure_drop = 0.5;
   /// block width and depth in mean particle diameters [1]. On the default scene the
   /// interior E of widths 8 and 12 agree within 0.1 %; widths 4 and 5 give 24 % and 8 % more.
   double width_diameters = 8.0;
-  double aspect_ratio = 2.0;        ///< block height / width [1]
-  double grip_diameters = 2.0;      ///< thickness of each grip layer in mean diameters [1]
-  double local_damping = 0.3;       ///< Cundall local damping alpha, 0 <= alpha < 1 [1]
-  double ramp_transit_times = 4.0;  ///< grip velocity ramps up linearly over this many transit times L/c [1]
-  double fit_fraction = 0.5;        ///< E and nu are fitted after the ramp up to this fraction of the strain at peak [1]
-  int records = 400;                ///< stress-strain points recorded up to max_strain
+  double aspect_ratio = 2.0;    ///< block height / width [1]
+  double grip_diameters = 2.0;  ///< thickness of each grip layer in mean diameters [1]
+  double local_damping = 0.3;   ///< Cundall local damping alpha, 0 <= alpha < 1 [1]
+  /// grip velocity ramps up linearly over this many transit times L/c [1]
+  double ramp_transit_times = 4.0;
+  /// E and nu are fitted after the ramp up to this fraction of the strain at peak [1]
+  double fit_fraction = 0.5;
+  int records = 400;  ///< stress-strain points recorded up to max_strain
   /// mean particle diameter of the block [m]; 0 = that of the scene's sample (packed for it)
   double particle_diameter = 0.0;
 
@@ -74,57 +76,59 @@ struct CalibrationParams {
 
 /// One recorded point of the test. Stresses are tension-positive [Pa], strains signed [1].
 struct CalibrationPoint {
-  double time = 0;            ///< simulated time [s]
-  double strain = 0;          ///< grip displacement / gauge length [1]
-  double strain_local = 0;    ///< slope of u_z(z) in the middle half of the gauge [1]
-  double strain_lateral = 0;  ///< mean slope of u_x(x), u_y(y) in the middle third [1]
-  double stress = 0;          ///< mean of the grip forces / area [Pa]
-  double stress_interior = 0; ///< Love-Weber nominal stress of the interior volume [Pa]
-  double stress_top = 0;      ///< force on the top grip / area [Pa]
-  double stress_bottom = 0;   ///< force on the bottom grip / area [Pa]
-  std::int64_t broken = 0;    ///< beams broken so far
+  double time = 0;             ///< simulated time [s]
+  double strain = 0;           ///< grip displacement / gauge length [1]
+  double strain_local = 0;     ///< slope of u_z(z) in the middle half of the gauge [1]
+  double strain_lateral = 0;   ///< mean slope of u_x(x), u_y(y) in the middle third [1]
+  double stress = 0;           ///< mean of the grip forces / area [Pa]
+  double stress_interior = 0;  ///< Love-Weber nominal stress of the interior volume [Pa]
+  double stress_top = 0;       ///< force on the top grip / area [Pa]
+  double stress_bottom = 0;    ///< force on the bottom grip / area [Pa]
+  std::int64_t broken = 0;     ///< beams broken so far
   /// kinetic energy of the free particles relative to the imposed affine axial velocity
   /// field v_z = strain rate x (z - z_mid) (translation + rotation) [J]
   double kinetic = 0;
-  double elastic = 0;         ///< beam + contact elastic energy [J]
+  double elastic = 0;  ///< beam + contact elastic energy [J]
 };
 
 /// What the test measured, with its uncertainty and cost.
 struct CalibrationResult {
   LoadingMode mode = LoadingMode::tension;
-  double youngs_modulus = 0;         ///< E from interior stress vs local strain: the bulk value [Pa]
-  double youngs_modulus_se = 0;      ///< standard error of that slope [Pa]
-  double youngs_modulus_boundary = 0;    ///< E from grip stress (bounding-box area) vs local strain [Pa]
-  double youngs_modulus_boundary_se = 0; ///< its standard error [Pa]
-  double youngs_modulus_grip = 0;    ///< E from grip stress vs grip strain [Pa]
-  double youngs_modulus_grip_se = 0; ///< its standard error [Pa]
-  double poisson_ratio = 0;          ///< nu = -d eps_lat / d eps_local [1]
-  double poisson_ratio_se = 0;       ///< its standard error [1]
-  double strength = 0;               ///< peak |grip stress| (bounding-box area), checked every step [Pa]
-  double strength_interior = 0;      ///< peak |interior stress| over the records [Pa]
-  double strain_at_peak = 0;         ///< grip strain at the peak (signed) [1]
-  bool failed = false;               ///< the stress fell below failure_drop x peak after the peak
-  int fit_points = 0;                ///< records used for E and nu (after the ramp)
-  double fit_max_strain = 0;         ///< |grip strain| up to which E and nu were fitted [1]
-  double kinetic_ratio_at_peak = 0;  ///< kinetic / elastic energy at the peak (quasi-static check) [1]
-  double kinetic_ratio_max = 0;      ///< its maximum over the fit range after the ramp [1]
-  double grip_imbalance_at_peak = 0; ///< |stress_top - stress_bottom| / |stress| at the peak [1]
-  double strain_rate = 0;            ///< strain rate used [1/s]
-  double time_step = 0;              ///< dt [s]
-  double ramp_time = 0;              ///< duration of the grip velocity ramp [s]
-  double beam_modulus = 0;           ///< the scene's E_b [Pa] (E / E_b is the calibration factor)
-  double wave_speed = 0;             ///< c = sqrt(E_b / density) used for the automatic rate [m/s]
-  double area = 0;                   ///< cross-section [m^2]
-  double gauge_length = 0;           ///< initial distance of the innermost grip centres [m]
-  double height = 0;                 ///< block height, far side to far side [m]
-  double mean_diameter = 0;          ///< mean particle diameter [m]
-  double solid_fraction = 0;         ///< sphere volume / block bounding box [1]
-  std::size_t particles = 0;         ///< particles in the block
-  std::size_t grip_particles = 0;    ///< particles in the two grips
-  std::size_t beams = 0;             ///< beams at the start
-  std::int64_t steps = 0;            ///< time steps run
-  double wall_seconds = 0;           ///< wall time of the loading [s]
-  double build_seconds = 0;          ///< wall time of packing and bonding the block [s]
+  double youngs_modulus = 0;     ///< E from interior stress vs local strain: the bulk value [Pa]
+  double youngs_modulus_se = 0;  ///< standard error of that slope [Pa]
+  /// E from grip stress (bounding-box area) vs local strain [Pa]
+  double youngs_modulus_boundary = 0;
+  double youngs_modulus_boundary_se = 0;  ///< its standard error [Pa]
+  double youngs_modulus_grip = 0;         ///< E from grip stress vs grip strain [Pa]
+  double youngs_modulus_grip_se = 0;      ///< its standard error [Pa]
+  double poisson_ratio = 0;               ///< nu = -d eps_lat / d eps_local [1]
+  double poisson_ratio_se = 0;            ///< its standard error [1]
+  double strength = 0;  ///< peak |grip stress| (bounding-box area), checked every step [Pa]
+  double strength_interior = 0;  ///< peak |interior stress| over the records [Pa]
+  double strain_at_peak = 0;     ///< grip strain at the peak (signed) [1]
+  bool failed = false;           ///< the stress fell below failure_drop x peak after the peak
+  int fit_points = 0;            ///< records used for E and nu (after the ramp)
+  double fit_max_strain = 0;     ///< |grip strain| up to which E and nu were fitted [1]
+  /// kinetic / elastic energy at the peak (quasi-static check) [1]
+  double kinetic_ratio_at_peak = 0;
+  double kinetic_ratio_max = 0;       ///< its maximum over the fit range after the ramp [1]
+  double grip_imbalance_at_peak = 0;  ///< |stress_top - stress_bottom| / |stress| at the peak [1]
+  double strain_rate = 0;             ///< strain rate used [1/s]
+  double time_step = 0;               ///< dt [s]
+  double ramp_time = 0;               ///< duration of the grip velocity ramp [s]
+  double beam_modulus = 0;            ///< the scene's E_b [Pa] (E / E_b is the calibration factor)
+  double wave_speed = 0;              ///< c = sqrt(E_b / density) used for the automatic rate [m/s]
+  double area = 0;                    ///< cross-section [m^2]
+  double gauge_length = 0;            ///< initial distance of the innermost grip centres [m]
+  double height = 0;                  ///< block height, far side to far side [m]
+  double mean_diameter = 0;           ///< mean particle diameter [m]
+  double solid_fraction = 0;          ///< sphere volume / block bounding box [1]
+  std::size_t particles = 0;          ///< particles in the block
+  std::size_t grip_particles = 0;     ///< particles in the two grips
+  std::size_t beams = 0;              ///< beams at the start
+  std::int64_t steps = 0;             ///< time steps run
+  double wall_seconds = 0;            ///< wall time of the loading [s]
+  double build_seconds = 0;           ///< wall time of packing and bonding the block [s]
   std::vector<CalibrationPoint> curve;  ///< the stress-strain curve
 };
 
@@ -135,7 +139,8 @@ struct CalibrationResult {
 /// the whole stack, scaled to mean particle diameter `mean_diameter` [m], centred on the z
 /// axis with its bottom face one block height above z = 0. Throws fragkit::Error
 /// (parameter) for a scene with sample.packing_file (the block needs fragkit's packer).
-Packing calibration_block(const Scene& scene, const CalibrationParams& params, double mean_diameter);
+Packing calibration_block(const Scene& scene, const CalibrationParams& params,
+                          double mean_diameter);
 
 /// Mean particle diameter of the scene's sample [m] (packs it, using sample.cache_dir).
 double scene_mean_diameter(const Scene& scene);
@@ -145,7 +150,8 @@ double scene_mean_diameter(const Scene& scene);
 /// whatever the scene's integrator (the grips' prescribed motion needs it). Throws
 /// fragkit::Error (parameter) for bad params, (data) for a sample without free particles
 /// between the grips or too few records to fit.
-CalibrationResult calibrate_sample(const Scene& scene, const Packing& sample, const CalibrationParams& params);
+CalibrationResult calibrate_sample(const Scene& scene, const Packing& sample,
+                                   const CalibrationParams& params);
 
 /// calibration_block + calibrate_sample for the scene.
 CalibrationResult calibrate(const Scene& scene, const CalibrationParams& params);

@@ -23,12 +23,12 @@ std::vector<LargestPair> largest_per_sample(const FragmentTable& table);
 
 /// Averages over the realizations at one impact velocity.
 struct VelocityAverage {
-  double velocity = 0;        ///< impact velocity v0 [m/s]
-  int realizations = 0;       ///< impacts averaged
-  double m_max_mean = 0;      ///< <M_max>/M0 [1]
-  double m_max_err = 0;       ///< standard error of the mean [1] (0 for one realization)
-  double m_2nd_mean = 0;      ///< <M_2nd>/M0 [1]
-  double m_2nd_err = 0;       ///< standard error of the mean [1]
+  double velocity = 0;    ///< impact velocity v0 [m/s]
+  int realizations = 0;   ///< impacts averaged
+  double m_max_mean = 0;  ///< <M_max>/M0 [1]
+  double m_max_err = 0;   ///< standard error of the mean [1] (0 for one realization)
+  double m_2nd_mean = 0;  ///< <M_2nd>/M0 [1]
+  double m_2nd_err = 0;   ///< standard error of the mean [1]
 };
 
 /// Groups samples by velocity (velocity[sample id] in m/s; exact equality groups) and
@@ -39,10 +39,11 @@ std::vector<VelocityAverage> average_by_velocity(const FragmentTable& table,
 
 /// The critical velocity with its uncertainty.
 struct CriticalVelocity {
-  double v_c = 0;          ///< [m/s]: maximum of a parabola through the largest <M_2nd> and its neighbours
-  double v_c_err = 0;      ///< [m/s]: bootstrap standard deviation over realizations (0 if not computed)
-  bool at_edge = false;    ///< the maximum is at the first or last velocity: v_c is only bounded
-  int bootstrap = 0;       ///< resamples used for v_c_err
+  double v_c = 0;  ///< [m/s]: maximum of a parabola through the largest <M_2nd> and its neighbours
+  /// [m/s]: bootstrap standard deviation over realizations (0 if not computed)
+  double v_c_err = 0;
+  bool at_edge = false;  ///< the maximum is at the first or last velocity: v_c is only bounded
+  int bootstrap = 0;     ///< resamples used for v_c_err
 };
 
 /// v_c from per-velocity averages: the velocity of the largest <M_2nd>, refined by the vertex

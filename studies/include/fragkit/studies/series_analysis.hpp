@@ -35,22 +35,23 @@ MassUnit parse_mass_unit(const std::string& s);
 
 /// Options of `fragsim analyze`.
 struct AnalysisParams {
-  int phi_bins = 18;                ///< bins of Phi over [0, 180] degrees
-  int mass_bins_per_decade = 5;     ///< logarithmic bins of m/M0 for F(m)
-  int min_particles = 1;            ///< fragments with fewer particles are left out of P(Phi)
-  int bootstrap = 200;              ///< resamples for the error of v_c
-  std::uint64_t seed = 1;           ///< bootstrap seed
-  bool plots = true;                ///< run gnuplot for PNG + SVG plots
-  bool fits = true;                 ///< fit F(m) with the fit module's pipeline (when built with it)
-  int fit_bootstrap = 0;            ///< bootstrap resamples for the exponent's confidence interval (0: Fisher errors only)
-  bool fit_exclude_largest = false; ///< leave each impact's largest fragment out of the fits
+  int phi_bins = 18;             ///< bins of Phi over [0, 180] degrees
+  int mass_bins_per_decade = 5;  ///< logarithmic bins of m/M0 for F(m)
+  int min_particles = 1;         ///< fragments with fewer particles are left out of P(Phi)
+  int bootstrap = 200;           ///< resamples for the error of v_c
+  std::uint64_t seed = 1;        ///< bootstrap seed
+  bool plots = true;             ///< run gnuplot for PNG + SVG plots
+  bool fits = true;              ///< fit F(m) with the fit module's pipeline (when built with it)
+  /// bootstrap resamples for the exponent's confidence interval (0: Fisher errors only)
+  int fit_bootstrap = 0;
+  bool fit_exclude_largest = false;      ///< leave each impact's largest fragment out of the fits
   MassUnit mass_unit = MassUnit::auto_;  ///< variable of the F(m) fits (see MassUnit)
   /// Smallest xmin the KS scan may choose [particles]: 2 leaves out the single-particle debris
   /// peak that traps the scan at k = 1 (tests/fit/test_fit_stability.cpp). In the mass unit
   /// the floor is (K - 1/2) x the mean particle mass / M0 (M0 / N of each impact, averaged),
   /// never below one particle's mass; without particle counts it is one particle's mass.
   int kmin_floor = 2;
-  bool stability = true;            ///< xmin-stability tables (and plots with plots = true)
+  bool stability = true;  ///< xmin-stability tables (and plots with plots = true)
 
   /// Throws fragkit::Error (parameter) "AnalysisParams::<field> = ..." for phi_bins < 1 or
   /// > 3600, mass_bins_per_decade < 1 or > 100, min_particles < 1, bootstrap or fit_bootstrap < 0,
@@ -60,11 +61,11 @@ struct AnalysisParams {
 
 /// One histogram bin of a per-velocity distribution.
 struct HistogramBin {
-  double velocity = 0;   ///< v0 [m/s]
-  double lo = 0, hi = 0; ///< bin edges (Phi: degrees; m: m/M0)
-  double center = 0;     ///< arithmetic (Phi) or geometric (m) centre
-  std::int64_t count = 0;///< fragments in the bin, over all realizations of v0
-  double value = 0;      ///< P(Phi) [1/degree] (normalised to 1 over [0, 180]) or F(m) (see below)
+  double velocity = 0;     ///< v0 [m/s]
+  double lo = 0, hi = 0;   ///< bin edges (Phi: degrees; m: m/M0)
+  double center = 0;       ///< arithmetic (Phi) or geometric (m) centre
+  std::int64_t count = 0;  ///< fragments in the bin, over all realizations of v0
+  double value = 0;  ///< P(Phi) [1/degree] (normalised to 1 over [0, 180]) or F(m) (see below)
 };
 
 /// P(Phi) per velocity: fragments with at least min_particles particles, Phi (radians in the
@@ -97,22 +98,24 @@ ParticleMassSpread particle_mass_spread(const SweepFile& f);
 
 /// The exponent fit of one F(m) dataset (a velocity, or all velocities >= v_c pooled).
 struct MassFitRow {
-  std::string dataset;      ///< "v075" or "at_and_above_vc"
-  double velocity = 0;      ///< v0 [m/s]; 0 for the pooled dataset
-  std::string model;        ///< chosen model ("powerlaw", "truncated", "cutoff") or "none"
+  std::string dataset;          ///< "v075" or "at_and_above_vc"
+  double velocity = 0;          ///< v0 [m/s]; 0 for the pooled dataset
+  std::string model;            ///< chosen model ("powerlaw", "truncated", "cutoff") or "none"
   double tau = 0, tau_err = 0;  ///< exponent and its error [1] (NaN without a usable model)
-  double xmin = 0;          ///< lower end of the fitted range [particles or m/M0, see unit]
-  double n_tail = 0;        ///< fragments in the fitted range
-  std::string verdict;      ///< the fit module's one-sentence verdict
-  std::string unit;         ///< "particles" or "m/M0": the unit of xmin
-  std::string stability;    ///< the chosen model's xmin-stability verdict: plateau, drift, undecided ("" if not run)
+  double xmin = 0;              ///< lower end of the fitted range [particles or m/M0, see unit]
+  double n_tail = 0;            ///< fragments in the fitted range
+  std::string verdict;          ///< the fit module's one-sentence verdict
+  std::string unit;             ///< "particles" or "m/M0": the unit of xmin
+  std::string stability;  ///< the chosen model's xmin-stability verdict: plateau, drift, undecided
+                          ///< ("" if not run)
   std::string stability_text;  ///< its sentence
 };
 
 /// A per-dataset xmin-stability plot, drawn after the tables.
 struct StabilityPlot {
   std::string stem;  ///< file stem, "xmin_stability_v250"
-  std::function<std::string(const std::string& output)> script;  ///< gnuplot script writing `output`
+  std::function<std::string(const std::string& output)>
+      script;  ///< gnuplot script writing `output`
 };
 
 /// F(m) fits (paper Fig. 3b) with the fit module's pipeline (fit::fit_dataset): one dataset
@@ -127,13 +130,14 @@ struct MassFits {
   bool available = false;
   std::vector<MassFitRow> rows;
   std::string csv, report;
-  std::string summary_csv;               ///< dataset, unit, floor, every model with its stability verdict
-  std::string stability_csv;             ///< fit::stability_csv_header() + rows of every dataset
-  std::string stability_verdicts_csv;    ///< fit::stability_verdict_csv_header() + rows
+  std::string summary_csv;    ///< dataset, unit, floor, every model with its stability verdict
+  std::string stability_csv;  ///< fit::stability_csv_header() + rows of every dataset
+  std::string stability_verdicts_csv;  ///< fit::stability_verdict_csv_header() + rows
   std::vector<StabilityPlot> stability_plots;
   ParticleMassSpread spread;
 };
-MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc, const AnalysisParams& p);
+MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc,
+                                const AnalysisParams& p);
 
 /// What analyze wrote.
 struct AnalysisReport {
@@ -141,7 +145,7 @@ struct AnalysisReport {
   SweepAggregates aggregates;                ///< recomputed from the fragments (per-impact M0)
   MassFits fits;                             ///< the F(m) exponent fits
   std::string fit_status;                    ///< one line: pooled tau or why no fit was made
-  std::vector<std::string> warnings;         ///< e.g. impacts that stopped at max_time (not relaxed)
+  std::vector<std::string> warnings;  ///< e.g. impacts that stopped at max_time (not relaxed)
 };
 
 /// Reads SWEEP.h5 and writes into out_dir (created if missing), each file atomically:
@@ -161,7 +165,7 @@ struct AnalysisReport {
 ///   phi_distribution.{png,svg}, mass_distribution.{png,svg}   with plots = true
 /// Tables are written before the plots; with plots = true and no gnuplot on PATH, throws
 /// fragkit::Error (output) saying so after the tables are written.
-AnalysisReport analyze_sweep(const std::filesystem::path& sweep_file, const std::filesystem::path& out_dir,
-                             const AnalysisParams& params);
+AnalysisReport analyze_sweep(const std::filesystem::path& sweep_file,
+                             const std::filesystem::path& out_dir, const AnalysisParams& params);
 
 }  // namespace fragkit::sim

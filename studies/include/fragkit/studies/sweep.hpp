@@ -35,15 +35,17 @@ RealizationSeed realization_seed_from_string(const std::string& s);
 
 /// What a sweep runs and how.
 struct SweepParams {
-  std::vector<double> velocities;          ///< impact speeds v0 [m/s], ascending, distinct
-  int realizations = 1;                    ///< K impacts per velocity
+  std::vector<double> velocities;  ///< impact speeds v0 [m/s], ascending, distinct
+  int realizations = 1;            ///< K impacts per velocity
   RealizationSeed vary = RealizationSeed::packing;
-  std::uint64_t base_seed = 1;             ///< seed of realization 0; realization r uses base + r
-  int jobs = 0;                            ///< impacts run at once on this machine; 0 = cores / impact_threads
-  int impact_threads = 1;                  ///< OpenMP threads per impact (results depend on it, not on jobs)
-  bool keep_final_state = false;           ///< keep each impact's FinalState in memory (snapshots)
-  std::filesystem::path parts_dir;         ///< per-impact part files (resume); empty = no resume files
-  std::filesystem::path final_state_dir;   ///< if set: ParaView snapshots of each impact's final state (<name>.xdmf + .h5, <name>_particles.vtp, <name>_beams.vtp)
+  std::uint64_t base_seed = 1;  ///< seed of realization 0; realization r uses base + r
+  int jobs = 0;                 ///< impacts run at once on this machine; 0 = cores / impact_threads
+  int impact_threads = 1;       ///< OpenMP threads per impact (results depend on it, not on jobs)
+  bool keep_final_state = false;    ///< keep each impact's FinalState in memory (snapshots)
+  std::filesystem::path parts_dir;  ///< per-impact part files (resume); empty = no resume files
+  /// if set: ParaView snapshots of each impact's final state (<name>.xdmf +
+  std::filesystem::path final_state_dir;
+  ///< .h5, <name>_particles.vtp, <name>_beams.vtp)
 
   /// Throws fragkit::Error (parameter) "SweepParams::<field> = <value>. Violated constraint: ..."
   /// for no velocities, unsorted or repeated or non-positive velocities, realizations < 1,
@@ -54,11 +56,11 @@ struct SweepParams {
 
 /// One impact of the sweep.
 struct ImpactTask {
-  std::int64_t id = 0;        ///< sample id in the sweep table: velocity index * K + realization
-  std::string name;           ///< sample name, e.g. "v075_r02" (see impact_name)
-  double velocity = 0;        ///< v0 [m/s]
-  int realization = 0;        ///< r in [0, K)
-  std::uint64_t seed = 0;     ///< the varied seed, base_seed + r
+  std::int64_t id = 0;     ///< sample id in the sweep table: velocity index * K + realization
+  std::string name;        ///< sample name, e.g. "v075_r02" (see impact_name)
+  double velocity = 0;     ///< v0 [m/s]
+  int realization = 0;     ///< r in [0, K)
+  std::uint64_t seed = 0;  ///< the varied seed, base_seed + r
 };
 
 /// "v075_r02" for 75 m/s, realization 2; "v062p5_r02" for 62.5 m/s (width >= 3 and 2 digits).
@@ -75,27 +77,28 @@ Scene impact_scene(const Scene& base, const SweepParams& params, const ImpactTas
 /// What is kept of one impact.
 struct ImpactRecord {
   ImpactTask task;
-  std::int64_t steps = 0;          ///< steps taken
-  double wall_time = 0;            ///< wall time of the step loop [s] (the one column that varies between runs)
-  std::int8_t stop_reason = 0;     ///< StopReason as integer (0 quiet, 1 max_time)
-  double energy_error = 0;         ///< relative energy error at the end [1]
-  std::int64_t particles = 0;      ///< N
-  std::int64_t broken = 0;         ///< beams broken
-  std::int64_t healed = 0;         ///< beams inserted by healing
-  FragmentTable fragments;    ///< this impact's fragments, all with sample id 0
-  FinalState final_state;          ///< empty unless keep_final_state (never stored in part files)
-  bool resumed = false;            ///< read back from a part file instead of run
+  std::int64_t steps = 0;  ///< steps taken
+  /// wall time of the step loop [s] (the one column that varies between runs)
+  double wall_time = 0;
+  std::int8_t stop_reason = 0;  ///< StopReason as integer (0 quiet, 1 max_time)
+  double energy_error = 0;      ///< relative energy error at the end [1]
+  std::int64_t particles = 0;   ///< N
+  std::int64_t broken = 0;      ///< beams broken
+  std::int64_t healed = 0;      ///< beams inserted by healing
+  FragmentTable fragments;      ///< this impact's fragments, all with sample id 0
+  FinalState final_state;       ///< empty unless keep_final_state (never stored in part files)
+  bool resumed = false;         ///< read back from a part file instead of run
 };
 
 /// Progress of a sweep, reported after each finished impact.
 struct SweepProgress {
-  std::size_t done = 0;            ///< impacts finished in this process (run, not resumed)
-  std::size_t total = 0;           ///< impacts this process has to run
-  std::size_t resumed = 0;         ///< impacts found finished in part files
-  double elapsed_seconds = 0;      ///< wall time since the sweep started [s]
-  double eta_seconds = 0;          ///< estimated wall time left [s] (throughput so far)
-  std::string last;                ///< name of the impact just finished
-  double last_wall_time = 0;       ///< its step-loop wall time [s]
+  std::size_t done = 0;        ///< impacts finished in this process (run, not resumed)
+  std::size_t total = 0;       ///< impacts this process has to run
+  std::size_t resumed = 0;     ///< impacts found finished in part files
+  double elapsed_seconds = 0;  ///< wall time since the sweep started [s]
+  double eta_seconds = 0;      ///< estimated wall time left [s] (throughput so far)
+  std::string last;            ///< name of the impact just finished
+  double last_wall_time = 0;   ///< its step-loop wall time [s]
 };
 
 /// Runs one impact (default: run_impact without observer).
@@ -109,11 +112,11 @@ PackingFunction default_packing_function();
 
 /// Everything a sweep produced.
 struct SweepResult {
-  std::vector<ImpactRecord> impacts;   ///< by task id (all of them on rank 0 / single process)
-  std::size_t ran = 0;                 ///< impacts run now (over all ranks)
-  std::size_t resumed = 0;             ///< impacts read from part files (over all ranks)
-  double wall_time = 0;                ///< wall time of the sweep [s]
-  bool complete = true;                ///< false on MPI ranks other than 0 (they hold only their share)
+  std::vector<ImpactRecord> impacts;  ///< by task id (all of them on rank 0 / single process)
+  std::size_t ran = 0;                ///< impacts run now (over all ranks)
+  std::size_t resumed = 0;            ///< impacts read from part files (over all ranks)
+  double wall_time = 0;               ///< wall time of the sweep [s]
+  bool complete = true;  ///< false on MPI ranks other than 0 (they hold only their share)
 };
 
 /// Runs the sweep on this machine: `jobs` worker threads take impacts in realization-major
@@ -169,7 +172,8 @@ SweepResult run_sweep_mpi(const MpiSession& mpi, const Scene& scene, const std::
 /// sphere masses are in the sweep file's /impacts/m0), detection_limit = the smallest, program
 /// "fragsim sweep", configuration = scene_text. Throws fragkit::Error (data) if impacts mix
 /// tables with and without the simulation columns.
-FragmentTable merge_fragments(const std::vector<ImpactRecord>& impacts, const std::string& scene_text);
+FragmentTable merge_fragments(const std::vector<ImpactRecord>& impacts,
+                              const std::string& scene_text);
 
 namespace detail {
 /// Binary (de)serialisation of records for the MPI gather (FinalState not included).
@@ -178,9 +182,10 @@ std::vector<ImpactRecord> unpack_records(const std::vector<char>& bytes);
 /// Realization-major execution order of the plan (ids).
 std::vector<std::size_t> execution_order(const SweepParams& params);
 /// run_sweep on the subset of the plan given by ids (the MPI share of one rank).
-SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text, const SweepParams& params,
-                             const std::vector<std::size_t>& ids, const ImpactFunction& impact,
-                             const PackingFunction& packing, const ProgressFunction& progress);
+SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text,
+                             const SweepParams& params, const std::vector<std::size_t>& ids,
+                             const ImpactFunction& impact, const PackingFunction& packing,
+                             const ProgressFunction& progress);
 }  // namespace detail
 
 }  // namespace fragkit::sim

@@ -18,8 +18,8 @@ namespace fragkit::sim {
 /// Writes the engine's state and scene (and, when given, the run loop's progress and the input
 /// packing) to `path` through AtomicOutput (a temporary renamed when complete); throws
 /// fragkit::Error (output) naming the path on failure.
-void write_checkpoint(const Engine& engine, const std::filesystem::path& path, const RunProgress* progress = nullptr,
-                      const Packing* packing = nullptr);
+void write_checkpoint(const Engine& engine, const std::filesystem::path& path,
+                      const RunProgress* progress = nullptr, const Packing* packing = nullptr);
 
 /// A fresh engine from a checkpoint: the scene parsed from the stored text, particles of the
 /// stored radii, then every stored column restored. Throws fragkit::Error: missing_file for
@@ -49,7 +49,7 @@ struct ResumedRun {
 ResumedRun resume_run(const std::filesystem::path& path, const RunObserver* observer = nullptr,
                       const RunControl* control = nullptr);
 /// The same on a checkpoint already read from `path` (named in errors).
-ResumedRun resume_run(Restart restart, const std::filesystem::path& path, const RunObserver* observer = nullptr,
-                      const RunControl* control = nullptr);
+ResumedRun resume_run(Restart restart, const std::filesystem::path& path,
+                      const RunObserver* observer = nullptr, const RunControl* control = nullptr);
 
 }  // namespace fragkit::sim

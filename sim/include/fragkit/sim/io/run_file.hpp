@@ -43,7 +43,8 @@ void write_run_groups(fragkit::H5Writer& out, const Scene& scene, const Packing&
 /// is in place, the XDMF temporal collection `snapshot_xdmf_path(path)` is written beside it.
 /// Without snapshots this is run_impact + write_run_file. Throws what those throw; a failed
 /// run leaves no run file.
-RunResult run_impact_to_file(const Scene& scene, const Packing& packing, const std::filesystem::path& path,
+RunResult run_impact_to_file(const Scene& scene, const Packing& packing,
+                             const std::filesystem::path& path,
                              const RunObserver* observer = nullptr);
 
 /// Reads /summary back. Throws fragkit::Error (input_file) if the file is not a run file.

@@ -18,7 +18,7 @@
 namespace fragkit {
 class H5Writer;
 class H5Reader;
-}
+}  // namespace fragkit
 
 namespace fragkit::sim {
 
@@ -31,9 +31,9 @@ std::vector<std::uint8_t> beam_states(const FinalState& s);
 /// Writes `xdmf_path` and, beside it, the HDF5 data file (same stem, ".h5"), each atomically.
 /// HDF5 layout: particles/position (N x 3) [m], particles/velocity (N x 3) [m/s],
 /// particles/radius [m], particles/fragment, particles/vertex (0 ... N - 1: the Polyvertex
-/// connectivity, without which Xdmf3 readers make no cells), beams/connectivity (M x 2, 0-based particle
-/// indices), beams/state (BeamState), beams/heal_count. Throws fragkit::Error (data) when the
-/// final state is empty or its columns have different lengths, naming the column.
+/// connectivity, without which Xdmf3 readers make no cells), beams/connectivity (M x 2, 0-based
+/// particle indices), beams/state (BeamState), beams/heal_count. Throws fragkit::Error (data) when
+/// the final state is empty or its columns have different lengths, naming the column.
 void write_final_state_xdmf(const FinalState& state, const std::filesystem::path& xdmf_path);
 
 /// The same final state as two VTK XML PolyData files that ParaView (and VTK) open:
@@ -48,8 +48,9 @@ void write_final_state_vtp(const FinalState& state, const std::filesystem::path&
 ///                                                   written with the first snapshot
 ///   /snapshots/NNNN/{position n x 3 [m], velocity n x 3 [m/s], fragment (n),
 ///                    beam_state (m, BeamState)}     NNNN = index, 4 digits or more
-///   /snapshots/NNNN/beam_pairs (m x 2)              only when m differs from the last written pairs
-///   /snapshots/{time [s], step, fragments, beams, pairs_index}  one entry per snapshot, written
+///   /snapshots/NNNN/beam_pairs (m x 2)              only when m differs from the last written
+///   pairs /snapshots/{time [s], step, fragments, beams, pairs_index}  one entry per snapshot,
+///   written
 ///                    by finish(); pairs_index = the snapshot whose beam_pairs it uses
 ///   attributes count, particles, state ("0 broken, 1 intact, 2 intact after healing")
 inline constexpr const char* kSnapshotGroup = "snapshots";
@@ -85,7 +86,8 @@ std::string snapshot_dataset(std::int64_t index, const std::string& name);
 /// masses sum to 1; orientations, angular velocities and beams left empty. *time receives the
 /// snapshot's simulated time [s] when not null. Throws fragkit::Error: (input_file) naming the
 /// file when it holds no snapshots, (parameter) when index is not in [0, count - 1].
-FinalState read_snapshot_state(const fragkit::H5Reader& in, std::int64_t index, double* time = nullptr);
+FinalState read_snapshot_state(const fragkit::H5Reader& in, std::int64_t index,
+                               double* time = nullptr);
 
 /// `<run file stem>_snapshots.xdmf` beside the run file.
 std::filesystem::path snapshot_xdmf_path(const std::filesystem::path& run_file);
@@ -96,6 +98,7 @@ std::filesystem::path snapshot_xdmf_path(const std::filesystem::path& run_file);
 /// every DataItem referring to the run file's /snapshots datasets by the run file's name
 /// relative to the XDMF file's folder. Reads the index from `run_file`; throws fragkit::Error
 /// (input_file) naming the run file when it holds no /snapshots.
-void write_snapshot_series_xdmf(const std::filesystem::path& xdmf_path, const std::filesystem::path& run_file);
+void write_snapshot_series_xdmf(const std::filesystem::path& xdmf_path,
+                                const std::filesystem::path& run_file);
 
 }  // namespace fragkit::sim

@@ -44,9 +44,9 @@ struct Camera {
   View view = View::side;
   double pixels_per_metre = 1e5;  ///< scale [px/m]
   double left = 0.0;              ///< world coordinate along image right at the left edge [m] (x)
-  double top = 0.0;               ///< world coordinate along image up at the top edge [m] (z side, y top)
-  int width = 0;                  ///< [px], > 0
-  int height = 0;                 ///< [px], > 0
+  double top = 0.0;  ///< world coordinate along image up at the top edge [m] (z side, y top)
+  int width = 0;     ///< [px], > 0
+  int height = 0;    ///< [px], > 0
 };
 
 /// Per-particle colours from fragment ids (ids numbered by decreasing mass, as
@@ -76,9 +76,9 @@ PictureViews picture_views_from_string(const std::string& s);
 
 /// What render_picture draws.
 struct PictureParams {
-  int width = 1200;                      ///< image width [px], in [64, 20000] (both: two panels side by side)
+  int width = 1200;  ///< image width [px], in [64, 20000] (both: two panels side by side)
   PictureViews views = PictureViews::side;
-  std::string caption;                   ///< caption line under the picture (empty: none)
+  std::string caption;  ///< caption line under the picture (empty: none)
   /// Framing: each panel shows the box holding this central fraction of the mass along each of
   /// its two axes (mass-weighted quantiles (1 - f)/2 and (1 + f)/2 of the particles' near and far
   /// edges), widened to hold all of the largest fragment (id 0), so far-flying debris does not
@@ -104,7 +104,8 @@ PictureFrame picture_frame(const FinalState& state, View view, double frame_mass
 /// "   K particles outside the frame" and `*outside` (when not null) receives K (0 when all
 /// are in). Colours from fragment_colours. Throws fragkit::Error as render_spheres and
 /// (parameter) for a width outside [64, 20000] or a frame_mass_fraction outside (0, 1].
-Image render_picture(const FinalState& state, const PictureParams& params, std::int64_t* outside = nullptr);
+Image render_picture(const FinalState& state, const PictureParams& params,
+                     std::int64_t* outside = nullptr);
 
 /// The scale bar length render_picture picks: the largest 1, 2 or 5 x 10^k mm not above
 /// `max_length` [m]. Returns [m].
