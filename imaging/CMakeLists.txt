@@ -1,4 +1,4 @@
-# fragkit::imaging and fragscan (issue 3).
+# fragkit::imaging and fragscan.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
 

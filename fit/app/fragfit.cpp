@@ -1,4 +1,4 @@
-// fragfit: power-law fits of fragment mass distributions (DESIGN.md §5).
+// fragfit: power-law fits of fragment mass distributions (docs/fitting.md).
 //   fragfit fit FILE... [--model auto|powerlaw|truncated|cutoff|all] [--xmin auto|VALUE]
 //                       [--xmax auto|none|VALUE] [--bootstrap N] [--seed S] [--csv OUT] [--plot
 //                       OUT.png]

@@ -1,4 +1,4 @@
-// fragsim: one impact of a bonded-particle sphere on a hard wall (issue 4), plus the
+// fragsim: one impact of a bonded-particle sphere on a hard wall, plus the
 // packing on its own, run-file summaries and the scene documentation. Parses the command
 // line, fills the Scene, validates, calls the library, writes the outputs.
 #include <fmt/format.h>

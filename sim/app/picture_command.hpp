@@ -1,4 +1,4 @@
-// The `fragsim picture` subcommand: a PNG of a run's final state (issue 5).
+// The `fragsim picture` subcommand: a PNG of a run's final state.
 #pragma once
 
 #include <CLI/CLI.hpp>

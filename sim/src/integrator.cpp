@@ -1,5 +1,5 @@
 // The two integrators: velocity Verlet with an exact-exponential quaternion update, and
-// the 6-value (5th-order) Gear predictor-corrector (dem-physics notes §3).
+// the 6-value (5th-order) Gear predictor-corrector (docs/model.md §6).
 #include <omp.h>
 
 #include <algorithm>
@@ -152,8 +152,8 @@ void Engine::gear_init() {
 void Engine::step_gear() {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
   const double inv_dt = 1.0 / dt_, c2 = 0.5 * dt_ * dt_;
-  // Gear corrector coefficients for second-order equations, 6 values (Allen-Tildesley;
-  // notes §3): alpha_0 = 3/20 when forces depend on positions only, 3/16 otherwise.
+  // Gear corrector coefficients for second-order equations, 6 values (Allen-Tildesley app. E;
+  // docs/model.md §6): alpha_0 = 3/20 when forces depend on positions only, 3/16 otherwise.
   const bool velocity_forces = law_.normal_damping > 0.0 || friction_;
   const double a0 = velocity_forces ? 3.0 / 16.0 : 3.0 / 20.0;
   const double a1 = 251.0 / 360.0, a3 = 11.0 / 18.0, a4 = 1.0 / 6.0, a5 = 1.0 / 60.0;

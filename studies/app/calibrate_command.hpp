@@ -1,5 +1,5 @@
 // The `fragsim calibrate` subcommand: a virtual uniaxial test giving the macroscopic E, nu
-// and strength of a scene's micro-parameters (issue 5, "Calibration").
+// and strength of a scene's micro-parameters (docs/model.md §8).
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,4 +1,4 @@
-// The `fragsim precision` subcommand: the work-precision study of one impact (issue 5).
+// The `fragsim precision` subcommand: the work-precision study of one impact.
 #pragma once
 
 #include <CLI/CLI.hpp>

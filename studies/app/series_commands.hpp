@@ -1,4 +1,4 @@
-// The `fragsim sweep` and `fragsim analyze` subcommands (impact series, issue 5).
+// The `fragsim sweep` and `fragsim analyze` subcommands (impact series).
 #pragma once
 
 #include <CLI/CLI.hpp>

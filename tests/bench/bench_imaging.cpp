@@ -1,4 +1,4 @@
-// Google Benchmark: decoding + analysis of a 7000 x 5000 scan (target < 1 s, DESIGN §6).
+// Google Benchmark: decoding + analysis of a 7000 x 5000 scan (target: docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgcodecs.hpp>

@@ -1,4 +1,4 @@
-// Like-for-like case of ../shared/bench-peers (ESyS-Particle / YADE): the same 24 186
+// Like-for-like case of tests/bench/peers (ESyS-Particle / YADE): the same 24 186
 // spheres and 55 558 touching bonds, E = 30 GPa, density 2500 kg/m^3, no damping,
 // v0 = 100 m/s onto the wall, dt = 5e-8 s, fixed step count; reports wall and CPU time
 // per step and particle-steps/s. Usage: bench_sim_peer XYZR BONDS|delaunay [steps] [threads]

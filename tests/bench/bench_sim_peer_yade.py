@@ -1,10 +1,10 @@
-# Copy of ../shared/bench-peers/yade/impact_yade.py with COH (bond cohesion [Pa]) and GEOBASE
+# The YADE side of the peer case (tests/bench/peers/README.md), with COH (bond cohesion [Pa]) and GEOBASE
 # from the environment: COH=1e30 turns breaking off for the like-for-like run beside
 # bench_sim_peer (bench_sim_peer.sh runs both).
 # YADE 2023.02a (Debian) benchmark: bonded sphere (CohFrictMat / CohFrictPhys, normal+shear cohesion,
 # bending+twisting moments) hitting a fixed wall.
 # Run:  GEOM=file NSTEPS=2000 yade -n -x -j1 impact_yade.py      (or -j2 for 2 OpenMP threads)
-# GEOM=file   : identical particles + bond list as the ESyS run (../data/sphere24k.xyzr/.bonds, mm -> m)
+# GEOM=file   : identical particles + bond list as the ESyS run (GEOBASE.xyzr/.bonds, mm -> m)
 # GEOM=native : YADE's own generator pack.randomDensePack(pack.inSphere) and YADE's own bonding
 #               (all pairs within interactionDetectionFactor*(r1+r2) bonded on the first step)
 import os, time, math
@@ -26,7 +26,7 @@ O.materials.append(FrictMat(young=E, poisson=NU, density=RHO, frictionAngle=math
 
 bond_pairs = None
 if GEOM == "file":
-    base = os.environ.get("GEOBASE", "../data/sphere24k")
+    base = os.environ.get("GEOBASE", "tests/bench/peers/sphere24k")  # default: run from the repository root
     idmap = {}
     sph = []
     for l in open(base + ".xyzr"):

@@ -1,4 +1,4 @@
-# Imaging benchmarks (issue 3). Built, never run by ctest; see the README "Benchmarks".
+# Imaging benchmarks. Built, never run by ctest; see the README "Benchmarks".
 #   bench_imaging             Google Benchmark: 7000 x 5000 scan, decode + analysis per format
 #   bench_imaging_peer        fragkit vs scikit-image label + regionprops on the same file, ratio
 #   bench_imaging_resolution  error against run time: area, mass, exponent drift when downsampling

@@ -74,7 +74,7 @@ TEST_CASE("Truncated power law: tau = 1.0, 0.8 and 1.5 recovered on [1, 1e4]",
 
 TEST_CASE("Truncated power law: Fisher error at tau = 1 is sqrt(12 / n) / ln(b/a)",
           "[fit][estimators]") {
-  // V = L^2/12 at tau = 1 (bounded power law, notes/fitting.md): sigma = 1/sqrt(n L^2/12).
+  // V = L^2/12 at tau = 1 (bounded power law, docs/fitting.md §1): sigma = 1/sqrt(n L^2/12).
   Sample s = sample("truncated", 4000, 1.0, 7, 1e6);
   ModelFit f = fit_truncated(s, 1.0, 1e6);
   REQUIRE(f.usable());

@@ -1,4 +1,4 @@
-# Pictures of a run's final state (issue 5): rasterizer, PNG encoder, run-file reader, and
+# Pictures of a run's final state: rasterizer, PNG encoder, run-file reader, and
 # `fragsim picture` on the command line (bad input named, one line on stderr); at the end,
 # interval snapshots from `fragsim run` (their library tests are in test_series_snapshot.cpp).
 if(TARGET fragkit_sim)
@@ -36,7 +36,7 @@ if(TARGET fragsim)
     TIMEOUT 60)
 endif()
 
-# Interval snapshots (issue 4/5): `fragsim run` with output.snapshots writes them into the run
+# Interval snapshots: `fragsim run` with output.snapshots writes them into the run
 # file and the XDMF series beside it; with checkpoints they are refused in one line.
 if(TARGET fragsim)
   set(_snap ${PROJECT_BINARY_DIR}/test-tmp/snapshots)
@@ -65,7 +65,7 @@ if '$<TARGET_FILE:fragsim>' picture '${_snap}/snap_run.h5' --snapshot 99 --width
     PASS_REGULAR_EXPRESSION "snap_run.png \\(200 x [0-9]+ px\\): default   v0 = 75 m/s   t = [0-9.]+ us.*fragsim::--snapshot = 99. Violated constraint: in \\[0, [0-9]+\\]")
 endif()
 
-# Morphology of a final state (issue 5, paper Fig. 1): flattening, contact zone, meridional cracks.
+# Morphology of a final state (Timar et al., PRL 104, 095502 (2010), Fig. 1): flattening, contact zone, meridional cracks.
 if(TARGET fragkit_sim)
   fragkit_add_catch_test(test_sim_morphology
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_morphology.cpp
@@ -96,7 +96,7 @@ if(TARGET fragsim)
     PASS_REGULAR_EXPRESSION "--frame-mass = 1.5. Violated constraint: a mass fraction in \\(0, 1\\]")
 endif()
 
-# ParaView check (issue 5): a real XDMF reader (ParaView's python3-paraview, or VTK built with its
+# ParaView check: a real XDMF reader (ParaView's python3-paraview, or VTK built with its
 # Xdmf modules) opens the snapshot series and the final-state file of a tiny run and must give
 # the run file's points, arrays and time steps; SKIPPED (exit 77) when no reader or no h5py is
 # installed (CI installs neither), never passed silently.

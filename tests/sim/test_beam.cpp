@@ -1,5 +1,5 @@
 // Beam element: static answers of a clamped chain, objectivity, order independence and
-// the exact balance of force and moment (DESIGN §7, notes §8).
+// the exact balance of force and moment (docs/validation.md §1).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>

@@ -1,4 +1,4 @@
-// Healing: new undeformed beams between pressed pairs (DESIGN §3, notes §5).
+// Healing: new undeformed beams between pressed pairs (docs/model.md §5).
 #include <catch2/catch.hpp>
 #include <cmath>
 

@@ -1,4 +1,4 @@
-# Work-precision study (issue 5, "error against run time"): study logic on hand-built
+# Work-precision study: study logic on hand-built
 # samples (Verlet's second order, one row per setting, bad options named, atomic outputs)
 # and the fragsim precision command's bad-option messages.
 if(TARGET fragkit_studies)

@@ -1,4 +1,4 @@
-# Impact series tests (issue 5): sweeps with a fake engine, sweep files, analyses,
+# Impact series tests: sweeps with a fake engine, sweep files, analyses,
 # snapshots; MPI with the fake engine and a tiny real sweep under mpirun -np 2.
 if(TARGET fragkit_studies)
   fragkit_add_catch_test(test_sim_series

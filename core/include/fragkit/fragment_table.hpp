@@ -1,5 +1,5 @@
-// The fragment table: the one meeting point of scans, simulations and fits
-// (DESIGN.md §2). Per fragment, SI units. Written by fragscan and fragsim, read by fragfit.
+// The fragment table (docs/file-formats.md §1): the one meeting point of scans, simulations
+// and fits. Per fragment, SI units. Written by fragscan and fragsim, read by fragfit.
 #pragma once
 
 #include <array>

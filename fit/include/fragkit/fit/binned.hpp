@@ -1,6 +1,6 @@
 // Log-binned F(m), normalised by bin width and sample size as papers plot it, and the
 // weighted least-squares slope over a range: the number the literature quotes. Offered for
-// comparison; it depends on the binning and its error bar is too small (see notes/fitting.md).
+// comparison; it depends on the binning and its error bar is too small (see docs/fitting.md §1).
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,5 @@
 // One scan -> fragments: background flattening, threshold, connected components,
-// per-fragment area, centroid and second moments (DESIGN.md §4).
+// per-fragment area, centroid and second moments (imaging/README.md).
 #pragma once
 
 #include <cstdint>

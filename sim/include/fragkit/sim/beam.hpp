@@ -1,5 +1,5 @@
 // Elastic beams between bonded particles: the corotational Euler-Bernoulli element of
-// DESIGN §3 (stretching, shear and bending in two planes, torsion) written as the exact
+// docs/model.md §2 (stretching, shear and bending in two planes, torsion) written as the exact
 // gradient of a rotation-invariant potential, and the breaking rule of paper Eq. (1).
 //
 // Per beam we store the rest length l0 and, per end, the beam's rest frame in that body's
@@ -10,10 +10,10 @@
 // sin Theta_k):
 //   U = EA/(2 l0) dl^2 + (EI/l0)(2 theta_i^2 + 2 theta_j^2 + 2 theta_i.theta_j) + (GJ/l0)(1 - cos
 //   phi)
-// For small rotations the loads are exactly those of DESIGN §3:
+// For small rotations the loads are exactly those of docs/model.md §2:
 //   F_j = -(EA dl/l0) r^ + (6EI/l^2)(theta_i + theta_j) x r^,  M_i = -(EI/l)(4theta_i + 2theta_j) +
 //   ...
-// (the moments use l0, the shear 1/(l l0); they differ from DESIGN's l only at second order).
+// (the moments use l0, the shear 1/(l l0); they differ from its l only at second order).
 // Large rotations soften as sin Theta, which keeps a potential and exact momentum balance.
 // Twist phi is the signed angle about r^ between the projected references; its torque is a
 // pure couple (exact balance), its coupling to bending is neglected (third order).
@@ -41,7 +41,7 @@ struct BeamStiffness {
   double axial, bending, twist;
 };
 /// Section properties of a circular beam of diameter d = ratio (r_i + r_j): A = pi d^2/4,
-/// I = pi d^4/64, J = pi d^4/32 (DESIGN §3), divided by the rest length l0 [m].
+/// I = pi d^4/64, J = pi d^4/32 (docs/model.md §2), divided by the rest length l0 [m].
 inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double r_j, double l0) {
   const double d = mat.diameter_ratio * (r_i + r_j);
   const double d2 = d * d;

@@ -1,4 +1,4 @@
-// Beams along the Delaunay edges of particle centres (DESIGN §3 "Beams"), via CGAL.
+// Beams along the Delaunay edges of particle centres (docs/model.md §2), via CGAL.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 // Fragments: connected components of the particles over intact beams (union-find), and
-// the fragment table the fit reads (DESIGN §2, §3).
+// the fragment table the fit reads (docs/file-formats.md §1, docs/model.md §7).
 #pragma once
 
 #include <cstdint>

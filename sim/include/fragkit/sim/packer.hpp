@@ -1,6 +1,6 @@
 // The packer: a dense random packing of spheres with a narrow size distribution,
 // carved from a larger periodic packing into a sphere and bonded along Delaunay edges
-// (DESIGN §3 "Sample", notes/dem-physics.md §4). Reproducible from a seed.
+// (docs/model.md §1). Reproducible from a seed.
 #pragma once
 
 #include <cstdint>

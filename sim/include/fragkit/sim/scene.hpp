@@ -29,7 +29,7 @@ struct SampleParams {
   double bond_length_factor = 1.5;
 };
 
-/// Elastic beams along Delaunay edges (DESIGN §3).
+/// Elastic beams along Delaunay edges (docs/model.md §2).
 struct BeamParams {
   double youngs_modulus = 1.3e9;  ///< beam Young's modulus E_b [Pa]
   double shear_modulus = 0.5e9;   ///< beam shear modulus G_b [Pa]
@@ -48,7 +48,7 @@ struct BreakingParams {
 struct HealingParams {
   std::optional<double> healing_time;  ///< t_h [s]; absent = brittle (no healing at all)
   bool any_touching_pair = false;      ///< false: only pairs whose beam broke may heal
-  /// What "pressed" means: false = the particles overlap (DESIGN §3); true = closer than the
+  /// What "pressed" means: false = the particles overlap (docs/model.md §5); true = closer than the
   /// rest length l0 of the pair's last beam (pairs that never had one: closer than r_i + r_j),
   /// so a broken Delaunay beam across a gap heals once compressed.
   bool pressed_below_rest_length = false;

@@ -1,4 +1,4 @@
-// Stable explicit time step from the stiffest beam and contact (dem-physics notes §3).
+// Stable explicit time step from the stiffest beam and contact (docs/model.md §6).
 #pragma once
 
 #include "fragkit/sim/beam.hpp"

@@ -1,4 +1,4 @@
-// Work-precision study of one impact (issue 5, "Error against run time"): how fragment
+// Work-precision study of one impact: how fragment
 // count, M_max/M0, M_2nd/M0, the exponent tau and the energy error change with the time
 // step (integration.safety), the integrator and the particle count N, each against the run
 // time; and how the error of tau falls with the number of realizations of a sweep. Runs go
