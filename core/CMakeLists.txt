@@ -11,4 +11,6 @@ add_library(fragkit_core
 add_library(fragkit::core ALIAS fragkit_core)
 target_include_directories(fragkit_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fragkit_core PRIVATE hdf5::hdf5 fmt::fmt)
-target_compile_definitions(fragkit_core PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
+# The one version definition: fragkit/version.hpp, generated from version.hpp.in.
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/fragkit/version.hpp @ONLY)
+target_include_directories(fragkit_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include)

@@ -22,4 +22,3 @@ target_link_libraries(fragkit_fit PUBLIC fragkit::core PRIVATE GSL::gsl fmt::fmt
 
 add_executable(fragfit app/fragfit.cpp)
 target_link_libraries(fragfit PRIVATE fragkit::fit fragkit::core CLI11::CLI11 fmt::fmt GSL::gsl)
-target_compile_definitions(fragfit PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")

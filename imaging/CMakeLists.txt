@@ -19,12 +19,10 @@ target_include_directories(fragkit_imaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 # OpenCV stays out of the public headers, so it is linked PRIVATE.
 target_link_libraries(fragkit_imaging PUBLIC fragkit::core
                                       PRIVATE ${OpenCV_LIBS} fmt::fmt Threads::Threads)
-target_compile_definitions(fragkit_imaging PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 
 # fragscan: scans -> fragment table, overlays, shape check.
 add_executable(fragscan app/fragscan.cpp)
 target_link_libraries(fragscan PRIVATE fragkit::imaging fragkit::core CLI11::CLI11 fmt::fmt)
-target_compile_definitions(fragscan PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 
 # fragscan-synth: synthetic scans with ground truth (data-samples/scans, tests, benchmarks).
 add_executable(fragscan-synth app/fragscan_synth.cpp)

@@ -49,14 +49,12 @@ target_include_directories(fragkit_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(fragkit_sim
   PUBLIC fragkit::core Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE CGAL::CGAL tomlplusplus::tomlplusplus fmt::fmt ZLIB::ZLIB)
-target_compile_definitions(fragkit_sim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 
 # fragsim; the studies module adds its subcommands (sweep, analyze, precision, calibrate)
 # to this target when it is built (studies/CMakeLists.txt), otherwise it has none.
 add_executable(fragsim app/fragsim.cpp app/picture_command.cpp)
 target_include_directories(fragsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::core CLI11::CLI11 fmt::fmt)
-target_compile_definitions(fragsim PRIVATE FRAGKIT_VERSION="${PROJECT_VERSION}")
 if(NOT FRAGKIT_BUILD_STUDIES)
   target_sources(fragsim PRIVATE app/no_study_commands.cpp)
 endif()

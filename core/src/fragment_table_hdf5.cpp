@@ -4,10 +4,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
-
-#ifndef FRAGKIT_VERSION
-#define FRAGKIT_VERSION "unknown"
-#endif
+#include "fragkit/version.hpp"
 
 namespace fragkit {
 

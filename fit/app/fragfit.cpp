@@ -14,6 +14,7 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/fit/commands.hpp"
+#include "fragkit/version.hpp"
 
 namespace {
 
@@ -69,7 +70,7 @@ FitOptions to_options(const CommonArgs& a) {
 int main(int argc, char** argv) {
   gsl_set_error_handler_off();  // every GSL status is checked by the library
   CLI::App app{"fragfit: maximum-likelihood power-law fits of fragment mass distributions"};
-  app.set_version_flag("--version", FRAGKIT_VERSION);
+  app.set_version_flag("--version", fragkit::version_line("fragfit"));
   app.require_subcommand(1);
 
   CommonArgs fa;

@@ -8,6 +8,7 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/batch.hpp"
+#include "fragkit/version.hpp"
 
 namespace {
 
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
   app.add_option("--shape-table", shape_csv, "shape check CSV: sqrt(I1/I2) binned in m/m0");
   app.add_option("--shape-plot", shape_png, "shape check plot (PNG, needs gnuplot)");
   app.add_flag("--quiet", quiet, "no progress on stderr");
-  app.set_version_flag("--version", std::string("fragscan ") + FRAGKIT_VERSION);
+  app.set_version_flag("--version", fragkit::version_line("fragscan"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

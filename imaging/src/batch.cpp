@@ -12,6 +12,7 @@
 
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
+#include "fragkit/version.hpp"
 
 namespace fragkit::imaging {
 

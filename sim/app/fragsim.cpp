@@ -24,6 +24,7 @@
 #include "fragkit/sim/packer.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/simulation.hpp"
+#include "fragkit/version.hpp"
 #include "picture_command.hpp"
 #include "study_commands.hpp"
 
@@ -271,7 +272,7 @@ void print_error(const std::exception& e) {
 int main(int argc, char** argv) {
   CLI::App app{"fragsim: impact fragmentation of a bonded-particle sphere on a hard wall"};
   app.require_subcommand(0, 1);
-  app.set_version_flag("--version", std::string(FRAGKIT_VERSION));
+  app.set_version_flag("--version", version_line("fragsim"));
 
   auto run_opt = std::make_shared<SceneOptions>();
   auto run_out = std::make_shared<std::string>("run.h5");

@@ -11,6 +11,7 @@
 #include "fragkit/sim/io/packing_file.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
 #include "fragkit/sim/scene_file.hpp"
+#include "fragkit/version.hpp"
 
 namespace fragkit::sim {
 
