@@ -11,3 +11,11 @@ if(FRAGKIT_WITH_SIM AND TARGET fragsim)
            COMMAND bash ${_pipeline} scene $<TARGET_FILE:fragsim> $<TARGET_FILE:fragfit> ${_data} ${_tmp})
   set_tests_properties("integration: scene -> run file -> fit and compare" PROPERTIES TIMEOUT 600)
 endif()
+if(TARGET fragsim AND TARGET fragscan AND TARGET fragkit_studies)
+  # without the imaging module (no fragscan) the test does not exist: nothing to skip at run time
+  add_test(NAME "integration: simulation -> virtual scan -> fragscan finds every fragment once, sum w^1.5 within 1 %"
+           COMMAND bash ${_pipeline} vscan $<TARGET_FILE:fragsim> $<TARGET_FILE:fragfit> ${_data} ${_tmp}
+                   $<TARGET_FILE:fragscan>)
+  set_tests_properties("integration: simulation -> virtual scan -> fragscan finds every fragment once, sum w^1.5 within 1 %"
+                       PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+endif()

@@ -2,6 +2,7 @@
 # End-to-end checks through the programs, as a user runs them.
 #   pipeline.sh scan  FRAGSCAN FRAGFIT DATA_DIR TMP_DIR
 #   pipeline.sh scene FRAGSIM  FRAGFIT DATA_DIR TMP_DIR
+#   pipeline.sh vscan FRAGSIM  FRAGFIT DATA_DIR TMP_DIR FRAGSCAN
 set -euo pipefail
 mode=$1; tool=$2; fragfit=$3; data=$4; tmp=$5/integration-$mode
 rm -rf "$tmp"; mkdir -p "$tmp"
@@ -43,6 +44,36 @@ case $mode in
     [ -s "$tmp/compare/compare.md" ] && [ -s "$tmp/compare/compare.csv" ] ||
       fail "fragfit compare wrote no side-by-side table"
     echo "scene -> table -> fit: ok ($(grep -c . "$tmp/fit.csv") rows)"
+    ;;
+  vscan)
+    # simulation -> virtual scanner -> fragscan: every fragment drawn is found once, and the sum
+    # of w^(3/2) of the scanned areas is within 1 % of the exact projections' (the scanner step
+    # itself adds no mass error; what w^(3/2) does to the masses is the check's result)
+    fragscan=$6
+    "$tool" run "$data/scenes/tension.toml" --set sample.target_particles=300 --set impact.velocity=300 \
+      --set integration.max_time=6e-5 --set output.progress=false --out "$tmp/run.h5" > "$tmp/run.txt"
+    value() { awk -F, -v k="$2" '$1 == k { print $2 }' "$1/check.csv"; }
+    for variant in clean effects; do
+      if [ $variant = clean ]; then
+        args=(--dpi 1200 --page 100x100)
+      else  # 16-bit TIFF, blur, noise, gradient, dust and touching pairs
+        args=(--dpi 1200 --page 100x100 --format tiff --bits 16 --blur 0.7 --noise 0.005 --gradient 0.1 --dust 30 --touching 0.2 --seed 5)
+      fi
+      "$tool" scan "$tmp/run.h5" "${args[@]}" --out "$tmp/pages-$variant" > "$tmp/scan-$variant.txt"
+      "$tool" scan-check "$tmp/pages-$variant" --fragscan "$fragscan" --bootstrap 0 --no-plots \
+        --out "$tmp/check-$variant" > "$tmp/check-$variant.txt"
+      c=$tmp/check-$variant
+      drawn=$(value "$c" fragments_drawn); one=$(value "$c" one_to_one); merged=$(value "$c" merged)
+      spurious=$(value "$c" spurious); missed=$(value "$c" missed); ratio=$(value "$c" w32_sum_ratio)
+      [ "$drawn" -ge 30 ] || fail "$variant: only $drawn fragments drawn"
+      pairs=$(awk -F': ' '/^# touching_pairs:/ { print $2 }' "$tmp/pages-$variant/truth.csv")
+      [ "$one" -eq $((drawn - 2 * pairs)) ] && [ "$merged" -eq $((2 * pairs)) ] ||
+        fail "$variant: $one one-to-one and $merged merged of $drawn fragments ($pairs touching pairs)"
+      [ "$spurious" -eq 0 ] && [ "$missed" -eq 0 ] || fail "$variant: $spurious spurious, $missed missed fragments"
+      awk -v r="$ratio" 'BEGIN { exit !(r > 0.99 && r < 1.01) }' ||
+        fail "$variant: sum w^(3/2) scanned / exact = $ratio, not within 1 %"
+      echo "scene -> virtual scan ($variant) -> fragscan: $one of $drawn one-to-one, $merged merged, sum w^1.5 ratio $ratio"
+    done
     ;;
   *) fail "unknown mode $mode" ;;
 esac
