@@ -26,6 +26,7 @@
 #include "fragkit/sim/simulation.hpp"
 #include "fragkit/version.hpp"
 #include "picture_command.hpp"
+#include "scene_options.hpp"
 #include "study_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -33,47 +34,6 @@ using namespace fragkit;
 using namespace fragkit::sim;
 
 namespace {
-
-struct SceneOptions {
-  std::string scene_file;
-  std::vector<std::string> sets;
-  std::string packing_unit;  // empty: keep the scene's sample.packing_length_unit
-  std::string bond_file;
-};
-
-// "m", "mm", "um", "cm" or a number of metres per file unit.
-double length_unit(const std::string& u) {
-  if (u == "m") return 1.0;
-  if (u == "cm") return 1e-2;
-  if (u == "mm") return 1e-3;
-  if (u == "um") return 1e-6;
-  char* end = nullptr;
-  const double v = std::strtod(u.c_str(), &end);
-  if (end == u.c_str() || *end != '\0' || !(v > 0) || !std::isfinite(v))
-    throw Error::parameter("fragsim", "--packing-unit", u,
-                           "m, cm, mm, um or a number of metres > 0");
-  return v;
-}
-
-Scene load_scene(const SceneOptions& o) {
-  Scene s = o.scene_file.empty() ? default_scene() : read_scene_file(o.scene_file);
-  for (const auto& a : o.sets) apply_override(s, a);
-  // The two options are shorthands for scene keys, so the run file's scene records them.
-  if (!o.packing_unit.empty()) s.sample.packing_length_unit = length_unit(o.packing_unit);
-  if (!o.bond_file.empty()) s.sample.bond_file = o.bond_file;
-  s.validate();
-  return s;
-}
-
-void add_scene_options(CLI::App* c, SceneOptions& o) {
-  c->add_option("scene", o.scene_file, "Scene TOML file (default: the embedded default scene)");
-  c->add_option("--set", o.sets, "Override a scene key: section.key=value (repeatable)");
-  c->add_option("--packing-unit", o.packing_unit,
-                "Length unit of a text sample.packing_file: m, cm, mm, um or metres per unit (sets "
-                "sample.packing_length_unit)");
-  c->add_option("--bonds", o.bond_file,
-                "Bond list 'i j [tag]' for sample.packing_file (sets sample.bond_file)");
-}
 
 Packing make_packing(const Scene& s, bool quiet) {
   PackReport rep;

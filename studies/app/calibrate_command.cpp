@@ -15,6 +15,7 @@
 #include "fragkit/gnuplot.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/calibration.hpp"
+#include "scene_options.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,8 +24,7 @@ namespace fragkit::sim {
 namespace {
 
 struct CalibrateOptions {
-  std::string scene_file;
-  std::vector<std::string> sets;
+  SceneOptions scene;  // the scene file, --set, --packing-unit, --bonds
   std::string mode = "tension";
   std::string out = "calibration";
   bool rate_check = false;
@@ -64,9 +64,7 @@ void write_plot(const fs::path& dir, const CalibrationResult& r, const std::stri
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-  Scene scene = o.scene_file.empty() ? default_scene() : read_scene_file(o.scene_file);
-  for (const auto& s : o.sets) apply_override(scene, s);
-  scene.validate();
+  const Scene scene = load_scene(o.scene);
   CalibrationParams p = o.params;
   p.mode = loading_mode_from_string(o.mode, "--mode");
   p.validate();
@@ -122,8 +120,7 @@ void add_calibrate_command(CLI::App& app) {
   auto* c = app.add_subcommand("calibrate",
                                "Virtual uniaxial test of a bonded block: macroscopic E, nu, "
                                "strength of the scene's micro-parameters");
-  c->add_option("scene", o->scene_file, "Scene TOML file (default: the embedded default scene)");
-  c->add_option("--set", o->sets, "Override a scene key, section.key=value (repeatable)");
+  add_scene_options(c, o->scene);
   c->add_option("--mode", o->mode, "tension (default) or compression");
   c->add_option("--strain-rate", o->params.strain_rate,
                 "Axial strain rate [1/s] (default 0: eps_th reached after 50 wave transit times)");

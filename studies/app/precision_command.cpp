@@ -13,14 +13,14 @@
 #include "fragkit/error.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/precision.hpp"
+#include "scene_options.hpp"
 
 namespace fragkit::sim {
 
 namespace {
 
 struct PrecisionOptions {
-  std::string scene_file;
-  std::vector<std::string> sets;
+  SceneOptions scene;  // the scene file, --set, --packing-unit, --bonds
   std::string out;
   std::string safety = "0.1,0.2,0.4,0.8";
   std::string integrators = "velocity_verlet,gear5";
@@ -37,20 +37,20 @@ struct PrecisionOptions {
 };
 
 void run_precision_command(const PrecisionOptions& o) {
-  Scene scene = o.scene_file.empty() ? default_scene() : read_scene_file(o.scene_file);
-  for (const auto& s : o.sets) apply_override(scene, s);
-  if (o.velocity != 0) {
-    if (!(o.velocity > 0 && std::isfinite(o.velocity)))
-      throw Error::parameter("fragsim precision", "--velocity", o.velocity,
-                             "an impact speed > 0 m/s");
-    scene.impact.velocity = o.velocity;
-  }
-  if (o.seed != -1) {
-    if (o.seed < 0)
-      throw Error::parameter("fragsim precision", "--seed", std::to_string(o.seed), "a seed >= 0");
-    scene.sample.seed = static_cast<std::uint64_t>(o.seed);
-  }
-  scene.validate();
+  Scene scene = load_scene(o.scene, [&](Scene& scene) {
+    if (o.velocity != 0) {
+      if (!(o.velocity > 0 && std::isfinite(o.velocity)))
+        throw Error::parameter("fragsim precision", "--velocity", o.velocity,
+                               "an impact speed > 0 m/s");
+      scene.impact.velocity = o.velocity;
+    }
+    if (o.seed != -1) {
+      if (o.seed < 0)
+        throw Error::parameter("fragsim precision", "--seed", std::to_string(o.seed),
+                               "a seed >= 0");
+      scene.sample.seed = static_cast<std::uint64_t>(o.seed);
+    }
+  });
   PrecisionParams p;
   p.safety = parse_safety_list(o.safety, "--safety");
   p.integrators = parse_integrator_list(o.integrators, "--integrators");
@@ -106,8 +106,7 @@ void add_precision_command(CLI::App& app) {
       "precision",
       "Work-precision study of one impact: results and errors against run time over the "
       "time step, integrator, N and realizations (tables, report, plot)");
-  c->add_option("scene", o->scene_file, "Scene TOML file (default: the embedded default scene)");
-  c->add_option("--set", o->sets, "Override a scene key: section.key=value (repeatable)");
+  add_scene_options(c, o->scene);
   c->add_option("--out,-o", o->out, "Output folder")->required();
   c->add_option("--safety", o->safety,
                 "integration.safety values of the time-step axis, comma list in (0, 1], or none "

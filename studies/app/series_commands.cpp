@@ -12,14 +12,14 @@
 #include "fragkit/studies/series_analysis.hpp"
 #include "fragkit/studies/sweep.hpp"
 #include "fragkit/studies/sweep_file.hpp"
+#include "scene_options.hpp"
 
 namespace fragkit::sim {
 
 namespace {
 
 struct SweepOptions {
-  std::string scene_file;
-  std::vector<std::string> sets;
+  SceneOptions scene;  // the scene file, --set, --packing-unit, --bonds
   std::string velocities;
   int realizations = 1;
   std::string vary = "packing";
@@ -41,9 +41,7 @@ std::string hms(double s) {
 }
 
 void run_sweep_command(const SweepOptions& o) {
-  Scene scene = o.scene_file.empty() ? default_scene() : read_scene_file(o.scene_file);
-  for (const auto& s : o.sets) apply_override(scene, s);
-  scene.validate();
+  Scene scene = load_scene(o.scene);
   const std::string scene_text = scene_to_toml(scene, false);
 
   SweepParams p;
@@ -98,9 +96,7 @@ void add_series_commands(CLI::App& app) {
   auto* sweep = app.add_subcommand("sweep",
                                    "Impact series: K realizations at each velocity, in parallel "
                                    "(threads, or ranks under mpirun)");
-  sweep->add_option("scene", so->scene_file,
-                    "Scene TOML file (default: the embedded default scene)");
-  sweep->add_option("--set", so->sets, "Override a scene key, section.key=value (repeatable)");
+  add_scene_options(sweep, so->scene);
   sweep
       ->add_option("--velocities,-v", so->velocities,
                    "Impact speeds [m/s]: 50,60,75 or FROM:TO:STEP")

@@ -17,3 +17,18 @@ if(TARGET fragsim)
   set_tests_properties("fragsim calibrate: a negative --strain-rate is refused naming the range" PROPERTIES
     PASS_REGULAR_EXPRESSION "strain_rate \\(--strain-rate\\) = -5.*strain_rate >= 0" TIMEOUT 20)
 endif()
+
+# Every subcommand that takes a scene has the shared scene options (scene, --set,
+# --packing-unit, --bonds): a bad --packing-unit is refused naming it, before any work.
+if(TARGET fragsim)
+  foreach(_cmd sweep precision calibrate)
+    set(_extra "")
+    if(_cmd STREQUAL "sweep")
+      set(_extra -v 50)
+    endif()
+    add_test(NAME "fragsim ${_cmd}: the scene options are shared (a bad --packing-unit is named)"
+      COMMAND fragsim ${_cmd} ${_extra} --packing-unit parsec --out ${PROJECT_BINARY_DIR}/test-tmp/scene-options-${_cmd})
+    set_tests_properties("fragsim ${_cmd}: the scene options are shared (a bad --packing-unit is named)"
+      PROPERTIES PASS_REGULAR_EXPRESSION "--packing-unit = parsec. Violated constraint: m, cm, mm, um" TIMEOUT 20)
+  endforeach()
+endif()
