@@ -32,6 +32,15 @@ struct CommonArgs {
   bool exclude_largest = false, continuous = false;
 };
 
+// An unsigned option's value as typed: a negative one is refused (CLI11 would read "-3" as
+// 2^64 - 3). CLI11 prefixes the message with the option's name: "--bootstrap: ...".
+const CLI::Validator kCount(
+    [](std::string& v) {
+      const auto b = v.find_first_not_of(" \t");
+      return b != std::string::npos && v[b] == '-' ? "a count >= 0, not " + v : std::string();
+    },
+    "COUNT >= 0");
+
 void add_common(CLI::App* app, CommonArgs& a) {
   app->add_option("--model", a.model,
                   "auto|powerlaw|truncated|cutoff|all (auto picks by likelihood-ratio tests)");
@@ -40,11 +49,12 @@ void add_common(CLI::App* app, CommonArgs& a) {
   app->add_option("--xmax", a.xmax,
                   "upper end of the truncated model: auto (largest value), none, or a value");
   app->add_option("--bootstrap", a.bootstrap,
-                  "resamples of the whole procedure for the confidence interval (0 = none)");
+                  "resamples of the whole procedure for the confidence interval (0 = none)")
+      ->check(kCount);
   app->add_option("--gof", a.gof, "goodness-of-fit resamples (default: the --bootstrap count)");
-  app->add_option("--seed", a.seed, "seed of all random draws");
-  app->add_option("--threads", a.threads, "bootstrap threads");
-  app->add_option("--min-tail", a.min_tail, "minimum points above xmin");
+  app->add_option("--seed", a.seed, "seed of all random draws")->check(kCount);
+  app->add_option("--threads", a.threads, "bootstrap threads")->check(kCount);
+  app->add_option("--min-tail", a.min_tail, "minimum points above xmin")->check(kCount);
   app->add_flag("--exclude-largest", a.exclude_largest, "drop the largest fragment before fitting");
   app->add_flag("--continuous", a.continuous, "use the continuous models even for integer data");
 }
