@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
 #include "fragkit/sim/morphology.hpp"
 #include "fragkit/sim/packer.hpp"
+#include "fragkit/sim/sample_density.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/simulation.hpp"
 #include "fragkit/version.hpp"
@@ -54,6 +56,18 @@ Packing make_packing(const Scene& s, bool quiet) {
         p.core_solid_fraction(), how.c_str());
   }
   return p;
+}
+
+// "density  particles ... kg/m^3 (...); sphere mass ... kg = bulk ... x pi D^3 / 6"
+std::string density_line(const SampleParams& sp, const Packing& p) {
+  const double rho_p = particle_density(sp, p), d = bulk_sphere_diameter(sp, p);
+  const double phi = bulk_solid_fraction(sp, p), mass = p.mass(rho_p);
+  const bool bulk = sp.density_kind == DensityKind::bulk;
+  return fmt::format(
+      "density        particles {:.6g} kg/m^3 (sample.density_kind = {}{}); sphere mass {:.6g} "
+      "kg = bulk {:.6g} kg/m^3 x pi D^3 / 6, D = {:.6g} m, solid fraction {:.4f}\n",
+      rho_p, bulk ? "bulk" : "particle", bulk ? ": bulk density / solid fraction" : "", mass,
+      mass / (std::numbers::pi / 6.0 * d * d * d), d, phi);
 }
 
 void status_line(const RunStatus& s) {
@@ -175,6 +189,7 @@ void pack_command(const SceneOptions& o, const std::string& out) {
       "sphere)\nmade           {}\n",
       out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
       p.core_solid_fraction(), 2 * p.bounding_radius(), how);
+  std::cout << density_line(scene.sample, p);
 }
 
 void info_command(const std::vector<std::string>& paths, const std::string& morphology_csv) {
@@ -214,6 +229,12 @@ void info_command(const std::vector<std::string>& paths, const std::string& morp
         "solid fraction {:.4f} (bounding sphere), {:.4f} (core)\n",
         path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
         p.core_solid_fraction());
+    std::string scene_text;
+    {
+      const H5Reader in(path);
+      if (in.has("scene")) scene_text = in.read_string("scene");
+    }
+    if (!scene_text.empty()) std::cout << density_line(parse_scene(scene_text, path).sample, p);
   }
   if (!morphology_csv.empty()) {
     write_morphology_csv(morphology_csv, rows);

@@ -12,6 +12,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/sim/beam_block.hpp"
 #include "fragkit/sim/contact_block.hpp"
+#include "fragkit/sim/sample_density.hpp"
 
 namespace fragkit::sim {
 namespace {
@@ -43,7 +44,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
       throw Error::data("fragsim", "packing radius[" + std::to_string(i) +
                                        "] = " + format_g(packing.radius[i]) +
                                        ", expected a finite value > 0");
-  s_ = make_state(packing, scene.sample.density);
+  s_ = make_state(packing, particle_density(scene.sample, packing));
   mat_ = {scene.beam.youngs_modulus, scene.beam.shear_modulus, scene.beam.diameter_ratio};
   law_ = ContactLaw::from_scene(scene.contact, scene.wall);
   healing_ = scene.healing.healing_time.has_value();

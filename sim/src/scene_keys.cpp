@@ -1,6 +1,7 @@
 // The scene key registry: one entry per key (name, type, range, unit, meaning, accessors).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -24,9 +25,20 @@ constexpr Range positive{0, kInf, true, true};       // 0 < v
 constexpr Range non_negative{0, kInf, false, true};  // 0 <= v
 constexpr Range any_bool{0, 0, false, false};
 
-const char* integrator_name(Integrator i) {
-  return i == Integrator::gear5 ? "gear5" : "velocity_verlet";
+// The names of a choice key's values, in enum order.
+template <class E>
+std::vector<std::string> choice_names();
+template <>
+std::vector<std::string> choice_names<Integrator>() {
+  return {"velocity_verlet", "gear5"};
 }
+template <>
+std::vector<std::string> choice_names<DensityKind>() {
+  return {"particle", "bulk"};
+}
+
+template <class E>
+constexpr bool is_choice = std::is_same_v<E, Integrator> || std::is_same_v<E, DensityKind>;
 
 // Builds a key for field `f` of sub-struct `s` of Scene. The field type decides the key
 // type: double, optional<double>, integers, bool, std::string, Integrator.
@@ -74,13 +86,17 @@ SceneKey key(const char* section, const char* name, Sub Scene::*s, Field Sub::*f
     k.type = KeyType::text;
     k.get = [=](const Scene& sc) -> KeyValue { return sc.*s.*f; };
     k.set = [=](Scene& sc, const KeyValue& v) { sc.*s.*f = std::get<std::string>(v); };
-  } else if constexpr (std::is_same_v<Field, Integrator>) {
+  } else if constexpr (is_choice<Field>) {
     k.type = KeyType::choice;
-    k.choices = {"velocity_verlet", "gear5"};
-    k.get = [=](const Scene& sc) -> KeyValue { return std::string(integrator_name(sc.*s.*f)); };
+    k.choices = choice_names<Field>();
+    k.get = [=](const Scene& sc) -> KeyValue {
+      return choice_names<Field>().at(static_cast<std::size_t>(sc.*s.*f));
+    };
     k.set = [=](Scene& sc, const KeyValue& v) {
-      sc.*s.*f =
-          std::get<std::string>(v) == "gear5" ? Integrator::gear5 : Integrator::velocity_verlet;
+      const auto names = choice_names<Field>();
+      const auto it = std::find(names.begin(), names.end(), std::get<std::string>(v));
+      // check() has refused unknown names before set is called
+      sc.*s.*f = static_cast<Field>(it == names.end() ? 0 : it - names.begin());
     };
   } else {
     static_assert(std::is_same_v<Field, void>, "scene key of unsupported type");
@@ -109,7 +125,12 @@ std::vector<SceneKey> make_keys() {
                   Range{0, 0.5, false, true}, "1",
                   "particle diameters uniform in d_mean (1 +- size_spread)"));
   k.push_back(key("sample", "density", &S::sample, &SampleParams::density, positive, "kg/m^3",
-                  "particle material density"));
+                  "density: of the particles' material (density_kind = particle) or of the sphere "
+                  "as a whole (bulk)"));
+  k.push_back(
+      key("sample", "density_kind", &S::sample, &SampleParams::density_kind, any_bool, "",
+          "particle: density is the particles' material density; bulk: the sphere's bulk "
+          "density, its mass density x pi D^3 / 6 (particles get density / solid fraction)"));
   k.push_back(key("sample", "seed", &S::sample, &SampleParams::seed,
                   Range{0, kMaxInt, false, false}, "", "seed of the packing (positions, radii)"));
   k.push_back(key("sample", "packing_file", &S::sample, &SampleParams::packing_file, any_bool, "",

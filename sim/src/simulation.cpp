@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -15,6 +16,7 @@
 #include "fragkit/sim/fragments.hpp"
 #include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
+#include "fragkit/sim/sample_density.hpp"
 #include "fragkit/sim/stop_rule.hpp"
 
 namespace fragkit::sim {
@@ -168,9 +170,8 @@ RunResult run_impact(const Scene& scene, const Packing& packing, const RunObserv
   Engine engine(scene, place_on_wall(packing));
   for (auto& v : engine.mutable_state().v) v = {0.0, 0.0, -scene.impact.velocity};
   engine.refresh();
-  if (!control) return run_engine(engine, observer);
-  RunControl c = *control;
-  c.packing = &packing;
+  RunControl c = control ? *control : RunControl{};
+  c.packing = &packing;  // the sample as packed: the bulk sphere's diameter (RunSummary)
   return run_engine(engine, observer, &c);
 }
 
@@ -190,6 +191,21 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   sum.particles = static_cast<std::int64_t>(e.state().size());
   sum.threads = e.threads();
   sum.integrator = ip.integrator == Integrator::gear5 ? "gear5" : "velocity_verlet";
+  {
+    const ParticleState& s = e.state();
+    for (std::size_t i = 0; i < s.size(); ++i) sum.sample_mass += s.mass[i];
+    Packing from_state;  // positions and radii only, when the run was not given its packing
+    if (!control || !control->packing)
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        from_state.position.push_back({s.x[i].x, s.x[i].y, s.x[i].z});
+        from_state.radius.push_back(s.radius[i]);
+      }
+    const Packing& sphere = control && control->packing ? *control->packing : from_state;
+    sum.density_kind = sc.sample.density_kind == DensityKind::bulk ? "bulk" : "particle";
+    sum.particle_density = particle_density(sc.sample, sphere);
+    sum.bulk_diameter = bulk_sphere_diameter(sc.sample, sphere);
+    sum.bulk_density = sum.sample_mass / (std::numbers::pi / 6.0 * std::pow(sum.bulk_diameter, 3));
+  }
 
   Energies en = e.energies();
   const double e0 = resume ? resume->energy_input : en.total() + e.dissipated() + e.broken_energy();

@@ -17,6 +17,7 @@
 #include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/packer.hpp"
+#include "fragkit/sim/sample_density.hpp"
 
 namespace fragkit::sim {
 
@@ -227,6 +228,12 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   params.validate();
   sample.check("calibration sample");
   Scene scene = scene_in;
+  // bulk: the particles get the density they have in the scene's sphere, not in the block
+  if (scene.sample.density_kind == DensityKind::bulk) {
+    scene.sample.density = particle_density(
+        scene.sample, load_sample(scene.sample, nullptr, scene.integration.threads));
+    scene.sample.density_kind = DensityKind::particle;
+  }
   scene.integration.integrator = Integrator::velocity_verlet;  // grips need Verlet (see header)
   scene.output.progress = false;
 

@@ -14,6 +14,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_threads.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_sample_density.cpp
     LIBS fragkit::sim fragkit::core)
 endif()
 

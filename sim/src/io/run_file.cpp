@@ -114,6 +114,11 @@ void write_run_groups(H5Writer& out, const Scene& scene, const Packing& packing,
   i64("threads", s.threads);
   out.attribute("summary", "integrator", s.integrator);
   i64("snapshots", s.snapshots);
+  out.attribute("summary", "density_kind", s.density_kind);
+  dbl("particle_density", s.particle_density);
+  dbl("sample_mass", s.sample_mass);
+  dbl("bulk_diameter", s.bulk_diameter);
+  dbl("bulk_density", s.bulk_density);
   out.attribute("/", "program", std::string("fragsim"));
   out.attribute("/", "version", std::string(FRAGKIT_VERSION));
   out.attribute("/", "scene_name", scene.name);
@@ -180,6 +185,11 @@ RunSummary read_run_summary(const H5Reader& in) {
   s.threads = static_cast<int>(i64("threads"));
   s.integrator = in.attribute_string("summary", "integrator").value_or("");
   s.snapshots = i64("snapshots");
+  s.density_kind = in.attribute_string("summary", "density_kind").value_or("");
+  s.particle_density = dbl("particle_density");
+  s.sample_mass = dbl("sample_mass");
+  s.bulk_diameter = dbl("bulk_diameter");
+  s.bulk_density = dbl("bulk_density");
   return s;
 }
 
@@ -259,6 +269,15 @@ std::string run_file_report(const std::filesystem::path& path) {
     out += fmt::format("sample        coordination {:.4f}   solid fraction {:.4f} (core {:.4f})\n",
                        *z, in.attribute_double(kPackingGroup, "solid_fraction").value_or(0.0),
                        in.attribute_double(kPackingGroup, "core_solid_fraction").value_or(0.0));
+  if (!s.density_kind.empty())  // run files written before the key existed have none
+    out += fmt::format(
+        "density       particles {:.6g} kg/m^3 (sample.density_kind = {}{}); sphere mass {:.6g} "
+        "kg = bulk {:.6g} kg/m^3 x pi D^3 / 6, D = {:.6g} m\n",
+        s.particle_density, s.density_kind,
+        s.density_kind == "bulk" ? fmt::format(": bulk density / solid fraction {:.4f}",
+                                               s.bulk_density / s.particle_density)
+                                 : "",
+        s.sample_mass, s.bulk_density, s.bulk_diameter);
   if (in.has(kFragmentGroup)) {
     const FragmentTable t = read_table_group(in);
     std::vector<double> m = t.mass;

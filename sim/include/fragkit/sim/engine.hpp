@@ -57,6 +57,8 @@ struct BreakRecord {
 class Engine {
  public:
   /// Particles of the packing where they are (at rest), beams along its bonds, undeformed.
+  /// Their density is particle_density(scene.sample, packing) (sample_density.hpp): with
+  /// sample.density_kind = bulk the packing is taken to be the scene's sphere.
   /// dt: scene.integration.time_step if set (refused with fragkit::Error (parameter) naming
   /// the stable bound when above it and check_time_step), else safety x bound. The bound is
   /// stable_time_step() for velocity Verlet and half of it for Gear (smaller stability region).

@@ -11,6 +11,9 @@
 
 namespace fragkit::sim {
 
+/// What sample.density means: the particles' material (particle) or the sphere as a whole (bulk).
+enum class DensityKind { particle, bulk };
+
 /// How the sample is made.
 struct SampleParams {
   double sphere_diameter = 4e-3;  ///< diameter D of the sphere [m]
@@ -18,9 +21,12 @@ struct SampleParams {
   /// about a minute on 2 cores; the letter used N = 24 000 (data-samples/scenes/*.toml).
   std::int64_t target_particles = 2000;
   double size_spread = 0.05;  ///< radii uniform in r_mean*(1 +- size_spread) [1]
-  double density = 900.0;     ///< particle material density [kg/m^3]
-  std::uint64_t seed = 1;     ///< packing seed (positions, radii)
-  std::string packing_file;   ///< if set: read positions/radii (+bonds) from here
+  double density = 900.0;  ///< density [kg/m^3], of the particles or of the sphere (density_kind)
+  /// particle: density is the particles' material density; bulk: the sphere's, so that its mass
+  /// is density pi D^3 / 6 (the particles get density / solid fraction; sample_density.hpp)
+  DensityKind density_kind = DensityKind::particle;
+  std::uint64_t seed = 1;    ///< packing seed (positions, radii)
+  std::string packing_file;  ///< if set: read positions/radii (+bonds) from here
   /// metres per length unit of a text packing_file (1e-3: mm) [m]
   double packing_length_unit = 1.0;
   std::string bond_file;  ///< if set: bond list 'i j [tag]' for packing_file (ids as in it)

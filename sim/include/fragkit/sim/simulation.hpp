@@ -96,7 +96,14 @@ struct RunSummary {
   std::int64_t healed = 0;             ///< beams inserted by healing
   /// contact neighbour-list builds (engine life, checkpoints included)
   std::int64_t neighbour_builds = 0;
-  std::int64_t particles = 0;              ///< N
+  std::int64_t particles = 0;  ///< N
+  // which density (sample_density.hpp)
+  std::string density_kind;       ///< sample.density_kind: "particle" or "bulk"
+  double particle_density = 0.0;  ///< the particles' material density used [kg/m^3]
+  double sample_mass = 0.0;       ///< sum of the particle masses m0 [kg]
+  /// D of the sphere a bulk density refers to (bulk_sphere_diameter) [m]
+  double bulk_diameter = 0.0;
+  double bulk_density = 0.0;               ///< sample_mass / (pi D^3 / 6) [kg/m^3]
   double particle_steps_per_second = 0.0;  ///< N * steps / wall_time
   int threads = 1;                         ///< OpenMP threads used
   std::string integrator;                  ///< "velocity_verlet" or "gear5"
