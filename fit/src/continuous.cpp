@@ -6,12 +6,30 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fit_core.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
 #include "numeric.hpp"
 
 namespace fragkit::fit {
 
+namespace detail {
+RangeSums range_sums(const Sample& s, std::size_t lo, std::size_t hi) {
+  RangeSums r;
+  for (std::size_t i = lo; i < hi; ++i) {
+    double w = s.count[i];
+    if (w == 0) continue;
+    r.n += w;
+    r.sum_log += w * s.log_value[i];
+    r.sum_log2 += w * s.log_value[i] * s.log_value[i];
+    r.sum_x += w * s.value[i];
+    ++r.distinct;
+  }
+  return r;
+}
+}  // namespace detail
+
+using detail::range_sums;
 using detail::RangeSums;
 using detail::Stopwatch;
 
@@ -56,24 +74,6 @@ double ModelFit::log_density(double x) const {
 
 namespace {
 
-RangeSums sums(const Sample& s, std::size_t lo, std::size_t hi) {
-  RangeSums r;
-  for (std::size_t i = lo; i < hi; ++i) {
-    double w = s.count[i];
-    r.n += w;
-    r.sum_log += w * s.log_value[i];
-    r.sum_log2 += w * s.log_value[i] * s.log_value[i];
-    r.sum_x += w * s.value[i];
-  }
-  return r;
-}
-
-std::size_t occupied(const Sample& s, std::size_t lo, std::size_t hi) {
-  std::size_t k = 0;
-  for (std::size_t i = lo; i < hi; ++i) k += s.count[i] > 0;
-  return k;
-}
-
 ModelFit start(Model m, double xmin, double xmax) {
   ModelFit f;
   f.model = m;
@@ -103,7 +103,7 @@ ModelFit fit_powerlaw(const Sample& s, double xmin, bool compute_ks) {
   if (!(xmin > 0) || !std::isfinite(xmin))
     throw Error::parameter("fit_powerlaw", "xmin", xmin, "xmin > 0 and finite");
   std::size_t lo = lower_index(s, xmin);
-  RangeSums r = sums(s, lo, s.distinct());
+  RangeSums r = range_sums(s, lo, s.distinct());
   f.n_tail = r.n;
   double sum_rel = r.sum_log - r.n * std::log(xmin);
   if (r.n < 2) return unusable(f, fmt::format("only {} point(s) >= xmin = {:.6g}", r.n, xmin));
@@ -118,18 +118,10 @@ ModelFit fit_powerlaw(const Sample& s, double xmin, bool compute_ks) {
   return f;
 }
 
-ModelFit fit_truncated(const Sample& s, double xmin, double xmax) {
-  Stopwatch clock;
+ModelFit detail::fit_truncated_sums(const RangeSums& r, double xmin, double xmax) {
   ModelFit f = start(Model::truncated, xmin, xmax);
-  if (!(xmin > 0) || !std::isfinite(xmin))
-    throw Error::parameter("fit_truncated", "xmin", xmin, "xmin > 0 and finite");
-  if (!(xmax > xmin) || !std::isfinite(xmax))
-    throw Error::parameter("fit_truncated", "xmax", xmax,
-                           fmt::format("xmax > xmin = {:.6g} and finite", xmin));
-  std::size_t lo = lower_index(s, xmin), hi = upper_index(s, xmax);
-  RangeSums r = sums(s, lo, hi);
   f.n_tail = r.n;
-  if (r.n < 2 || occupied(s, lo, hi) < 2)
+  if (r.n < 2 || r.distinct < 2)
     return unusable(f, fmt::format("fewer than 2 distinct values in [{:.6g}, {:.6g}]", xmin, xmax));
   double L = std::log(xmax / xmin);
   double mean_u = r.sum_log / r.n - std::log(xmin);
@@ -155,20 +147,37 @@ ModelFit fit_truncated(const Sample& s, double xmin, double xmax) {
   f.log_norm = std::log(xmin) + detail::log_int_exp(sl, L);
   f.log_likelihood = -f.tau * (r.sum_log - r.n * std::log(xmin)) - r.n * f.log_norm;
   f.status = FitStatus::ok;
-  f.ks = ks_distance(s, f);
+  return f;
+}
+
+ModelFit fit_truncated(const Sample& s, double xmin, double xmax, bool compute_ks) {
+  Stopwatch clock;
+  if (!(xmin > 0) || !std::isfinite(xmin))
+    throw Error::parameter("fit_truncated", "xmin", xmin, "xmin > 0 and finite");
+  if (!(xmax > xmin) || !std::isfinite(xmax))
+    throw Error::parameter("fit_truncated", "xmax", xmax,
+                           fmt::format("xmax > xmin = {:.6g} and finite", xmin));
+  ModelFit f = detail::fit_truncated_sums(range_sums(s, lower_index(s, xmin), upper_index(s, xmax)),
+                                          xmin, xmax);
+  if (f.usable() && compute_ks) f.ks = ks_distance(s, f);
   f.seconds = clock.seconds();
   return f;
 }
 
-ModelFit fit_cutoff(const Sample& s, double xmin) {
+ModelFit fit_cutoff(const Sample& s, double xmin, bool compute_ks) {
   Stopwatch clock;
-  ModelFit f = start(Model::cutoff, xmin, INFINITY);
   if (!(xmin > 0) || !std::isfinite(xmin))
     throw Error::parameter("fit_cutoff", "xmin", xmin, "xmin > 0 and finite");
-  std::size_t lo = lower_index(s, xmin);
-  RangeSums r = sums(s, lo, s.distinct());
+  ModelFit f = detail::fit_cutoff_sums(range_sums(s, lower_index(s, xmin), s.distinct()), xmin);
+  if (f.usable() && compute_ks) f.ks = ks_distance(s, f);
+  f.seconds = clock.seconds();
+  return f;
+}
+
+ModelFit detail::fit_cutoff_sums(const RangeSums& r, double xmin, const CutoffStart* warm) {
+  ModelFit f = start(Model::cutoff, xmin, INFINITY);
   f.n_tail = r.n;
-  if (r.n < 3 || occupied(s, lo, s.distinct()) < 3)
+  if (r.n < 3 || r.distinct < 3)
     return unusable(f, fmt::format("fewer than 3 distinct values >= xmin = {:.6g}", xmin));
   double su = r.sum_log - r.n * std::log(xmin);  // Σ ln(x/xmin)
   double sy = r.sum_x / xmin;                    // Σ x/xmin
@@ -180,10 +189,16 @@ ModelFit fit_cutoff(const Sample& s, double xmin) {
     return std::isfinite(lj) ? (tau * su + mu * sy) / r.n + lj : 1e300;
   };
   bool tau_edge = false;
+  const bool warm_ok = warm && std::isfinite(warm->tau) && std::isfinite(warm->lmu);
+  double last_tau = warm_ok ? std::clamp(warm->tau, kTauLo, kTauHi) : NAN;
   auto profile_tau = [&](double mu, bool& edge) -> double {
     double t = NAN;
-    if (!detail::minimize_grid([&](double x) { return nll(x, mu); }, kTauLo, kTauHi, 30, t, edge))
-      return NAN;
+    auto g = [&](double x) { return nll(x, mu); };
+    if (warm_ok && detail::minimize_from(g, kTauLo, kTauHi, last_tau, 0.02, t, edge)) {
+      last_tau = t;
+      return t;
+    }
+    if (!detail::minimize_grid(g, kTauLo, kTauHi, 30, t, edge)) return NAN;
     return t;
   };
   auto profile = [&](double lmu) {
@@ -193,7 +208,11 @@ ModelFit fit_cutoff(const Sample& s, double xmin) {
   };
   double lmu = NAN;
   bool mu_edge = false;
-  if (!detail::minimize_grid(profile, std::log(kMuLo), std::log(kMuHi), 40, lmu, mu_edge)) {
+  const double lmu_lo = std::log(kMuLo), lmu_hi = std::log(kMuHi);
+  if (!(warm_ok &&
+        detail::minimize_from(profile, lmu_lo, lmu_hi, std::clamp(warm->lmu, lmu_lo, lmu_hi), 0.1,
+                              lmu, mu_edge)) &&
+      !detail::minimize_grid(profile, lmu_lo, lmu_hi, 40, lmu, mu_edge)) {
     f.status = FitStatus::failed;
     f.message =
         "the cutoff likelihood is not finite anywhere in tau in [-5, 10], lambda xmin in [1e-12, "
@@ -239,8 +258,6 @@ ModelFit fit_cutoff(const Sample& s, double xmin) {
     f.tau_err = 1 / std::sqrt(a11 * r.n);  // lambda on its bound: the error of tau at fixed lambda
   }
   f.status = FitStatus::ok;
-  f.ks = ks_distance(s, f);
-  f.seconds = clock.seconds();
   return f;
 }
 
@@ -270,11 +287,15 @@ struct ContinuousCdf {
 
 }  // namespace
 
-double ks_distance_discrete(const Sample& s, const ModelFit& f);  // discrete.cpp
+double ks_distance_discrete(const Sample& s, const ModelFit& f, double stop_above);  // discrete.cpp
 
 double ks_distance(const Sample& s, const ModelFit& f) {
+  return detail::ks_distance_below(s, f, INFINITY);
+}
+
+double detail::ks_distance_below(const Sample& s, const ModelFit& f, double stop_above) {
   if (!f.usable()) return NAN;
-  if (f.discrete) return ks_distance_discrete(s, f);
+  if (f.discrete) return ks_distance_discrete(s, f, stop_above);
   std::size_t lo = lower_index(s, f.xmin), hi = upper_index(s, f.xmax);
   double n = 0;
   for (std::size_t i = lo; i < hi; ++i) n += s.count[i];
@@ -288,6 +309,7 @@ double ks_distance(const Sample& s, const ModelFit& f) {
     d = std::max(d, std::abs(c / n - F));
     c += s.count[i];
     d = std::max(d, std::abs(c / n - F));
+    if (d > stop_above) return d;  // cannot be the minimum the caller looks for
   }
   return d;
 }
@@ -300,15 +322,16 @@ double log_likelihood(const Sample& s, const ModelFit& f) {
   return l;
 }
 
-ModelFit fit_model(const Sample& s, Model m, double xmin, double xmax) {
+ModelFit fit_model(const Sample& s, Model m, double xmin, double xmax, bool compute_ks) {
   bool disc = s.lattice_unit > 0;
   switch (m) {
     case Model::powerlaw:
-      return disc ? fit_powerlaw_discrete(s, xmin) : fit_powerlaw(s, xmin);
+      return disc ? fit_powerlaw_discrete(s, xmin, compute_ks) : fit_powerlaw(s, xmin, compute_ks);
     case Model::truncated:
-      return disc ? fit_truncated_discrete(s, xmin, xmax) : fit_truncated(s, xmin, xmax);
+      return disc ? fit_truncated_discrete(s, xmin, xmax, compute_ks)
+                  : fit_truncated(s, xmin, xmax, compute_ks);
     case Model::cutoff:
-      return disc ? fit_cutoff_discrete(s, xmin) : fit_cutoff(s, xmin);
+      return disc ? fit_cutoff_discrete(s, xmin, compute_ks) : fit_cutoff(s, xmin, compute_ks);
   }
   return {};
 }

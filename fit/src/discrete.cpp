@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "fit_core.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
 #include "numeric.hpp"
@@ -78,19 +79,14 @@ struct Tail {
   std::size_t distinct = 0;
 };
 
-Tail tail(const Sample& s, double xmin, double xmax) {
+Tail tail(const detail::RangeSums& r, double u, double xmin, double xmax) {
   Tail t;
-  double u = s.lattice_unit;
   t.kmin = std::max(1.0, std::ceil(xmin / u - 1e-9));
   t.kmax = std::isinf(xmax) ? INFINITY : std::floor(xmax / u + 1e-9);
-  for (std::size_t i = lower_index(s, xmin); i < upper_index(s, xmax); ++i) {
-    if (s.count[i] == 0) continue;
-    double k = std::round(s.value[i] / u);
-    t.n += s.count[i];
-    t.sum_logk += s.count[i] * std::log(k);
-    t.sum_k += s.count[i] * k;
-    ++t.distinct;
-  }
+  t.n = r.n;
+  t.sum_logk = r.sum_log - r.n * std::log(u);  // Σ ln k, k = x / u
+  t.sum_k = r.sum_x / u;
+  t.distinct = r.distinct;
   return t;
 }
 
@@ -110,10 +106,8 @@ void require_lattice(const Sample& s, const char* who) {
 }
 
 // 1D fit of tau for lam = 0 on [kmin, kmax]: coarse scan then Brent.
-ModelFit fit_1d(const Sample& s, Model m, double xmin, double xmax, double tau_lo) {
-  Stopwatch clock;
+ModelFit fit_1d(const Tail& t, double u, Model m, double xmin, double xmax, double tau_lo) {
   ModelFit f = begin(m, xmin, xmax);
-  Tail t = tail(s, xmin, xmax);
   f.n_tail = t.n;
   if (t.distinct < 2) {
     f.status = FitStatus::unusable;
@@ -144,33 +138,57 @@ ModelFit fit_1d(const Sample& s, Model m, double xmin, double xmax, double tau_l
   f.tau = tau;
   f.tau_err = var > 0 ? 1 / std::sqrt(t.n * var) : NAN;  // σ = 1/sqrt(n Var_tau(ln k))
   // ln p(k) = -tau ln k - ln Z = -tau ln(x/xmin) - [ln Z + tau ln(xmin/u)]
-  f.log_norm = lz + tau * std::log(xmin / s.lattice_unit);
+  f.log_norm = lz + tau * std::log(xmin / u);
   f.log_likelihood = -tau * t.sum_logk - t.n * lz;
   f.status = FitStatus::ok;
-  f.ks = ks_distance(s, f);
-  f.seconds = clock.seconds();
   return f;
 }
 
 }  // namespace
 
-ModelFit fit_powerlaw_discrete(const Sample& s, double xmin) {
-  require_lattice(s, "fit_powerlaw_discrete");
-  return fit_1d(s, Model::powerlaw, xmin, INFINITY, 1.0 + 1e-6);
+ModelFit detail::fit_discrete_sums(const RangeSums& r, double u, Model m, double xmin,
+                                   double xmax) {
+  if (m == Model::truncated) return fit_1d(tail(r, u, xmin, xmax), u, m, xmin, xmax, -5.0);
+  return fit_1d(tail(r, u, xmin, INFINITY), u, Model::powerlaw, xmin, INFINITY, 1.0 + 1e-6);
 }
 
-ModelFit fit_truncated_discrete(const Sample& s, double xmin, double xmax) {
+namespace {
+ModelFit with_ks(const Sample& s, ModelFit f, bool compute_ks, const Stopwatch& clock) {
+  if (f.usable() && compute_ks) f.ks = ks_distance(s, f);
+  f.seconds = clock.seconds();
+  return f;
+}
+}  // namespace
+
+ModelFit fit_powerlaw_discrete(const Sample& s, double xmin, bool compute_ks) {
+  require_lattice(s, "fit_powerlaw_discrete");
+  Stopwatch clock;
+  auto r = detail::range_sums(s, lower_index(s, xmin), s.distinct());
+  return with_ks(s, detail::fit_discrete_sums(r, s.lattice_unit, Model::powerlaw, xmin, INFINITY),
+                 compute_ks, clock);
+}
+
+ModelFit fit_truncated_discrete(const Sample& s, double xmin, double xmax, bool compute_ks) {
   require_lattice(s, "fit_truncated_discrete");
   if (!(xmax > xmin) || !std::isfinite(xmax))
     throw Error::parameter("fit_truncated_discrete", "xmax", xmax, "xmax > xmin and finite");
-  return fit_1d(s, Model::truncated, xmin, xmax, -5.0);
+  Stopwatch clock;
+  auto r = detail::range_sums(s, lower_index(s, xmin), upper_index(s, xmax));
+  return with_ks(s, detail::fit_discrete_sums(r, s.lattice_unit, Model::truncated, xmin, xmax),
+                 compute_ks, clock);
 }
 
-ModelFit fit_cutoff_discrete(const Sample& s, double xmin) {
+ModelFit fit_cutoff_discrete(const Sample& s, double xmin, bool compute_ks) {
   require_lattice(s, "fit_cutoff_discrete");
   Stopwatch clock;
+  auto r = detail::range_sums(s, lower_index(s, xmin), s.distinct());
+  return with_ks(s, detail::fit_cutoff_discrete_sums(r, s.lattice_unit, xmin), compute_ks, clock);
+}
+
+ModelFit detail::fit_cutoff_discrete_sums(const RangeSums& r, double u, double xmin,
+                                          const CutoffStart* warm) {
   ModelFit f = begin(Model::cutoff, xmin, INFINITY);
-  Tail t = tail(s, xmin, INFINITY);
+  Tail t = tail(r, u, xmin, INFINITY);
   f.n_tail = t.n;
   if (t.distinct < 3) {
     f.status = FitStatus::unusable;
@@ -183,10 +201,16 @@ ModelFit fit_cutoff_discrete(const Sample& s, double xmin) {
     double lz = log_z(tau, lam, t.kmin, INFINITY);
     return std::isfinite(lz) ? (tau * t.sum_logk + lam * t.sum_k) / t.n + lz : 1e300;
   };
+  const bool warm_ok = warm && std::isfinite(warm->tau) && std::isfinite(warm->lmu);
+  double last_tau = warm_ok ? std::clamp(warm->tau, kTauLo, kTauHi) : NAN;
   auto profile_tau = [&](double lam, bool& edge) -> double {
     double x = NAN;
-    if (!detail::minimize_grid([&](double a) { return nll(a, lam); }, kTauLo, kTauHi, 16, x, edge))
-      return NAN;
+    auto g = [&](double a) { return nll(a, lam); };
+    if (warm_ok && detail::minimize_from(g, kTauLo, kTauHi, last_tau, 0.02, x, edge)) {
+      last_tau = x;
+      return x;
+    }
+    if (!detail::minimize_grid(g, kTauLo, kTauHi, 16, x, edge)) return NAN;
     return x;
   };
   auto profile = [&](double lmu) {
@@ -197,7 +221,11 @@ ModelFit fit_cutoff_discrete(const Sample& s, double xmin) {
   };
   double lmu = NAN;
   bool mu_edge = false, tau_edge = false;
-  if (!detail::minimize_grid(profile, std::log(mu_lo), std::log(mu_hi), 24, lmu, mu_edge)) {
+  const double lmu_lo = std::log(mu_lo), lmu_hi = std::log(mu_hi);
+  if (!(warm_ok &&
+        detail::minimize_from(profile, lmu_lo, lmu_hi, std::clamp(warm->lmu, lmu_lo, lmu_hi), 0.1,
+                              lmu, mu_edge)) &&
+      !detail::minimize_grid(profile, lmu_lo, lmu_hi, 24, lmu, mu_edge)) {
     f.status = FitStatus::failed;
     f.message = "the discrete cutoff likelihood is not finite anywhere in its parameter range";
     return f;
@@ -229,22 +257,20 @@ ModelFit fit_cutoff_discrete(const Sample& s, double xmin) {
   double det = a11 * a22 - a12 * a12;
   if (det > 0 && std::isfinite(det)) {
     f.tau_err = std::sqrt(a22 / (det * t.n));
-    f.lambda_err = std::sqrt(a11 / (det * t.n)) / s.lattice_unit;
+    f.lambda_err = std::sqrt(a11 / (det * t.n)) / u;
   } else if (a11 > 0 && std::isfinite(a11)) {
     f.tau_err = 1 / std::sqrt(a11 * t.n);  // lambda on its bound: the error of tau at fixed lambda
   }
   f.tau = tau;
-  f.lambda = lam / s.lattice_unit;  // per unit of x
-  f.log_norm = lz + tau * std::log(xmin / s.lattice_unit);
+  f.lambda = lam / u;  // per unit of x
+  f.log_norm = lz + tau * std::log(xmin / u);
   f.log_likelihood = -tau * t.sum_logk - lam * t.sum_k - t.n * lz;
   f.status = FitStatus::ok;
-  f.ks = ks_distance(s, f);
-  f.seconds = clock.seconds();
   return f;
 }
 
 // Discrete KS distance: sup over integers k of |E(k) - F(k)| with F from cumulative pmf.
-double ks_distance_discrete(const Sample& s, const ModelFit& f) {
+double ks_distance_discrete(const Sample& s, const ModelFit& f, double stop_above) {
   double u = s.lattice_unit;
   std::size_t lo = lower_index(s, f.xmin), hi = upper_index(s, f.xmax);
   double n = 0;
@@ -264,6 +290,7 @@ double ks_distance_discrete(const Sample& s, const ModelFit& f) {
         ++i;
       }
       d = std::max(d, std::abs(c / n - F));
+      if (d > stop_above) return d;  // cannot be the minimum the caller looks for
     }
     return d;
   }
@@ -279,6 +306,7 @@ double ks_distance_discrete(const Sample& s, const ModelFit& f) {
     d = std::max(d, std::abs(c / n - (1 - zk.val / z0.val)));  // just below k
     c += s.count[i];
     d = std::max(d, std::abs(c / n - (1 - zk1.val / z0.val)));
+    if (d > stop_above) return d;
   }
   return d;
 }

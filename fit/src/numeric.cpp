@@ -8,6 +8,8 @@
 #include <gsl/gsl_sf_expint.h>
 #include <gsl/gsl_sf_gamma.h>
 
+#include <algorithm>
+
 namespace fragkit::fit::detail {
 
 std::string csv_number(double v) {
@@ -146,6 +148,53 @@ bool minimize_grid(const std::function<double(double)>& f, double lo, double hi,
     brent_min(f, x - h, x, x + h, r);
     if (f(r) <= best) x = r;
   }
+  return true;
+}
+
+bool minimize_from(const std::function<double(double)>& f, double lo, double hi, double x0,
+                   double h, double& x, bool& edge) {
+  edge = false;
+  x0 = std::clamp(x0, lo, hi);
+  const double f0 = f(x0);
+  if (!std::isfinite(f0) || f0 >= 1e299 || !(h > 0)) return false;
+  double a = std::max(lo, x0 - h), b = std::min(hi, x0 + h);
+  double fa = a < x0 ? f(a) : INFINITY, fb = b > x0 ? f(b) : INFINITY;
+  if (fa >= 1e299 && fb >= 1e299) return false;  // only the start is finite: no direction
+  if (fa < f0 && fb < f0) return false;          // not unimodal around x0
+  double cur = x0, fc = f0, prev, next, fn;
+  if (fa >= f0 && fb >= f0) {    // bracketed already
+    if (x0 == lo || x0 == hi) {  // the minimum is on the bound
+      x = x0;
+      edge = true;
+      return true;
+    }
+    prev = a;
+    next = b;
+  } else {
+    const double dir = fb < f0 ? 1 : -1;
+    prev = x0;
+    cur = dir > 0 ? b : a;
+    fc = dir > 0 ? fb : fa;
+    double step = h;
+    for (;;) {
+      if (cur == (dir > 0 ? hi : lo)) {  // went downhill up to the bound
+        x = cur;
+        edge = true;
+        return true;
+      }
+      step *= 2;
+      next = std::clamp(cur + dir * step, lo, hi);
+      fn = f(next);
+      if (!(fn < fc)) break;
+      prev = cur;
+      cur = next;
+      fc = fn;
+    }
+    if (prev > next) std::swap(prev, next);
+  }
+  double r = cur;
+  if (brent_min(f, prev, cur, next, r) && f(r) <= fc) cur = r;
+  x = cur;
   return true;
 }
 

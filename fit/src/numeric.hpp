@@ -51,6 +51,12 @@ bool brent_min(const std::function<double(double)>& f, double lo, double guess, 
 /// Returns false when f is not finite anywhere on the grid.
 bool minimize_grid(const std::function<double(double)>& f, double lo, double hi, int n, double& x,
                    bool& edge);
+/// Minimum of a unimodal f on [lo, hi] from a start x0: steps of h, doubling, downhill until f
+/// rises, then Brent inside that bracket. `edge` is set when the minimum is at lo or hi.
+/// Returns false (the caller falls back to minimize_grid) when f is not finite at x0 or
+/// rises on both sides of x0 by less than its own noise allows a direction.
+bool minimize_from(const std::function<double(double)>& f, double lo, double hi, double x0,
+                   double h, double& x, bool& edge);
 /// Nelder-Mead minimum of f in 2D from (x0, y0) with initial steps (dx, dy); false when
 /// not converged. `iterations` returns the number of iterations used.
 bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, double& y, double dx,
@@ -58,10 +64,11 @@ bool nelder_mead_2d(const std::function<double(double, double)>& f, double& x, d
 
 /// Sum over indices [lo, hi) of a sample's counts, counts*ln x, counts*x.
 struct RangeSums {
-  double n = 0;         ///< number of points
-  double sum_log = 0;   ///< Σ ln x
-  double sum_log2 = 0;  ///< Σ (ln x)^2
-  double sum_x = 0;     ///< Σ x
+  double n = 0;              ///< number of points
+  double sum_log = 0;        ///< Σ ln x
+  double sum_log2 = 0;       ///< Σ (ln x)^2
+  double sum_x = 0;          ///< Σ x
+  std::size_t distinct = 0;  ///< occupied distinct values
 };
 
 }  // namespace fragkit::fit::detail

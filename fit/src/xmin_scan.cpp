@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "fit_core.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
 
@@ -17,8 +18,6 @@ void ScanOptions::validate() const {
     throw Error::parameter(o, "xmin_floor", xmin_floor, "xmin_floor >= 0 and finite");
   if (min_tail < 2)
     throw Error::parameter(o, "min_tail", std::to_string(min_tail), "min_tail >= 2");
-  if (!(grid_ratio > 0 && grid_ratio < 1))
-    throw Error::parameter(o, "grid_ratio", grid_ratio, "0 < grid_ratio < 1");
   if (!(upper_guard_p >= 0 && upper_guard_p < 1))
     throw Error::parameter(o, "upper_guard_p", upper_guard_p, "0 <= upper_guard_p < 1");
   if (!(xmax > 0)) throw Error::parameter(o, "xmax", xmax, "xmax > 0 (inf = largest value)");
@@ -36,26 +35,43 @@ double upper_end_log_p(const ModelFit& pure, double largest) {
 
 namespace {
 
-// Candidate indices: occupied distinct values >= floor whose tail (up to hi) has at least
-// min_tail points; all of them up to `limit`, else a grid with tail sizes shrinking by `ratio`.
-std::vector<std::size_t> candidates(const Sample& s, std::size_t hi, const ScanOptions& o,
-                                    std::size_t limit) {
+// Candidate indices: every occupied distinct value >= floor whose tail (up to hi) has at
+// least min_tail points and one more distinct value above it.
+std::vector<std::size_t> candidates(const Sample& s, std::size_t hi, const ScanOptions& o) {
   std::vector<double> tail(hi + 1, 0);
   for (std::size_t i = hi; i-- > 0;) tail[i] = tail[i + 1] + s.count[i];
   double need = static_cast<double>(effective_min_tail(o, s.total));
   std::vector<std::size_t> all;
   for (std::size_t i = lower_index(s, o.xmin_floor); i < hi; ++i)
     if (s.count[i] > 0 && tail[i] >= need && i + 1 < hi) all.push_back(i);
-  if (all.size() <= limit) return all;
-  std::vector<std::size_t> grid;
-  double target = tail[all.front()];
-  for (std::size_t i : all) {
-    if (tail[i] <= target) {
-      grid.push_back(i);
-      target = tail[i] * o.grid_ratio;
-    }
+  return all;
+}
+
+// Visits the candidates 0..nc-1 coarse to fine: every stride-th one, then the rest by their
+// distance from the best so far (best_k, updated by visit), so that the KS sums of most
+// candidates stop early. Every candidate is visited once: the order does not change the
+// minimum.
+template <class Visit>
+void coarse_to_fine(std::size_t nc, const std::size_t& best_k, Visit visit) {
+  const std::size_t stride = std::max<std::size_t>(1, nc / 32);
+  std::vector<char> done(nc, 0);
+  for (std::size_t k = 0; k < nc; k += stride) {
+    visit(k);
+    done[k] = 1;
   }
-  return grid;
+  std::vector<std::size_t> rest;
+  for (std::size_t k = 0; k < nc; ++k)
+    if (!done[k]) rest.push_back(k);
+  const std::size_t c = best_k;
+  auto dist = [c](std::size_t a) { return a > c ? a - c : c - a; };
+  std::stable_sort(rest.begin(), rest.end(),
+                   [&](std::size_t a, std::size_t b) { return dist(a) < dist(b); });
+  for (std::size_t k : rest) visit(k);
+}
+
+// Keeps the smallest KS distance, the smallest xmin on a tie (as a plain ascending scan).
+bool better(const ScanResult& best, double d, double xmin) {
+  return !best.found || d < best.ks || (d == best.ks && xmin < best.xmin);
 }
 
 ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
@@ -75,7 +91,9 @@ ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
 }
 
 // Continuous pure power law: tau at each candidate in O(1) from suffix sums of counts and
-// of counts * ln x (one pass after the sort), then the KS distance in one pass over the tail.
+// of counts * ln x; a lower bound of its KS distance in O(1) at the points where earlier
+// candidates had their largest deviation (any point bounds the supremum from below); the
+// full KS pass only for candidates that may still win, stopped once it exceeds the best.
 ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
                           const ScanOptions& o) {
   ScanResult best;
@@ -86,57 +104,127 @@ ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
     sl[i] = sl[i + 1] + s.count[i] * s.log_value[i];
   }
   const double log_guard = std::log(o.upper_guard_p), lmax = s.log_value.back();
-  // Order: a stride pass over the candidates, then the rest outward from the best one, so
-  // that the early exit below prunes most candidates. Every candidate is still considered:
-  // the minimum is the same as in plain order.
-  std::vector<std::size_t> order;
-  const std::size_t nc = cand.size(), stride = std::max<std::size_t>(1, nc / 32);
-  std::vector<char> done(nc, 0);
-  for (std::size_t k = 0; k < nc; k += stride) {
-    order.push_back(k);
-    done[k] = 1;
-  }
-  std::size_t stride_end = order.size(), centre = 0;
-  std::vector<std::size_t> rest;
-  for (std::size_t k = 0; k < nc; ++k)
-    if (!done[k]) rest.push_back(k);
   std::size_t best_k = 0;
-  for (std::size_t q = 0; q < order.size() || !rest.empty(); ++q) {
-    if (q == stride_end) {  // stride pass finished: sort the rest by distance from the best
-      centre = best_k;
-      std::sort(rest.begin(), rest.end(), [centre](std::size_t a, std::size_t b) {
-        return (a > centre ? a - centre : centre - a) < (b > centre ? b - centre : centre - b);
-      });
-      order.insert(order.end(), rest.begin(), rest.end());
-      rest.clear();
-    }
-    if (q >= order.size()) break;
-    std::size_t k = order[q], i = cand[k];
+  std::vector<std::size_t> probes;  // argmax positions of recent full passes
+  coarse_to_fine(cand.size(), best_k, [&](std::size_t k) {
+    const std::size_t i = cand[k];
     ++best.candidates;
-    double m = sn[i], lx = s.log_value[i];
-    double sum_rel = sl[i] - m * lx;
-    if (!(sum_rel > 0) || m < 2) continue;
-    double tau = 1 + m / sum_rel;  // Clauset et al. (2009) Eq. (3.1)
-    double a = 1 - tau;
+    const double m = sn[i], lx = s.log_value[i];
+    const double sum_rel = sl[i] - m * lx;
+    if (!(sum_rel > 0) || m < 2) return;
+    const double tau = 1 + m / sum_rel;  // Clauset et al. (2009) Eq. (3.1)
+    const double a = 1 - tau, inv = 1 / m;
     if (m * std::log1p(-std::exp(a * (lmax - lx))) < log_guard) {
       ++best.guarded;
-      continue;
+      return;
     }
-    double cum = 0, d = 0, inv = 1 / m;
+    // |S - P| just below and at point j: S from the suffix sums, P = 1 - (x_j/xmin)^(1-tau)
+    auto dev = [&](std::size_t j) {
+      const double F = -std::expm1(a * (s.log_value[j] - lx));
+      return std::max(std::abs((sn[i] - sn[j]) * inv - F), std::abs((sn[i] - sn[j + 1]) * inv - F));
+    };
+    if (best.found)
+      for (std::size_t j : probes)
+        if (j >= i && dev(j) > best.ks) return;  // a lower bound already exceeds the best
+    double d = 0;
+    std::size_t arg = i;
+    const double stop = best.found ? best.ks : INFINITY;
     for (std::size_t j = i; j < D; ++j) {
-      double w = s.count[j];
-      if (w == 0) continue;
-      double F = 1 - std::exp(a * (s.log_value[j] - lx));
-      d = std::max(d, std::abs(cum * inv - F));
-      cum += w;
-      d = std::max(d, std::abs(cum * inv - F));
-      if (best.found && d >= best.ks) break;  // cannot beat the best candidate any more
+      if (s.count[j] == 0) continue;
+      const double e = dev(j);
+      if (e > d) {
+        d = e;
+        arg = j;
+      }
+      if (d > stop) break;  // cannot beat the best candidate any more
     }
-    if (!best.found || d < best.ks || (d == best.ks && s.value[i] < best.xmin)) {
+    if (probes.size() < 4) {
+      probes.push_back(arg);
+    } else {
+      probes[best.candidates % 4] = arg;
+    }
+    if (d <= stop && better(best, d, s.value[i])) {
       best.found = true;
       best.ks = d;
       best.xmin = s.value[i];
       best_k = k;
+    }
+  });
+  return finish(best, s, o);
+}
+
+// Every other model and data kind: the fits from suffix sums of the tail (O(1) in the
+// sample size), the cutoff fits warm-started from the previous candidate's optimum, and
+// the KS distance stopped once it exceeds the best so far.
+ScanResult scan_pruned(const Sample& s, Model m, const std::vector<std::size_t>& cand,
+                       const ScanOptions& o, double xmax, std::size_t hi) {
+  ScanResult best;
+  const double u = s.lattice_unit;
+  const bool disc = u > 0;
+  std::vector<detail::RangeSums> suf(hi + 1);
+  for (std::size_t i = hi; i-- > 0;) {
+    detail::RangeSums r = suf[i + 1];
+    const double w = s.count[i];
+    if (w > 0) {
+      r.n += w;
+      r.sum_log += w * s.log_value[i];
+      r.sum_log2 += w * s.log_value[i] * s.log_value[i];
+      r.sum_x += w * s.value[i];
+      ++r.distinct;
+    }
+    suf[i] = r;
+  }
+  const double log_guard = std::log(o.upper_guard_p);
+  detail::CutoffStart warm;
+  std::size_t best_k = 0;
+  coarse_to_fine(cand.size(), best_k, [&](std::size_t k) {
+    const std::size_t i = cand[k];
+    const double x = s.value[i];
+    ++best.candidates;
+    ModelFit f;
+    if (m == Model::cutoff)
+      f = disc ? detail::fit_cutoff_discrete_sums(suf[i], u, x, &warm)
+               : detail::fit_cutoff_sums(suf[i], x, &warm);
+    else if (disc)
+      f = detail::fit_discrete_sums(suf[i], u, m, x, xmax);
+    else
+      f = m == Model::truncated ? detail::fit_truncated_sums(suf[i], x, xmax)
+                                : fit_powerlaw(s, x, false);
+    if (!f.usable()) return;
+    if (m == Model::cutoff) warm = {f.tau, std::log(f.lambda * x)};
+    if (m == Model::powerlaw && upper_end_log_p(f, s.value.back()) < log_guard) {
+      ++best.guarded;
+      return;
+    }
+    const double d = detail::ks_distance_below(s, f, best.found ? best.ks : INFINITY);
+    if (!std::isfinite(d) || (best.found && d > best.ks)) return;
+    if (better(best, d, x)) {
+      best.found = true;
+      best.ks = d;
+      best.xmin = x;
+      best_k = k;
+    }
+  });
+  return finish(best, s, o);
+}
+
+// The reference: every candidate in ascending order, fitted from scratch with its full
+// KS distance.
+ScanResult scan_plain(const Sample& s, Model m, const std::vector<std::size_t>& cand,
+                      const ScanOptions& o, double xmax) {
+  ScanResult best;
+  for (std::size_t i : cand) {
+    ModelFit f = fit_model(s, m, s.value[i], xmax);
+    ++best.candidates;
+    if (!f.usable() || !std::isfinite(f.ks)) continue;
+    if (m == Model::powerlaw && upper_end_log_p(f, s.value.back()) < std::log(o.upper_guard_p)) {
+      ++best.guarded;
+      continue;
+    }
+    if (better(best, f.ks, s.value[i])) {
+      best.found = true;
+      best.ks = f.ks;
+      best.xmin = s.value[i];
     }
   }
   return finish(best, s, o);
@@ -145,40 +233,14 @@ ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
 }  // namespace
 
 ScanResult scan_xmin(const Sample& s, Model m, const ScanOptions& o) {
-  ScanResult best;
-  bool disc = s.lattice_unit > 0;
-  double xmax = m == Model::truncated ? (std::isinf(o.xmax) ? s.value.back() : o.xmax) : INFINITY;
-  std::size_t hi = upper_index(s, xmax);
-  std::size_t limit = m == Model::cutoff ? (disc ? std::min<std::size_t>(o.cutoff_candidates, 10)
-                                                 : o.cutoff_candidates)
-                      : disc             ? o.discrete_candidates
-                                         : o.exact_limit;
-  ScanOptions g = o;
-  if (m == Model::cutoff || disc) {
-    // A log-spaced grid in tail size with about `limit` candidates between n and min_tail.
-    double n = s.total;
-    g.grid_ratio = std::min(o.grid_ratio,
-                            std::pow(static_cast<double>(effective_min_tail(o, n)) / n,
-                                     1.0 / static_cast<double>(std::max<std::size_t>(limit, 2))));
-  }
-  auto c = candidates(s, hi, g, limit);
-  if (c.size() > limit && (m == Model::cutoff || disc)) c.resize(limit);
+  const bool disc = s.lattice_unit > 0;
+  const double xmax =
+      m == Model::truncated ? (std::isinf(o.xmax) ? s.value.back() : o.xmax) : INFINITY;
+  const std::size_t hi = upper_index(s, xmax);
+  const auto c = candidates(s, hi, o);
+  if (!o.prune) return scan_plain(s, m, c, o, xmax);
   if (m == Model::powerlaw && !disc) return scan_pure_fast(s, c, o);
-  for (std::size_t i : c) {
-    ModelFit f = fit_model(s, m, s.value[i], xmax);
-    ++best.candidates;
-    if (!f.usable() || !std::isfinite(f.ks)) continue;
-    if (m == Model::powerlaw && upper_end_log_p(f, s.value.back()) < std::log(o.upper_guard_p)) {
-      ++best.guarded;
-      continue;
-    }
-    if (!best.found || f.ks < best.ks) {
-      best.found = true;
-      best.ks = f.ks;
-      best.xmin = s.value[i];
-    }
-  }
-  return finish(best, s, o);
+  return scan_pruned(s, m, c, o, xmax, hi);
 }
 
 }  // namespace fragkit::fit

@@ -3,6 +3,8 @@
 //   bench_fit scaling   [--max-n N] [--resamples R] [--threads T]   n = 1e3 ... max-n
 //   bench_fit precision [--n N] [--threads T]                       CI vs resamples vs seconds
 //   bench_fit export    --n N --seed S --out FILE                   one value a line, for the peers
+//   bench_fit xmin      [--max-n N] [--max-n-cutoff N] [--plain-n N]  cost of the exhaustive
+//                       xmin scan per model and data kind, pruned and (up to plain-n) plain
 #include <fmt/format.h>
 
 #include <chrono>
@@ -15,6 +17,7 @@
 #include "fragkit/fit/estimators.hpp"
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/pipeline.hpp"
+#include "fragkit/fit/xmin_scan.hpp"
 
 using namespace fragkit;
 using namespace fragkit::fit;
@@ -100,6 +103,49 @@ int main(int argc, char** argv) {
                  f.ci_high, f.ci_high - f.ci_low, f.boot_err, f.tau_err, f.boot_seconds);
       std::fflush(stdout);
     }
+  } else if (mode == "xmin") {
+    const double max_n = arg(argc, argv, "--max-n", 1e6);
+    const double max_cut = arg(argc, argv, "--max-n-cutoff", 1e5);
+    const double plain_n = arg(argc, argv, "--plain-n", 1e4);
+    fmt::print(
+        "# exhaustive xmin scan (every distinct value with >= 50 points above it), one thread;\n"
+        "# sample: n/2 lognormal(0, 1) body + n/2 power law tau = 1.9 above 1 (discrete: k = "
+        "ceil(3 x))\n");
+    fmt::print("{:>9} {:>10} {:>10} {:>9} {:>11} {:>9} {:>11} {:>11}\n", "n", "kind", "model",
+               "distinct", "candidates", "xmin", "pruned s", "plain s");
+    for (double n = 1e3; n <= max_n * 1.0001; n *= 10) {
+      for (bool discrete : {false, true}) {
+        GeneratorSpec g;
+        g.n = static_cast<std::size_t>(n / 2);
+        g.tau = 1.9;
+        g.seed = 3;
+        std::vector<double> v = generate(g);
+        g.kind = "lognormal";
+        g.seed = 4;
+        for (double x : generate(g)) v.push_back(x);
+        if (discrete)
+          for (double& x : v) x = std::ceil(3 * x);
+        Sample s = make_sample(v);
+        for (Model m : {Model::powerlaw, Model::truncated, Model::cutoff}) {
+          if (m == Model::cutoff && n > max_cut * 1.0001) continue;
+          ScanOptions o;
+          double t0 = now();
+          ScanResult r = scan_xmin(s, m, o);
+          double tp = now() - t0, tq = NAN;
+          if (n <= plain_n * 1.0001) {
+            o.prune = false;
+            t0 = now();
+            ScanResult q = scan_xmin(s, m, o);
+            tq = now() - t0;
+            if (q.xmin != r.xmin) fmt::print("# MISMATCH plain xmin {}\n", q.xmin);
+          }
+          fmt::print("{:>9.0f} {:>10} {:>10} {:>9} {:>11} {:>9.4g} {:>11.4f} {:>11.4f}\n", n,
+                     discrete ? "discrete" : "continuous", to_string(m), s.distinct(), r.candidates,
+                     r.xmin, tp, tq);
+          std::fflush(stdout);
+        }
+      }
+    }
   } else if (mode == "export") {
     std::size_t n = static_cast<std::size_t>(arg(argc, argv, "--n", 5000));
     std::string out = sarg(argc, argv, "--out", "bench_sample.txt");
@@ -115,7 +161,8 @@ int main(int argc, char** argv) {
         "fragfit: n = {} tau = {:.6f} xmin = {:.6g} ks = {:.6f} n_tail = {} seconds = {:.4f}\n", n,
         d.models[0].tau, d.models[0].xmin, d.models[0].ks, d.models[0].n_tail, now() - t0);
   } else {
-    fmt::print(stderr, "bench_fit: unknown mode '{}' (expected scaling, precision or export)\n",
+    fmt::print(stderr,
+               "bench_fit: unknown mode '{}' (expected scaling, precision, xmin or export)\n",
                mode);
     return 2;
   }

@@ -1,6 +1,13 @@
 fragkit_add_catch_test(test_fit
-  SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp
+  SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp test_fit_xmin.cpp
   LIBS fragkit::fit fragkit::core)
+target_compile_definitions(test_fit PRIVATE FRAGKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# Real count data: Moby Dick word frequencies as shipped by R poweRlaw (read at test time,
+# not redistributed); skipped without Rscript and poweRlaw.
+add_test(NAME "fit: moby word counts, same xmin and exponent as poweRlaw"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/poweRlaw_moby.sh $<TARGET_FILE:fragfit>)
+set_tests_properties("fit: moby word counts, same xmin and exponent as poweRlaw"
+                     PROPERTIES SKIP_RETURN_CODE 77)
 # smallest-xmin floor and the xmin-stability diagnostic (debris peak of the simulations)
 fragkit_add_catch_test(test_fit_stability SOURCES test_fit_stability.cpp LIBS fragkit::fit fragkit::core)
 

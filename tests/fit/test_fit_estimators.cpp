@@ -226,8 +226,8 @@ TEST_CASE("Estimators: bad ranges and bad values are errors naming the field", "
   g.kind = "zipf";
   CHECK_THROWS_WITH(generate(g), Catch::Contains("GeneratorSpec::kind = zipf"));
   ScanOptions o;
-  o.grid_ratio = 1.5;
-  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ScanOptions::grid_ratio = 1.5"));
+  o.upper_guard_p = 1.5;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ScanOptions::upper_guard_p = 1.5"));
 }
 
 TEST_CASE("Generator: the same seed gives the same sample", "[fit][generate]") {
