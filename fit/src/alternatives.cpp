@@ -56,6 +56,96 @@ double LognormalFit::log_density(double x) const {
 double ExponentialFit::log_density(double x) const { return -rate * x - log_norm; }
 
 namespace {
+// ln(e^-A - e^-B) for 0 <= A < B (B may be inf).
+double log_exp_diff(double A, double B) {
+  if (!(B > A)) return -INFINITY;
+  return -A + (std::isinf(B) ? 0.0 : std::log1p(-std::exp(A - B)));
+}
+}  // namespace
+
+double StretchedExpFit::log_density(double x) const {
+  if (unit > 0) {
+    const double k = std::round(x / unit);
+    return log_exp_diff(std::pow((k - 0.5) * unit / scale, beta),
+                        std::pow((k + 0.5) * unit / scale, beta)) -
+           log_norm;
+  }
+  const double y = x / scale;
+  // Clauset et al. (2009), Table 2.1: f(x) = beta lambda x^(beta-1) e^(-lambda x^beta) on the range
+  return std::log(beta / scale) + (beta - 1) * std::log(y) - std::pow(y, beta) - log_norm;
+}
+
+StretchedExpFit fit_stretched_exp(const Sample& s, double a, double b) {
+  StretchedExpFit f;
+  f.xmin = a;
+  f.xmax = b;
+  const double u = s.lattice_unit;
+  f.unit = u;
+  std::vector<double> lx, w, lo_edge, hi_edge;  // ln x (continuous) or the cell edges (lattice)
+  double n = 0, slog = 0;
+  for (std::size_t i = lower_index(s, a); i < upper_index(s, b); ++i) {
+    if (s.count[i] == 0) continue;
+    w.push_back(s.count[i]);
+    n += s.count[i];
+    slog += s.count[i] * s.log_value[i];
+    if (u > 0) {
+      const double k = std::round(s.value[i] / u);
+      lo_edge.push_back(std::log((k - 0.5) * u));
+      hi_edge.push_back(std::log((k + 0.5) * u));
+    } else {
+      lx.push_back(s.log_value[i]);
+    }
+  }
+  if (w.size() < 3) return f;
+  // Range of the normalisation: [a, b] continuous, the cells of kmin..kmax on the lattice.
+  const double ra = u > 0 ? (std::max(1.0, std::ceil(a / u - 1e-9)) - 0.5) * u : a;
+  const double rb = std::isinf(b) ? INFINITY : (u > 0 ? (std::floor(b / u + 1e-9) + 0.5) * u : b);
+  auto norm = [&](double ls, double beta) {
+    const double A = std::exp(beta * (std::log(ra) - ls));
+    const double B = std::isinf(rb) ? INFINITY : std::exp(beta * (std::log(rb) - ls));
+    return log_exp_diff(A, B);
+  };
+  // Negative log-likelihood per point in (ln scale, ln beta).
+  auto nll = [&](double ls, double lb) {
+    if (lb < std::log(1e-4) || lb > std::log(20.0) || std::abs(ls - std::log(a)) > 200)
+      return 1e300;
+    const double beta = std::exp(lb), ln = norm(ls, beta);
+    if (!std::isfinite(ln)) return 1e300;
+    double sum = 0;
+    if (u > 0) {
+      for (std::size_t i = 0; i < w.size(); ++i)
+        sum += w[i] *
+               log_exp_diff(std::exp(beta * (lo_edge[i] - ls)), std::exp(beta * (hi_edge[i] - ls)));
+    } else {
+      double sp = 0;
+      for (std::size_t i = 0; i < w.size(); ++i) sp += w[i] * std::exp(beta * (lx[i] - ls));
+      sum = n * (lb - ls) + (beta - 1) * (slog - n * ls) - sp;
+    }
+    if (!std::isfinite(sum)) return 1e300;
+    return -sum / n + ln;
+  };
+  // Two starts (a clearly stretched law and one close to a power law); keep the better.
+  double best = INFINITY, bls = 0, blb = 0;
+  for (double beta0 : {0.5, 0.05}) {
+    double ls = slog / n, lb = std::log(beta0);
+    int it = 0;
+    detail::nelder_mead_2d(nll, ls, lb, 0.5, 0.5, it);
+    const double v = nll(ls, lb);
+    if (v < best) {
+      best = v;
+      bls = ls;
+      blb = lb;
+    }
+  }
+  if (!(best < 1e299)) return f;
+  f.scale = std::exp(bls);
+  f.beta = std::exp(blb);
+  f.log_norm = norm(bls, f.beta);
+  f.ok = std::isfinite(f.log_norm);
+  return f;
+}
+
+namespace {
 // Discretised lognormal on the lattice k = x/u in [a, b]: Nelder-Mead over (mu, ln sigma),
 // each evaluation one pass over the distinct values.
 LognormalFit fit_lognormal_lattice(const Sample& s, double a, double b) {

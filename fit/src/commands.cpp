@@ -103,9 +103,9 @@ ExponentDifference exponent_difference(const DatasetFit& a, const DatasetFit& b)
     r.err = NAN;
     return r;
   }
-  // The bootstrap error includes the xmin choice; the Fisher error is used without bootstrap.
-  double ea = std::isfinite(fa->boot_err) ? fa->boot_err : fa->tau_err;
-  double eb = std::isfinite(fb->boot_err) ? fb->boot_err : fb->tau_err;
+  // tau_err: the bootstrap error (xmin choice included) when a bootstrap ran, else Fisher,
+  // the same error the fit reports.
+  double ea = fa->tau_err, eb = fb->tau_err;
   r.diff = fa->tau - fb->tau;
   r.err = std::sqrt(ea * ea + eb * eb);
   r.z = r.diff / r.err;
@@ -123,36 +123,37 @@ std::string run_compare(const CompareCommand& c, std::vector<DatasetFit>* out_fi
   std::filesystem::create_directories(c.out_dir);
   std::string md =
       "# fragfit compare\n\nThe identical pipeline on each table (chosen model, exponent with its "
-      "Fisher error "
-      "and, with --bootstrap, the 95 % bootstrap interval of the whole procedure).\n\n";
+      "error: with --bootstrap the bootstrap standard error and 95 % interval of the whole "
+      "procedure, else the Fisher error, which is also given on its own).\n\n";
   md +=
-      "| dataset | n | model | tau | ± Fisher | 95 % CI | xmin | xmax | n_tail | GoF p | binned "
-      "LSQ tau | verdict |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| dataset | n | model | tau | ± error | ± Fisher | 95 % CI | xmin | xmax | n_tail | GoF p | "
+      "binned LSQ tau | verdict |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::string csv =
       "dataset,n,model,tau,tau_err,ci_low,ci_high,boot_err,xmin,xmax,n_tail,p_value,binned_tau,"
-      "binned_tau_err,seconds\n";
+      "binned_tau_err,seconds,tau_err_fisher\n";
   for (const auto& d : fits) {
     const ModelFit* f = d.chosen_fit();
     std::string ci = f && std::isfinite(f->ci_low)
                          ? fmt::format("[{:.4g}, {:.4g}]", f->ci_low, f->ci_high)
                          : "-";
-    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", d.dataset,
-                      d.n, f ? to_string(f->model) : "none", f ? num(f->tau) : "-",
-                      f ? num(f->tau_err) : "-", ci, f ? num(f->xmin) : "-", f ? num(f->xmax) : "-",
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                      d.dataset, d.n, f ? to_string(f->model) : "none", f ? num(f->tau) : "-",
+                      f ? num(f->tau_err) : "-", f ? num(f->tau_err_fisher) : "-", ci,
+                      f ? num(f->xmin) : "-", f ? num(f->xmax) : "-",
                       f ? fmt::format("{}", f->n_tail) : "-", f ? num(f->p_value) : "-",
                       d.binned_fit.ok ? num(d.binned_fit.tau) : "-", d.verdict);
     auto v = [](double x) { return std::isnan(x) ? std::string() : fmt::format("{:.10g}", x); };
-    csv += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", d.dataset, d.n,
+    csv += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", d.dataset, d.n,
                        f ? to_string(f->model) : "none", f ? v(f->tau) : "", f ? v(f->tau_err) : "",
                        f ? v(f->ci_low) : "", f ? v(f->ci_high) : "", f ? v(f->boot_err) : "",
                        f ? v(f->xmin) : "", f ? v(f->xmax) : "", f ? v(f->n_tail) : "",
                        f ? v(f->p_value) : "", v(d.binned_fit.tau), v(d.binned_fit.tau_err),
-                       v(d.seconds));
+                       v(d.seconds), f ? v(f->tau_err_fisher) : "");
   }
   md +=
-      "\n## Do the exponents differ?\n\nz = (tau_a - tau_b) / sqrt(e_a^2 + e_b^2), e = bootstrap "
-      "error when computed, else Fisher; "
+      "\n## Do the exponents differ?\n\nz = (tau_a - tau_b) / sqrt(e_a^2 + e_b^2), e = the "
+      "reported error (bootstrap standard error when computed, else Fisher); "
       "p = erfc(|z| / sqrt 2).\n\n| a | b | tau_a - tau_b | error | z | p | differ at 5 %? "
       "|\n|---|---|---|---|---|---|---|\n";
   csv += "\n";

@@ -261,31 +261,26 @@ ModelFit detail::fit_cutoff_sums(const RangeSums& r, double xmin, const CutoffSt
   return f;
 }
 
-namespace {
+detail::ContinuousCdf::ContinuousCdf(const ModelFit& fit) : f(fit) {
+  if (f.model == Model::truncated) L = std::log(f.xmax / f.xmin);
+  if (f.model == Model::cutoff) g0 = detail::gamma_upper(1 - f.tau, f.lambda * f.xmin);
+}
 
-// Survival function of the continuous fitted model at x >= xmin (NaN if unavailable).
-struct ContinuousCdf {
-  const ModelFit& f;
-  double cdf(double x) const {
-    double u = std::log(x / f.xmin);
-    switch (f.model) {
-      case Model::powerlaw:
-        return -std::expm1((1 - f.tau) * u);
-      case Model::truncated:
-        return detail::cdf_u_bounded(1 - f.tau, u, std::log(f.xmax / f.xmin));
-      case Model::cutoff: {
-        double mu = f.lambda * f.xmin;
-        double g0 = detail::gamma_upper(1 - f.tau, mu);
-        double g = detail::gamma_upper(1 - f.tau, mu * x / f.xmin);
-        if (!(g0 > 0)) return NAN;
-        return std::isfinite(g) ? 1 - g / g0 : 1.0;
-      }
+double detail::ContinuousCdf::operator()(double x) const {
+  const double u = std::log(x / f.xmin);
+  switch (f.model) {
+    case Model::powerlaw:
+      return -std::expm1((1 - f.tau) * u);
+    case Model::truncated:
+      return detail::cdf_u_bounded(1 - f.tau, u, L);
+    case Model::cutoff: {
+      if (!(g0 > 0)) return NAN;
+      const double g = detail::gamma_upper(1 - f.tau, f.lambda * x);
+      return std::isfinite(g) ? 1 - g / g0 : 1.0;
     }
-    return NAN;
   }
-};
-
-}  // namespace
+  return NAN;
+}
 
 double ks_distance_discrete(const Sample& s, const ModelFit& f, double stop_above);  // discrete.cpp
 
@@ -300,11 +295,11 @@ double detail::ks_distance_below(const Sample& s, const ModelFit& f, double stop
   double n = 0;
   for (std::size_t i = lo; i < hi; ++i) n += s.count[i];
   if (n <= 0) return NAN;
-  ContinuousCdf model{f};
+  const detail::ContinuousCdf model(f);
   double c = 0, d = 0;
   for (std::size_t i = lo; i < hi; ++i) {
     if (s.count[i] == 0) continue;
-    double F = model.cdf(s.value[i]);
+    double F = model(s.value[i]);
     if (!std::isfinite(F)) return NAN;
     d = std::max(d, std::abs(c / n - F));
     c += s.count[i];

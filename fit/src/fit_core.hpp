@@ -32,6 +32,17 @@ ModelFit fit_discrete_sums(const RangeSums& r, double unit, Model m, double xmin
 ModelFit fit_cutoff_discrete_sums(const RangeSums& r, double unit, double xmin,
                                   const CutoffStart* start = nullptr);
 
+/// CDF of a continuous fitted model at x in [xmin, xmax] (NaN if unavailable).
+class ContinuousCdf {
+ public:
+  explicit ContinuousCdf(const ModelFit& f);
+  double operator()(double x) const;
+
+ private:
+  const ModelFit& f;
+  double L = 0, g0 = 0;  // ln(xmax/xmin) (truncated), Gamma(1 - tau, lambda xmin) (cutoff)
+};
+
 /// KS distance as ks_distance(s, f), but it may stop as soon as the running maximum exceeds
 /// stop_above and return that partial value (> stop_above): the exact distance is then
 /// larger still. Values <= stop_above are exact.

@@ -1,10 +1,12 @@
 #include "fragkit/fit/pipeline.hpp"
 
 #include <fmt/format.h>
+#include <gsl/gsl_cdf.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
@@ -304,6 +306,31 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     if (ex.ok)
       d.tests.vs_exponential = vuong_test(
           s, c->xmin, c->xmax, lp, [&](double x) { return ex.log_density(x); }, "exponential");
+    // Clauset et al. (2009) Sec. 5: the stretched exponential as a further alternative
+    StretchedExpFit se = fit_stretched_exp(s, c->xmin, c->xmax);
+    if (se.ok)
+      d.tests.vs_stretched_exp = vuong_test(
+          s, c->xmin, c->xmax, lp, [&](double x) { return se.log_density(x); },
+          "stretched exponential");
+    // Do the alternatives differ from a power law on this range? Against the chosen model's
+    // power-law limit: the pure law at the same xmin, or the chosen bounded law itself.
+    ModelFit pl = c->model == Model::cutoff ? fit_model(s, Model::powerlaw, c->xmin, INFINITY) : *c;
+    auto curved = [&](const std::function<double(double)>& alt) {
+      NestedTest t;
+      if (!pl.usable()) return t;
+      double l = 0;
+      for (std::size_t i = lower_index(s, c->xmin); i < upper_index(s, c->xmax); ++i)
+        if (s.count[i] > 0) l += s.count[i] * alt(s.value[i]);
+      if (!std::isfinite(l)) return t;
+      t.lr = std::max(0.0, 2 * (l - pl.log_likelihood));
+      t.p =
+          t.lr > 0 ? 0.5 * gsl_cdf_chisq_Q(t.lr, 1) : 1.0;  // Self & Liang (1987) boundary mixture
+      t.ok = true;
+      return t;
+    };
+    if (ln.ok) d.tests.lognormal_vs_powerlaw = curved([&](double x) { return ln.log_density(x); });
+    if (se.ok)
+      d.tests.stretched_exp_vs_powerlaw = curved([&](double x) { return se.log_density(x); });
   }
 
   // --- bootstrap: the chosen model for auto, every usable model otherwise
@@ -320,6 +347,12 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     std::string w = goodness_of_fit(s, procedure(cf.model), cf, go);
     if (!w.empty()) d.warnings.push_back(w);
   }
+  // --- the reported error: the bootstrap one when a bootstrap ran (it includes the choice
+  // of xmin), the Fisher error kept beside it
+  for (ModelFit& f : d.models) {
+    f.tau_err_fisher = f.tau_err;
+    if (f.n_boot >= 2 && std::isfinite(f.boot_err)) f.tau_err = f.boot_err;
+  }
   c = d.chosen_fit();
 
   // --- verdict
@@ -334,6 +367,11 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
     if (d.tests.vs_lognormal.ok && d.tests.vs_lognormal.R < 0 && d.tests.vs_lognormal.p < a)
       against.push_back(fmt::format("a lognormal fits better (Vuong R = {:.3g}, p = {:.2g})",
                                     d.tests.vs_lognormal.R, d.tests.vs_lognormal.p));
+    if (d.tests.vs_stretched_exp.ok && d.tests.vs_stretched_exp.R < 0 &&
+        d.tests.vs_stretched_exp.p < a)
+      against.push_back(
+          fmt::format("a stretched exponential fits better (Vuong R = {:.3g}, p = {:.2g})",
+                      d.tests.vs_stretched_exp.R, d.tests.vs_stretched_exp.p));
     if (d.tests.vs_exponential.ok && d.tests.vs_exponential.R < 0 && d.tests.vs_exponential.p < a)
       against.push_back(fmt::format("an exponential fits better (Vuong R = {:.3g}, p = {:.2g})",
                                     d.tests.vs_exponential.R, d.tests.vs_exponential.p));
@@ -341,12 +379,36 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
       against.push_back(fmt::format("goodness of fit p = {:.3g} <= 0.1", c->p_value));
   }
   d.power_law_rejected = !against.empty();
+  // A curved alternative that fits as well as the chosen model (Vuong undecided: Clauset et
+  // al. 2009, Sec. 5.1) and is significantly curved (not itself a power law on the range)
+  // leaves the exponent unestablished.
+  std::vector<std::string> ties;
+  if (c && !d.power_law_rejected) {
+    auto tie = [&](const VuongTest& v, const NestedTest& curv, const char* name) {
+      if (v.ok && curv.ok && !(v.R > 0 && v.p < a) && curv.p < a)
+        ties.push_back(fmt::format(
+            "a {} (Vuong R = {:.3g}, p = {:.2g}; it improves on a power law over the same range "
+            "with p = {:.2g})",
+            name, v.R, v.p, curv.p));
+    };
+    tie(d.tests.vs_lognormal, d.tests.lognormal_vs_powerlaw, "lognormal");
+    tie(d.tests.vs_stretched_exp, d.tests.stretched_exp_vs_powerlaw, "stretched exponential");
+  }
+  d.exponent_established = c && !d.power_law_rejected && ties.empty();
+  if (!ties.empty()) {
+    d.caveat = "the data cannot be told from " + ties[0];
+    for (std::size_t i = 1; i < ties.size(); ++i) d.caveat += " or from " + ties[i];
+  }
   if (d.power_law_rejected) {
     d.verdict = "power law rejected: " + against[0];
     for (std::size_t i = 1; i < against.size(); ++i) d.verdict += "; " + against[i];
   } else {
-    d.verdict = fmt::format("{}{} with tau = {:.4g} ± {:.2g}", d.discrete ? "discrete " : "",
-                            to_string(c->model), c->tau, c->tau_err);
+    d.verdict = fmt::format("{}{}{} with tau = {:.4g} ± {:.2g}",
+                            ties.empty() ? ""
+                                         : "no power-law exponent established: " + d.caveat +
+                                               "; taken as a power law, ",
+                            d.discrete ? "discrete " : "", to_string(c->model), c->tau, c->tau_err);
+    if (c->n_boot >= 2) d.verdict += " (bootstrap error)";
     if (pure && !pure->usable() && c->model != Model::powerlaw)
       d.verdict += "; a pure power law does not apply";
     else if (pure && c->model == Model::cutoff)
@@ -438,20 +500,22 @@ std::string format_report(const DatasetFit& d) {
       "{}: n = {}{}, {:.3g} s\n", d.dataset, d.n,
       d.discrete ? fmt::format(", discrete (unit {:.6g})", d.lattice_unit) : ", continuous",
       d.seconds);
-  out += fmt::format("  {:<11} {:<14} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n",
-                     "model", "status", "tau", "±Fisher", "95% CI (bootstrap)", "xmin", "xmax",
-                     "n_tail", "KS", "p", "seconds");
+  out += fmt::format(
+      "  {:<11} {:<14} {:>8} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n", "model",
+      "status", "tau", "±err", "±Fisher", "95% CI (bootstrap)", "xmin", "xmax", "n_tail", "KS", "p",
+      "seconds");
   for (std::size_t i = 0; i < d.models.size(); ++i) {
     const ModelFit& f = d.models[i];
     bool ok = f.usable();
     std::string ci =
         std::isfinite(f.ci_low) ? fmt::format("[{:.4g}, {:.4g}]", f.ci_low, f.ci_high) : "-";
     out += fmt::format(
-        "  {:<11} {:<14} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n",
+        "  {:<11} {:<14} {:>8} {:>8} {:>8} {:>19} {:>10} {:>10} {:>7} {:>7} {:>6} {:>8}\n",
         std::string(to_string(f.model)) + (static_cast<int>(i) == d.chosen ? " *" : ""),
-        to_string(f.status), ok ? g(f.tau) : "-", ok ? g(f.tau_err, 2) : "-", ci,
-        ok ? g(f.xmin) : "-", ok ? g(f.xmax) : "-", ok ? g(f.n_tail, 7) : "-",
-        ok ? g(f.ks, 3) : "-", g(f.p_value, 2), g(f.seconds + f.boot_seconds + f.gof_seconds, 2));
+        to_string(f.status), ok ? g(f.tau) : "-", ok ? g(f.tau_err, 2) : "-",
+        ok ? g(f.tau_err_fisher, 2) : "-", ci, ok ? g(f.xmin) : "-", ok ? g(f.xmax) : "-",
+        ok ? g(f.n_tail, 7) : "-", ok ? g(f.ks, 3) : "-", g(f.p_value, 2),
+        g(f.seconds + f.boot_seconds + f.gof_seconds, 2));
     if (ok && f.model == Model::cutoff)
       out += fmt::format("  {:<11} lambda = {} ± {}\n", "", g(f.lambda), g(f.lambda_err, 2));
     if (!f.message.empty()) out += fmt::format("  {:<11} note: {}\n", "", f.message);
@@ -474,18 +538,26 @@ std::string format_report(const DatasetFit& d) {
   if (d.tests.vs_lognormal.ok)
     tests += fmt::format("vs lognormal R = {:.3g} (p = {:.2g}); ", d.tests.vs_lognormal.R,
                          d.tests.vs_lognormal.p);
+  if (d.tests.vs_stretched_exp.ok)
+    tests += fmt::format("vs stretched exponential R = {:.3g} (p = {:.2g}); ",
+                         d.tests.vs_stretched_exp.R, d.tests.vs_stretched_exp.p);
   if (d.tests.vs_exponential.ok)
     tests += fmt::format("vs exponential R = {:.3g} (p = {:.2g}); ", d.tests.vs_exponential.R,
                          d.tests.vs_exponential.p);
   if (!tests.empty()) out += "  tests: " + tests.substr(0, tests.size() - 2) + "\n";
   out += "  verdict: " + d.verdict + "\n";
+  if (d.chosen >= 0 && d.models[static_cast<std::size_t>(d.chosen)].n_boot >= 2)
+    out +=
+        "  ±err is the bootstrap standard error of the whole procedure (xmin included); "
+        "±Fisher the analytic one\n";
   for (const auto& w : d.warnings) out += "  warning: " + w + "\n";
   return out;
 }
 
 std::string csv_header() {
   return "dataset,model,tau,tau_err,ci_low,ci_high,xmin,xmax,n_tail,ks,p_value,seconds,chosen,"
-         "discrete,status,lambda,lambda_err,boot_err,n_boot,boot_seconds,log_likelihood,message\n";
+         "discrete,status,lambda,lambda_err,boot_err,n_boot,boot_seconds,log_likelihood,message,"
+         "tau_err_fisher,exponent_established\n";
 }
 
 namespace {
@@ -499,16 +571,18 @@ std::string csv_rows(const DatasetFit& d) {
     const ModelFit& f = d.models[i];
     bool ok = f.usable();
     auto v = [ok](double x) { return ok ? num(x) : std::string(); };
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                        quoted(d.dataset), to_string(f.model), v(f.tau), v(f.tau_err), v(f.ci_low),
                        v(f.ci_high), v(f.xmin), v(f.xmax), v(f.n_tail), v(f.ks), v(f.p_value),
                        num(f.seconds), static_cast<int>(i) == d.chosen ? 1 : 0, f.discrete ? 1 : 0,
                        to_string(f.status), ok && f.model == Model::cutoff ? num(f.lambda) : "",
                        ok && f.model == Model::cutoff ? num(f.lambda_err) : "", v(f.boot_err),
-                       f.n_boot, num(f.boot_seconds), v(f.log_likelihood), quoted(f.message));
+                       f.n_boot, num(f.boot_seconds), v(f.log_likelihood), quoted(f.message),
+                       v(f.tau_err_fisher),
+                       static_cast<int>(i) == d.chosen ? (d.exponent_established ? "1" : "0") : "");
   }
   const BinnedFit& b = d.binned_fit;
-  out += fmt::format("{},binned_lsq,{},{},,,{},{},,,,{},0,0,{},,,,0,0,,{}\n", quoted(d.dataset),
+  out += fmt::format("{},binned_lsq,{},{},,,{},{},,,,{},0,0,{},,,,0,0,,{},,\n", quoted(d.dataset),
                      num(b.tau), num(b.tau_err), num(b.x_low), num(b.x_high), num(b.seconds),
                      b.ok ? "ok" : "unusable",
                      quoted(b.ok ? fmt::format("{} bins with >= 5 points", b.bins) : b.message));

@@ -175,6 +175,7 @@ ScanResult scan_pruned(const Sample& s, Model m, const std::vector<std::size_t>&
     suf[i] = r;
   }
   const double log_guard = std::log(o.upper_guard_p);
+  std::vector<std::size_t> probes;  // argmax positions of recent KS passes (continuous)
   detail::CutoffStart warm;
   std::size_t best_k = 0;
   coarse_to_fine(cand.size(), best_k, [&](std::size_t k) {
@@ -196,8 +197,41 @@ ScanResult scan_pruned(const Sample& s, Model m, const std::vector<std::size_t>&
       ++best.guarded;
       return;
     }
-    const double d = detail::ks_distance_below(s, f, best.found ? best.ks : INFINITY);
-    if (!std::isfinite(d) || (best.found && d > best.ks)) return;
+    const double stop = best.found ? best.ks : INFINITY;
+    double d = NAN;
+    if (disc) {
+      d = detail::ks_distance_below(s, f, stop);
+    } else {
+      // Continuous: first the deviation at the points where recent candidates had their
+      // largest one (a lower bound of this candidate's supremum), then the full pass.
+      const detail::ContinuousCdf F(f);
+      const double m = suf[i].n;
+      auto dev = [&](std::size_t j) {
+        const double Fj = F(s.value[j]);
+        return std::max(std::abs((m - suf[j].n) / m - Fj), std::abs((m - suf[j + 1].n) / m - Fj));
+      };
+      for (std::size_t j : probes)
+        if (j >= i && j < hi && dev(j) > stop) return;  // NaN compares false: the pass decides
+      d = 0;
+      std::size_t arg = i;
+      for (std::size_t j = i; j < hi && d <= stop; ++j) {
+        if (s.count[j] == 0) continue;
+        const double e = dev(j);
+        if (!std::isfinite(e)) {
+          d = NAN;
+          break;
+        }
+        if (e > d) {
+          d = e;
+          arg = j;
+        }
+      }
+      if (probes.size() < 4)
+        probes.push_back(arg);
+      else
+        probes[best.candidates % 4] = arg;
+    }
+    if (!std::isfinite(d) || d > stop) return;
     if (better(best, d, x)) {
       best.found = true;
       best.ks = d;

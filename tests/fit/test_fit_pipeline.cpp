@@ -1,9 +1,11 @@
 // The whole fit of a dataset: model choice, tests, bootstrap, goodness of fit, edge cases.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 
 #include "fragkit/error.hpp"
 #include "fragkit/fit/alternatives.hpp"
+#include "fragkit/fit/commands.hpp"
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/pipeline.hpp"
 
@@ -91,6 +93,118 @@ TEST_CASE("Auto: an exponential-cutoff sample gets the cutoff model by the neste
   CHECK_THAT(d.reason, Catch::Contains("nested LR"));
 }
 
+namespace {
+// Stretched exponential (Weibull) draws x = scale (-ln U)^(1/beta) above xmin = scale, from a
+// fixed 64-bit generator (splitmix64) so the sample is the same everywhere.
+std::vector<double> weibull(std::size_t n, double beta, double scale, std::uint64_t seed) {
+  std::vector<double> v;
+  while (v.size() < n) {
+    seed += 0x9e3779b97f4a7c15ULL;
+    std::uint64_t z = seed;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    const double u = (static_cast<double>(z >> 11) + 0.5) / 9007199254740992.0;
+    // Weibull survival exp(-(x/s)^beta), conditioned on x >= s: (x/s)^beta = 1 - ln U
+    v.push_back(scale * std::pow(1 - std::log(u), 1 / beta));
+  }
+  return v;
+}
+}  // namespace
+
+TEST_CASE("Stretched exponential: the fit recovers beta and scale, the lattice version sums to 1",
+          "[fit][tests]") {
+  Sample s = make_sample(weibull(20000, 0.4, 2.0, 1));
+  StretchedExpFit f = fit_stretched_exp(s, 2.0, INFINITY);
+  REQUIRE(f.ok);
+  CHECK(f.beta == Approx(0.4).epsilon(0.05));
+  // beta and scale are correlated; the conditional survival they give is what matters:
+  // ln S(x)/S(2) = -((x/s)^beta - (2/s)^beta), true -((x/2)^0.4 - 1)
+  for (double x : {10.0, 100.0, 1000.0}) {
+    const double fit = -(std::pow(x / f.scale, f.beta) - std::pow(2.0 / f.scale, f.beta));
+    CHECK(fit == Approx(-(std::pow(x / 2.0, 0.4) - 1)).epsilon(0.03));
+  }
+  std::vector<double> k = weibull(5000, 0.4, 3.0, 2);
+  for (double& x : k) x = std::floor(x);  // integers >= 3
+  Sample d = make_sample(k);
+  REQUIRE(d.lattice_unit == 1);
+  StretchedExpFit g = fit_stretched_exp(d, 3.0, 400.0);
+  REQUIRE(g.ok);
+  double total = 0;
+  for (int j = 3; j <= 400; ++j) total += std::exp(g.log_density(j));
+  CHECK(total == Approx(1).epsilon(1e-9));
+}
+
+TEST_CASE("Verdict: a lognormal sample gets the caveat, a clean power law does not",
+          "[fit][pipeline][verdict]") {
+  GeneratorSpec g;
+  g.kind = "lognormal";
+  g.mu = 0;
+  g.sigma = 1;
+  g.n = 5000;
+  g.seed = 3;
+  DatasetFit ln = fit_dataset(generate(g), "ln", FitOptions{});
+  REQUIRE(ln.chosen_fit());
+  CHECK_FALSE(ln.exponent_established);
+  CHECK_THAT(ln.caveat, Catch::Contains("lognormal"));
+  CHECK_THAT(ln.verdict, Catch::StartsWith("no power-law exponent established"));
+  CHECK_THAT(ln.verdict, Catch::Contains("taken as a power law"));  // the value, with the caveat
+  CHECK(ln.tests.lognormal_vs_powerlaw.p < 1e-6);                   // genuinely curved
+  for (std::size_t n : {2000u, 8000u}) {
+    DatasetFit pl = fit_dataset(gen("powerlaw", n, 2.0, 3), "pl", FitOptions{});
+    INFO(pl.verdict);
+    REQUIRE(pl.chosen_fit());
+    CHECK(pl.exponent_established);
+    CHECK(pl.caveat.empty());
+    CHECK_THAT(pl.verdict, Catch::StartsWith("powerlaw with tau"));
+    CHECK(pl.tests.vs_stretched_exp.ok);
+    CHECK(pl.tests.vs_lognormal.ok);
+  }
+  // A stretched exponential sample: no power law is claimed without that caveat or a rejection.
+  DatasetFit se = fit_dataset(weibull(5000, 0.3, 1.0, 7), "se", FitOptions{});
+  INFO(se.verdict);
+  CHECK_FALSE(se.exponent_established);
+  CHECK((se.power_law_rejected || se.caveat.find("stretched exponential") != std::string::npos));
+}
+
+TEST_CASE("Bootstrap error: tau_err is the bootstrap standard error, Fisher kept beside it",
+          "[fit][bootstrap]") {
+  // A cutoff sample (true tau = 1.25): the bootstrap error includes the choice of xmin.
+  GeneratorSpec g;
+  g.kind = "cutoff";
+  g.tau = 1.25;
+  g.lambda = 1e-3;
+  g.n = 1500;
+  g.seed = 9;
+  FitOptions o;
+  o.model = ModelChoice::cutoff;
+  o.bootstrap = 30;
+  o.gof = 0;
+  DatasetFit d = fit_dataset(generate(g), "c", o);
+  REQUIRE(d.chosen_fit());
+  const ModelFit& f = *d.chosen_fit();
+  REQUIRE(f.n_boot >= 27);
+  CHECK(f.tau_err == f.boot_err);
+  CHECK(f.tau_err_fisher > 0);
+  CHECK(f.tau_err_fisher != f.tau_err);
+  CHECK_THAT(d.verdict, Catch::Contains("(bootstrap error)"));
+  CHECK_THAT(format_report(d), Catch::Contains("±Fisher"));
+  // without a bootstrap both are the Fisher error
+  o.bootstrap = 0;
+  DatasetFit e = fit_dataset(generate(g), "c", o);
+  CHECK(e.chosen_fit()->tau_err == e.chosen_fit()->tau_err_fisher);
+  CHECK(e.chosen_fit()->tau_err == Approx(f.tau_err_fisher).epsilon(1e-12));
+  // the CSV carries both
+  std::string csv = csv_rows(d);
+  CHECK_THAT(csv_header(), Catch::EndsWith(",message,tau_err_fisher,exponent_established\n"));
+  char cell[64];
+  std::snprintf(cell, sizeof cell, "%.10g", f.tau_err_fisher);
+  CHECK_THAT(csv, Catch::Contains(cell));
+  // fragfit compare's z-test uses the same error as the fit reports
+  ExponentDifference z = exponent_difference(d, e);
+  CHECK(z.err == Approx(std::hypot(f.boot_err, e.chosen_fit()->tau_err_fisher)).epsilon(1e-12));
+}
+
 TEST_CASE("A lognormal sample: the pure power law is rejected", "[fit][pipeline]") {
   DatasetFit d = fit_dataset(gen("lognormal", 5000, 0, 3), "ln", FitOptions{});
   REQUIRE(d.chosen_fit());
@@ -153,12 +267,12 @@ TEST_CASE("Bootstrap: interval covers the true tau, is reproducible and thread-c
   CHECK(f.n_boot >= 54);
   CHECK(f.ci_low < 2.0);
   CHECK(f.ci_high > 2.0);
-  CHECK(f.boot_err >= 0.6 * f.tau_err);  // includes the spread of the xmin choice
+  CHECK(f.boot_err >= 0.6 * f.tau_err_fisher);  // includes the spread of the xmin choice
   // At a fixed xmin the bootstrap error is the Fisher error (60 resamples: within ~25 %).
   FitOptions fixed = o;
   fixed.xmin = 1.0;
   DatasetFit x = fit_dataset(v, "b", fixed);
-  CHECK(x.chosen_fit()->boot_err == Approx(x.chosen_fit()->tau_err).epsilon(0.3));
+  CHECK(x.chosen_fit()->boot_err == Approx(x.chosen_fit()->tau_err_fisher).epsilon(0.3));
   o.threads = 1;
   DatasetFit b = fit_dataset(v, "b", o);
   CHECK(b.chosen_fit()->ci_low == f.ci_low);

@@ -33,7 +33,22 @@ struct ExponentialFit {
   double log_density(double x) const;
 };
 
+/// Stretched exponential (Weibull) restricted to [xmin, xmax] (xmax may be inf):
+/// p(x) ∝ x^(beta-1) exp(-(x/scale)^beta), i.e. Clauset, Shalizi & Newman, SIAM Rev. 51, 661
+/// (2009), Table 2.1 with lambda = scale^-beta. For lattice data (unit > 0) it is discretised
+/// as the lognormal: p(k) ∝ S((k-1/2) unit) - S((k+1/2) unit), S(x) = exp(-(x/scale)^beta).
+struct StretchedExpFit {
+  bool ok = false;
+  double unit = 0;   ///< lattice unit (0: continuous); log_density is then a log probability
+  double beta = 0;   ///< stretching exponent [1]
+  double scale = 0;  ///< [unit of x]
+  double xmin = 0, xmax = 0;  ///< range [unit of x]
+  double log_norm = 0;        ///< ln of the normalisation on [xmin, xmax]
+  double log_density(double x) const;
+};
+
 LognormalFit fit_lognormal(const Sample& s, double xmin, double xmax);
+StretchedExpFit fit_stretched_exp(const Sample& s, double xmin, double xmax);
 ExponentialFit fit_exponential(const Sample& s, double xmin, double xmax);
 
 /// Vuong's test on the points in [xmin, xmax]: R = Σ (ln p1 - ln p2), R > 0 favours model 1;

@@ -39,8 +39,11 @@ struct ModelFit {
   std::string message;  ///< why the status is not ok; warnings otherwise (may be empty)
 
   double tau = std::numeric_limits<double>::quiet_NaN();  ///< exponent [1]
-  /// analytic (Fisher) standard error [1]
+  /// Standard error of tau [1]: the bootstrap standard deviation (boot_err) when a bootstrap
+  /// of the whole procedure ran (it includes the choice of xmin), else the Fisher error.
   double tau_err = std::numeric_limits<double>::quiet_NaN();
+  /// analytic (Fisher) standard error [1]
+  double tau_err_fisher = std::numeric_limits<double>::quiet_NaN();
   double lambda = 0;      ///< cutoff rate [1/unit of x] (cutoff model only)
   double lambda_err = 0;  ///< its Fisher standard error [1/unit of x]
   /// lower end of the fitted range [unit of x]

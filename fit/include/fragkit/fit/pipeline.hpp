@@ -62,7 +62,14 @@ struct ModelTests {
   /// on the truncated model's range (when the pure law does not apply)
   VuongTest truncated_vs_cutoff;
   VuongTest vs_lognormal;  ///< chosen model vs lognormal on its range (R > 0 favours the power law)
-  VuongTest vs_exponential;  ///< chosen model vs exponential on its range
+  VuongTest vs_stretched_exp;  ///< chosen model vs stretched exponential (Weibull) on its range
+  VuongTest vs_exponential;    ///< chosen model vs exponential on its range
+  /// Whether the curved alternative differs from a power law at all: both contain the power
+  /// law as a limit (sigma -> inf, beta -> 0), so LR = 2 (lnL_alt - lnL_pl) against the power
+  /// law on the same range (pure; bounded when the chosen model is truncated) has
+  /// p = 1/2 P(chi^2_1 > LR) (Self & Liang 1987). Large p: the alternative is a power law there.
+  NestedTest lognormal_vs_powerlaw;
+  NestedTest stretched_exp_vs_powerlaw;
 };
 
 /// Result of fitting one dataset.
@@ -76,6 +83,13 @@ struct DatasetFit {
   std::string reason;            ///< why that model was chosen
   ModelTests tests;
   bool power_law_rejected = false;  ///< the data are not a (pure, truncated or cutoff) power law
+  /// false when a curved alternative (lognormal, stretched exponential) fits the chosen
+  /// model's range as well as the chosen model (Vuong undecided) and is significantly curved
+  /// (lognormal_vs_powerlaw / stretched_exp_vs_powerlaw p < alpha): the data cannot tell the
+  /// power law from it, so no exponent is established; caveat says which and the verdict
+  /// gives tau only with it.
+  bool exponent_established = true;
+  std::string caveat;
   std::string verdict;  ///< one sentence: the chosen model, or why the power law is rejected
   BinnedDistribution binned;
   BinnedFit binned_fit;  ///< the literature slope over the chosen model's range
@@ -103,7 +117,9 @@ std::string format_report(const DatasetFit& f);
 
 /// CSV header and rows: dataset,model,tau,tau_err,ci_low,ci_high,xmin,xmax,n_tail,ks,p_value,
 /// seconds,chosen, then discrete,status,lambda,lambda_err,boot_err,n_boot,boot_seconds,
-/// log_likelihood,message. One row per model plus one "binned_lsq" row (chosen 0).
+/// log_likelihood,message,tau_err_fisher,exponent_established. One row per model plus one
+/// "binned_lsq" row (chosen 0). tau_err is the bootstrap standard error when n_boot > 1,
+/// else the Fisher error; tau_err_fisher is always the Fisher error.
 std::string csv_header();
 std::string csv_rows(const DatasetFit& f);
 
