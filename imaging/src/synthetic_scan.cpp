@@ -161,6 +161,9 @@ void check(const SyntheticScanParams& p) {
                            "0 < min_radius_px <= max_radius_px");
   if (!(p.blur_sigma_px >= 0)) throw Error::parameter(o, "blur_sigma_px", p.blur_sigma_px, ">= 0");
   if (!(p.noise_sigma >= 0)) throw Error::parameter(o, "noise_sigma", p.noise_sigma, ">= 0");
+  if (!(p.fragment > 0) || !(p.fragment_min <= p.fragment))
+    throw Error::parameter(o, "fragment_min", p.fragment_min,
+                           "fragment_min <= fragment, fragment > 0");
 }
 
 }  // namespace
@@ -172,6 +175,19 @@ SyntheticScan generate_scan(const SyntheticScanParams& p) {
   const int W = p.width_px, H = p.height_px;
   cv::Mat sig;
   cv::Mat(d.ids() > 0).convertTo(sig, CV_32F, 1.0 / 255);
+  if (p.fragment_min >= 0) {  // per-fragment levels, relative to `fragment`
+    std::mt19937_64 lr(p.seed ^ 0x6c8e9cf570932bd5ULL);
+    std::uniform_real_distribution<double> lu(p.fragment_min / p.fragment, 1.0);
+    double max_id = 0;
+    cv::minMaxLoc(d.ids(), nullptr, &max_id);
+    std::vector<float> rel(static_cast<std::size_t>(max_id) + 1, 1.0f);
+    for (auto& r : rel) r = static_cast<float>(lu(lr));
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const int id = d.ids().at<int>(y, x);
+        if (id > 0) sig.at<float>(y, x) = rel[static_cast<std::size_t>(id)];
+      }
+  }
   SyntheticScan out;
   out.truth_mask = GreyImage(W, H, 8);
   for (int y = 0; y < H; ++y)

@@ -216,12 +216,20 @@ RowLevels automatic(const cv::Mat& g, int max_level, const ScanParams& p, Thresh
   above *= static_cast<std::uint64_t>(stride);  // estimate over all rows
   double contrast = 0;
   if (above >= static_cast<std::uint64_t>(std::max<std::int64_t>(1, p.min_area_px))) {
-    // Mode of the histogram smoothed over about one noise sigma.
+    // Mode of the histogram smoothed over about one noise sigma, searched only at or above
+    // half of its 95th percentile. Below that lie the blur halos and partial edge pixels:
+    // without noise the 6-sigma floor is a few grey levels, and the halo's slowly falling
+    // tail puts more pixels on each low level than a fragment plateau has (the threshold
+    // then sat 2 levels above the background); on a page of small blurred fragments most
+    // pixels are partial. The 95th percentile is set by the fragment plateaus.
     const int w = std::max(1, static_cast<int>(std::lround(sigma)));
     std::vector<std::uint64_t> cum(hist.size() + 1, 0);
     for (std::size_t i = 0; i < hist.size(); ++i) cum[i + 1] = cum[i] + hist[i];
+    std::size_t q95 = 0;
+    while (q95 + 1 < hist.size() && 20 * cum[q95 + 1] < 19 * cum.back()) ++q95;
+    const std::size_t from = static_cast<std::size_t>(std::max(0.0, 0.5 * double(lo + q95) - lo));
     std::uint64_t best = 0;
-    for (std::size_t i = 0; i < hist.size(); ++i) {
+    for (std::size_t i = from; i < hist.size(); ++i) {
       const std::size_t a = i >= std::size_t(w) ? i - w : 0, e = std::min(hist.size(), i + w + 1);
       const std::uint64_t s = cum[e] - cum[a];
       if (s > best) {

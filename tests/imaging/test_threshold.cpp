@@ -29,7 +29,7 @@ struct Match {
 
 // Every true component of >= 10 px must match exactly one fragment (centroids within
 // 1 px + 10 % of the size) and every fragment one true component.
-Match compare(const SyntheticScan& s, const ScanResult& r) {
+Match compare(const SyntheticScan& s, const ScanResult& r, bool per_fragment = true) {
   Match m;
   std::vector<int> hits(r.fragments.size(), 0);
   for (const TruthComponent& t : s.truth) {
@@ -56,7 +56,7 @@ Match compare(const SyntheticScan& s, const ScanResult& r) {
     // large share of their pixels to a 1-px blur and are held to no area/shape bound.
     const double minor = std::sqrt(double(t.area_px) / (3.14159265358979 * t.sqrt_I1_I2));
     for (const Tolerance& tol : kTol)
-      if (t.area_px >= tol.min_area && minor >= 2.5) {
+      if (per_fragment && t.area_px >= tol.min_area && minor >= 2.5) {
         INFO("true component " << t.id << " area " << t.area_px << " found " << f.area_px
                                << ", sqrt(I1/I2) " << t.sqrt_I1_I2 << " found " << f.sqrt_I1_I2);
         CHECK(std::abs(double(f.area_px - t.area_px)) <= tol.area_rel * double(t.area_px));
@@ -71,10 +71,18 @@ Match compare(const SyntheticScan& s, const ScanResult& r) {
   return m;
 }
 
-void check_scan(const SyntheticScanParams& gp, bool check_mass = true) {
+void check_scan(const SyntheticScanParams& gp, bool check_mass = true, double* area_ratio = nullptr,
+                ScanResult* out = nullptr, bool per_fragment = true) {
   const SyntheticScan s = generate_scan(gp);
   const ScanResult r = analyze_image(s.image, 600, ScanParams{});
-  const Match m = compare(s, r);
+  if (out) *out = r;
+  if (area_ratio) {
+    double a_true = 0, a_found = 0;
+    for (const auto& t : s.truth) a_true += double(t.area_px);
+    for (const auto& f : r.fragments) a_found += double(f.area_px);
+    *area_ratio = a_found / a_true;
+  }
+  const Match m = compare(s, r, per_fragment);
   // Lost: only components under 10 px (blurred below the threshold); spurious: a sliver
   // broken in two by the blur, at most 1 in 1000 true components.
   const int n_true = static_cast<int>(s.truth.size());
@@ -97,6 +105,83 @@ TEST_CASE("Threshold: generated scans, every true fragment found once within the
     INFO("seed " << seed);
     check_scan(gp);
   }
+}
+
+namespace {
+// The hard case for the automatic threshold: background 10-40 grey levels (8-bit), fragment
+// levels 190-245 (each its own), 0.8 px blur, neighbours 2 px apart.
+SyntheticScanParams hard_scan(std::uint64_t seed, int bits, double noise) {
+  SyntheticScanParams gp;
+  gp.seed = seed;
+  gp.width_px = 1200;
+  gp.height_px = 900;
+  gp.bit_depth = bits;
+  gp.n_fragments = 120;
+  gp.gap_px = 2;
+  gp.background = 25.0 / 255;
+  gp.gradient = 30.0 / 255 * 1.1;  // across the diagonal: 10-40 within the frame
+  gp.fragment = 220.0 / 255;       // above background: 190-245 absolute
+  gp.fragment_min = 165.0 / 255;
+  gp.blur_sigma_px = 0.8;
+  gp.noise_sigma = noise;
+  return gp;
+}
+}  // namespace
+
+TEST_CASE(
+    "Threshold: noise-free, quantisation-only and heavy-noise scans keep the threshold off the "
+    "background",
+    "[imaging][threshold]") {
+  // 16-bit without noise (no noise at all), 8-bit without noise (quantisation only), 8-bit
+  // with 4 % noise (10 grey levels). Every fragment found once (neighbours 2 px apart not
+  // merged), total area within 2 % of the truth; the per-fragment tolerances (stated for
+  // noise <= 2 %) hold without noise.
+  for (auto [bits, noise] : {std::pair{16, 0.0}, std::pair{8, 0.0}, std::pair{8, 0.04}}) {
+    for (std::uint64_t seed : {1, 2}) {
+      INFO("bits " << bits << " noise " << noise << " seed " << seed);
+      double ratio = 0;
+      ScanResult r;
+      check_scan(hard_scan(seed, bits, noise), true, &ratio, &r, noise == 0);
+      INFO("threshold " << r.threshold_level << " contrast " << r.fragment_contrast << " noise "
+                        << r.noise_sigma);
+      CHECK(ratio == Approx(1).epsilon(0.02));
+      const double full = bits == 16 ? 65535 : 255;
+      CHECK(r.fragment_contrast >= 165.0 / 255 * full);
+      CHECK(r.threshold_level >= 0.4 * 165.0 / 255 * full);
+    }
+  }
+}
+
+TEST_CASE(
+    "Threshold: a page of small blurred fragments finds the fragment level, not the edge levels",
+    "[imaging][threshold]") {
+  // Discs of 2.5-4 px radius under a 1 px blur: most pixels are partial edge pixels, so the
+  // mode of everything above the noise sits at the low edge levels.
+  SyntheticScanParams gp;
+  gp.seed = 3;
+  gp.width_px = 1000;
+  gp.height_px = 800;
+  gp.n_fragments = 1500;
+  gp.min_radius_px = 2.5;
+  gp.max_radius_px = 4;
+  gp.elongated_fraction = 0;
+  gp.n_touching_pairs = 0;
+  gp.n_border = 0;
+  gp.n_dust = 0;
+  gp.background = 0.05;
+  gp.fragment = 0.85;
+  gp.gap_px = 4;
+  const SyntheticScan s = generate_scan(gp);
+  const ScanResult r = analyze_image(s.image, 600, ScanParams{});
+  double a_true = 0, a_found = 0;
+  for (const auto& t : s.truth) a_true += double(t.area_px);
+  for (const auto& f : r.fragments) a_found += double(f.area_px);
+  INFO("threshold " << r.threshold_level << " contrast " << r.fragment_contrast);
+  CHECK(r.fragment_contrast >= 0.8 * 0.85 * 255);
+  // small convex pieces shrink under the blur at the halfway level (measured 3.4 %)
+  CHECK(a_found / a_true == Approx(1).epsilon(0.05));
+  CHECK(double(r.fragments.size()) >= 0.99 * double(s.truth.size()));
+  CHECK(r.fragments.size() <= s.truth.size());
 }
 
 TEST_CASE("Threshold: strong gradient (30 %) and doubled noise", "[imaging][threshold]") {

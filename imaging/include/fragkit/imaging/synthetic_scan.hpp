@@ -30,6 +30,9 @@ struct SyntheticScanParams {
   double background = 0.08;         ///< background level at the centre [fraction]
   double gradient = 0.10;           ///< background change across the image diagonal [fraction]
   double fragment = 0.80;           ///< fragment level above background [fraction]
+  /// >= 0: each fragment gets its own level, uniform in [fragment_min, fragment] (drawn from
+  /// a stream of its own, so the shapes do not change); < 0: all at `fragment`.
+  double fragment_min = -1;
 };
 
 /// One true component (fragments drawn overlapping form one), exact on the crisp image.
