@@ -46,9 +46,12 @@ void FragmentTable::validate(const std::string& where) const {
   const std::size_t n = mass.size();
   if (n == 0)
     throw Error::data(where, "empty sample: the table holds no fragments (expected at least one)");
-  if (!std::isfinite(m0) || m0 <= 0)
+  const bool cal = calibrated();
+  if (cal && (!std::isfinite(m0) || m0 <= 0))
     throw Error::data(where,
-                      fmt::format("attribute 'm0' = {}: expected a finite reference mass > 0", m0));
+                      fmt::format("attribute 'm0' = {}: expected a finite reference mass > 0 "
+                                  "(or nan: masses not calibrated)",
+                                  m0));
   if (!std::isfinite(detection_limit) || detection_limit < 0)
     throw Error::data(where,
                       fmt::format("attribute 'detection_limit' = {}: expected a finite value >= 0",
@@ -66,6 +69,21 @@ void FragmentTable::validate(const std::string& where) const {
   check_length(where, "velocity", velocity, n, true);
   check_length(where, "phi", phi, n, true);
   for (std::size_t i = 0; i < n; ++i) {
+    if (!cal) {  // only relative masses: mass is NaN, mass_rel carries the distribution
+      if (!std::isnan(mass[i]))
+        throw Error::data(
+            where, fmt::format("column 'mass' row {}: value {} with m0 = nan (not calibrated): "
+                               "expected nan",
+                               i, mass[i]));
+      if (!(std::isfinite(mass_rel[i]) && mass_rel[i] > 0))
+        throw Error::data(where,
+                          fmt::format("column 'mass_rel' row {}: value {} is not finite and > 0", i,
+                                      mass_rel[i]));
+      if (sample[i] < 0)
+        throw Error::data(
+            where, fmt::format("column 'sample' row {}: value {} is negative", i, sample[i]));
+      continue;
+    }
     if (!(std::isfinite(mass[i]) && mass[i] > 0))
       throw Error::data(
           where,
@@ -125,6 +143,10 @@ void FragmentTable::append(const FragmentTable& o) {
     *this = o;
     return;
   }
+  if (!calibrated() || !o.calibrated())
+    throw Error::data("fragment table",
+                      "cannot append tables whose masses are not calibrated (m0 = nan): "
+                      "their relative masses have different normalisations");
   if (o.source != source)
     throw Error::data("fragment table", fmt::format("cannot append a '{}' table to a '{}' table",
                                                     to_string(o.source), to_string(source)));

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -136,6 +137,13 @@ void complete_masses(FragmentTable& t, bool has_mass, bool has_rel,
                      const std::filesystem::path& path) {
   if (!has_mass && !has_rel)
     throw Error::bad_file(kComponent, path, "no 'mass' or 'mass_rel' column in the header line");
+  if (!t.calibrated()) {  // m0 = nan: relative masses only
+    if (!has_rel)
+      throw Error::bad_file(kComponent, path,
+                            "m0 = nan (masses not calibrated) needs a 'mass_rel' column");
+    t.mass.assign(t.mass_rel.size(), std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   if (!has_mass) {
     t.mass.clear();
     for (double r : t.mass_rel) t.mass.push_back(r * t.m0);
@@ -254,7 +262,7 @@ FragmentTable read_table_csv(const std::filesystem::path& path) {
   bool has_rel = take("mass_rel", t.mass_rel);
   if (has_mass && has_rel && t.mass.size() != t.mass_rel.size())
     throw Error::bad_file(kComponent, path, "columns 'mass' and 'mass_rel' differ in length");
-  for (std::size_t i = 0; i < t.mass.size(); ++i)
+  for (std::size_t i = 0; i < t.mass.size() && t.calibrated(); ++i)
     if (!(std::isfinite(t.mass[i]) && t.mass[i] > 0))
       throw Error::bad_file(
           kComponent, path,

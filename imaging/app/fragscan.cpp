@@ -92,6 +92,11 @@ int main(int argc, char** argv) {
                                       "give --out TABLE.h5 and/or --csv TABLE.csv");
     p.validate();
     cal.validate();
+    if (!cal.calibrated())
+      std::fprintf(
+          stderr, "%s\n",
+          "fragscan: warning: no --sample-mass and no --density/--shape-factor: masses are "
+          "not calibrated; mass_rel = w^(3/2) normalised to the batch, mass [kg] left NaN");
     std::vector<std::filesystem::path> paths(images.begin(), images.end());
     const auto progress = [&](std::size_t done, std::size_t total, const im::ScanResult& r) {
       if (quiet) return;

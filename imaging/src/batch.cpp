@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -74,9 +75,11 @@ void MassCalibration::validate() const {
     throw Error::parameter(o, density_kg_m3 > 0 ? "shape_factor" : "density_kg_m3",
                            density_kg_m3 > 0 ? shape_factor : density_kg_m3,
                            "density_kg_m3 and shape_factor are given together (both > 0)");
-  if (sample_mass_kg <= 0 && density_kg_m3 <= 0)
-    throw Error::parameter(o, "sample_mass_kg", sample_mass_kg,
-                           "sample_mass_kg > 0, or density_kg_m3 > 0 and shape_factor > 0");
+  if (!calibrated() && m0_kg > 0)
+    throw Error::parameter(
+        o, "m0_kg", m0_kg,
+        "m0 in kg needs a mass calibration (sample_mass_kg, or density_kg_m3 and "
+        "shape_factor)");
 }
 
 FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibration& cal,
@@ -98,12 +101,15 @@ FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibr
                                              "({}); a fragment table needs at least one",
                                              names.empty() ? "no scans given" : names));
   }
-  const double k =
-      cal.density_kg_m3 > 0 ? cal.shape_factor * cal.density_kg_m3 : cal.sample_mass_kg / sum_a32;
+  // Without a calibration k is unknown (NaN): masses NaN, mass_rel = A^(3/2) / sum A^(3/2).
+  const double k = cal.density_kg_m3 > 0    ? cal.shape_factor * cal.density_kg_m3
+                   : cal.sample_mass_kg > 0 ? cal.sample_mass_kg / sum_a32
+                                            : std::numeric_limits<double>::quiet_NaN();
   const double total_mass = k * sum_a32;
   const double m0 = cal.m0_kg > 0            ? cal.m0_kg
                     : cal.sample_mass_kg > 0 ? cal.sample_mass_kg
                                              : total_mass;
+  const bool relative = !cal.calibrated();
 
   FragmentTable t;
   t.source = Source::experiment;
@@ -136,7 +142,7 @@ FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibr
       const double area = f.area_px * px2;
       const double mass = k * std::pow(area, 1.5);
       t.mass.push_back(mass);
-      t.mass_rel.push_back(mass / m0);
+      t.mass_rel.push_back(relative ? std::pow(area, 1.5) / sum_a32 : mass / m0);
       t.sample.push_back(static_cast<std::int64_t>(i));
       t.label.push_back(f.label);
       t.area_px.push_back(f.area_px);
@@ -154,6 +160,12 @@ FragmentTable build_table(const std::vector<ScanResult>& scans, const MassCalibr
     sum.scans.push_back(ss);
   }
   t.detection_limit = sum.detection_limit_kg;
+  if (relative) {  // the detection limit relative to the batch, as mass_rel
+    double lim = 0;
+    for (const auto& s : scans)
+      lim = std::max(lim, std::pow(s.min_area_px * s.pixel_size_m * s.pixel_size_m, 1.5) / sum_a32);
+    t.detection_limit = lim;
+  }
   sum.n_fragments = total;
   sum.mass_kg = total_mass;
   sum.kept_mass_fraction = sum_a32 / (sum_a32 + sum_speck_a32);

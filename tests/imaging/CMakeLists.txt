@@ -20,8 +20,12 @@ fragscan_cli_test("sample scans to HDF5 and CSV tables" "batch: 100 fragments, m
   --out ${_out}/scans.h5 --csv ${_out}/scans.csv --overlay ${_out}/overlays --shape-table ${_out}/shape.csv)
 fragscan_cli_test("missing file exits non-zero" "no-such-scan.png.*does not exist.*exit=1"
   ${_out}/no-such-scan.png --dpi 600 --sample-mass 1 --csv ${_out}/x.csv)
-fragscan_cli_test("missing calibration is refused" "MassCalibration::sample_mass_kg = 0.*exit=1"
-  ${_scans}/scan_a.png --csv ${_out}/x.csv)
+# --quiet: the warning is the only output, once
+fragscan_cli_test("without a calibration: analysed with relative masses and one warning"
+  "^fragscan: warning: no --sample-mass[^:]*: masses are not calibrated[^:]*left NaN.exit=0"
+  ${_scans}/scan_a.png --dpi 600 --csv ${_out}/uncalibrated.csv --quiet)
+fragscan_cli_test("m0 without a calibration is refused" "MassCalibration::m0_kg = 1.*needs a mass calibration.*exit=1"
+  ${_scans}/scan_a.png --m0 1 --csv ${_out}/x.csv)
 fragscan_cli_test("a file that is no image is refused" "README.md.*not a PNG, TIFF or JPEG.*exit=1"
   ${_scans}/README.md --sample-mass 1 --csv ${_out}/x.csv)
 fragscan_cli_test("bad threshold is refused" "fragscan::threshold = half. Violated constraint.*exit=1"

@@ -75,6 +75,43 @@ TEST_CASE("Batch: calibration to the weighed sample mass, sample ids per scan, e
   CHECK(text.find("# n_fragments: " + std::to_string(t.size())) != std::string::npos);
 }
 
+TEST_CASE("Batch: without a calibration mass_rel is w^(3/2) over the batch, mass NaN, round trips",
+          "[imaging][batch]") {
+  const auto results =
+      analyze_batch({make_scan("u1.png", 7, 10), make_scan("u2.png", 8, 12)}, ScanParams{}, 2);
+  const auto t = build_table(results, MassCalibration{}, "test");
+  REQUIRE(t.size() > 10);
+  CHECK_FALSE(t.calibrated());
+  CHECK(std::isnan(t.m0));
+  double total = 0, w32 = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    CHECK(std::isnan(t.mass[i]));
+    total += t.mass_rel[i];
+    w32 += std::pow(double(t.area_px[i]), 1.5);
+  }
+  CHECK(total == Approx(1).epsilon(1e-12));
+  CHECK(t.mass_rel[0] ==
+        Approx(std::pow(double(t.area_px[0]), 1.5) / w32).epsilon(1e-12));  // same dpi
+  // the detection limit is relative too: a 5 px fragment
+  CHECK(t.detection_limit_rel() == Approx(std::pow(5.0, 1.5) / w32).epsilon(1e-12));
+  for (const char* name : {"uncal.h5", "uncal.csv"}) {
+    const auto path = tmp_dir() / name;
+    if (path.extension() == ".h5")
+      fragkit::write_table_hdf5(t, path);
+    else
+      fragkit::write_table_csv(t, path);
+    const auto back = fragkit::read_table(path);
+    INFO(name);
+    CHECK_FALSE(back.calibrated());
+    REQUIRE(back.size() == t.size());
+    CHECK(back.mass_rel == t.mass_rel);
+    CHECK(std::isnan(back.mass[0]));
+    CHECK(back.detection_limit_rel() == t.detection_limit_rel());
+  }
+  auto other = t;
+  CHECK_THROWS_WITH(other.append(t), Contains("not calibrated"));
+}
+
 TEST_CASE("Batch: density and shape factor give absolute masses and the recovered fraction",
           "[imaging][batch]") {
   // One disc of known pixel count at 600 dpi: m = F rho A^(3/2).
@@ -147,8 +184,10 @@ TEST_CASE("Batch: no fragments anywhere, bad calibration and bad files are error
   CHECK_THROWS_WITH(build_table(results, cal, ""),
                     Contains("no fragments") && Contains("e1.png") && Contains("e2.png"));
   MassCalibration none;
-  CHECK_THROWS_WITH(none.validate(), Contains("MassCalibration::sample_mass_kg = 0") &&
-                                         Contains("density_kg_m3 > 0 and shape_factor > 0"));
+  CHECK_NOTHROW(none.validate());  // not calibrated: relative masses
+  none.m0_kg = 1;
+  CHECK_THROWS_WITH(none.validate(),
+                    Contains("MassCalibration::m0_kg = 1") && Contains("needs a mass calibration"));
   MassCalibration half;
   half.density_kg_m3 = 900;
   CHECK_THROWS_WITH(half.validate(), Contains("MassCalibration::shape_factor = 0"));

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -26,7 +27,8 @@ const char* to_string(Source s);
 /// empty or have one entry per fragment.
 struct FragmentTable {
   // --- required, one entry per fragment
-  std::vector<double> mass;          ///< fragment mass [kg] (user data: any unit, see m0)
+  std::vector<double>
+      mass;  ///< fragment mass [kg] (user data: any unit, see m0); all NaN when not calibrated
   std::vector<double> mass_rel;      ///< mass / m0 [1]; F(m) is plotted against this
   std::vector<std::int64_t> sample;  ///< id (>= 0) of the scan or impact the fragment came from
 
@@ -48,18 +50,27 @@ struct FragmentTable {
 
   // --- attributes
   Source source = Source::user;
-  double m0 = 1.0;  ///< reference mass [kg]: the sample's initial mass (mass_rel = mass/m0)
-  double detection_limit = 0.0;  ///< smallest mass the source resolves [kg]; 0 = unknown
-  std::string program;           ///< producing program, e.g. "fragscan"
-  std::string version;           ///< its version
-  std::string configuration;     ///< its full configuration (scene TOML, command line, ...)
+  /// Reference mass [kg]: the sample's initial mass (mass_rel = mass/m0). NaN: the masses
+  /// are not calibrated (a scan batch without --sample-mass or --density): mass is NaN,
+  /// mass_rel alone is known (relative to the batch) and detection_limit is relative too.
+  double m0 = 1.0;
+  double detection_limit =
+      0.0;  ///< smallest mass the source resolves [kg] (relative when not calibrated); 0 = unknown
+  std::string program;        ///< producing program, e.g. "fragscan"
+  std::string version;        ///< its version
+  std::string configuration;  ///< its full configuration (scene TOML, command line, ...)
 
   std::size_t size() const { return mass.size(); }
+  /// false when only relative masses are known (m0 is NaN).
+  bool calibrated() const { return !std::isnan(m0); }
   /// detection_limit / m0: the smallest resolvable relative mass.
-  double detection_limit_rel() const { return detection_limit > 0 ? detection_limit / m0 : 0.0; }
+  double detection_limit_rel() const {
+    return detection_limit > 0 ? (calibrated() ? detection_limit / m0 : detection_limit) : 0.0;
+  }
 
   /// Checks the invariants: equal lengths, masses finite and > 0, mass_rel = mass/m0 within
-  /// 1e-9 relative, sample ids >= 0, m0 finite and > 0, detection_limit finite and >= 0,
+  /// 1e-9 relative (not calibrated: m0 and every mass NaN, mass_rel finite and > 0),
+  /// sample ids >= 0, m0 finite and > 0, detection_limit finite and >= 0,
   /// at least one fragment. Throws fragkit::Error (data) naming `where` (a file name or
   /// program) and the offending column, row and value.
   void validate(const std::string& where) const;

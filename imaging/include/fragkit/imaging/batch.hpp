@@ -29,15 +29,19 @@ std::vector<ScanResult> analyze_batch(const std::vector<std::filesystem::path>& 
 /// Mass from projected area, m = k A^(3/2) (paper: m ~ w^(3/2) for isotropic fragments).
 /// k comes from density and shape factor, k = shape_factor * density (a sphere seen
 /// from above has shape_factor 4 / (3 sqrt(pi)) = 0.7523), or, when only the weighed
-/// sample mass is given, from sum(m) = sample_mass over the batch's kept fragments.
+/// sample mass is given, from sum(m) = sample_mass over the batch's kept fragments. With
+/// neither, the masses are not calibrated: mass_rel = A^(3/2) / sum over the batch of
+/// A^(3/2) (the exponent needs only relative masses), mass [kg] and m0 are NaN.
 struct MassCalibration {
   double sample_mass_kg = 0;  ///< weighed mass of all fragments of the batch [kg]; 0 = not weighed
   double density_kg_m3 = 0;   ///< material density [kg/m^3]; 0 = not given
   double shape_factor = 0;    ///< m / (density A^(3/2)) [1]; 0 = not given
   double m0_kg = 0;  ///< reference mass m0 [kg]; 0 = sample_mass_kg if given, else the batch's
                      ///< total fragment mass
-  /// Needs sample_mass_kg > 0, or density_kg_m3 > 0 and shape_factor > 0 (both or neither).
+  /// density_kg_m3 and shape_factor both or neither; m0_kg only with a calibration.
   void validate() const;
+  /// sample_mass_kg > 0, or density_kg_m3 > 0 and shape_factor > 0: absolute masses.
+  bool calibrated() const { return sample_mass_kg > 0 || density_kg_m3 > 0; }
 };
 
 /// Per-scan line of the summary.
