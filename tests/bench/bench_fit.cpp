@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
       fmt::print(
           "{:>9.0f} {:>8.4f} {:>8.4f} {:>9.4f} {:>11.4g} {:>9} {:>11.4f} {:>10.3f} {:>12.3f} "
           "{:>9.4f} {:>9.4f}\n",
-          n, f.tau, f.tau_err, f.boot_err, f.xmin, f.n_tail, f.seconds, f.boot_seconds, cpu,
+          n, f.tau, f.tau_err_fisher, f.boot_err, f.xmin, f.n_tail, f.seconds, f.boot_seconds, cpu,
           f.ci_low, f.ci_high);
       std::fflush(stdout);
     }
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
       DatasetFit d = fit_dataset(v, "bench", o);
       const ModelFit& f = d.models[0];
       fmt::print("{:>10} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.3f}\n", R, f.ci_low,
-                 f.ci_high, f.ci_high - f.ci_low, f.boot_err, f.tau_err, f.boot_seconds);
+                 f.ci_high, f.ci_high - f.ci_low, f.boot_err, f.tau_err_fisher, f.boot_seconds);
       std::fflush(stdout);
     }
   } else if (mode == "xmin") {
