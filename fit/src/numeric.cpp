@@ -108,6 +108,10 @@ bool brent_root(const std::function<double(double)>& f, double lo, double hi, do
 
 bool brent_min(const std::function<double(double)>& f, double lo, double guess, double hi,
                double& xmin) {
+  // GSL requires f(guess) below both ends (else an error, which aborts under GSL's default
+  // handler): check here, so every caller gets false instead.
+  const double fg = f(guess);
+  if (!(fg < f(lo) && fg < f(hi))) return false;
   gsl_function F{&call1, const_cast<std::function<double(double)>*>(&f)};
   gsl_min_fminimizer* m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
   if (!m) return false;
@@ -161,7 +165,7 @@ bool minimize_from(const std::function<double(double)>& f, double lo, double hi,
   double fa = a < x0 ? f(a) : INFINITY, fb = b > x0 ? f(b) : INFINITY;
   if (fa >= 1e299 && fb >= 1e299) return false;  // only the start is finite: no direction
   if (fa < f0 && fb < f0) return false;          // not unimodal around x0
-  double cur = x0, fc = f0, prev, next, fn;
+  double cur = x0, fc = f0, prev, next, fn, fprev, fnext;
   if (fa >= f0 && fb >= f0) {    // bracketed already
     if (x0 == lo || x0 == hi) {  // the minimum is on the bound
       x = x0;
@@ -170,9 +174,12 @@ bool minimize_from(const std::function<double(double)>& f, double lo, double hi,
     }
     prev = a;
     next = b;
+    fprev = fa;
+    fnext = fb;
   } else {
     const double dir = fb < f0 ? 1 : -1;
     prev = x0;
+    fprev = f0;
     cur = dir > 0 ? b : a;
     fc = dir > 0 ? fb : fa;
     double step = h;
@@ -187,13 +194,20 @@ bool minimize_from(const std::function<double(double)>& f, double lo, double hi,
       fn = f(next);
       if (!(fn < fc)) break;
       prev = cur;
+      fprev = fc;
       cur = next;
       fc = fn;
     }
-    if (prev > next) std::swap(prev, next);
+    fnext = fn;
+    if (prev > next) {
+      std::swap(prev, next);
+      std::swap(fprev, fnext);
+    }
   }
+  // Brent needs f(cur) strictly below both ends (GSL reports an error otherwise, and aborts
+  // in programs that keep GSL's default handler); on a flat end cur is the answer.
   double r = cur;
-  if (brent_min(f, prev, cur, next, r) && f(r) <= fc) cur = r;
+  if (fc < fprev && fc < fnext && brent_min(f, prev, cur, next, r) && f(r) <= fc) cur = r;
   x = cur;
   return true;
 }
