@@ -11,8 +11,14 @@ namespace fragkit::sim {
 
 using namespace simd4;
 
-void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s,
-                      BeamBlock& out, bool with_energy) {
+namespace {
+
+// The kernel for one beam law: kTimoshenko = false is the Euler-Bernoulli element with its
+// constant moment coefficients 4 and 2; true computes them per lane from Phi (beam.hpp).
+template <bool kTimoshenko>
+[[gnu::always_inline]] inline void block_loads(const BeamSet& b, const std::int32_t* k,
+                                               const ParticleState& s, BeamBlock& out,
+                                               bool with_energy) {
   constexpr int W = kBeamLanes;
   // gather: bond vector, end orientations, rest frames, radii, rest length
   W3 r;
@@ -72,8 +78,22 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
   frame_axes(mul(qj, fj), tj, aj);
   const W3 th_i = cross(rh, ti);
   const W3 th_j = cross(rh, tj);
-  const W3 gi = bending * (4.0 * th_i + 2.0 * th_j);
-  const W3 gj = bending * (2.0 * th_i + 4.0 * th_j);
+  W3 gi, gj;
+  vd ca, cb;  // moment coefficients a, b (beam.hpp BeamStiffness)
+  if constexpr (kTimoshenko) {
+    // Timoshenko element (Przemieniecki 1968): a = (4 + Phi)/(1 + Phi), b = (2 - Phi)/(1 + Phi),
+    // Phi = 12 EI/(kappa G A l0^2) as timoshenko_phi (beam.hpp)
+    const vd phi = (0.75 * mat.youngs_modulus / (mat.shear_coefficient * mat.shear_modulus)) * d2 *
+                   inv_l0 * inv_l0;
+    const vd inv = 1.0 / (1.0 + phi);
+    ca = (4.0 + phi) * inv;
+    cb = (2.0 - phi) * inv;
+    gi = bending * (ca * th_i + cb * th_j);
+    gj = bending * (cb * th_i + ca * th_j);
+  } else {
+    gi = bending * (4.0 * th_i + 2.0 * th_j);
+    gj = bending * (2.0 * th_i + 4.0 * th_j);
+  }
   const vd ci = dot(ti, rh), cj = dot(tj, rh);
   W3 m_i = dot(ti, gi) * rh - ci * gi;
   W3 m_j = dot(tj, gj) * rh - cj * gj;
@@ -95,8 +115,14 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
   vd energy = zero;
   if (with_energy) {  // beam_loads<true>
     const vd cos_phi = twist ? (dot(ai, aj) - alpha * beta) * inv_npp : one;
-    energy = 0.5 * axial * dl * dl + bending * (2.0 * s2i + 2.0 * s2j + 2.0 * dot(th_i, th_j)) +
-             twist_k * (1.0 - cos_phi);
+    if constexpr (kTimoshenko) {
+      const vd ha = 0.5 * ca;
+      energy = 0.5 * axial * dl * dl + bending * (ha * s2i + ha * s2j + cb * dot(th_i, th_j)) +
+               twist_k * (1.0 - cos_phi);
+    } else {
+      energy = 0.5 * axial * dl * dl + bending * (2.0 * s2i + 2.0 * s2j + 2.0 * dot(th_i, th_j)) +
+               twist_k * (1.0 - cos_phi);
+    }
   }
   for (int l = 0; l < W; ++l) {
     out.fx[l] = f_j.x[l], out.fy[l] = f_j.y[l], out.fz[l] = f_j.z[l];
@@ -106,6 +132,17 @@ void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleSta
     out.sin2_i[l] = s2i[l], out.cos_i[l] = ci[l];
     out.sin2_j[l] = s2j[l], out.cos_j[l] = cj[l];
     out.energy[l] = energy[l];
+  }
+}
+
+}  // namespace
+
+void beam_block_loads(const BeamSet& b, const std::int32_t* k, const ParticleState& s,
+                      BeamBlock& out, bool with_energy) {
+  if (b.material.law == BeamLaw::timoshenko) {
+    block_loads<true>(b, k, s, out, with_energy);
+  } else {
+    block_loads<false>(b, k, s, out, with_energy);
   }
 }
 

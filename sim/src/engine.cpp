@@ -45,7 +45,9 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
                                        "] = " + format_g(packing.radius[i]) +
                                        ", expected a finite value > 0");
   s_ = make_state(packing, particle_density(scene.sample, packing));
-  mat_ = {scene.beam.youngs_modulus, scene.beam.shear_modulus, scene.beam.diameter_ratio};
+  mat_ = {scene.beam.youngs_modulus, scene.beam.shear_modulus, scene.beam.diameter_ratio,
+          scene.beam.law == "timoshenko" ? BeamLaw::timoshenko : BeamLaw::euler_bernoulli,
+          scene.beam.shear_coefficient};
   law_ = ContactLaw::from_scene(scene.contact, scene.wall);
   healing_ = scene.healing.healing_time.has_value();
   healing_time_ = scene.healing.healing_time.value_or(0.0);

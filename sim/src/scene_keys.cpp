@@ -154,6 +154,18 @@ std::vector<SceneKey> make_keys() {
   k.push_back(key("beam", "diameter_ratio", &S::beam, &BeamParams::diameter_ratio,
                   Range{0, 2, true, false}, "1",
                   "beam diameter / mean diameter of its two particles"));
+  {
+    SceneKey law = key("beam", "law", &S::beam, &BeamParams::law, any_bool, "",
+                       "beam theory: euler_bernoulli (shear-rigid) or timoshenko (shear-flexible, "
+                       "Phi = 12 EI/(kappa G_b A l0^2))");
+    law.type = KeyType::choice;
+    law.choices = {"euler_bernoulli", "timoshenko"};
+    k.push_back(law);
+  }
+  k.push_back(key("beam", "shear_coefficient", &S::beam, &BeamParams::shear_coefficient,
+                  Range{0, 1000, true, false}, "1",
+                  "Timoshenko shear coefficient kappa (circular section about 0.9; used by law = "
+                  "timoshenko only)"));
   // [breaking]
   k.push_back(key("breaking", "threshold_strain", &S::breaking, &BreakingParams::threshold_strain,
                   Range{0, 1, true, false}, "1",

@@ -16,15 +16,18 @@ StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const 
     const std::int32_t i = beams.i[k], j = beams.j[k];
     const double l0 = beams.rest_length[k];
     const BeamStiffness st = beam_stiffness(mat, s.radius[i], s.radius[j], l0);
-    const double ks = 12.0 * st.bending / (l0 * l0);  // 12 EI / l0^3
-    const double c = 6.0 * st.bending / l0;           // 6 EI / l0^2
+    // a + b = 6/(1 + Phi): shear 12 EI/((1 + Phi) l0^3), coupling 6 EI/((1 + Phi) l0^2);
+    // moments a EI/l0 and |b| EI/l0 (Euler-Bernoulli: 12, 6, 4, 2; beam.hpp BeamStiffness)
+    const double sum_ab = st.bend_a + st.bend_b;
+    const double ks = (2.0 * sum_ab) * st.bending / (l0 * l0);
+    const double c = sum_ab * st.bending / l0;
     auto row = [&](std::int32_t a, std::int32_t b) {
       const double ma = s.mass[a], mb = s.mass[b], ja = s.inertia[a], jb = s.inertia[b];
       lt[a] += (st.axial + ks) / ma + (st.axial + ks) / std::sqrt(ma * mb) +
                c / std::sqrt(ma * ja) + c / std::sqrt(ma * jb);
-      lr[a] += (4.0 * st.bending + st.twist) / ja +
-               (2.0 * st.bending + st.twist) / std::sqrt(ja * jb) + c / std::sqrt(ja * ma) +
-               c / std::sqrt(ja * mb);
+      lr[a] += (st.bend_a * st.bending + st.twist) / ja +
+               (std::abs(st.bend_b) * st.bending + st.twist) / std::sqrt(ja * jb) +
+               c / std::sqrt(ja * ma) + c / std::sqrt(ja * mb);
     };
     row(i, j);
     row(j, i);

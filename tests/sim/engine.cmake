@@ -4,6 +4,7 @@ if(TARGET fragkit_sim)
   fragkit_add_catch_test(test_sim_engine
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_beam.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_beam_block.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_beam_timoshenko.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_integrator.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_contact.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_contact_block.cpp

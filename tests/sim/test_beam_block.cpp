@@ -32,11 +32,10 @@ struct Beams {
 
 // n beams between particle pairs at about 2 r, then each end turned by a random rotation
 // of up to `max_angle` [rad] and the pair stretched or compressed by up to 5 %.
-Beams random_beams(int n, double max_angle, std::uint64_t seed) {
+Beams random_beams(int n, double max_angle, std::uint64_t seed, const BeamMaterial& mat = {}) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Beams out;
-  BeamMaterial mat;
   for (int k = 0; k < n; ++k) {
     const V3 xi{u(rng) * 1e-3, u(rng) * 1e-3, u(rng) * 1e-3};
     V3 d{u(rng), u(rng), u(rng)};
@@ -105,6 +104,31 @@ TEST_CASE(
   INFO("max rotation " << max_angle << " rad");
   CHECK(max_rel_difference(bs, &mismatches) < 1e-14);
   CHECK(mismatches == 0);
+}
+
+TEST_CASE(
+    "Beam block: Timoshenko loads and energy equal beam_loads to rounding, small and large Phi",
+    "[sim][beam][timoshenko]") {
+  BeamMaterial mat;
+  mat.law = BeamLaw::timoshenko;
+  mat.shear_coefficient = GENERATE(10.0, 0.9, 0.05);  // Phi about 0.2, 2, 40
+  const double max_angle = GENERATE(0.05, 3.0);
+  const Beams bs = random_beams(203, max_angle, 13, mat);
+  int mismatches = 0;
+  INFO("kappa " << mat.shear_coefficient << ", max rotation " << max_angle << " rad");
+  CHECK(max_rel_difference(bs, &mismatches) < 1e-14);
+  CHECK(mismatches == 0);
+  double worst = 0.0;
+  for (int k0 = 0; k0 < 200; k0 += kBeamLanes) {
+    const std::int32_t idx[kBeamLanes] = {k0, k0 + 1, k0 + 2, k0 + 3};
+    BeamBlock blk;
+    beam_block_loads(bs.b, idx, bs.s, blk, true);
+    for (int l = 0; l < kBeamLanes; ++l) {
+      const double ref = beam_loads<true>(bs.b, idx[l], bs.s).energy;
+      worst = std::max(worst, std::abs(blk.energy[l] - ref) / ref);
+    }
+  }
+  CHECK(worst < 1e-11);  // as Euler-Bernoulli's below
 }
 
 TEST_CASE("Beam block: twist reference along the bond axis (degenerate and near it) as beam_loads",

@@ -8,9 +8,11 @@
 // columns of R(q_k c_k). Stiffnesses are recomputed from the radii (beam_stiffness), so a
 // beam costs 81 bytes. With t_k = R_k d_k, r^ = (x_j - x_i)/l and theta_k = r^ x t_k (|theta_k| =
 // sin Theta_k):
-//   U = EA/(2 l0) dl^2 + (EI/l0)(2 theta_i^2 + 2 theta_j^2 + 2 theta_i.theta_j) + (GJ/l0)(1 - cos
-//   phi)
-// For small rotations the loads are exactly those of docs/model.md §2:
+//   U = EA/(2 l0) dl^2 + (EI/l0)(a/2 theta_i^2 + a/2 theta_j^2 + b theta_i.theta_j)
+//       + (GJ/l0)(1 - cos phi)
+// with a = 4, b = 2 (Euler-Bernoulli) or, for the Timoshenko law, a = (4 + Phi)/(1 + Phi),
+// b = (2 - Phi)/(1 + Phi), Phi = 12EI/(kappa G A l0^2) (BeamStiffness, timoshenko_phi).
+// For small rotations and Euler-Bernoulli the loads are exactly those of docs/model.md §2:
 //   F_j = -(EA dl/l0) r^ + (6EI/l^2)(theta_i + theta_j) x r^,  M_i = -(EI/l)(4theta_i + 2theta_j) +
 //   ...
 // (the moments use l0, the shear 1/(l l0); they differ from its l only at second order).
@@ -29,17 +31,34 @@
 
 namespace fragkit::sim {
 
-/// Material of the beams: moduli and the beam diameter rule.
+/// Beam theory of the bending and shear part: Euler-Bernoulli (shear-rigid) or Timoshenko
+/// (shear-flexible, Phi = 12 EI/(kappa G A l0^2)).
+enum class BeamLaw : std::uint8_t { euler_bernoulli, timoshenko };
+
+/// Material of the beams: moduli, the beam diameter rule and the beam law.
 struct BeamMaterial {
   double youngs_modulus = 1.3e9;  ///< E_b [Pa]
-  double shear_modulus = 0.5e9;   ///< G_b [Pa]
+  double shear_modulus = 0.5e9;   ///< G_b [Pa] (torsion; with Timoshenko also transverse shear)
   double diameter_ratio = 1.0;    ///< beam diameter / mean particle diameter [1]
+  BeamLaw law = BeamLaw::euler_bernoulli;
+  double shear_coefficient = 0.9;  ///< Timoshenko shear coefficient kappa [1] (Timoshenko only)
 };
 
-/// Stiffnesses of one beam: EA/l0 [N/m], EI/l0 [N m], GJ/l0 [N m].
+/// Stiffnesses of one beam: EA/l0 [N/m], EI/l0 [N m], GJ/l0 [N m], and the end-moment
+/// coefficients a, b of M_i = -(EI/l0)(a theta_i + b theta_j): Euler-Bernoulli 4 and 2,
+/// Timoshenko (4 + Phi)/(1 + Phi) and (2 - Phi)/(1 + Phi) (shear 6EI/((1 + Phi) l^2)).
 struct BeamStiffness {
   double axial, bending, twist;
+  double bend_a = 4.0, bend_b = 2.0;
 };
+
+/// Shear-flexibility factor of a Timoshenko beam of diameter d (d2 = d^2) and rest length l0:
+/// Phi = 12 EI/(kappa G A l0^2) = (3/4) (E/(kappa G)) (d/l0)^2 for a circular section
+/// (standard Timoshenko beam element, Przemieniecki, Theory of Matrix Structural Analysis, 1968).
+inline double timoshenko_phi(const BeamMaterial& mat, double d2, double inv_l0) {
+  return 0.75 * mat.youngs_modulus / (mat.shear_coefficient * mat.shear_modulus) * d2 * inv_l0 *
+         inv_l0;
+}
 /// Section properties of a circular beam of diameter d = ratio (r_i + r_j): A = pi d^2/4,
 /// I = pi d^4/64, J = pi d^4/32 (docs/model.md §2), divided by the rest length l0 [m].
 inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double r_j, double l0) {
@@ -48,8 +67,16 @@ inline BeamStiffness beam_stiffness(const BeamMaterial& mat, double r_i, double 
   const double area = std::numbers::pi * d2 / 4.0;
   const double second_moment = std::numbers::pi * d2 * d2 / 64.0;
   const double inv_l0 = 1.0 / l0;  // one division (the block kernel's too)
-  return {mat.youngs_modulus * area * inv_l0, mat.youngs_modulus * second_moment * inv_l0,
-          mat.shear_modulus * 2.0 * second_moment * inv_l0};
+  BeamStiffness st{mat.youngs_modulus * area * inv_l0, mat.youngs_modulus * second_moment * inv_l0,
+                   mat.shear_modulus * 2.0 * second_moment * inv_l0};
+  if (mat.law == BeamLaw::timoshenko) {
+    // end moments (4 + Phi)/(1 + Phi), (2 - Phi)/(1 + Phi) (Przemieniecki 1968, Timoshenko element)
+    const double phi = timoshenko_phi(mat, d2, inv_l0);
+    const double inv = 1.0 / (1.0 + phi);
+    st.bend_a = (4.0 + phi) * inv;
+    st.bend_b = (2.0 - phi) * inv;
+  }
+  return st;
 }
 
 /// Beams in structure-of-arrays form (81 bytes a beam without healing or disorder). Columns marked
@@ -111,9 +138,10 @@ template <bool kEnergy>
   frame_axes(mul(s.q[j], b.frame_j[k]), tj, aj);
   const V3 th_i = cross(rh, ti);
   const V3 th_j = cross(rh, tj);
-  // g_k = dU/dtheta_k
-  const V3 gi = st.bending * (4.0 * th_i + 2.0 * th_j);
-  const V3 gj = st.bending * (2.0 * th_i + 4.0 * th_j);
+  // g_k = dU/dtheta_k (Euler-Bernoulli: a = 4, b = 2)
+  const double a = st.bend_a, bb = st.bend_b;
+  const V3 gi = st.bending * (a * th_i + bb * th_j);
+  const V3 gj = st.bending * (bb * th_i + a * th_j);
   BeamLoads out;
   // M_k = -t_k x (g_k x r^) = (t_k.g_k) r^ - (t_k.r^) g_k, from dU/dt_k = g_k x r^
   const double ci = dot(ti, rh), cj = dot(tj, rh);
@@ -144,8 +172,9 @@ template <bool kEnergy>
   out.sin2_j = norm2(th_j);
   out.cos_j = cj;
   if constexpr (kEnergy) {
+    const double ha = 0.5 * a;
     out.energy = 0.5 * st.axial * dl * dl +
-                 st.bending * (2.0 * norm2(th_i) + 2.0 * norm2(th_j) + 2.0 * dot(th_i, th_j)) +
+                 st.bending * (ha * norm2(th_i) + ha * norm2(th_j) + bb * dot(th_i, th_j)) +
                  st.twist * (1.0 - cos_phi);
   } else {
     out.energy = 0.0;

@@ -40,6 +40,11 @@ struct BeamParams {
   double youngs_modulus = 1.3e9;  ///< beam Young's modulus E_b [Pa]
   double shear_modulus = 0.5e9;   ///< beam shear modulus G_b [Pa]
   double diameter_ratio = 1.0;    ///< beam diameter / mean diameter of its two particles [1]
+  /// "euler_bernoulli" (shear-rigid, the default) or "timoshenko" (shear-flexible:
+  /// Phi = 12 EI/(kappa G_b A l0^2) with G_b = shear_modulus, kappa = shear_coefficient)
+  std::string law = "euler_bernoulli";
+  /// Timoshenko shear coefficient kappa [1] (circular section: about 0.9)
+  double shear_coefficient = 0.9;
 };
 
 /// Breaking rule, paper Eq. (1), with optional Weibull disorder of the thresholds.

@@ -9,8 +9,9 @@ namespace fragkit::sim {
 
 /// Stable step bounds [s]: dt_max = 2/omega_max, omega_max^2 bounded by the Gershgorin row
 /// sums of the mass-normalised stiffness matrix (beams: axial EA/l0, shear 12EI/l0^3,
-/// bending 4EI/l0 and 2EI/l0, torsion GJ/l0, coupling 6EI/l0^2; contacts: Hertz stiffness
-/// at the overlap of a Hertz impact at v_est, up to 12 neighbours, plus the wall).
+/// bending 4EI/l0 and 2EI/l0, torsion GJ/l0, coupling 6EI/l0^2; the Timoshenko law's shear
+/// and coupling divided by 1 + Phi, its moments a EI/l0 and |b| EI/l0 (beam.hpp); contacts: Hertz
+/// stiffness at the overlap of a Hertz impact at v_est, up to 12 neighbours, plus the wall).
 /// Without contacts the beam part is exact for a bonded pair or chain (2/sqrt(2k/m),
 /// 2/sqrt(4k/m)). This is the velocity Verlet bound; the Engine halves it for Gear.
 struct StableStep {
