@@ -24,7 +24,9 @@ add_library(fragkit_studies
   src/disc_union.cpp
   src/resting.cpp
   src/virtual_scanner.cpp
-  src/scan_check.cpp)
+  src/scan_check.cpp
+  # inverse calibration: micro-parameters for a material's E, nu and bulk density
+  src/material_fit.cpp)
 add_library(fragkit::studies ALIAS fragkit_studies)
 target_include_directories(fragkit_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fragkit_studies

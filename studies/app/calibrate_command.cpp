@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "fragkit/gnuplot.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/calibration.hpp"
+#include "fragkit/studies/material_fit.hpp"
 #include "scene_options.hpp"
 
 namespace fs = std::filesystem;
@@ -30,6 +32,11 @@ struct CalibrateOptions {
   bool rate_check = false;
   bool no_plot = false;
   CalibrationParams params;
+  // inverse calibration (any --target-* given)
+  std::optional<double> target_youngs, target_poisson, target_density;
+  std::string shear_knob = "shear_coefficient";
+  MaterialFitParams fit;
+  std::string command;  // the options that change the result, for the report and the fragment
 };
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -63,8 +70,47 @@ void write_plot(const fs::path& dir, const CalibrationResult& r, const std::stri
   if (run) run_gnuplot(script, "fragsim calibrate", dir / "calibration.png");
 }
 
+// --target-youngs/--target-poisson[/--target-density]: the micro-parameters for a material,
+// written as calibrated.md (report) and calibrated.toml (scene fragment).
+void run_inverse(const CalibrateOptions& o, const Scene& scene) {
+  if (!o.target_youngs || !o.target_poisson)
+    throw Error::parameter(
+        "fragsim calibrate", o.target_youngs ? "--target-poisson" : "--target-youngs", "absent",
+        "--target-youngs and --target-poisson are given together (--target-density optional)");
+  MaterialTarget t;
+  t.youngs_modulus = *o.target_youngs;
+  t.poisson_ratio = *o.target_poisson;
+  t.bulk_density = o.target_density;
+  t.validate();
+  MaterialFitParams p = o.fit;
+  p.knob = shear_knob_from_string(o.shear_knob, "--shear-knob");
+  p.test = o.params;
+  p.test.mode = loading_mode_from_string(o.mode, "--mode");
+  p.validate();
+  const fs::path dir(o.out);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error::output("fragsim calibrate", dir, ec.message());
+  const MaterialFit f = fit_material(scene, t, p);
+  const std::string md = material_fit_report(f, o.command);
+  write_text(dir / "calibrated.md", md);
+  write_text(dir / "calibrated.toml", material_fit_fragment(f, o.command));
+  std::fputs(md.c_str(), stdout);
+  std::fprintf(stdout, "\nwrote %s\nwrote %s\n", (dir / "calibrated.md").c_str(),
+               (dir / "calibrated.toml").c_str());
+  if (!f.poisson_reachable)
+    std::fprintf(stderr,
+                 "warning: target Poisson ratio %g is out of reach (the lattice reaches %.4f ... "
+                 "%.4f); wrote the closest, nu = %.4f\n",
+                 t.poisson_ratio, f.poisson_min, f.poisson_max, f.poisson_ratio);
+}
+
 void run_calibrate(const CalibrateOptions& o) {
   const Scene scene = load_scene(o.scene);
+  if (o.target_youngs || o.target_poisson || o.target_density) {
+    run_inverse(o, scene);
+    return;
+  }
   CalibrationParams p = o.params;
   p.mode = loading_mode_from_string(o.mode, "--mode");
   p.validate();
@@ -147,7 +193,35 @@ void add_calibrate_command(CLI::App& app) {
               "Repeat at half the strain rate and report the change (accuracy)");
   c->add_flag("--no-plot", o->no_plot, "No calibration.png (no gnuplot)");
   c->add_option("--out,-o", o->out, "Output folder (default calibration)");
-  c->callback([o] { run_calibrate(*o); });
+  c->add_option("--target-youngs", o->target_youngs,
+                "Inverse calibration: the micro-parameters for this Young's modulus [Pa] (with "
+                "--target-poisson); writes calibrated.md and calibrated.toml");
+  c->add_option("--target-poisson", o->target_poisson,
+                "Inverse calibration: target Poisson ratio [1]");
+  c->add_option(
+      "--target-density", o->target_density,
+      "Inverse calibration: target bulk density of the sphere [kg/m^3] (sets the particle "
+      "density)");
+  c->add_option("--shear-knob", o->shear_knob,
+                "Knob for nu: shear_coefficient (Timoshenko kappa, default) or diameter_ratio");
+  c->add_option("--knob-min", o->fit.knob_min,
+                "Lower end of the knob range (default: kappa 0.01, ratio 0.2)");
+  c->add_option("--knob-max", o->fit.knob_max,
+                "Upper end of the knob range (default: kappa 100, ratio 1.5)");
+  c->add_option("--poisson-tolerance", o->fit.poisson_tolerance,
+                "Stop when |nu - target| is below this (default 0.002)");
+  c->add_option("--verify-packings", o->fit.verify_packings,
+                "Packings (seeds) of the final check; their spread is the error (default 3)");
+  c->callback([o] {
+    o->command = "fragsim calibrate";
+    if (!o->scene.scene_file.empty()) o->command += " " + o->scene.scene_file;
+    for (const auto& s : o->scene.sets) o->command += " --set " + s;
+    if (o->target_youngs) o->command += fmt::format(" --target-youngs {:g}", *o->target_youngs);
+    if (o->target_poisson) o->command += fmt::format(" --target-poisson {:g}", *o->target_poisson);
+    if (o->target_density) o->command += fmt::format(" --target-density {:g}", *o->target_density);
+    if (o->shear_knob != "shear_coefficient") o->command += " --shear-knob " + o->shear_knob;
+    run_calibrate(*o);
+  });
 }
 
 }  // namespace fragkit::sim

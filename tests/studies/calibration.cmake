@@ -3,6 +3,7 @@
 if(TARGET fragkit_studies)
   fragkit_add_catch_test(test_sim_calibration
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_calibration.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_material_fit.cpp
     LIBS fragkit::studies fragkit::core)
 endif()
 
@@ -16,6 +17,14 @@ if(TARGET fragsim)
     COMMAND fragsim calibrate --strain-rate -5 --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
   set_tests_properties("fragsim calibrate: a negative --strain-rate is refused naming the range" PROPERTIES
     PASS_REGULAR_EXPRESSION "strain_rate \\(--strain-rate\\) = -5.*strain_rate >= 0" TIMEOUT 20)
+  add_test(NAME "fragsim calibrate: a target Poisson ratio of 0.7 is refused naming the option"
+    COMMAND fragsim calibrate --target-youngs 1.3e9 --target-poisson 0.7 --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
+  set_tests_properties("fragsim calibrate: a target Poisson ratio of 0.7 is refused naming the option" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--target-poisson\\) = 0.7.*-1 < poisson_ratio < 0.5" TIMEOUT 20)
+  add_test(NAME "fragsim calibrate: --target-youngs without --target-poisson is refused"
+    COMMAND fragsim calibrate --target-youngs 1.3e9 --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
+  set_tests_properties("fragsim calibrate: --target-youngs without --target-poisson is refused" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--target-poisson.*given together" TIMEOUT 20)
 endif()
 
 # Every subcommand that takes a scene has the shared scene options (scene, --set,
