@@ -362,6 +362,14 @@ Scene default_scene() {
   Scene s;  // the struct defaults are the polypropylene sphere of the letter
   s.name = "default";
   s.healing.healing_time = 0.0;  // bending & healing: perfect shear plasticity
+  // the lattice calibrated to polypropylene (E = 1.30 GPa, nu = 0.209, bulk density 900 kg/m^3)
+  // by fragsim calibrate --target-youngs 1.3e9 --target-poisson 0.21 --target-density 900
+  // (data-samples/scenes/README.md)
+  s.beam.law = "timoshenko";
+  s.beam.youngs_modulus = 9.38556e8;
+  s.beam.shear_modulus = 3.60983e8;
+  s.beam.shear_coefficient = 0.551074;
+  s.sample.density = 1758.3;  // particles: bulk 900 at the N = 2000 sphere's solid fraction 0.5119
   return s;
 }
 

@@ -286,6 +286,10 @@ TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-
   // by 1/sqrt(s) (time step included; the strain rate is scaled by sqrt(s) here, as the
   // automatic one would be): E must scale by s, whatever the rate (fast here, to be cheap).
   Scene sc = default_scene();
+  // the Euler-Bernoulli lattice of the struct defaults: its automatic dt is set by the beams
+  // (the calibrated default lattice is softer in shear, its dt by the Hertz estimate, which
+  // does not scale as 1/sqrt(s))
+  sc.beam = BeamParams{};
   sc.integration.threads = 1;
   sc.breaking.threshold_strain = 1e3;  // elastic
   sc.breaking.threshold_bending_deg = 200;

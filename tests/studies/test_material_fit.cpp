@@ -73,8 +73,9 @@ TEST_CASE("Material fit: E and nu of a forward test with Timoshenko kappa = 0.3 
   CHECK(f.knob_value == Approx(0.3).epsilon(0.15));
   CHECK(f.scene.beam.youngs_modulus == Approx(2e9).epsilon(0.02));
   CHECK(f.scene.beam.law == "timoshenko");
+  const Scene start = small_scene();  // G_b / E_b kept from the scene the fit starts from
   CHECK(f.scene.beam.shear_modulus / f.scene.beam.youngs_modulus ==
-        Approx(0.5e9 / 1.3e9).epsilon(1e-12));
+        Approx(start.beam.shear_modulus / start.beam.youngs_modulus).epsilon(1e-12));
   CHECK(f.trials.size() >= 3);
   // the fragment reads back as a scene with these values
   const std::string frag = material_fit_fragment(f, "test");
@@ -94,7 +95,8 @@ TEST_CASE("Material fit: an unreachable nu gives the range, the closest value an
   CHECK_FALSE(f.poisson_reachable);
   CHECK(f.poisson_max < 0.3);         // bonded lattices top out near 0.25
   CHECK(f.knob_value == f.knob_min);  // the end of the range with the highest nu
-  CHECK(f.poisson_ratio == Approx(f.poisson_max).margin(1e-12));
+  // after the E rescale nu moves by the Hertz contacts' share only (they do not scale)
+  CHECK(f.poisson_ratio == Approx(f.poisson_max).margin(0.002));
   CHECK(f.youngs_modulus == Approx(1.3e9).epsilon(0.005));
   const std::string md = material_fit_report(f, "fragsim calibrate --target-poisson 0.45");
   CHECK_THAT(md, Catch::Contains("Target nu = 0.45 is out of reach") &&
