@@ -13,6 +13,7 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fit/commands.hpp"
+#include "fragkit/fit/model.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/gnuplot.hpp"
 
@@ -174,6 +175,7 @@ void ScanCheckParams::validate() const {
 
 ScanCheckReport run_scan_check(const ScanCheckParams& p) {
   p.validate();
+  fit::disable_gsl_abort();  // every GSL status is checked: a failed fit is a result, no abort
   const auto truth_path = p.scan_dir / "truth.csv";
   const Truth t = read_truth(truth_path);
   ScanCheckReport rep;
