@@ -88,12 +88,12 @@ template <bool kTimoshenko>
     const vd inv = 1.0 / (1.0 + phi);
     ca = (4.0 + phi) * inv;
     cb = (2.0 - phi) * inv;
-    gi = bending * (ca * th_i + cb * th_j);
-    gj = bending * (cb * th_i + ca * th_j);
-  } else {
-    gi = bending * (4.0 * th_i + 2.0 * th_j);
-    gj = bending * (2.0 * th_i + 4.0 * th_j);
+  } else {  // Euler-Bernoulli: the constants 4 and 2
+    ca = vd{4.0, 4.0, 4.0, 4.0};
+    cb = vd{2.0, 2.0, 2.0, 2.0};
   }
+  gi = bending * (ca * th_i + cb * th_j);
+  gj = bending * (cb * th_i + ca * th_j);
   const vd ci = dot(ti, rh), cj = dot(tj, rh);
   W3 m_i = dot(ti, gi) * rh - ci * gi;
   W3 m_j = dot(tj, gj) * rh - cj * gj;
@@ -115,14 +115,9 @@ template <bool kTimoshenko>
   vd energy = zero;
   if (with_energy) {  // beam_loads<true>
     const vd cos_phi = twist ? (dot(ai, aj) - alpha * beta) * inv_npp : one;
-    if constexpr (kTimoshenko) {
-      const vd ha = 0.5 * ca;
-      energy = 0.5 * axial * dl * dl + bending * (ha * s2i + ha * s2j + cb * dot(th_i, th_j)) +
-               twist_k * (1.0 - cos_phi);
-    } else {
-      energy = 0.5 * axial * dl * dl + bending * (2.0 * s2i + 2.0 * s2j + 2.0 * dot(th_i, th_j)) +
-               twist_k * (1.0 - cos_phi);
-    }
+    const vd ha = 0.5 * ca;
+    energy = 0.5 * axial * dl * dl + bending * (ha * s2i + ha * s2j + cb * dot(th_i, th_j)) +
+             twist_k * (1.0 - cos_phi);
   }
   for (int l = 0; l < W; ++l) {
     out.fx[l] = f_j.x[l], out.fy[l] = f_j.y[l], out.fz[l] = f_j.z[l];
