@@ -290,6 +290,10 @@ std::string material_fit_fragment(const MaterialFit& f, const std::string& comma
   if (f.target.bulk_density)
     o += fmt::format(": bulk {:.6g} at the sphere's solid fraction {:.4f}", f.bulk_density,
                      f.sphere_solid_fraction);
+  // The bonding rule is part of the lattice: E and nu were measured with it.
+  o +=
+      fmt::format("\nbond_length_factor = {:.6g}  # bonds: Delaunay edges up to this x (r_i + r_j)",
+                  f.scene.sample.bond_length_factor);
   o += "\n\n[beam]\n";
   o += fmt::format("law = \"{}\"\n", f.scene.beam.law);
   o += fmt::format("youngs_modulus = {:.6g}\n", f.scene.beam.youngs_modulus);

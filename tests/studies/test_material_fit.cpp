@@ -83,6 +83,7 @@ TEST_CASE("Material fit: E and nu of a forward test with Timoshenko kappa = 0.3 
   CHECK(back.beam.law == "timoshenko");
   CHECK(back.beam.shear_coefficient == Approx(f.knob_value).epsilon(1e-5));
   CHECK(back.beam.youngs_modulus == Approx(f.scene.beam.youngs_modulus).epsilon(1e-5));
+  CHECK(back.sample.bond_length_factor == Approx(f.scene.sample.bond_length_factor).epsilon(1e-5));
 }
 
 TEST_CASE("Material fit: an unreachable nu gives the range, the closest value and says so",
