@@ -362,14 +362,17 @@ Scene default_scene() {
   Scene s;  // the struct defaults are the polypropylene sphere of the letter
   s.name = "default";
   s.healing.healing_time = 0.0;  // bending & healing: perfect shear plasticity
-  // the lattice calibrated to polypropylene (E = 1.30 GPa, nu = 0.209, bulk density 900 kg/m^3)
-  // by fragsim calibrate --target-youngs 1.3e9 --target-poisson 0.21 --target-density 900
+  // the lattice calibrated to polypropylene (E = 1.30 GPa, nu = 0.21, bulk density 900 kg/m^3)
+  // on touching bonds by fragsim calibrate --set sample.bond_length_factor=1.005
+  // --target-youngs 1.3e9 --target-poisson 0.21 --target-density 900 --width 12
   // (data-samples/scenes/README.md)
+  s.sample.bond_length_factor = 1.005;  // touching neighbours only (gap < 0.5 %), as in the letter
   s.beam.law = "timoshenko";
-  s.beam.youngs_modulus = 9.38556e8;
-  s.beam.shear_modulus = 3.60983e8;
-  s.beam.shear_coefficient = 0.551074;
-  s.sample.density = 1758.3;  // particles: bulk 900 at the N = 2000 sphere's solid fraction 0.5119
+  s.beam.youngs_modulus = 2.80903e9;
+  s.beam.shear_modulus = 1.0804e9;
+  s.beam.shear_coefficient = 0.981734;
+  s.sample.density_kind = DensityKind::bulk;
+  s.sample.density = 900.0;  // the sphere's bulk density [kg/m^3], at any N
   return s;
 }
 

@@ -13,6 +13,7 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/sim/packer.hpp"
+#include "fragkit/sim/sample_density.hpp"
 
 namespace fragkit::sim {
 
@@ -110,10 +111,11 @@ MaterialFit fit_material(const Scene& scene_in, const MaterialTarget& target,
   }
   const double mean_diameter = dsum / static_cast<double>(sphere.size());
   const double dia = scene.sample.sphere_diameter;
-  if (target.bulk_density) {
-    fit.sphere_solid_fraction = vsum / (std::numbers::pi * dia * dia * dia / 6.0);
-    scene.sample.density = *target.bulk_density / fit.sphere_solid_fraction;
-  }
+  fit.sphere_solid_fraction = vsum / (std::numbers::pi * dia * dia * dia / 6.0);
+  // from here on the scene states the particles' density, whichever kind it was given in
+  scene.sample.density = target.bulk_density ? *target.bulk_density / fit.sphere_solid_fraction
+                                             : particle_density(scene.sample, sphere);
+  scene.sample.density_kind = DensityKind::particle;
   fit.particle_density = scene.sample.density;
   fit.bulk_density = scene.sample.density * vsum / (std::numbers::pi * dia * dia * dia / 6.0);
 
@@ -286,10 +288,14 @@ std::string material_fit_fragment(const MaterialFit& f, const std::string& comma
     o += fmt::format("# target nu = {} is out of reach: {}; the closest is used\n",
                      f.target.poisson_ratio, reach_sentence(f));
   o += "\n[sample]\n";
-  o += fmt::format("density = {:.6g}  # particle density [kg/m^3]", f.particle_density);
-  if (f.target.bulk_density)
-    o += fmt::format(": bulk {:.6g} at the sphere's solid fraction {:.4f}", f.bulk_density,
-                     f.sphere_solid_fraction);
+  if (f.target.bulk_density)  // bulk: the same sphere density at any N and packing
+    o += fmt::format(
+        "density_kind = \"bulk\"\ndensity = {:.6g}  # the sphere's bulk density [kg/m^3]; "
+        "particles {:.6g} kg/m^3 at this sphere's solid fraction {:.4f}",
+        *f.target.bulk_density, f.particle_density, f.sphere_solid_fraction);
+  else
+    o += fmt::format("density_kind = \"particle\"\ndensity = {:.6g}  # particle density [kg/m^3]",
+                     f.particle_density);
   // The bonding rule is part of the lattice: E and nu were measured with it.
   o +=
       fmt::format("\nbond_length_factor = {:.6g}  # bonds: Delaunay edges up to this x (r_i + r_j)",

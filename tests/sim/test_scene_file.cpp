@@ -19,10 +19,12 @@ TEST_CASE("Scene: the embedded default is the 4 mm PP sphere of the letter and v
   CHECK_NOTHROW(s.validate());
   CHECK(s.sample.sphere_diameter == 4e-3);
   // calibrated to polypropylene (E = 1.3 GPa, nu = 0.21, bulk density 900 kg/m^3)
-  CHECK(s.sample.density == 1758.3);
+  CHECK(s.sample.density == 900.0);
+  CHECK(s.sample.density_kind == DensityKind::bulk);
+  CHECK(s.sample.bond_length_factor == 1.005);
   CHECK(s.beam.law == "timoshenko");
-  CHECK(s.beam.youngs_modulus == 9.38556e8);
-  CHECK(s.beam.shear_coefficient == 0.551074);
+  CHECK(s.beam.youngs_modulus == 2.80903e9);
+  CHECK(s.beam.shear_coefficient == 0.981734);
   CHECK(s.impact.velocity == 75.0);
   CHECK(s.breaking.threshold_strain == 0.02);
   CHECK(s.breaking.threshold_bending_deg == 1.0);

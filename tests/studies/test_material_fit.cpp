@@ -58,7 +58,7 @@ TEST_CASE("Material fit: E and nu of a forward test with Timoshenko kappa = 0.3 
     t.youngs_modulus = r.youngs_modulus;
     t.poisson_ratio = r.poisson_ratio;
   }
-  // start from the default Euler-Bernoulli scene, E_b = 1.3 GPa, G_b/E_b = 1/2.6 as forward
+  // start from the default scene's beams (G_b/E_b = 1/2.6 as forward)
   const MaterialFit f = fit_material(small_scene(), t, p);
   INFO("target E " << t.youngs_modulus << " nu " << t.poisson_ratio << "; found E "
                    << f.youngs_modulus << " nu " << f.poisson_ratio << " kappa " << f.knob_value
@@ -84,6 +84,9 @@ TEST_CASE("Material fit: E and nu of a forward test with Timoshenko kappa = 0.3 
   CHECK(back.beam.shear_coefficient == Approx(f.knob_value).epsilon(1e-5));
   CHECK(back.beam.youngs_modulus == Approx(f.scene.beam.youngs_modulus).epsilon(1e-5));
   CHECK(back.sample.bond_length_factor == Approx(f.scene.sample.bond_length_factor).epsilon(1e-5));
+  // no density target: the particles' density, said to be one
+  CHECK(back.sample.density_kind == DensityKind::particle);
+  CHECK(back.sample.density == Approx(f.particle_density).epsilon(1e-5));
 }
 
 TEST_CASE("Material fit: an unreachable nu gives the range, the closest value and says so",
@@ -92,9 +95,11 @@ TEST_CASE("Material fit: an unreachable nu gives the range, the closest value an
   t.youngs_modulus = 1.3e9;
   t.poisson_ratio = 0.45;
   t.bulk_density = 900.0;
-  const MaterialFit f = fit_material(small_scene(), t, small_fit());
+  Scene all_edges = small_scene();
+  all_edges.sample.bond_length_factor = 1.5;  // every Delaunay edge up to 1.5 x r_i + r_j
+  const MaterialFit f = fit_material(all_edges, t, small_fit());
   CHECK_FALSE(f.poisson_reachable);
-  CHECK(f.poisson_max < 0.3);         // bonded lattices top out near 0.25
+  CHECK(f.poisson_max < 0.3);         // such lattices top out near 0.25
   CHECK(f.knob_value == f.knob_min);  // the end of the range with the highest nu
   // after the E rescale nu moves by the Hertz contacts' share only (they do not scale)
   CHECK(f.poisson_ratio == Approx(f.poisson_max).margin(0.002));
@@ -113,6 +118,28 @@ TEST_CASE("Material fit: an unreachable nu gives the range, the closest value an
   const double d = sc.sample.sphere_diameter;
   CHECK(mass / (std::numbers::pi * d * d * d / 6.0) == Approx(900.0).epsilon(1e-12));
   CHECK(f.bulk_density == Approx(900.0).epsilon(1e-12));
+}
+
+TEST_CASE("Material fit: touching bonds reach a higher nu than all Delaunay edges",
+          "[sim][calibration]") {
+  // Fewer bonds per particle (about 5.4 against 12): as kappa -> 0 the network loses its
+  // transverse stiffness and nu rises towards that of a central-force network.
+  MaterialTarget t;
+  t.youngs_modulus = 1.3e9;
+  t.poisson_ratio = 0.49;
+  Scene touching = small_scene();
+  touching.sample.bond_length_factor = 1.005;
+  Scene all_edges = small_scene();
+  all_edges.sample.bond_length_factor = 1.5;
+  MaterialFitParams p = small_fit();
+  p.max_iterations = 0;  // the range only
+  const MaterialFit a = fit_material(touching, t, p);
+  const MaterialFit b = fit_material(all_edges, t, p);
+  INFO("nu range touching " << a.poisson_min << " .. " << a.poisson_max << ", all edges "
+                            << b.poisson_min << " .. " << b.poisson_max);
+  CHECK(a.poisson_max > 0.35);
+  CHECK(b.poisson_max < 0.3);
+  CHECK(a.poisson_max > b.poisson_max + 0.1);
 }
 
 TEST_CASE("Material fit: bad targets and search options are refused naming the option",

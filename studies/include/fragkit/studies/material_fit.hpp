@@ -76,12 +76,11 @@ struct MaterialFit {
   double poisson_ratio = 0, poisson_ratio_sd = 0;    ///< nu over the verify packings: mean, sd [1]
   int verify_packings = 0;                           ///< packings of the final check
   double fit_se_youngs = 0, fit_se_poisson = 0;      ///< largest slope standard error of the tests
-  double sphere_solid_fraction =
-      0;                        ///< solid fraction of the scene's sphere (0 if density kept) [1]
-  double particle_density = 0;  ///< sample.density set [kg/m^3]
-  double bulk_density = 0;      ///< sphere mass / (pi D^3/6) with it [kg/m^3]
-  std::vector<MaterialTrial> trials;  ///< every virtual test, in order
-  double wall_seconds = 0;            ///< total wall time [s]
+  double sphere_solid_fraction = 0;                  ///< solid fraction of the scene's sphere [1]
+  double particle_density = 0;                       ///< sample.density set [kg/m^3]
+  double bulk_density = 0;                           ///< sphere mass / (pi D^3/6) with it [kg/m^3]
+  std::vector<MaterialTrial> trials;                 ///< every virtual test, in order
+  double wall_seconds = 0;                           ///< total wall time [s]
 };
 
 /// Runs the search on `scene` (its packing kind, bond rule, contacts and thresholds are
