@@ -41,12 +41,43 @@ std::vector<BondPair> delaunay_edges(std::span<const Vec3> centre) {
   return edges;
 }
 
+void BondCriterion::check() const {
+  if (rule == BondingRule::touching) {
+    if (!(touching_gap > 0 && std::isfinite(touching_gap)))
+      throw Error::parameter("Scene", "sample.touching_gap", fmt::format("{}", touching_gap),
+                             "touching_gap > 0 (with sample.bonding = touching)");
+  } else if (!(bond_length_factor > 0)) {
+    throw Error::parameter("Scene", "sample.bond_length_factor",
+                           fmt::format("{}", bond_length_factor), "bond_length_factor > 0");
+  }
+}
+
+std::string BondCriterion::describe() const {
+  return rule == BondingRule::touching
+             ? fmt::format("touching, gap l0/(r_i + r_j) - 1 < {}", touching_gap)
+             : fmt::format("delaunay, l0 <= {} (r_i + r_j)", bond_length_factor);
+}
+
+BondCriterion bond_criterion(const SampleParams& s) {
+  BondCriterion c;
+  c.rule = s.bonding;
+  c.bond_length_factor = s.bond_length_factor;
+  c.touching_gap = s.touching_gap;
+  return c;
+}
+
 std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<const double> radius,
                                      double bond_length_factor,
                                      std::span<const std::int32_t> keep_index) {
-  if (!(bond_length_factor > 0))
-    throw Error::parameter("Scene", "sample.bond_length_factor",
-                           fmt::format("{}", bond_length_factor), "bond_length_factor > 0");
+  BondCriterion c;
+  c.bond_length_factor = bond_length_factor;
+  return delaunay_bonds(centre, radius, c, keep_index);
+}
+
+std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<const double> radius,
+                                     const BondCriterion& criterion,
+                                     std::span<const std::int32_t> keep_index) {
+  criterion.check();
   if (radius.size() != centre.size() || (!keep_index.empty() && keep_index.size() != centre.size()))
     throw Error::data("delaunay_bonds",
                       fmt::format("{} centres, {} radii, {} keep indices", centre.size(),
@@ -56,8 +87,7 @@ std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<con
     double d2 = 0;
     for (int k = 0; k < 3; ++k)
       d2 += (centre[e.j][k] - centre[e.i][k]) * (centre[e.j][k] - centre[e.i][k]);
-    const double touch = radius[e.i] + radius[e.j];
-    if (std::sqrt(d2) > bond_length_factor * touch) continue;
+    if (!criterion.bonds(std::sqrt(d2), radius[e.i] + radius[e.j])) continue;
     if (keep_index.empty()) {
       bonds.push_back(e);
       continue;

@@ -33,9 +33,7 @@ void check_sample(const SampleParams& s) {
   if (!(s.size_spread >= 0 && s.size_spread < 0.5))
     throw Error::parameter("Scene", "sample.size_spread", num(s.size_spread),
                            "0 <= size_spread < 0.5");
-  if (!(s.bond_length_factor > 0))
-    throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor),
-                           "bond_length_factor > 0");
+  bond_criterion(s).check();
 }
 
 }  // namespace
@@ -106,7 +104,7 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
 
   t0 = std::chrono::steady_clock::now();
   Packing p;
-  p.bonds = delaunay_bonds(box.position, box.radius, s.bond_length_factor, keep);
+  p.bonds = delaunay_bonds(box.position, box.radius, bond_criterion(s), keep);
   rep.bond_seconds = seconds_since(t0);
 
   const double scale = s.sphere_diameter / 2 / r_sphere;  // [m per packer unit]
@@ -144,14 +142,12 @@ Packing load_sample(const SampleParams& s, PackReport* report, int threads) {
   const double length_unit = s.packing_length_unit;
   const std::string& bond_file = s.bond_file;
   if (s.packing_file.empty()) return pack_sphere(s, report, threads);
-  if (!(s.bond_length_factor > 0))
-    throw Error::parameter("Scene", "sample.bond_length_factor", num(s.bond_length_factor),
-                           "bond_length_factor > 0");
+  bond_criterion(s).check();
   Packing p = read_packing(s.packing_file, length_unit, bond_file);
   PackReport rep;
   if (p.bonds.empty() && bond_file.empty()) {
     const auto t0 = std::chrono::steady_clock::now();
-    p.bonds = delaunay_bonds(p.position, p.radius, s.bond_length_factor);
+    p.bonds = delaunay_bonds(p.position, p.radius, bond_criterion(s));
     rep.bond_seconds = seconds_since(t0);
   }
   rep.sphere_solid_fraction = p.solid_fraction();

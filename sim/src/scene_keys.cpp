@@ -37,8 +37,14 @@ std::vector<std::string> choice_names<DensityKind>() {
   return {"particle", "bulk"};
 }
 
+template <>
+std::vector<std::string> choice_names<BondingRule>() {
+  return {"delaunay", "touching"};
+}
+
 template <class E>
-constexpr bool is_choice = std::is_same_v<E, Integrator> || std::is_same_v<E, DensityKind>;
+constexpr bool is_choice = std::is_same_v<E, Integrator> || std::is_same_v<E, DensityKind> ||
+                           std::is_same_v<E, BondingRule>;
 
 // Builds a key for field `f` of sub-struct `s` of Scene. The field type decides the key
 // type: double, optional<double>, integers, bool, std::string, Integrator.
@@ -143,9 +149,18 @@ std::vector<SceneKey> make_keys() {
           "bond list 'i j [tag]' for packing_file (ids as in that file); empty: Delaunay bonds"));
   k.push_back(key("sample", "cache_dir", &S::sample, &SampleParams::cache_dir, any_bool, "",
                   "cache packings in this folder, keyed by a hash of the sample parameters"));
+  k.push_back(key("sample", "bonding", &S::sample, &SampleParams::bonding, any_bool, "",
+                  "which Delaunay edges become beams: delaunay = those no longer than "
+                  "bond_length_factor x (r_i + r_j); touching = those with gap l0 / (r_i + r_j) - "
+                  "1 < touching_gap (each rule reads only its own key)"));
   k.push_back(key("sample", "bond_length_factor", &S::sample, &SampleParams::bond_length_factor,
                   Range{1, 5, false, false}, "1",
-                  "keep Delaunay edges no longer than this x touching distance r_i + r_j"));
+                  "keep Delaunay edges no longer than this x touching distance r_i + r_j (used by "
+                  "bonding = delaunay only)"));
+  k.push_back(key("sample", "touching_gap", &S::sample, &SampleParams::touching_gap,
+                  Range{0, 1, true, false}, "1",
+                  "bond a Delaunay edge when its gap l0 / (r_i + r_j) - 1 < touching_gap (used by "
+                  "bonding = touching only)"));
   // [beam]
   k.push_back(key("beam", "youngs_modulus", &S::beam, &BeamParams::youngs_modulus, positive, "Pa",
                   "beam Young's modulus E_b"));

@@ -157,7 +157,7 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params,
     throw Error::parameter(
         "Scene", "sample.packing_file", scene.sample.packing_file,
         "empty for calibration (the block is made by fragkit's packer with the scene's "
-        "size_spread, seed and bond_length_factor)");
+        "size_spread, seed and bonding rule)");
   if (!(mean_diameter > 0 && std::isfinite(mean_diameter)))
     throw Error::parameter(kOwner, "particle_diameter (--diameter)", mean_diameter,
                            "particle_diameter > 0 [m]");
@@ -204,7 +204,7 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params,
   }
   if (next < 8) throw Error::data("calibration", "the block holds fewer than 8 particles");
   Packing p;
-  p.bonds = delaunay_bonds(pos, rad, sp.bond_length_factor, keep);
+  p.bonds = delaunay_bonds(pos, rad, bond_criterion(sp), keep);
   const double scale = mean_diameter / (ksum / next);  // [m per packer unit]
   p.position.resize(next);
   p.radius.resize(next);
@@ -220,6 +220,11 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params,
       "calibration block {} x {} x {} mean diameters, size_spread {}, seed {}, bond_length_factor "
       "{}",
       w, w, h, sp.size_spread, sp.seed, sp.bond_length_factor);
+  if (sp.bonding == BondingRule::touching)  // the delaunay text is kept as it was
+    p.origin = fmt::format(
+        "calibration block {} x {} x {} mean diameters, size_spread {}, seed {}, bonding touching, "
+        "touching_gap {}",
+        w, w, h, sp.size_spread, sp.seed, sp.touching_gap);
   return p;
 }
 

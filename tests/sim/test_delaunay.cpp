@@ -73,3 +73,68 @@ TEST_CASE("Delaunay: degenerate inputs and bad arguments", "[sim][delaunay]") {
   const std::vector<double> r1 = {0.5};
   CHECK_THROWS_WITH(delaunay_bonds(p, r1, 1.5), Catch::Contains("2 centres, 1 radii"));
 }
+
+namespace {
+// n x n x n simple cubic lattice of spacing 1, radii 0.5 / (1 + gap): every lattice edge has
+// the gap l0 / (r_i + r_j) - 1 = gap, a face diagonal sqrt(2) (1 + gap) - 1.
+struct Lattice {
+  std::vector<Vec3> p;
+  std::vector<double> r;
+};
+Lattice cubic_lattice(int n, double gap) {
+  Lattice l;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) l.p.push_back({double(x), double(y), double(z)});
+  l.r.assign(l.p.size(), 0.5 / (1 + gap));
+  return l;
+}
+}  // namespace
+
+TEST_CASE("Delaunay: touching bonds are the edges with gap below touching_gap, whatever the factor",
+          "[sim][delaunay]") {
+  const int n = 3;
+  const Lattice l = cubic_lattice(n, 0.004);
+  BondCriterion touching;
+  touching.rule = BondingRule::touching;
+  touching.touching_gap = 0.005;
+  touching.bond_length_factor = 5.0;  // ignored by the touching rule
+  const auto b = delaunay_bonds(l.p, l.r, touching);
+  CHECK(b.size() == static_cast<std::size_t>(3 * n * n * (n - 1)));  // the 54 lattice edges
+  touching.touching_gap = 0.004 * (1 - 1e-9);  // the gap itself is not below: none bonded
+  CHECK(delaunay_bonds(l.p, l.r, touching).empty());
+  touching.touching_gap = 0.5;  // face diagonals (gap 0.4199) join, body diagonals (0.739) not
+  CHECK(delaunay_bonds(l.p, l.r, touching).size() ==
+        static_cast<std::size_t>(3 * n * n * (n - 1) + 3 * n * (n - 1) * (n - 1)));
+  // the delaunay rule reads the factor only, and the double overload is that rule
+  BondCriterion delaunay;
+  delaunay.bond_length_factor = 1.2;
+  delaunay.touching_gap = 1e-9;  // ignored by the delaunay rule
+  CHECK(delaunay_bonds(l.p, l.r, delaunay).size() == b.size());
+  CHECK(delaunay_bonds(l.p, l.r, 1.2).size() == b.size());
+}
+
+TEST_CASE("Delaunay: the bonding criterion comes from the scene and names its key when bad",
+          "[sim][delaunay]") {
+  SampleParams s;
+  CHECK(bond_criterion(s).rule == BondingRule::delaunay);
+  CHECK(bond_criterion(s).describe() == "delaunay, l0 <= 1.5 (r_i + r_j)");
+  s.bonding = BondingRule::touching;
+  s.touching_gap = 0.01;
+  const BondCriterion c = bond_criterion(s);
+  CHECK(c.rule == BondingRule::touching);
+  CHECK(c.touching_gap == 0.01);
+  CHECK(c.describe() == "touching, gap l0/(r_i + r_j) - 1 < 0.01");
+  // gap 0.0099 is bonded, 0.01 is not (strict)
+  CHECK(c.bonds(2 * 1.0099, 2.0));
+  CHECK_FALSE(c.bonds(2 * 1.0101, 2.0));
+  BondCriterion bad = c;
+  bad.touching_gap = 0;
+  CHECK_THROWS_WITH(bad.check(), Catch::Contains("Scene::sample.touching_gap = 0") &&
+                                     Catch::Contains("touching_gap > 0"));
+  bad.bond_length_factor = -1;  // not read by the touching rule
+  bad.touching_gap = 0.01;
+  CHECK_NOTHROW(bad.check());
+  bad.rule = BondingRule::delaunay;
+  CHECK_THROWS_WITH(bad.check(), Catch::Contains("sample.bond_length_factor = -1"));
+}

@@ -134,6 +134,36 @@ TEST_CASE(
   CHECK(q.bonds.size() == p.bonds.size());
 }
 
+TEST_CASE("Packer: touching bonding keeps the positions and bonds only near-contacts",
+          "[sim][packer]") {
+  SampleParams s = small_sample();
+  const Packing all = pack_sphere(s);
+  s.bonding = BondingRule::touching;
+  s.touching_gap = 0.005;
+  const Packing touching = pack_sphere(s);
+  CHECK(touching.position == all.position);
+  CHECK(touching.radius == all.radius);
+  REQUIRE_FALSE(touching.bonds.empty());
+  CHECK(touching.bonds.size() < all.bonds.size());
+  for (const auto& b : touching.bonds) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k)
+      d2 += std::pow(touching.position[b.j][k] - touching.position[b.i][k], 2);
+    CHECK(std::sqrt(d2) / (touching.radius[b.i] + touching.radius[b.j]) - 1 < 0.005 + 1e-12);
+  }
+  // every touching bond is a Delaunay bond too (the edges are the same, the rule stricter)
+  std::size_t found = 0;
+  for (const auto& b : touching.bonds)
+    for (const auto& a : all.bonds)
+      if (a.i == b.i && a.j == b.j) {
+        ++found;
+        break;
+      }
+  CHECK(found == touching.bonds.size());
+  s.touching_gap = -1;
+  CHECK_THROWS_WITH(pack_sphere(s), Catch::Contains("sample.touching_gap = -1"));
+}
+
 TEST_CASE("Packer: the cache returns the identical packing and is keyed by the parameters",
           "[sim][packer]") {
   SampleParams s = small_sample();

@@ -150,6 +150,18 @@ TEST_CASE("Packing file: the cache path is a stable hash of the sample parameter
   CHECK(packing_cache_path(a) == packing_cache_path(b));
   CHECK(packing_cache_path(a).parent_path() == "/tmp/c");
   CHECK(packing_cache_key(a).find("target_particles=2000") != std::string::npos);
+  // the bonding rule is part of the key; the unused parameter of a rule is not
+  b = a;
+  b.touching_gap = 0.01;  // ignored by the delaunay rule
+  CHECK(packing_cache_key(b) == packing_cache_key(a));
+  b.bonding = BondingRule::touching;
+  CHECK(packing_cache_key(b) != packing_cache_key(a));
+  CHECK(packing_cache_key(b).find("bonding=touching touching_gap=0.01") != std::string::npos);
+  SampleParams c = b;
+  c.bond_length_factor = 1.2;  // ignored by the touching rule
+  CHECK(packing_cache_key(c) == packing_cache_key(b));
+  c.touching_gap = 0.02;
+  CHECK(packing_cache_path(c) != packing_cache_path(b));
 }
 
 TEST_CASE("Packing: solid fraction within a ball uses exact lens volumes", "[sim][packing]") {

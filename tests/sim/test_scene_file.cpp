@@ -135,6 +135,16 @@ TEST_CASE("Scene: an out-of-range value is refused with key, value, rule and lin
   CHECK_THROWS_WITH(parse_scene("[integration]\nquiet_steps = 0\n", "r.toml"),
                     Contains("1 <= quiet_steps"));
   CHECK_THROWS_WITH(parse_scene("[sample]\nseed = -3\n", "r.toml"), Contains("sample.seed = -3"));
+  CHECK_THROWS_WITH(
+      parse_scene("[sample]\ntouching_gap = 0.0\n", "r.toml"),
+      Contains("Scene::sample.touching_gap = 0. Violated constraint: 0 < touching_gap "
+               "<= 1, finite"));
+  CHECK_THROWS_WITH(parse_scene("[sample]\nbonding = \"contact\"\n", "r.toml"),
+                    Contains("sample.bonding") && Contains("delaunay") && Contains("touching"));
+  const Scene t = parse_scene("[sample]\nbonding = \"touching\"\ntouching_gap = 0.01\n", "t.toml");
+  CHECK(t.sample.bonding == BondingRule::touching);
+  CHECK(t.sample.touching_gap == 0.01);
+  CHECK(default_scene().sample.bonding == BondingRule::delaunay);
 }
 
 TEST_CASE("Scene: cross-key rules and direct validation name the key", "[sim][scene]") {

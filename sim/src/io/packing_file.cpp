@@ -249,11 +249,15 @@ Packing read_packing(const std::filesystem::path& path, double length_unit,
 
 // Bump the version whenever the packer would give a different packing for the same
 // parameters (v2: FIRE dt_max 0.4).
+// The touching rule appends its own parameters (the delaunay key is unchanged, so caches and
+// the run files' /packing@origin of earlier versions stay valid).
 std::string packing_cache_key(const SampleParams& s) {
-  return fmt::format(
-      "fragkit-packer-v2 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} "
-      "bond_length_factor={:.17g}",
-      s.sphere_diameter, s.target_particles, s.size_spread, s.seed, s.bond_length_factor);
+  std::string key = fmt::format(
+      "fragkit-packer-v2 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} ",
+      s.sphere_diameter, s.target_particles, s.size_spread, s.seed);
+  if (s.bonding == BondingRule::touching)
+    return key + fmt::format("bonding=touching touching_gap={:.17g}", s.touching_gap);
+  return key + fmt::format("bond_length_factor={:.17g}", s.bond_length_factor);
 }
 
 std::filesystem::path packing_cache_path(const SampleParams& s) {

@@ -67,7 +67,8 @@ struct PackReport {
 
 /// Makes the sample of a scene: packs about 3 x target_particles spheres in a periodic box
 /// (the sphere plus two mean diameters of margin to each face),
-/// bonds the Delaunay edges of all their centres no longer than bond_length_factor x (r_i + r_j),
+/// bonds the Delaunay edges of all their centres that sample.bonding keeps (delaunay: no longer
+/// than bond_length_factor x (r_i + r_j); touching: gap l0/(r_i + r_j) - 1 < touching_gap),
 /// carves the target_particles spheres nearest the box centre (measured to their far side)
 /// into a sphere of diameter sphere_diameter [m] centred on the origin, and keeps the bonds
 /// between survivors. Particles are ordered along space-filling cells for locality. Reads
@@ -76,8 +77,9 @@ struct PackReport {
 Packing pack_sphere(const SampleParams& sample, PackReport* report = nullptr, int threads = 0);
 
 /// The sample of a scene: read from sample.packing_file when set (text lengths multiplied by
-/// `length_unit` [m per file unit], e.g. 1e-3 for millimetres; bonded by Delaunay edges if
-/// the file has no bonds and bond_file is empty), else pack_sphere (with the cache).
+/// `length_unit` [m per file unit], e.g. 1e-3 for millimetres; bonded by Delaunay edges under
+/// sample.bonding if the file has no bonds and bond_file is empty; bonds given by the file or
+/// bond_file are kept whatever the rule), else pack_sphere (with the cache).
 Packing load_sample(const SampleParams& sample, PackReport* report = nullptr, int threads = 0);
 
 }  // namespace fragkit::sim

@@ -14,6 +14,10 @@ namespace fragkit::sim {
 /// What sample.density means: the particles' material (particle) or the sphere as a whole (bulk).
 enum class DensityKind { particle, bulk };
 
+/// Which Delaunay edges become beams: all up to a length (delaunay) or only near-contacts
+/// (touching).
+enum class BondingRule { delaunay, touching };
+
 /// How the sample is made.
 struct SampleParams {
   double sphere_diameter = 4e-3;  ///< diameter D of the sphere [m]
@@ -31,8 +35,14 @@ struct SampleParams {
   double packing_length_unit = 1.0;
   std::string bond_file;  ///< if set: bond list 'i j [tag]' for packing_file (ids as in it)
   std::string cache_dir;  ///< if set: cache packings here, keyed by parameters
-  /// drop Delaunay edges longer than this x touching distance [1]
+  /// delaunay: every Delaunay edge with l0 <= bond_length_factor (r_i + r_j) is a beam;
+  /// touching: only edges whose gap l0 / (r_i + r_j) - 1 < touching_gap (the letter's
+  /// "neighboring elements in contact"). Each rule reads only its own key.
+  BondingRule bonding = BondingRule::delaunay;
+  /// bonding = delaunay: drop Delaunay edges longer than this x touching distance [1]
   double bond_length_factor = 1.5;
+  /// bonding = touching: bond a Delaunay edge when l0 / (r_i + r_j) - 1 < touching_gap [1]
+  double touching_gap = 0.005;
 };
 
 /// Elastic beams along Delaunay edges (docs/model.md §2).
