@@ -27,6 +27,7 @@ add_library(fragkit_sim
   ${_engine}
   # sample preparation and scenes
   src/packing.cpp
+  src/bond_gaps.cpp
   src/sample_density.cpp
   src/packer_box.cpp
   src/packer_sphere.cpp

@@ -17,6 +17,8 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/bond_gaps.hpp"
+#include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/io/checkpoint.hpp"
 #include "fragkit/sim/io/packing_file.hpp"
 #include "fragkit/sim/io/run_file.hpp"
@@ -189,6 +191,11 @@ void pack_command(const SceneOptions& o, const std::string& out) {
       "sphere)\nmade           {}\n",
       out, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
       p.core_solid_fraction(), 2 * p.bounding_radius(), how);
+  std::cout << fmt::format("bonding        {}\n",
+                           rep.bonded_by_rule
+                               ? bond_criterion(scene.sample).describe()
+                               : std::string("as given by the packing or bond file"));
+  std::cout << bond_gap_report(bond_gap_stats(p));
   std::cout << density_line(scene.sample, p);
 }
 
@@ -229,6 +236,7 @@ void info_command(const std::vector<std::string>& paths, const std::string& morp
         "solid fraction {:.4f} (bounding sphere), {:.4f} (core)\n",
         path, p.size(), p.bonds.size(), p.coordination_number(), p.solid_fraction(),
         p.core_solid_fraction());
+    std::cout << bond_gap_report(bond_gap_stats(p));
     std::string scene_text;
     {
       const H5Reader in(path);

@@ -76,27 +76,32 @@ std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<con
 
 std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<const double> radius,
                                      const BondCriterion& criterion,
-                                     std::span<const std::int32_t> keep_index) {
+                                     std::span<const std::int32_t> keep_index,
+                                     std::int64_t* unbonded_edges) {
   criterion.check();
   if (radius.size() != centre.size() || (!keep_index.empty() && keep_index.size() != centre.size()))
     throw Error::data("delaunay_bonds",
                       fmt::format("{} centres, {} radii, {} keep indices", centre.size(),
                                   radius.size(), keep_index.size()));
   std::vector<BondPair> bonds;
+  std::int64_t left_out = 0;
   for (const BondPair& e : delaunay_edges(centre)) {
+    std::int32_t a = e.i, b = e.j;
+    if (!keep_index.empty()) {
+      a = keep_index[e.i];
+      b = keep_index[e.j];
+      if (a < 0 || b < 0) continue;
+      if (a > b) std::swap(a, b);
+    }
     double d2 = 0;
     for (int k = 0; k < 3; ++k)
       d2 += (centre[e.j][k] - centre[e.i][k]) * (centre[e.j][k] - centre[e.i][k]);
-    if (!criterion.bonds(std::sqrt(d2), radius[e.i] + radius[e.j])) continue;
-    if (keep_index.empty()) {
-      bonds.push_back(e);
-      continue;
-    }
-    std::int32_t a = keep_index[e.i], b = keep_index[e.j];
-    if (a < 0 || b < 0) continue;
-    if (a > b) std::swap(a, b);
-    bonds.push_back({a, b});
+    if (criterion.bonds(std::sqrt(d2), radius[e.i] + radius[e.j]))
+      bonds.push_back({a, b});
+    else
+      ++left_out;
   }
+  if (unbonded_edges) *unbonded_edges = left_out;
   std::sort(bonds.begin(), bonds.end(), [](const BondPair& x, const BondPair& y) {
     return x.i != y.i ? x.i < y.i : x.j < y.j;
   });

@@ -49,6 +49,7 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
       if (in.attribute_string(kPackingGroup, "cache_key").value_or("") == key) {
         Packing p = read_packing_group(in);
         rep.from_cache = true;
+        rep.bonded_by_rule = true;
         rep.sphere_solid_fraction = p.solid_fraction();
         rep.core_solid_fraction = p.core_solid_fraction();
         rep.coordination_number = p.coordination_number();
@@ -81,6 +82,7 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
   rep.box_particles = n_box;
   rep.bulk_solid_fraction = box.solid_fraction;
   rep.iterations = box.iterations;
+  rep.bonded_by_rule = true;
 
   // Carve: the target_particles spheres whose far side is nearest the box centre.
   const double c = box.box_side / 2;
@@ -104,7 +106,7 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
 
   t0 = std::chrono::steady_clock::now();
   Packing p;
-  p.bonds = delaunay_bonds(box.position, box.radius, bond_criterion(s), keep);
+  p.bonds = delaunay_bonds(box.position, box.radius, bond_criterion(s), keep, &p.unbonded_edges);
   rep.bond_seconds = seconds_since(t0);
 
   const double scale = s.sphere_diameter / 2 / r_sphere;  // [m per packer unit]
@@ -147,8 +149,9 @@ Packing load_sample(const SampleParams& s, PackReport* report, int threads) {
   PackReport rep;
   if (p.bonds.empty() && bond_file.empty()) {
     const auto t0 = std::chrono::steady_clock::now();
-    p.bonds = delaunay_bonds(p.position, p.radius, bond_criterion(s));
+    p.bonds = delaunay_bonds(p.position, p.radius, bond_criterion(s), {}, &p.unbonded_edges);
     rep.bond_seconds = seconds_since(t0);
+    rep.bonded_by_rule = true;
   }
   rep.sphere_solid_fraction = p.solid_fraction();
   rep.core_solid_fraction = p.core_solid_fraction();

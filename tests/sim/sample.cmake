@@ -3,6 +3,7 @@ if(TARGET fragkit_sim)
   fragkit_add_catch_test(test_sim_sample
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_packer.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_delaunay.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_bond_gaps.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_packing_file.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_scene_file.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_run_file.cpp
@@ -27,6 +28,10 @@ grep -q \"no_such.toml' (scene TOML file): file does not exist\" '${_tmp}/missin
     COMMAND fragsim pack ${_scenes}/smoke.toml --out ${_tmp}/smoke_pack.h5)
   set_tests_properties("fragsim: pack writes the smoke packing with its figures" PROPERTIES
     PASS_REGULAR_EXPRESSION "particles +300\nbeams +[0-9]+\ncoordination +1[0-9]\\.")
+  add_test(NAME "fragsim: pack with touching bonds reports the gaps and the unbonded edges"
+    COMMAND fragsim pack ${_scenes}/smoke.toml --set sample.bonding=touching --out ${_tmp}/smoke_touch.h5)
+  set_tests_properties("fragsim: pack with touching bonds reports the gaps and the unbonded edges" PROPERTIES
+    PASS_REGULAR_EXPRESSION "bonding +touching, gap l0/\\(r_i \\+ r_j\\) - 1 < 0.005\nbond gaps +l0/\\(r_i \\+ r_j\\) - 1 of [0-9]+ beams: min [0-9.e-]+, 5% .*max 0\\.00[0-4][0-9]*\nbeam count +[3-7]\\.[0-9]+ beams per particle .*\nunbonded +[0-9]+ Delaunay edges")
   add_test(NAME "fragsim (slow): run the smoke scene, then info reads the run file"
     COMMAND sh -c "'$<TARGET_FILE:fragsim>' run '${_scenes}/smoke.toml' --out '${_tmp}/smoke_run.h5' > /dev/null && \
 '$<TARGET_FILE:fragsim>' info '${_tmp}/smoke_run.h5'")

@@ -11,6 +11,7 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/bond_gaps.hpp"
 
 namespace fragkit::sim {
 
@@ -178,6 +179,12 @@ void write_packing_group(const Packing& p, H5Writer& out) {
   out.attribute(g, "solid_fraction", p.solid_fraction());
   out.attribute(g, "core_solid_fraction", p.core_solid_fraction());
   out.attribute(g, "coordination_number", p.coordination_number());
+  // A packing with bad bond indices is written as it is (read_packing_group refuses it).
+  const auto n = static_cast<std::int64_t>(p.size());
+  if (p.radius.size() == p.size() &&
+      std::all_of(p.bonds.begin(), p.bonds.end(),
+                  [n](const BondPair& b) { return b.i >= 0 && b.j >= 0 && b.i < n && b.j < n; }))
+    write_bond_gap_attributes(bond_gap_stats(p), out, g);
 }
 
 Packing read_packing_group(const H5Reader& in) {
@@ -207,6 +214,7 @@ Packing read_packing_group(const H5Reader& in) {
   }
   p.seed = static_cast<std::uint64_t>(in.attribute_int(g, "seed").value_or(0));
   p.origin = in.attribute_string(g, "origin").value_or(in.path().string());
+  p.unbonded_edges = in.attribute_int(g, "unbonded_delaunay_edges").value_or(-1);
   p.check(where);
   return p;
 }
@@ -242,7 +250,10 @@ Packing read_packing(const std::filesystem::path& path, double length_unit,
     p = std::move(t.packing);
     id = std::move(t.id);
   }
-  if (!bond_file.empty()) p.bonds = read_bonds_text(bond_file, p.size(), id);
+  if (!bond_file.empty()) {
+    p.bonds = read_bonds_text(bond_file, p.size(), id);
+    p.unbonded_edges = -1;  // a bond list says nothing of the Delaunay edges it left out
+  }
   p.check(fmt::format("{}: '{}'", kComponent, path.string()));
   return p;
 }

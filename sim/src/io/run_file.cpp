@@ -8,6 +8,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/bond_gaps.hpp"
 #include "fragkit/sim/io/packing_file.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
 #include "fragkit/sim/scene_file.hpp"
@@ -269,6 +270,8 @@ std::string run_file_report(const std::filesystem::path& path) {
     out += fmt::format("sample        coordination {:.4f}   solid fraction {:.4f} (core {:.4f})\n",
                        *z, in.attribute_double(kPackingGroup, "solid_fraction").value_or(0.0),
                        in.attribute_double(kPackingGroup, "core_solid_fraction").value_or(0.0));
+  if (in.has(std::string(kPackingGroup) + "/position"))
+    out += bond_gap_report(bond_gap_stats(read_packing_group(in)), 14);
   if (!s.density_kind.empty())  // run files written before the key existed have none
     out += fmt::format(
         "density       particles {:.6g} kg/m^3 (sample.density_kind = {}{}); sphere mass {:.6g} "

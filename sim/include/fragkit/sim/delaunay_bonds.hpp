@@ -49,9 +49,12 @@ std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<con
                                      std::span<const std::int32_t> keep_index = {});
 
 /// The same with any criterion: the Delaunay edges for which criterion.bonds(l0, r_i + r_j).
-/// Throws what BondCriterion::check throws, and (data) for mismatched sizes.
+/// `unbonded_edges`, if given, receives the number of Delaunay edges between kept particles
+/// that the criterion left out. Throws what BondCriterion::check throws, and (data) for
+/// mismatched sizes.
 std::vector<BondPair> delaunay_bonds(std::span<const Vec3> centre, std::span<const double> radius,
                                      const BondCriterion& criterion,
-                                     std::span<const std::int32_t> keep_index = {});
+                                     std::span<const std::int32_t> keep_index = {},
+                                     std::int64_t* unbonded_edges = nullptr);
 
 }  // namespace fragkit::sim

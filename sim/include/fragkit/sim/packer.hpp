@@ -62,6 +62,7 @@ struct PackReport {
   double pack_seconds = 0;         ///< wall time of the packing [s]
   double bond_seconds = 0;         ///< wall time of the Delaunay bonding [s]
   bool from_cache = false;         ///< true when read from SampleParams::cache_dir
+  bool bonded_by_rule = false;     ///< bonds made by sample.bonding (not read from a file)
   std::string cache_file;          ///< cache file used or written (empty if no cache)
 };
 

@@ -26,6 +26,9 @@ struct Packing {
   std::vector<BondPair> bonds;  ///< beams (i < j), empty until bonded
   std::uint64_t seed = 0;       ///< seed it was made from (0 when read from a file)
   std::string origin;           ///< how it was made (packer parameters or file name)
+  /// Delaunay edges between the sample's particles that the bonding rule left unbonded;
+  /// -1 when unknown (bonds from a file, or a file written before this was recorded)
+  std::int64_t unbonded_edges = -1;
 
   std::size_t size() const { return position.size(); }
   /// Solid fraction of the spheres inside the bounding sphere of the sample [1]: total
