@@ -1,9 +1,11 @@
 // Private numerical helpers of the fit library (not installed).
 #pragma once
 
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -24,6 +26,37 @@ class Stopwatch {
  private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
+
+/// e^t for t <= 0, relative error below kExpNonpositiveRelError (0 below t = -708, where
+/// e^t < 4e-308), branch-free so that loops over it vectorise. For screening only: a result
+/// that decides anything is recomputed with std::exp/std::expm1.
+inline double exp_nonpositive(double t) {
+  t = t < -708.0 ? -708.0 : t;
+  constexpr double kLog2e = 1.4426950408889634, kShift = 0x1.8p52;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  const double kd = t * kLog2e + kShift;  // round(t / ln 2) in the low mantissa bits
+  const std::int64_t k = std::bit_cast<std::int64_t>(kd) - std::bit_cast<std::int64_t>(kShift);
+  const double kf = kd - kShift;
+  const double r = (t - kf * kLn2Hi) - kf * kLn2Lo;  // |r| <= ln(2) / 2 (Cody-Waite)
+  // Taylor series of e^r to degree 13: the remainder is below 5e-18 relative for |r| <= 0.347
+  double p = 1.0 / 6227020800.0;
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  return p * std::bit_cast<double>((k + 1023) << 52);
+}
+/// Bound on |exp_nonpositive(t) / e^t - 1| for -708 <= t <= 0 (measured: about 5e-16).
+inline constexpr double kExpNonpositiveRelError = 4e-15;
 
 /// ln of the integral of e^(s u) over u in [0, L] (L > 0), stable for all s.
 double log_int_exp(double s, double L);

@@ -48,25 +48,20 @@ std::vector<std::size_t> candidates(const Sample& s, std::size_t hi, const ScanO
 }
 
 // Visits the candidates 0..nc-1 coarse to fine: every stride-th one, then the rest by their
-// distance from the best so far (best_k, updated by visit), so that the KS sums of most
-// candidates stop early. Every candidate is visited once: the order does not change the
-// minimum.
+// distance from the best so far (best_k, updated by visit; below before above on a tie), so
+// that the KS sums of most candidates stop early. Every candidate is visited once: the order
+// does not change the minimum.
 template <class Visit>
 void coarse_to_fine(std::size_t nc, const std::size_t& best_k, Visit visit) {
   const std::size_t stride = std::max<std::size_t>(1, nc / 32);
-  std::vector<char> done(nc, 0);
-  for (std::size_t k = 0; k < nc; k += stride) {
-    visit(k);
-    done[k] = 1;
-  }
-  std::vector<std::size_t> rest;
-  for (std::size_t k = 0; k < nc; ++k)
-    if (!done[k]) rest.push_back(k);
+  for (std::size_t k = 0; k < nc; k += stride) visit(k);
   const std::size_t c = best_k;
-  auto dist = [c](std::size_t a) { return a > c ? a - c : c - a; };
-  std::stable_sort(rest.begin(), rest.end(),
-                   [&](std::size_t a, std::size_t b) { return dist(a) < dist(b); });
-  for (std::size_t k : rest) visit(k);
+  auto rest = [stride](std::size_t k) { return k % stride != 0; };
+  if (rest(c)) visit(c);
+  for (std::size_t d = 1; d <= std::max(c, nc - 1 - c); ++d) {
+    if (d <= c && rest(c - d)) visit(c - d);
+    if (c + d < nc && rest(c + d)) visit(c + d);
+  }
 }
 
 // Keeps the smallest KS distance, the smallest xmin on a tie (as a plain ascending scan).
@@ -90,6 +85,92 @@ ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
   return best;
 }
 
+// Continuous pure power law on the occupied values only (a resample leaves about a third of
+// the distinct values empty): ln x, the tail count T[q] and the tail sum of ln x from the
+// q-th occupied value on. One per thread, reused: a bootstrap scans thousands of resamples.
+struct OccupiedTail {
+  std::vector<double> lv, T, sum_log;       // T and sum_log have one more entry, 0 at the end
+  std::vector<std::size_t> at;              // index in the sample -> q (occupied values only)
+  std::vector<double> screened, block_top;  // scratch of pure_ks
+  void load(const Sample& s) {
+    lv.clear();
+    T.clear();
+    at.assign(s.distinct(), 0);
+    for (std::size_t i = 0; i < s.distinct(); ++i)
+      if (s.count[i] > 0) {
+        at[i] = lv.size();
+        lv.push_back(s.log_value[i]);
+        T.push_back(s.count[i]);
+      }
+    T.push_back(0);
+    sum_log.assign(T.size(), 0);
+    double sl = 0;  // summed from the top, as the sums over the full sample
+    for (std::size_t q = lv.size(); q-- > 0;) {
+      sl += T[q] * lv[q];
+      sum_log[q] = sl;
+      T[q] += T[q + 1];
+    }
+  }
+};
+
+// The KS distance of the pure law (tau = 1 - a) fitted above the occupied value p0: the
+// largest |S - P| just below and at each value, P = 1 - (x/xmin)^(1-tau), S from the tail
+// counts. Returns it exactly when it is <= stop; otherwise some value > stop. `arg` gets
+// where the largest deviation seen is.
+//
+// Screened in blocks with exp_nonpositive (vectorised): a screened deviation above
+// stop + kScreen proves the exact one above stop; otherwise every deviation whose screened
+// value lies within 2 kScreen of the screened maximum is recomputed with std::expm1, the
+// expression of the exact pass. Same result as an exact pass with an early exit.
+double pure_ks(OccupiedTail& t, std::size_t p0, double a, double stop, std::size_t& arg) {
+  constexpr double kScreen = 1e-12;  // >> |screened - exact| <= about 2e-15
+  constexpr std::size_t kBlock = 64;
+  const std::size_t P = t.lv.size();
+  const double m = t.T[p0], inv = 1 / m, lx = t.lv[p0];
+  const double* lv = t.lv.data();
+  const double* T = t.T.data();
+  auto exact = [&](std::size_t q) {
+    const double F = -std::expm1(a * (lv[q] - lx));
+    return std::max(std::abs((m - T[q]) * inv - F), std::abs((m - T[q + 1]) * inv - F));
+  };
+  t.screened.resize(P);
+  double* sc = t.screened.data();
+  // Deviations are >= 0, so their bit patterns order as they do: an integer maximum, which
+  // vectorises where a floating-point one does not (NaN rules).
+  std::vector<double>& block_top = t.block_top;
+  block_top.clear();
+  for (std::size_t q0 = p0; q0 < P; q0 += kBlock) {
+    const std::size_t q1 = std::min(P, q0 + kBlock);
+    std::int64_t top = 0;
+    for (std::size_t q = q0; q < q1; ++q) {  // branch-free: vectorised
+      const double F = 1 - detail::exp_nonpositive(a * (lv[q] - lx));
+      const double e = std::max(std::abs((m - T[q]) * inv - F), std::abs((m - T[q + 1]) * inv - F));
+      sc[q] = e;
+      top = std::max(top, std::bit_cast<std::int64_t>(e));
+    }
+    block_top.push_back(std::bit_cast<double>(top));
+    if (block_top.back() > stop + kScreen) {
+      arg = static_cast<std::size_t>(std::max_element(sc + q0, sc + q1) - sc);
+      return std::max(exact(arg), std::nextafter(stop, INFINITY));
+    }
+  }
+  const double top = *std::max_element(block_top.begin(), block_top.end());
+  double d = 0;
+  arg = p0;
+  for (std::size_t b = 0; b < block_top.size(); ++b) {
+    if (block_top[b] < top - 2 * kScreen) continue;
+    for (std::size_t q = p0 + b * kBlock, q1 = std::min(P, q + kBlock); q < q1; ++q)
+      if (sc[q] >= top - 2 * kScreen) {
+        const double e = exact(q);
+        if (e > d) {
+          d = e;
+          arg = q;
+        }
+      }
+  }
+  return d;
+}
+
 // Continuous pure power law: tau at each candidate in O(1) from suffix sums of counts and
 // of counts * ln x; a lower bound of its KS distance in O(1) at the points where earlier
 // candidates had their largest deviation (any point bounds the supremum from below); the
@@ -97,52 +178,44 @@ ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
 ScanResult scan_pure_fast(const Sample& s, const std::vector<std::size_t>& cand,
                           const ScanOptions& o) {
   ScanResult best;
-  const std::size_t D = s.distinct();
-  std::vector<double> sn(D + 1, 0), sl(D + 1, 0);
-  for (std::size_t i = D; i-- > 0;) {
-    sn[i] = sn[i + 1] + s.count[i];
-    sl[i] = sl[i + 1] + s.count[i] * s.log_value[i];
-  }
+  thread_local OccupiedTail t;
+  t.load(s);
   const double log_guard = std::log(o.upper_guard_p), lmax = s.log_value.back();
+  constexpr double kScreen = 1e-12;
   std::size_t best_k = 0;
-  std::vector<std::size_t> probes;  // argmax positions of recent full passes
+  std::vector<std::size_t> probes;  // where recent passes found their largest deviation
   coarse_to_fine(cand.size(), best_k, [&](std::size_t k) {
-    const std::size_t i = cand[k];
+    const std::size_t i = cand[k], p0 = t.at[i];
     ++best.candidates;
-    const double m = sn[i], lx = s.log_value[i];
-    const double sum_rel = sl[i] - m * lx;
+    const double m = t.T[p0], lx = t.lv[p0];
+    const double sum_rel = t.sum_log[p0] - m * lx;
     if (!(sum_rel > 0) || m < 2) return;
     const double tau = 1 + m / sum_rel;  // Clauset et al. (2009) Eq. (3.1)
     const double a = 1 - tau, inv = 1 / m;
-    if (m * std::log1p(-std::exp(a * (lmax - lx))) < log_guard) {
+    // Upper-end guard m ln(1 - e) < ln p, e = (x_max/xmin)^(1-tau). Since ln(1 - e) >= -e - e^2
+    // (e <= 1/2), a screened e with a margin clears most candidates without exp and log1p.
+    const double e_up = detail::exp_nonpositive(a * (lmax - lx)) * (1 + 1e-13);
+    if (!(e_up <= 0.5 && m * e_up * (1 + e_up) < -log_guard * (1 - 1e-12)) &&
+        m * std::log1p(-std::exp(a * (lmax - lx))) < log_guard) {
       ++best.guarded;
       return;
     }
-    // |S - P| just below and at point j: S from the suffix sums, P = 1 - (x_j/xmin)^(1-tau)
-    auto dev = [&](std::size_t j) {
-      const double F = -std::expm1(a * (s.log_value[j] - lx));
-      return std::max(std::abs((sn[i] - sn[j]) * inv - F), std::abs((sn[i] - sn[j + 1]) * inv - F));
-    };
+    // A deviation anywhere bounds the supremum from below: screened, with a margin.
     if (best.found)
-      for (std::size_t j : probes)
-        if (j >= i && dev(j) > best.ks) return;  // a lower bound already exceeds the best
-    double d = 0;
-    std::size_t arg = i;
-    const double stop = best.found ? best.ks : INFINITY;
-    for (std::size_t j = i; j < D; ++j) {
-      if (s.count[j] == 0) continue;
-      const double e = dev(j);
-      if (e > d) {
-        d = e;
-        arg = j;
+      for (std::size_t q : probes) {
+        if (q < p0) continue;
+        const double F = 1 - detail::exp_nonpositive(a * (t.lv[q] - lx));
+        const double e =
+            std::max(std::abs((m - t.T[q]) * inv - F), std::abs((m - t.T[q + 1]) * inv - F));
+        if (e > best.ks + kScreen) return;
       }
-      if (d > stop) break;  // cannot beat the best candidate any more
-    }
-    if (probes.size() < 4) {
+    std::size_t arg = p0;
+    const double stop = best.found ? best.ks : INFINITY;
+    const double d = pure_ks(t, p0, a, stop, arg);
+    if (probes.size() < 4)
       probes.push_back(arg);
-    } else {
+    else
       probes[best.candidates % 4] = arg;
-    }
     if (d <= stop && better(best, d, s.value[i])) {
       best.found = true;
       best.ks = d;

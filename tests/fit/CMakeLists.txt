@@ -2,6 +2,8 @@ fragkit_add_catch_test(test_fit
   SOURCES test_fit_estimators.cpp test_fit_pipeline.cpp test_fit_commands.cpp test_fit_xmin.cpp
   LIBS fragkit::fit fragkit::core)
 target_compile_definitions(test_fit PRIVATE FRAGKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# the xmin tests check a private numerical helper of the scan (fit/src/numeric.hpp)
+target_include_directories(test_fit PRIVATE ${PROJECT_SOURCE_DIR}/fit/src)
 # Real count data: Moby Dick word frequencies as shipped by R poweRlaw (read at test time,
 # not redistributed); skipped without Rscript and poweRlaw.
 add_test(NAME "fit: moby word counts, same xmin and exponent as poweRlaw"

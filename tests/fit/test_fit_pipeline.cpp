@@ -277,6 +277,15 @@ TEST_CASE("Bootstrap: interval covers the true tau, is reproducible and thread-c
   DatasetFit b = fit_dataset(v, "b", o);
   CHECK(b.chosen_fit()->ci_low == f.ci_low);
   CHECK(b.chosen_fit()->ci_high == f.ci_high);
+  CHECK(b.chosen_fit()->tau_err == f.tau_err);  // the bootstrap error, bit for bit
+  CHECK(b.chosen_fit()->boot_err == f.boot_err);
+  // and the goodness of fit, seeded per synthetic sample as well
+  o.gof = 40;
+  o.threads = 2;
+  const double p2 = fit_dataset(v, "b", o).chosen_fit()->p_value;
+  o.threads = 1;
+  CHECK(fit_dataset(v, "b", o).chosen_fit()->p_value == p2);
+  o.gof = 0;
   o.seed = 6;
   CHECK(fit_dataset(v, "b", o).chosen_fit()->ci_low != f.ci_low);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "fragkit/fit/estimators.hpp"
 #include "fragkit/fit/generate.hpp"
 #include "fragkit/fit/xmin_scan.hpp"
+#include "numeric.hpp"  // private: the screening exponential of the pure-law scan
 
 using namespace fragkit::fit;
 
@@ -107,6 +109,57 @@ TEST_CASE("xmin scan: the pruned search finds the plain scan's minimum for every
           const bool closed = m != Model::cutoff && !discrete;
           CHECK(a.ks == Approx(b.ks).epsilon(closed ? 1e-9 : 1e-5));
         }
+      }
+    }
+  }
+}
+
+TEST_CASE("xmin scan: the screening exponential is within its stated bound of std::exp",
+          "[fit][xmin]") {
+  double worst = 0;
+  for (int k = 0; k <= 2000000; ++k) {
+    const double t = -708.0 * k / 2000000.0;
+    worst = std::max(worst, std::abs(fragkit::fit::detail::exp_nonpositive(t) / std::exp(t) - 1));
+  }
+  for (double t : {0.0, -1e-300, -1e-17, -0.34657359027997264, -0.34657359027997270, -1.0, -745.0})
+    if (std::exp(t) > 1e-300)
+      worst = std::max(worst, std::abs(fragkit::fit::detail::exp_nonpositive(t) / std::exp(t) - 1));
+  CHECK(worst < fragkit::fit::detail::kExpNonpositiveRelError);
+  CHECK(fragkit::fit::detail::exp_nonpositive(-800.0) < 1e-300);
+}
+
+TEST_CASE("xmin scan: on bootstrap resamples (values left empty) pruned and plain agree",
+          "[fit][xmin][bootstrap]") {
+  // A resample holds the distinct values of the data with new counts, about a third of them
+  // 0: the pure-law scan works on the occupied values only and screens its KS sums in blocks.
+  ScanOptions pruned, plain;
+  plain.prune = false;
+  std::mt19937_64 rng(7);
+  for (int kind = 0; kind < 3; ++kind) {
+    Sample s = kind == 0   ? make_sample(draw("powerlaw", 2000, 1.9, 21))
+               : kind == 1 ? tied_continuous(22)
+                           : tied_discrete(23);
+    std::vector<double> rank;  // data point -> index of its distinct value
+    for (std::size_t i = 0; i < s.distinct(); ++i)
+      rank.insert(rank.end(), static_cast<std::size_t>(s.count[i]), static_cast<double>(i));
+    std::uniform_int_distribution<std::size_t> pick(0, rank.size() - 1);
+    for (int r = 0; r < 3; ++r) {
+      Sample b = s;
+      std::fill(b.count.begin(), b.count.end(), 0.0);
+      for (std::size_t t = 0; t < rank.size(); ++t)
+        b.count[static_cast<std::size_t>(rank[pick(rng)])] += 1;
+      for (Model m : {Model::powerlaw, Model::truncated, Model::cutoff}) {
+        // the pure law (whose scan screens) on every resample; the truncated law on one
+        // resample of the tied samples (the cutoff's plain scan is slow: the test above)
+        if (m != Model::powerlaw && (kind == 0 || r > 0 || m == Model::cutoff)) continue;
+        INFO("kind " << kind << ", resample " << r << ", model " << to_string(m));
+        ScanResult x = scan_xmin(b, m, pruned), y = scan_xmin(b, m, plain);
+        REQUIRE(x.found == y.found);
+        CHECK(x.candidates == y.candidates);
+        CHECK(x.guarded == y.guarded);
+        if (!x.found) continue;
+        CHECK(x.xmin == y.xmin);
+        CHECK(x.ks == Approx(y.ks).epsilon(m != Model::cutoff && kind < 2 ? 1e-9 : 1e-5));
       }
     }
   }
