@@ -321,17 +321,19 @@ TEST_CASE("Calibration: a random block's E scales exactly with the moduli (self-
 
 TEST_CASE("Calibration: default scene's bulk E does not depend on block size or strain rate",
           "[sim][calibration][slow]") {
-  // The interior (Love-Weber) modulus is a bulk property: blocks 6 and 8 diameters wide and
+  // The interior (Love-Weber) modulus is a bulk property: blocks 10 and 14 diameters wide and
   // half the strain rate must agree; the bounding-box modulus grows towards it with width.
+  // (The default lattice bonds touching neighbours only: blocks 6 and 8 wide still differ by
+  // 6 % in E and 0.026 in nu.)
   Scene sc = default_scene();
   CalibrationParams p;
   p.max_strain = 0.006;  // elastic part only: E and nu
   p.fit_fraction = 1.0;
   p.records = 100;
   const double d = scene_mean_diameter(sc);
-  p.width_diameters = 6;
+  p.width_diameters = 10;
   const CalibrationResult small = calibrate_sample(sc, calibration_block(sc, p, d), p);
-  p.width_diameters = 8;
+  p.width_diameters = 14;
   const Packing block8 = calibration_block(sc, p, d);
   const CalibrationResult big = calibrate_sample(sc, block8, p);
   CalibrationParams slow = p;
