@@ -65,6 +65,16 @@ std::string run_fit(const FitCommand& c, std::vector<DatasetFit>* out_fits) {
     throw Error::parameter("FitCommand", "files", "(none)", "at least one table");
   if (c.particles && !(c.kmin_floor >= 1))
     throw Error::parameter("FitCommand", "kmin_floor", c.kmin_floor, "kmin_floor >= 1 particle");
+  // Every output is checked before the first table is read: no fit is lost to a bad path.
+  if (!c.csv.empty()) check_output_file(c.csv, "fit", "--csv");
+  if (!c.plot.empty()) {
+    const std::string ext = c.plot.extension().string();
+    if (ext != ".png" && ext != ".svg")
+      throw Error(Error::Kind::parameter,
+                  fmt::format("fit --plot: '{}': expected a file name ending in .png or .svg",
+                              c.plot.string()));
+    check_output_file(c.plot, "fit", "--plot");
+  }
   std::vector<std::vector<double>> values;
   std::vector<DatasetFit> fits =
       fit_files(c.files, c.options, &values, c.particles ? c.kmin_floor : 0.0);
@@ -119,6 +129,7 @@ std::string run_compare(const CompareCommand& c, std::vector<DatasetFit>* out_fi
                            "at least two tables to compare");
   if (c.out_dir.empty())
     throw Error::parameter("CompareCommand", "out_dir", "(empty)", "an output folder (--out DIR)");
+  check_output_folder(c.out_dir, "compare", "--out");
   std::vector<DatasetFit> fits = fit_files(c.files, c.options, nullptr);
   std::filesystem::create_directories(c.out_dir);
   std::string md =
@@ -178,6 +189,7 @@ std::string run_compare(const CompareCommand& c, std::vector<DatasetFit>* out_fi
 }
 
 void run_generate(const GeneratorSpec& spec, const std::filesystem::path& out) {
+  check_output_file(out, "generate", "--out");
   std::vector<double> v = generate(spec);
   std::string config = fmt::format(
       "kind={} discrete={} n={} tau={} xmin={} xmax={} lambda={} mu={} sigma={} seed={}", spec.kind,

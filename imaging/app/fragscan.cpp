@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/batch.hpp"
 #include "fragkit/version.hpp"
@@ -92,6 +93,14 @@ int main(int argc, char** argv) {
                                       "give --out TABLE.h5 and/or --csv TABLE.csv");
     p.validate();
     cal.validate();
+    // Every output is checked before the first scan is analysed: no work lost to a bad path.
+    for (const auto& [path, option] : {std::pair{&out_h5, "--out"},
+                                       {&out_csv, "--csv"},
+                                       {&summary_csv, "--summary"},
+                                       {&shape_csv, "--shape-table"},
+                                       {&shape_png, "--shape-plot"}})
+      if (!path->empty()) fragkit::check_output_file(*path, "fragscan", option);
+    if (!overlay_dir.empty()) fragkit::check_output_folder(overlay_dir, "fragscan", "--overlay");
     if (!cal.calibrated())
       std::fprintf(
           stderr, "%s\n",

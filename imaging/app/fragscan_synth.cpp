@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
@@ -31,9 +32,13 @@ int main(int argc, char** argv) {
   app.add_option("--dpi", dpi, "resolution tag written (0 = none)");
   CLI11_PARSE(app, argc, argv);
   try {
-    const im::SyntheticScan s = im::generate_scan(p);
     const std::filesystem::path path(out);
     const std::string ext = path.extension().string();
+    if (ext != ".png" && ext != ".tif" && ext != ".tiff" && ext != ".jpg" && ext != ".jpeg")
+      throw fragkit::Error::parameter("fragscan-synth", "OUT", out, "extension .png, .tif or .jpg");
+    fragkit::check_output_file(path, "fragscan-synth", "OUT");
+    if (!truth.empty()) fragkit::check_output_file(truth, "fragscan-synth", "--truth");
+    const im::SyntheticScan s = im::generate_scan(p);
     if (ext == ".png")
       im::write_png(s.image, path, dpi);
     else if (ext == ".tif" || ext == ".tiff")

@@ -21,3 +21,21 @@ if(TARGET fragfit)
   set_tests_properties("fragfit: --bootstrap -3 is refused naming the option and the value" PROPERTIES
     PASS_REGULAR_EXPRESSION "--bootstrap: a count >= 0, not -3")
 endif()
+
+# A bad output path is refused before any fitting (no report line "<table>: n = ..."), naming it.
+if(TARGET fragfit)
+  add_test(NAME "fragfit: an output that is a folder is refused before the fit"
+    COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo exit=$?" $<TARGET_FILE:fragfit> fit
+      ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --bootstrap 1000
+      --csv ${PROJECT_SOURCE_DIR}/data-samples/tables)
+  set_tests_properties("fragfit: an output that is a folder is refused before the fit" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^fragfit: fit --csv: cannot write '[^']*tables': it is a folder, expected a file name.exit=2"
+    FAIL_REGULAR_EXPRESSION ": n = ")
+  add_test(NAME "fragfit: an output in an unwritable folder is refused before the fit"
+    COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo exit=$?" $<TARGET_FILE:fragfit> compare
+      ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5
+      ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --out /sys/compare)
+  set_tests_properties("fragfit: an output in an unwritable folder is refused before the fit" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^fragfit: compare --out: cannot write '/sys/compare': the folder '/sys/compare' cannot be created in '/sys'.*exit=2"
+    FAIL_REGULAR_EXPRESSION "tension_tau1.9 \\|")
+endif()

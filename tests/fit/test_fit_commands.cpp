@@ -169,3 +169,48 @@ TEST_CASE(
   c.kmin_floor = 0.5;
   CHECK_THROWS_WITH(run_fit(c), Catch::Contains("kmin_floor"));
 }
+
+TEST_CASE("fragfit: a bad output path is refused before any table is read, naming the option",
+          "[fit][cli][errors]") {
+  // The input does not exist: an error about the output proves it came first.
+  const fs::path dir = tmp("bad_out");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "folder");
+  std::ofstream(dir / "file.txt") << "x";
+  FitCommand c;
+  c.files = {tmp("never-read.csv")};
+  c.csv = dir / "folder";
+  CHECK_THROWS_WITH(run_fit(c), Catch::StartsWith("fit --csv: cannot write '") &&
+                                    Catch::Contains("folder': it is a folder"));
+  c.csv = dir / "file.txt" / "sub" / "fit.csv";
+  CHECK_THROWS_WITH(
+      run_fit(c), Catch::StartsWith("fit --csv: ") && Catch::Contains("file.txt' is not a folder"));
+  // a folder no file can be created in (as root, for whom modes do not count: /sys)
+  const fs::path ro = fs::is_directory("/sys") ? fs::path("/sys") : dir;
+  c.csv = ro / "fit.csv";
+  if (ro == "/sys")
+    CHECK_THROWS_WITH(run_fit(c),
+                      Catch::StartsWith("fit --csv: ") &&
+                          Catch::Contains("no file can be created in the folder '/sys'"));
+  c.csv.clear();
+  c.plot = ro / "sub" / "fit.png";
+  if (ro == "/sys")
+    CHECK_THROWS_WITH(run_fit(c), Catch::StartsWith("fit --plot: ") &&
+                                      Catch::Contains("'/sys/sub' cannot be created in '/sys'"));
+  c.plot = dir / "fit.jpg";
+  CHECK_THROWS_WITH(run_fit(c),
+                    Catch::StartsWith("fit --plot: ") && Catch::Contains(".png or .svg"));
+  CompareCommand cmp;
+  cmp.files = {tmp("never-read-a.csv"), tmp("never-read-b.csv")};
+  cmp.out_dir = dir / "file.txt";
+  CHECK_THROWS_WITH(run_compare(cmp), Catch::StartsWith("compare --out: ") &&
+                                          Catch::Contains("it exists and is not a folder"));
+  GeneratorSpec g;
+  CHECK_THROWS_WITH(run_generate(g, dir / "folder"),
+                    Catch::StartsWith("generate --out: ") && Catch::Contains("it is a folder"));
+  // nothing was left behind by the checks, and a folder that can be created is accepted
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 2);
+  g.n = 100;
+  run_generate(g, dir / "new" / "s.csv");
+  CHECK(fs::exists(dir / "new" / "s.csv"));
+}

@@ -32,3 +32,28 @@ fragscan_cli_test("bad threshold is refused" "fragscan::threshold = half. Violat
   ${_scans}/scan_a.png --threshold half --sample-mass 1 --csv ${_out}/x.csv)
 fragscan_cli_test("no output is refused" "give --out TABLE.h5 and/or --csv TABLE.csv.*exit=1"
   ${_scans}/scan_a.png --sample-mass 1)
+# A bad output path is refused before the first scan is analysed (no "[1/1] ..." progress
+# line), naming the option: an existing folder, a folder that cannot be created (under a
+# file) and a folder no file can be created in (/sys, which root cannot write either).
+fragscan_cli_test("an output that is a folder is refused before the analysis"
+  "fragscan --csv: cannot write '[^']*scans': it is a folder, expected a file name.exit=1"
+  ${_scans}/scan_a.png --sample-mass 1 --csv ${_scans})
+fragscan_cli_test("an output under a file is refused before the analysis"
+  "fragscan --out: cannot write '[^']*README.md/t/x.h5': the folder '[^']*' cannot be created: '[^']*README.md' is not a folder.exit=1"
+  ${_scans}/scan_a.png --sample-mass 1 --out ${_scans}/README.md/t/x.h5)
+fragscan_cli_test("an output in an unwritable folder is refused before the analysis"
+  "fragscan --summary: cannot write '/sys/summary.csv': no file can be created in the folder '/sys'.*exit=1"
+  ${_scans}/scan_a.png --sample-mass 1 --csv ${_out}/ok.csv --summary /sys/summary.csv)
+fragscan_cli_test("an overlay folder that cannot be created is refused before the analysis"
+  "fragscan --overlay: cannot write '/sys/overlays': the folder '/sys/overlays' cannot be created in '/sys'.*exit=1"
+  ${_scans}/scan_a.png --sample-mass 1 --csv ${_out}/ok.csv --overlay /sys/overlays)
+foreach(_t "an output that is a folder" "an output under a file" "an output in an unwritable folder"
+           "an overlay folder that cannot be created")
+  set_tests_properties("fragscan: ${_t} is refused before the analysis" PROPERTIES
+    FAIL_REGULAR_EXPRESSION "\\[1/1\\]")
+endforeach()
+add_test(NAME "fragscan-synth: an output that is a folder is refused before the scan is drawn"
+  COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo exit=$?" $<TARGET_FILE:fragscan-synth> ${_scans}.png --truth ${_scans})
+set_tests_properties("fragscan-synth: an output that is a folder is refused before the scan is drawn"
+  PROPERTIES PASS_REGULAR_EXPRESSION "fragscan-synth --truth: cannot write '[^']*scans': it is a folder.*exit=1"
+  FAIL_REGULAR_EXPRESSION "true components")
