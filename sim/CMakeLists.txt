@@ -44,6 +44,7 @@ add_library(fragkit_sim
   src/io/snapshot_xdmf.cpp
   # render: pictures of a run's final state (software rasterizer, caption font, PNG encoder)
   src/render/render.cpp
+  src/render/damage.cpp
   src/render/render_font.cpp
   src/render/png_writer.cpp)
 add_library(fragkit::sim ALIAS fragkit_sim)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -11,8 +12,10 @@
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/sim/io/packing_file.hpp"
 #include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/io/snapshot_xdmf.hpp"
+#include "fragkit/sim/render/damage.hpp"
 #include "fragkit/sim/render/png_writer.hpp"
 #include "fragkit/sim/render/render.hpp"
 #include "fragkit/sim/scene_file.hpp"
@@ -27,6 +30,8 @@ struct PictureOptions {
   std::string run_file;
   std::string out;  // empty: run file stem + ".png"
   std::string view = "side";
+  std::string colour = "fragment";
+  double slab = 0.0;  // PictureParams::slab [m]; 0 = 2 mean particle diameters
   int width = 1200;
   long long snapshot = -1;   // < 0: the final state
   double frame_mass = 0.98;  // PictureParams::frame_mass_fraction
@@ -53,9 +58,24 @@ std::string caption(const H5Reader& in, const FinalState& f, double snapshot_tim
                      fragments, m0 > 0 ? m_max / m0 : 0.0);
 }
 
+// The sample's bond count: the first beams of a run's final state (and snapshots) are those.
+std::int64_t initial_beams(const H5Reader& in) {
+  const std::string bonds = std::string(kPackingGroup) + "/bonds";
+  if (in.has(bonds)) {
+    const auto d = in.dims(bonds);
+    return d.empty() ? 0 : static_cast<std::int64_t>(d[0]);
+  }
+  return in.attribute_int("summary", "beams_initial").value_or(-1);
+}
+
 void run_picture_command(const PictureOptions& o) {
   PictureParams p;
   p.views = picture_views_from_string(o.view);
+  p.colour = picture_colour_from_string(o.colour);
+  if (!(o.slab >= 0.0) || !std::isfinite(o.slab))
+    throw Error::parameter("fragsim picture", "--slab", o.slab,
+                           "a thickness >= 0 [m] (0 = 2 mean particle diameters)");
+  p.slab = o.slab;
   p.width = o.width;
   if (!(o.frame_mass > 0.0 && o.frame_mass <= 1.0))
     throw Error::parameter("fragsim picture", "--frame-mass", o.frame_mass,
@@ -74,6 +94,18 @@ void run_picture_command(const PictureOptions& o) {
   const FinalState f =
       o.snapshot < 0 ? read_final_state(in) : read_snapshot_state(in, o.snapshot, &t);
   p.caption = caption(in, f, t);
+  if (p.colour == PictureColour::damage) {
+    p.initial_beams = initial_beams(in);
+    if (p.initial_beams > static_cast<std::int64_t>(f.beam_i.size()) || f.beam_i.empty())
+      throw Error::bad_file("fragsim picture", o.run_file,
+                            fmt::format("--colour damage needs the beams of the state: {} listed, "
+                                        "{} initial",
+                                        f.beam_i.size(), p.initial_beams));
+    const std::size_t m0 = p.initial_beams < 0 ? f.beam_i.size() : p.initial_beams;
+    std::size_t broken = 0;
+    for (std::size_t b = 0; b < m0; ++b) broken += !f.beam_intact[b];
+    p.caption += fmt::format("   broken {} of {} beams", broken, m0);
+  }
   std::int64_t outside = 0;
   const Image img = render_picture(f, p, &outside);
   const fs::path out =
@@ -97,7 +129,15 @@ void add_picture_command(CLI::App& app) {
       ->required();
   c->add_option("--out,-o", o->out, "PNG to write (default: the run file's name with .png)");
   c->add_option("--view", o->view,
-                "side (wall at the bottom), top (from above) or both side by side (default side)");
+                "side (wall at the bottom), top (from above), both side by side, cut (side view of "
+                "the slab --slab about the sphere's centre plane y = y_c, which holds the impact "
+                "axis) or side+cut (default side)");
+  c->add_option("--colour", o->colour,
+                "fragment (one colour per fragment, the default) or damage (each particle shaded "
+                "by the share of its initial beams broken at the end, with a colour bar)");
+  c->add_option("--slab", o->slab,
+                "Thickness of the cut's slab |y - y_c| < slab/2 [m] (default 0 = 2 mean particle "
+                "diameters)");
   c->add_option("--width", o->width, "Image width in pixels (default 1200)");
   c->add_option("--frame-mass", o->frame_mass,
                 "Frame the box holding this central mass fraction along each image axis, widened "

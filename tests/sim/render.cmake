@@ -5,6 +5,7 @@ if(TARGET fragkit_sim)
   find_package(ZLIB REQUIRED)  # the test's PNG decoder
   fragkit_add_catch_test(test_sim_render
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_render_damage.cpp
     LIBS fragkit::sim fragkit::core ZLIB::ZLIB)
 endif()
 if(TARGET fragsim)
@@ -15,7 +16,15 @@ if(TARGET fragsim)
   add_test(NAME "fragsim picture: a bad --view is named"
     COMMAND fragsim picture x.h5 --view front)
   set_tests_properties("fragsim picture: a bad --view is named" PROPERTIES
-    PASS_REGULAR_EXPRESSION "--view = front. Violated constraint: side, top or both")
+    PASS_REGULAR_EXPRESSION "--view = front. Violated constraint: side, top, both, cut or side\\+cut")
+  add_test(NAME "fragsim picture: a bad --colour is named"
+    COMMAND fragsim picture x.h5 --colour red)
+  set_tests_properties("fragsim picture: a bad --colour is named" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--colour = red. Violated constraint: fragment or damage")
+  add_test(NAME "fragsim picture: a bad --slab is named"
+    COMMAND fragsim picture x.h5 --slab -1e-4)
+  set_tests_properties("fragsim picture: a bad --slab is named" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--slab = -0.0001. Violated constraint: a thickness >= 0 \\[m\\]")
   add_test(NAME "fragsim picture: a bad --width is named"
     COMMAND fragsim picture x.h5 --width 0)
   set_tests_properties("fragsim picture: a bad --width is named" PROPERTIES
@@ -33,6 +42,13 @@ if(TARGET fragsim)
 '$<TARGET_FILE:fragsim>' picture '${_pic}/tiny_run.h5' --view both --width 300 && test -s '${_pic}/tiny_run.png'")
   set_tests_properties("fragsim picture: the picture of a tiny run, caption from the run file" PROPERTIES
     PASS_REGULAR_EXPRESSION "wrote .*tiny_run.png \\(300 x [0-9]+ px\\): default   v0 = 75 m/s   [0-9]+ fragments   M_max/M0 = [01]\\.[0-9]+"
+    TIMEOUT 60)
+  add_test(NAME "fragsim picture: damage colours and the cut of a tiny run"
+    COMMAND sh -c "mkdir -p '${_pic}' && '$<TARGET_FILE:fragsim>' run --set sample.target_particles=60 \
+--set integration.max_time=5e-6 --set output.progress=false --set integration.threads=1 --out '${_pic}/tiny_damage.h5' > /dev/null && \
+'$<TARGET_FILE:fragsim>' picture '${_pic}/tiny_damage.h5' --colour damage --view side+cut --width 400 && test -s '${_pic}/tiny_damage.png'")
+  set_tests_properties("fragsim picture: damage colours and the cut of a tiny run" PROPERTIES
+    PASS_REGULAR_EXPRESSION "wrote .*tiny_damage.png \\(400 x [0-9]+ px\\): default   v0 = 75 m/s   [0-9]+ fragments   M_max/M0 = [01]\\.[0-9]+   broken [0-9]+ of [0-9]+ beams"
     TIMEOUT 60)
 endif()
 

@@ -276,7 +276,7 @@ TEST_CASE("Render: bad input is refused naming what is wrong", "[sim][render]") 
   CHECK_THROWS_WITH(render_picture(s, PictureParams{}),
                     Contains("column fragment has 1 entries, x has 2"));
   CHECK_THROWS_WITH(picture_views_from_string("front"),
-                    Contains("--view = front") && Contains("side, top or both"));
+                    Contains("--view = front") && Contains("side, top, both, cut or side+cut"));
 }
 
 TEST_CASE("Run file: read_final_state returns what the run file holds, or names what is missing",

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "fragkit/error.hpp"
+#include "fragkit/sim/render/damage.hpp"
 #include "render_font.hpp"
 
 namespace fragkit::sim {
@@ -111,9 +112,10 @@ void check_camera(const Camera& cam) {
                            "finite [m]");
 }
 
-// Spheres into the cam.width x cam.height rectangle of `img` whose top-left pixel is (ox, oy).
+// Spheres into the cam.width x cam.height rectangle of `img` whose top-left pixel is (ox, oy);
+// with `show`, only the particles i with show[i] != 0.
 void draw_spheres(Image& img, int ox, int oy, const Camera& cam, const FinalState& s,
-                  const std::vector<Rgb>& colour) {
+                  const std::vector<Rgb>& colour, const std::vector<std::uint8_t>* show = nullptr) {
   const int pw = cam.width, ph = cam.height;
   const double ppm = cam.pixels_per_metre;
   std::vector<double> depth(static_cast<std::size_t>(pw) * static_cast<std::size_t>(ph),
@@ -122,6 +124,7 @@ void draw_spheres(Image& img, int ox, int oy, const Camera& cam, const FinalStat
   const double ln = std::sqrt(0.45 * 0.45 + 0.55 * 0.55 + 0.70 * 0.70);
   const double lu = -0.45 / ln, lv = 0.55 / ln, lw = 0.70 / ln;
   for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (show && !(*show)[i]) continue;
     const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
     const double pu = (c.u - cam.left) * ppm, pv = (cam.top - c.v) * ppm;  // centre [px], y down
     const double pr = s.radius[i] * ppm;
@@ -225,7 +228,15 @@ PictureViews picture_views_from_string(const std::string& s) {
   if (s == "side") return PictureViews::side;
   if (s == "top") return PictureViews::top;
   if (s == "both") return PictureViews::both;
-  throw Error::parameter("fragsim picture", "--view", s, "side, top or both");
+  if (s == "cut") return PictureViews::cut;
+  if (s == "side+cut") return PictureViews::side_cut;
+  throw Error::parameter("fragsim picture", "--view", s, "side, top, both, cut or side+cut");
+}
+
+PictureColour picture_colour_from_string(const std::string& s) {
+  if (s == "fragment") return PictureColour::fragment;
+  if (s == "damage") return PictureColour::damage;
+  throw Error::parameter("fragsim picture", "--colour", s, "fragment or damage");
 }
 
 double scale_bar_length(double max_length) {
@@ -288,17 +299,57 @@ PictureFrame picture_frame(const FinalState& s, View view, double fraction) {
   return f;
 }
 
+namespace {
+
+// One panel of a picture: a view of all particles, or the side view of the cut's slab.
+struct Panel {
+  View view;
+  bool cut;
+};
+
+// The damage colour bar, right-aligned at x1 with its top at y: "broken beams 0 % [ramp] 100 %".
+void draw_colour_bar(Image& img, int x1, int y, int ts, int bar_w) {
+  const int h = detail::kGlyphHeight * ts;
+  const std::string lo = "broken beams 0%", hi = "100%";
+  const int gap = detail::kGlyphAdvance * ts;
+  const int x_hi = x1 - text_width(hi, ts);
+  const int x_bar = x_hi - gap - bar_w;
+  draw_text(img, x_bar - gap - text_width(lo, ts), y, ts, lo, kInk);
+  for (int k = 0; k < bar_w; ++k)
+    fill(img, x_bar + k, y, x_bar + k + 1, y + h,
+         damage_colour(static_cast<double>(k) / std::max(1, bar_w - 1)));
+  draw_text(img, x_hi, y, ts, hi, kInk);
+}
+
+}  // namespace
+
 Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* outside) {
   if (p.width < 64 || p.width > 20000)
     throw Error::parameter("PictureParams", "width", std::to_string(p.width),
                            "an image width in [64, 20000] px");
+  if (!(p.slab >= 0) || !std::isfinite(p.slab))
+    throw Error::parameter("PictureParams", "slab", p.slab, "finite and >= 0 [m]");
   check_render_input(s);
-  const std::vector<Rgb> colour = fragment_colours(s.fragment);
+  const bool damage = p.colour == PictureColour::damage;
+  const std::vector<Rgb> colour =
+      damage ? damage_colours(broken_beam_share(s, p.initial_beams)) : fragment_colours(s.fragment);
 
-  std::vector<View> views;
-  if (p.views != PictureViews::top) views.push_back(View::side);
-  if (p.views != PictureViews::side) views.push_back(View::top);
-  const int panel_w = p.width / static_cast<int>(views.size());
+  std::vector<Panel> panels;
+  if (p.views == PictureViews::side || p.views == PictureViews::both ||
+      p.views == PictureViews::side_cut)
+    panels.push_back({View::side, false});
+  if (p.views == PictureViews::top || p.views == PictureViews::both)
+    panels.push_back({View::top, false});
+  if (p.views == PictureViews::cut || p.views == PictureViews::side_cut)
+    panels.push_back({View::side, true});
+  std::vector<std::uint8_t> in_slab;
+  double slab = p.slab;
+  for (const Panel& pn : panels)
+    if (pn.cut) {
+      if (slab == 0) slab = default_cut_slab(s);
+      in_slab = cut_slab_mask(s, cut_plane_y(s), slab);
+    }
+  const int panel_w = p.width / static_cast<int>(panels.size());
   const int margin = std::max(4, panel_w / 25);
   const int wall_px = std::max(3, panel_w / 60);  // wall band under z = 0 in the side view
 
@@ -306,39 +357,42 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
     double u0, u1, v0, v1;
   };
   std::vector<Extent> ext;
-  for (const View v : views) {
-    const PictureFrame f = picture_frame(s, v, p.frame_mass_fraction);
+  for (const Panel& pn : panels) {  // a cut is framed as the side view: the panels align
+    const PictureFrame f = picture_frame(s, pn.view, p.frame_mass_fraction);
     ext.push_back({f.u0, f.u1, f.v0, f.v1});
   }
   // one scale for all panels; a panel is at most as high as it is wide
   double ppm = std::numeric_limits<double>::max();
-  for (std::size_t k = 0; k < views.size(); ++k) {
-    const int extra = views[k] == View::side ? wall_px : 0;
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const int extra = panels[k].view == View::side ? wall_px : 0;
     ppm = std::min(ppm, (panel_w - 2.0 * margin) / (ext[k].u1 - ext[k].u0));
     ppm = std::min(ppm, (panel_w - 2.0 * margin - extra) / (ext[k].v1 - ext[k].v0));
   }
   int panel_h = 0;
-  for (std::size_t k = 0; k < views.size(); ++k)
+  for (std::size_t k = 0; k < panels.size(); ++k)
     panel_h = std::max(panel_h, static_cast<int>(std::ceil((ext[k].v1 - ext[k].v0) * ppm)) +
-                                    2 * margin + (views[k] == View::side ? wall_px : 0));
+                                    2 * margin + (panels[k].view == View::side ? wall_px : 0));
 
   std::vector<Camera> cams;
-  for (std::size_t k = 0; k < views.size(); ++k) {
+  for (std::size_t k = 0; k < panels.size(); ++k) {
     Camera cam;
-    cam.view = views[k];
+    cam.view = panels[k].view;
     cam.pixels_per_metre = ppm;
     cam.width = panel_w;
     cam.height = panel_h;
     cam.left = 0.5 * (ext[k].u0 + ext[k].u1) - 0.5 * panel_w / ppm;
-    cam.top = views[k] == View::side ? ext[k].v1 + margin / ppm
+    cam.top = cam.view == View::side ? ext[k].v1 + margin / ppm
                                      : 0.5 * (ext[k].v0 + ext[k].v1) + 0.5 * panel_h / ppm;
     cams.push_back(cam);
   }
-  // particles whose centre lies outside a drawn panel (the side panel's wall band excluded)
+  // particles whose centre lies outside a drawn panel (the side panel's wall band excluded;
+  // a cut panel draws only its slab)
   std::int64_t out_count = 0;
   for (std::size_t i = 0; i < s.x.size(); ++i) {
     bool out = false;
-    for (const Camera& cam : cams) {
+    for (std::size_t k = 0; k < cams.size(); ++k) {
+      if (panels[k].cut && !in_slab[i]) continue;
+      const Camera& cam = cams[k];
       const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
       const double bottom = cam.top - cam.height / ppm;
       out = out || c.u < cam.left || c.u > cam.left + cam.width / ppm || c.v > cam.top ||
@@ -357,23 +411,25 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
   const int strip = margin / 2 + line * (caption.empty() ? 1 : 2) + margin / 2;
   Image img = blank(p.width, panel_h + strip);
 
-  for (std::size_t k = 0; k < views.size(); ++k) {
+  for (std::size_t k = 0; k < panels.size(); ++k) {
     const Camera& cam = cams[k];
     const int ox = static_cast<int>(k) * panel_w;
-    if (views[k] == View::side) {
+    if (cam.view == View::side) {
       const int wall_row = static_cast<int>(std::lround(cam.top * ppm));  // pixel row of z = 0
       fill(img, ox, wall_row, ox + panel_w, std::min(panel_h, wall_row + wall_px), kWallColour);
       fill(img, ox, wall_row, ox + panel_w, wall_row + std::max(1, wall_px / 4), kWallEdge);
     }
-    draw_spheres(img, ox, 0, cam, s, colour);
-    if (views.size() > 1) {
-      draw_text(img, ox + margin / 2, margin / 2, ts, views[k] == View::side ? "side" : "top",
-                kLabelColour);
+    draw_spheres(img, ox, 0, cam, s, colour, panels[k].cut ? &in_slab : nullptr);
+    if (panels.size() > 1 || panels[k].cut) {
+      const std::string label =
+          panels[k].cut ? fmt::format("cut, slab {:.3g} mm", slab * 1e3)
+                        : (cam.view == View::side ? std::string("side") : std::string("top"));
+      draw_text(img, ox + margin / 2, margin / 2, ts, label, kLabelColour);
       if (k > 0) fill(img, ox, 0, ox + 1, panel_h, kLabelColour);
     }
   }
 
-  // scale bar with its label, then the caption
+  // scale bar with its label (and the damage colour bar), then the caption
   const double bar_m = scale_bar_length(0.25 * panel_w / ppm);
   const int bar_px = std::max(1, static_cast<int>(std::lround(bar_m * ppm)));
   const int y_bar = panel_h + margin / 2;
@@ -385,6 +441,7 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
        kInk);
   draw_text(img, margin + bar_px + 3 * ts * detail::kGlyphAdvance / 2, y_bar, ts,
             fmt::format("{:g} mm", bar_m * 1e3), kInk);
+  if (damage) draw_colour_bar(img, p.width - margin, y_bar, ts, std::max(16, p.width / 6));
   if (!caption.empty()) {
     int cs = ts;  // shrink the caption's text until it fits
     while (cs > 1 && text_width(caption, cs) > p.width - 2 * margin) --cs;

@@ -69,10 +69,19 @@ void check_render_input(const FinalState& state);
 /// colour count) and (parameter) for a camera without pixels or a scale that is not > 0.
 Image render_spheres(const FinalState& state, const std::vector<Rgb>& colour, const Camera& cam);
 
-/// Which panels render_picture draws.
-enum class PictureViews { side, top, both };
-/// "side", "top" or "both"; throws fragkit::Error (parameter) naming `--view` otherwise.
+/// Which panels render_picture draws: side, top, both (side and top), cut (the side view of
+/// the slab |y - y_c| < slab / 2 about the sphere's centre plane, see damage.hpp), side_cut
+/// (side and cut).
+enum class PictureViews { side, top, both, cut, side_cut };
+/// "side", "top", "both", "cut" or "side+cut"; throws fragkit::Error (parameter) naming
+/// `--view` otherwise.
 PictureViews picture_views_from_string(const std::string& s);
+
+/// How render_picture colours the particles: by fragment (fragment_colours) or by the share
+/// of their initial beams that broke (damage_colours, with a colour bar).
+enum class PictureColour { fragment, damage };
+/// "fragment" or "damage"; throws fragkit::Error (parameter) naming `--colour` otherwise.
+PictureColour picture_colour_from_string(const std::string& s);
 
 /// What render_picture draws.
 struct PictureParams {
@@ -84,6 +93,12 @@ struct PictureParams {
   /// edges), widened to hold all of the largest fragment (id 0), so far-flying debris does not
   /// shrink the sample; 1 frames every particle. In (0, 1] [1].
   double frame_mass_fraction = 0.98;
+  PictureColour colour = PictureColour::fragment;
+  /// damage: the first initial_beams beams of the state are the sample's bonds (-1: all)
+  std::int64_t initial_beams = -1;
+  /// cut panels: slab thickness [m] about y_c = cut_plane_y(state); 0 = default_cut_slab
+  /// (2 mean particle diameters); >= 0
+  double slab = 0.0;
 };
 
 /// A panel's frame: world extent along the view's image right (u) and up (v) axes [m].
@@ -98,12 +113,15 @@ struct PictureFrame {
 PictureFrame picture_frame(const FinalState& state, View view, double frame_mass_fraction);
 
 /// The picture of a final state: the panels (side view with the wall drawn at z = 0, top
-/// view), each centred on its picture_frame at one common scale (each panel at most as high
-/// as it is wide), a scale bar of 1, 2 or 5 x 10^k mm with its label and the caption below.
-/// Particles whose centre falls outside a drawn panel are counted: the caption then ends in
-/// "   K particles outside the frame" and `*outside` (when not null) receives K (0 when all
-/// are in). Colours from fragment_colours. Throws fragkit::Error as render_spheres and
-/// (parameter) for a width outside [64, 20000] or a frame_mass_fraction outside (0, 1].
+/// view, cut: the side view of the slab's particles only, framed as the side view), each
+/// centred on its picture_frame at one common scale (each panel at most as high as it is
+/// wide), a scale bar of 1, 2 or 5 x 10^k mm with its label, with damage colours a colour bar
+/// of the broken share (0 to 100 %), and the caption below. Particles whose centre falls
+/// outside a drawn panel (a cut panel: of those in its slab) are counted: the caption then
+/// ends in "   K particles outside the frame" and `*outside` (when not null) receives K (0
+/// when all are in). Throws fragkit::Error as render_spheres and broken_beam_share and
+/// (parameter) for a width outside [64, 20000], a frame_mass_fraction outside (0, 1] or a
+/// slab that is not finite and >= 0.
 Image render_picture(const FinalState& state, const PictureParams& params,
                      std::int64_t* outside = nullptr);
 
