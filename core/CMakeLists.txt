@@ -3,6 +3,7 @@
 add_library(fragkit_core
   src/error.cpp
   src/atomic_output.cpp
+  src/memory.cpp
   src/gnuplot.cpp
   src/hdf5_file.cpp
   src/fragment_table.cpp

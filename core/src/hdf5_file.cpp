@@ -1,11 +1,14 @@
 #include "fragkit/hdf5_file.hpp"
 
+#include <fmt/format.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 
 #include "fragkit/error.hpp"
+#include "fragkit/memory.hpp"
 
 namespace fragkit {
 
@@ -264,6 +267,16 @@ std::size_t element_count(hid_t ds) {
   hssize_t n = H5Sget_simple_extent_npoints(space);
   return n < 0 ? 0 : static_cast<std::size_t>(n);
 }
+
+// The declared size, checked against the memory before anything is allocated: a small file
+// may declare 1e11 elements (chunked, with a fill value) and would take the machine's memory.
+std::size_t checked_count(hid_t ds, const std::filesystem::path& path, const std::string& name,
+                          std::size_t bytes_per_element) {
+  const std::size_t n = element_count(ds);
+  check_read_size(static_cast<std::uint64_t>(n) * bytes_per_element, "hdf5", path,
+                  fmt::format("dataset {} (declared with {} elements)", name, n));
+  return n;
+}
 }  // namespace
 
 std::vector<std::size_t> H5Reader::dims(std::string_view dataset) const {
@@ -283,7 +296,7 @@ std::vector<double> H5Reader::read_doubles(std::string_view dataset) const {
   if (H5Tget_class(type) != H5T_FLOAT)
     throw Error::bad_file("hdf5", path_,
                           "dataset " + name + " has the wrong type: expected floating point");
-  std::vector<double> out(element_count(ds));
+  std::vector<double> out(checked_count(ds, path_, name, sizeof(double)));
   if (!out.empty() && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     throw Error::bad_file("hdf5", path_, "cannot read dataset " + name);
   return out;
@@ -296,7 +309,7 @@ std::vector<std::int64_t> H5Reader::read_ints(std::string_view dataset) const {
   if (H5Tget_class(type) != H5T_INTEGER)
     throw Error::bad_file("hdf5", path_,
                           "dataset " + name + " has the wrong type: expected integer");
-  std::vector<std::int64_t> out(element_count(ds));
+  std::vector<std::int64_t> out(checked_count(ds, path_, name, sizeof(std::int64_t)));
   if (!out.empty() && H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     throw Error::bad_file("hdf5", path_, "cannot read dataset " + name);
   return out;
@@ -309,7 +322,10 @@ std::vector<std::string> H5Reader::read_strings(std::string_view dataset) const 
   if (H5Tget_class(ftype) != H5T_STRING)
     throw Error::bad_file("hdf5", path_,
                           "dataset " + name + " has the wrong type: expected strings");
-  std::size_t n = element_count(ds);
+  // at least a pointer and a std::string per element, or the fixed length
+  std::size_t n = checked_count(
+      ds, path_, name,
+      std::max(sizeof(std::string) + sizeof(char*), static_cast<std::size_t>(H5Tget_size(ftype))));
   std::vector<std::string> out;
   if (H5Tis_variable_str(ftype) > 0) {
     Id mtype(vlen_string_type());

@@ -15,6 +15,7 @@
 #include "decode.hpp"
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
+#include "fragkit/memory.hpp"
 
 namespace fragkit::imaging {
 
@@ -368,6 +369,12 @@ Decoded decode_file(const std::filesystem::path& path, std::uint64_t max_pixels)
                           fmt::format("image is {} x {} = {} pixels, more than the limit of {} "
                                       "(ScanParams::max_pixels)",
                                       h.width, h.height, h.width * h.height, max_pixels));
+  // Peak memory measured on a 7000 x 5000 8-bit scan: 1.7 B/px (runs labeller) to 10 B/px
+  // (with overlays); decoding a 16-bit colour scan adds 6 B/px: about 16 B/px at most.
+  constexpr std::uint64_t kBytesPerPixel = 16;
+  if (h.width > 0 && h.height > 0)
+    check_memory_need(h.width * h.height * kBytesPerPixel, kComponent, path,
+                      fmt::format("decoding and analysing its {} x {} pixels", h.width, h.height));
   cv::Mat m;
   if (h.raw_tiff) {
     m.create(static_cast<int>(h.height), static_cast<int>(h.width),

@@ -7,6 +7,7 @@
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/scan_analysis.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
+#include "fragkit/memory.hpp"
 #include "test_support.hpp"
 
 using namespace fragkit::imaging;
@@ -135,4 +136,12 @@ TEST_CASE("IO: missing file, directory, empty, unknown, truncated and huge files
   write_file(tmp_dir() / "huge.png", b);
   CHECK_THROWS_WITH(analyze_file(tmp_dir() / "huge.png", p),
                     Contains("100000 x 100000") && Contains("max_pixels"));
+  // With the pixel limit lifted, the memory it would take is refused (160 GB > this machine).
+  p.max_pixels = 1ull << 40;
+  if (fragkit::available_memory_bytes() > 0 && fragkit::available_memory_bytes() < 16e10)
+    CHECK_THROWS_WITH(analyze_file(tmp_dir() / "huge.png", p),
+                      Contains("huge.png") &&
+                          Contains("decoding and analysing its 100000 x 100000 pixels needs about "
+                                   "160 GB, more than the") &&
+                          Contains("of memory available"));
 }
