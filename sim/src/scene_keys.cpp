@@ -378,10 +378,10 @@ Scene default_scene() {
   s.name = "default";
   s.healing.healing_time = 0.0;  // bending & healing: perfect shear plasticity
   // the lattice calibrated to polypropylene (E = 1.30 GPa, nu = 0.21, bulk density 900 kg/m^3)
-  // on touching bonds by fragsim calibrate --set sample.bond_length_factor=1.005
+  // on touching bonds by fragsim calibrate --set sample.bonding=touching
   // --target-youngs 1.3e9 --target-poisson 0.21 --target-density 900 --width 12
   // (data-samples/scenes/README.md)
-  s.sample.bond_length_factor = 1.005;  // touching neighbours only (gap < 0.5 %), as in the letter
+  s.sample.bonding = BondingRule::touching;  // neighbours in contact (gap < 0.5 %), as the letter
   s.beam.law = "timoshenko";
   s.beam.youngs_modulus = 2.80903e9;
   s.beam.shear_modulus = 1.0804e9;

@@ -297,9 +297,15 @@ std::string material_fit_fragment(const MaterialFit& f, const std::string& comma
     o += fmt::format("density_kind = \"particle\"\ndensity = {:.6g}  # particle density [kg/m^3]",
                      f.particle_density);
   // The bonding rule is part of the lattice: E and nu were measured with it.
-  o +=
-      fmt::format("\nbond_length_factor = {:.6g}  # bonds: Delaunay edges up to this x (r_i + r_j)",
-                  f.scene.sample.bond_length_factor);
+  if (f.scene.sample.bonding == BondingRule::touching)
+    o += fmt::format(
+        "\nbonding = \"touching\"\ntouching_gap = {:.6g}  # beams where l0/(r_i + r_j) - 1 < this",
+        f.scene.sample.touching_gap);
+  else
+    o += fmt::format(
+        "\nbonding = \"delaunay\"\nbond_length_factor = {:.6g}  # Delaunay edges up to this x (r_i "
+        "+ r_j)",
+        f.scene.sample.bond_length_factor);
   o += "\n\n[beam]\n";
   o += fmt::format("law = \"{}\"\n", f.scene.beam.law);
   o += fmt::format("youngs_modulus = {:.6g}\n", f.scene.beam.youngs_modulus);

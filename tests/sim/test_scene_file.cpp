@@ -21,7 +21,8 @@ TEST_CASE("Scene: the embedded default is the 4 mm PP sphere of the letter and v
   // calibrated to polypropylene (E = 1.3 GPa, nu = 0.21, bulk density 900 kg/m^3)
   CHECK(s.sample.density == 900.0);
   CHECK(s.sample.density_kind == DensityKind::bulk);
-  CHECK(s.sample.bond_length_factor == 1.005);
+  CHECK(s.sample.bonding == BondingRule::touching);
+  CHECK(s.sample.touching_gap == 0.005);
   CHECK(s.beam.law == "timoshenko");
   CHECK(s.beam.youngs_modulus == 2.80903e9);
   CHECK(s.beam.shear_coefficient == 0.981734);

@@ -221,7 +221,7 @@ TEST_CASE("Calibration: the block builder makes a bonded block of the scene's pa
           "[sim][calibration]") {
   Scene sc = default_scene();
   sc.integration.threads = 1;
-  sc.sample.bond_length_factor = 1.5;  // all Delaunay edges up to 1.5 x (r_i + r_j)
+  sc.sample.bonding = BondingRule::delaunay;  // all Delaunay edges up to 1.5 x (r_i + r_j)
   CalibrationParams p;
   p.width_diameters = 4;
   p.aspect_ratio = 2;

@@ -83,7 +83,8 @@ TEST_CASE("Material fit: E and nu of a forward test with Timoshenko kappa = 0.3 
   CHECK(back.beam.law == "timoshenko");
   CHECK(back.beam.shear_coefficient == Approx(f.knob_value).epsilon(1e-5));
   CHECK(back.beam.youngs_modulus == Approx(f.scene.beam.youngs_modulus).epsilon(1e-5));
-  CHECK(back.sample.bond_length_factor == Approx(f.scene.sample.bond_length_factor).epsilon(1e-5));
+  CHECK(back.sample.bonding == f.scene.sample.bonding);
+  CHECK(back.sample.touching_gap == Approx(f.scene.sample.touching_gap).epsilon(1e-5));
   // no density target: the particles' density, said to be one
   CHECK(back.sample.density_kind == DensityKind::particle);
   CHECK(back.sample.density == Approx(f.particle_density).epsilon(1e-5));
@@ -96,7 +97,7 @@ TEST_CASE("Material fit: an unreachable nu gives the range, the closest value an
   t.poisson_ratio = 0.45;
   t.bulk_density = 900.0;
   Scene all_edges = small_scene();
-  all_edges.sample.bond_length_factor = 1.5;  // every Delaunay edge up to 1.5 x r_i + r_j
+  all_edges.sample.bonding = BondingRule::delaunay;  // every Delaunay edge up to 1.5 x (r_i + r_j)
   const MaterialFit f = fit_material(all_edges, t, small_fit());
   CHECK_FALSE(f.poisson_reachable);
   CHECK(f.poisson_max < 0.3);         // such lattices top out near 0.25
@@ -128,9 +129,9 @@ TEST_CASE("Material fit: touching bonds reach a higher nu than all Delaunay edge
   t.youngs_modulus = 1.3e9;
   t.poisson_ratio = 0.49;
   Scene touching = small_scene();
-  touching.sample.bond_length_factor = 1.005;
+  touching.sample.bonding = BondingRule::touching;
   Scene all_edges = small_scene();
-  all_edges.sample.bond_length_factor = 1.5;
+  all_edges.sample.bonding = BondingRule::delaunay;
   MaterialFitParams p = small_fit();
   p.max_iterations = 0;  // the range only
   const MaterialFit a = fit_material(touching, t, p);
