@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
   app.add_option("--m0", cal.m0_kg,
                  "reference mass m0 [kg] (default: sample mass, else total fragment mass)");
   app.add_flag("--split", p.split_touching,
-               "split touching fragments (distance transform + watershed)");
+               "split touching fragments (distance transform + watershed; also cuts single "
+               "fragments at narrow necks, imaging/README.md)");
   app.add_option("--split-tolerance", p.split_tolerance_px,
                  "min dynamic of a watershed marker [px] (default 1)");
   app.add_flag("--fill-holes", p.fill_holes, "fill holes inside fragments");

@@ -2,7 +2,10 @@
 # Connectivity study (not a test): generated scans with known truth, counted by fragscan with
 # 8-connectivity, 4-connectivity and 8-connectivity + --split.
 #   (a) "corners": pairs of rectangles (6-14 px sides) meeting at one corner pixel;
-#   (b) "bars": straight fragments 1-3 px wide, 30-80 px long, at uniformly random angles.
+#   (b) "bars": straight fragments 1-3 px wide, 30-80 px long, at uniformly random angles;
+#   (c) "clusters": single fragments that are unions of 3-7 overlapping discs (radius 2.5-6 px,
+#       each centre 1.0-1.6 radii from an earlier one): necks between lobes, as the bonded
+#       particles of a simulated fragment seen by the virtual scanner, or a knobbly fragment.
 # 8-bit, background 25, fragments 220 grey levels, Gaussian blur and noise as listed.
 # Usage: tests/bench/imaging_connectivity.py build/imaging/fragscan [SEED]
 # Needs /usr/bin/python3 with numpy, scipy and Pillow (python3-skimage brings them).
@@ -40,7 +43,22 @@ def scenes(rng):
             dx, dy = xx[sl] - gx, yy[sl] - gy
             bars[sl] |= (np.abs(dx * ux + dy * uy) <= L / 2) & (np.abs(-dx * uy + dy * ux) <= w / 2)
             n_b += 1
-    return [("corners", corners, n_c), ("bars", bars, n_b)]
+    clusters = np.zeros((H, W), bool)
+    n_k = 0
+    for gy in range(50, H - 50, 80):
+        for gx in range(50, W - 50, 80):
+            r = rng.uniform(2.5, 6.0)
+            cs = [(0.0, 0.0)]
+            for _ in range(rng.integers(2, 7)):
+                px, py = cs[rng.integers(len(cs))]
+                a, d = rng.uniform(0, 2 * math.pi), rng.uniform(1.0, 1.6) * r
+                cs.append((px + d * math.cos(a), py + d * math.sin(a)))
+            sl = (slice(gy - 38, gy + 39), slice(gx - 38, gx + 39))
+            dx, dy = xx[sl] - gx, yy[sl] - gy
+            for cx, cy in cs:
+                clusters[sl] |= (dx - cx) ** 2 + (dy - cy) ** 2 <= r * r
+            n_k += 1
+    return [("corners", corners, n_c), ("bars", bars, n_b), ("clusters", clusters, n_k)]
 
 
 def count(path, args, tmp):
