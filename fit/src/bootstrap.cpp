@@ -102,7 +102,9 @@ std::string goodness_of_fit(const Sample& s, const Procedure& proc, ModelFit& fi
   std::atomic<bool> sampler_failed{false};
   parallel_for(o.resamples, o.threads, [&](std::size_t k, unsigned) {
     detail::Rng rng(o.seed ^ 0x5bd1e995ULL, k);
-    std::vector<double> v(n);
+    thread_local std::vector<double> v;  // reused: thousands of samples of one size
+    thread_local Sample r;
+    v.resize(n);
     for (auto& x : v) {
       if (outside.empty() || gsl_rng_uniform(rng.get()) < p_tail) {
         x = detail::draw(fit, s.lattice_unit, rng.get());
@@ -114,7 +116,7 @@ std::string goodness_of_fit(const Sample& s, const Procedure& proc, ModelFit& fi
         x = outside[gsl_rng_uniform_int(rng.get(), static_cast<unsigned long>(outside.size()))];
       }
     }
-    Sample r = make_sample(v);
+    make_sample_into(v, r);
     r.lattice_unit = s.lattice_unit;
     ModelFit f = safe_run(proc, r);
     // A synthetic sample the upper-end guard refuses still has its fit and KS distance.

@@ -38,21 +38,28 @@ inline double exp_nonpositive(double t) {
   const std::int64_t k = std::bit_cast<std::int64_t>(kd) - std::bit_cast<std::int64_t>(kShift);
   const double kf = kd - kShift;
   const double r = (t - kf * kLn2Hi) - kf * kLn2Lo;  // |r| <= ln(2) / 2 (Cody-Waite)
-  // Taylor series of e^r to degree 13: the remainder is below 5e-18 relative for |r| <= 0.347
-  double p = 1.0 / 6227020800.0;
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  // Taylor series of e^r to degree 13 (the remainder is below 5e-18 relative for |r| <= 0.347),
+  // by Estrin's scheme: a dependency chain of 5 multiply-adds instead of Horner's 13.
+  constexpr double c[14] = {1.0,
+                            1.0,
+                            1.0 / 2,
+                            1.0 / 6,
+                            1.0 / 24,
+                            1.0 / 120,
+                            1.0 / 720,
+                            1.0 / 5040,
+                            1.0 / 40320,
+                            1.0 / 362880,
+                            1.0 / 3628800,
+                            1.0 / 39916800,
+                            1.0 / 479001600,
+                            1.0 / 6227020800};
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const double q0 = (c[0] + c[1] * r) + (c[2] + c[3] * r) * r2;
+  const double q1 = (c[4] + c[5] * r) + (c[6] + c[7] * r) * r2;
+  const double q2 = (c[8] + c[9] * r) + (c[10] + c[11] * r) * r2;
+  const double q3 = c[12] + c[13] * r;
+  const double p = (q0 + q1 * r4) + (q2 + q3 * r4) * r8;
   return p * std::bit_cast<double>((k + 1023) << 52);
 }
 /// Bound on |exp_nonpositive(t) / e^t - 1| for -708 <= t <= 0 (measured: about 5e-16).

@@ -89,9 +89,9 @@ ScanResult finish(ScanResult best, const Sample& s, const ScanOptions& o) {
 // the distinct values empty): ln x, the tail count T[q] and the tail sum of ln x from the
 // q-th occupied value on. One per thread, reused: a bootstrap scans thousands of resamples.
 struct OccupiedTail {
-  std::vector<double> lv, T, sum_log;       // T and sum_log have one more entry, 0 at the end
-  std::vector<std::size_t> at;              // index in the sample -> q (occupied values only)
-  std::vector<double> screened, block_top;  // scratch of pure_ks
+  std::vector<double> lv, T, sum_log;  // T and sum_log have one more entry, 0 at the end
+  std::vector<std::size_t> at;         // index in the sample -> q (occupied values only)
+  std::vector<double> block_top;       // scratch of pure_ks
   void load(const Sample& s) {
     lv.clear();
     T.clear();
@@ -133,8 +133,11 @@ double pure_ks(OccupiedTail& t, std::size_t p0, double a, double stop, std::size
     const double F = -std::expm1(a * (lv[q] - lx));
     return std::max(std::abs((m - T[q]) * inv - F), std::abs((m - T[q + 1]) * inv - F));
   };
-  t.screened.resize(P);
-  double* sc = t.screened.data();
+  // The screened deviation at q (branch-free, so the block loops vectorise).
+  auto screened = [&](std::size_t q) {
+    const double F = 1 - detail::exp_nonpositive(a * (lv[q] - lx));
+    return std::max(std::abs((m - T[q]) * inv - F), std::abs((m - T[q + 1]) * inv - F));
+  };
   // Deviations are >= 0, so their bit patterns order as they do: an integer maximum, which
   // vectorises where a floating-point one does not (NaN rules).
   std::vector<double>& block_top = t.block_top;
@@ -142,25 +145,24 @@ double pure_ks(OccupiedTail& t, std::size_t p0, double a, double stop, std::size
   for (std::size_t q0 = p0; q0 < P; q0 += kBlock) {
     const std::size_t q1 = std::min(P, q0 + kBlock);
     std::int64_t top = 0;
-    for (std::size_t q = q0; q < q1; ++q) {  // branch-free: vectorised
-      const double F = 1 - detail::exp_nonpositive(a * (lv[q] - lx));
-      const double e = std::max(std::abs((m - T[q]) * inv - F), std::abs((m - T[q + 1]) * inv - F));
-      sc[q] = e;
-      top = std::max(top, std::bit_cast<std::int64_t>(e));
-    }
+    for (std::size_t q = q0; q < q1; ++q)
+      top = std::max(top, std::bit_cast<std::int64_t>(screened(q)));
     block_top.push_back(std::bit_cast<double>(top));
     if (block_top.back() > stop + kScreen) {
-      arg = static_cast<std::size_t>(std::max_element(sc + q0, sc + q1) - sc);
+      arg = q0;
+      for (std::size_t q = q0; q < q1; ++q)
+        if (screened(q) == block_top.back()) arg = q;
       return std::max(exact(arg), std::nextafter(stop, INFINITY));
     }
   }
+  // Within reach of the best: the exact maximum over the blocks that may hold it.
   const double top = *std::max_element(block_top.begin(), block_top.end());
   double d = 0;
   arg = p0;
   for (std::size_t b = 0; b < block_top.size(); ++b) {
     if (block_top[b] < top - 2 * kScreen) continue;
     for (std::size_t q = p0 + b * kBlock, q1 = std::min(P, q + kBlock); q < q1; ++q)
-      if (sc[q] >= top - 2 * kScreen) {
+      if (screened(q) >= top - 2 * kScreen) {
         const double e = exact(q);
         if (e > d) {
           d = e;

@@ -1,6 +1,8 @@
 // Maximum-likelihood estimators against samples with known parameters.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "fragkit/error.hpp"
@@ -205,6 +207,36 @@ TEST_CASE("xmin scan: finds the start of the power law above a non-power-law bod
   ScanOptions floor;
   floor.xmin_floor = 3.0;  // never below the detection limit
   CHECK(scan_xmin(s, Model::powerlaw, floor).xmin >= 3.0);
+}
+
+TEST_CASE("Sample: large samples (radix sort) and reused storage give the plain sorted sample",
+          "[fit][estimators]") {
+  // Wide range (1e-300 .. 1e300, subnormal included) and ties, above the radix threshold.
+  std::mt19937_64 rng(3);
+  std::vector<double> v;
+  for (int i = 0; i < 20000; ++i)
+    v.push_back(std::pow(10.0, std::uniform_real_distribution<double>(-300, 300)(rng)));
+  for (int i = 0; i < 3000; ++i) v.push_back(v[static_cast<std::size_t>(i) * 5]);
+  v.push_back(4.9e-324);
+  v.push_back(1.0);
+  v.push_back(1.0);
+  std::vector<double> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  Sample reused = make_sample(std::vector<double>{5.0, 7.0, 7.0});  // storage of another sample
+  std::vector<double> w = v;
+  make_sample_into(w, reused);
+  CHECK(w == sorted);  // sorted in place
+  Sample fresh = make_sample(v);
+  for (const Sample* s : {&fresh, &reused}) {
+    std::vector<double> back;
+    for (std::size_t i = 0; i < s->distinct(); ++i)
+      back.insert(back.end(), static_cast<std::size_t>(s->count[i]), s->value[i]);
+    CHECK(back == sorted);
+    CHECK(s->total == static_cast<double>(v.size()));
+    CHECK(s->log_value.size() == s->distinct());
+    CHECK(s->log_value.back() == std::log(s->value.back()));
+  }
+  CHECK(reused.distinct() == fresh.distinct());
 }
 
 TEST_CASE("Estimators: bad ranges and bad values are errors naming the field", "[fit][errors]") {

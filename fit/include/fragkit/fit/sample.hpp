@@ -28,6 +28,10 @@ struct Sample {
 /// `where` and the first value that is not finite and > 0, or when `values` is empty.
 Sample make_sample(std::span<const double> values, const char* where = "fit");
 
+/// The same into `out`, reusing its storage, with `values` sorted in place (the semi-parametric
+/// bootstrap builds thousands of samples of the same size).
+void make_sample_into(std::vector<double>& values, Sample& out, const char* where = "fit");
+
 /// Lattice detection: the unit u (1 for integers, else the smallest value) when all values
 /// are whole multiples of u within 1e-9 relative and value/u <= 1e9; otherwise 0.
 double detect_lattice_unit(const Sample& s);
