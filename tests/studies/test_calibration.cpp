@@ -252,6 +252,19 @@ TEST_CASE("Calibration: the block builder makes a bonded block of the scene's pa
   CHECK(worst <= sc.sample.bond_length_factor);
   CHECK(worst > 1.0);
   b.check("block");
+  // bonding = touching: the same block, only the near-contacts bonded
+  Scene st = sc;
+  st.sample.bonding = BondingRule::touching;
+  const Packing bt = calibration_block(st, p, 2e-4);
+  CHECK(bt.position == b.position);
+  CHECK(bt.bonds.size() < b.bonds.size());
+  for (const auto& [i, j] : bt.bonds) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k)
+      d2 += (bt.position[j][k] - bt.position[i][k]) * (bt.position[j][k] - bt.position[i][k]);
+    CHECK(std::sqrt(d2) / (bt.radius[i] + bt.radius[j]) - 1 < st.sample.touching_gap + 1e-12);
+  }
+  CHECK(bt.origin.find("bonding touching, touching_gap 0.005") != std::string::npos);
   // same seed -> same block; another seed -> another one
   const Packing b2 = calibration_block(sc, p, 2e-4);
   CHECK(b2.position == b.position);
