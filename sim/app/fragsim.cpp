@@ -180,9 +180,10 @@ void pack_command(const SceneOptions& o, const std::string& out) {
     how = "from cache " + rep.cache_file;
   else
     how = fmt::format(
-        "packed in {:.2f} s ({} spheres in the periodic box, bulk solid fraction {:.4f}), Delaunay "
-        "bonds in {:.2f} s",
-        rep.pack_seconds, rep.box_particles, rep.bulk_solid_fraction, rep.bond_seconds);
+        "packed in {:.2f} s ({} spheres in the periodic box, from a gas at {:.4g}: bulk solid "
+        "fraction {:.4f}), Delaunay bonds in {:.2f} s",
+        rep.pack_seconds, rep.box_particles, rep.start_fraction, rep.bulk_solid_fraction,
+        rep.bond_seconds);
   std::cout << fmt::format(
       "packing        {}\nparticles      {}\nbeams          {}\ncoordination   {:.4f}\nsolid "
       "fraction {:.4f} "

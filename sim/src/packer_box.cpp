@@ -293,4 +293,27 @@ BoxPacking pack_periodic_box(std::size_t n, double size_spread, std::uint64_t se
   return out;
 }
 
+BoxPacking pack_periodic_box_densest(std::size_t n, double size_spread, std::uint64_t seed,
+                                     const BoxPackerOptions& o, double floor_fraction,
+                                     const std::string& key, double* used) {
+  const double floor = std::min(floor_fraction, o.start_fraction);
+  BoxPackerOptions trial = o;
+  for (int k = 0;; ++k) {
+    trial.start_fraction = o.start_fraction - 0.0025 * k;  // no accumulated rounding
+    try {
+      BoxPacking b = pack_periodic_box(n, size_spread, seed, trial);
+      if (used) *used = trial.start_fraction;
+      return b;
+    } catch (const Error& e) {
+      if (e.kind() != Error::Kind::numerical) throw;
+      if (trial.start_fraction - 0.0025 < floor - 1e-12)
+        throw Error::parameter(
+            "Scene", key, fmt::format("{}", o.start_fraction),
+            fmt::format("a gas that relaxes; none did down to {:.6g} ({} spheres, "
+                        "seed {})",
+                        trial.start_fraction, n, seed));
+    }
+  }
+}
+
 }  // namespace fragkit::sim

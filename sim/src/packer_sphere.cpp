@@ -30,6 +30,9 @@ void check_sample(const SampleParams& s) {
   if (s.target_particles < 1)
     throw Error::parameter("Scene", "sample.target_particles", std::to_string(s.target_particles),
                            "target_particles >= 1");
+  if (!(s.packer_start_fraction >= 0.3 && s.packer_start_fraction <= 0.645))
+    throw Error::parameter("Scene", "sample.packer_start_fraction", num(s.packer_start_fraction),
+                           "0.3 <= packer_start_fraction <= 0.645");
   if (!(s.size_spread >= 0 && s.size_spread < 0.5))
     throw Error::parameter("Scene", "sample.size_spread", num(s.size_spread),
                            "0 <= size_spread < 0.5");
@@ -77,7 +80,10 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
   auto t0 = std::chrono::steady_clock::now();
   BoxPackerOptions opt;
   opt.threads = threads;
-  const BoxPacking box = pack_periodic_box(n_box, s.size_spread, s.seed, opt);
+  opt.start_fraction = s.packer_start_fraction;
+  const BoxPacking box = pack_periodic_box_densest(
+      n_box, s.size_spread, s.seed, opt, BoxPackerOptions{}.start_fraction,
+      "sample.packer_start_fraction", &rep.start_fraction);
   rep.pack_seconds = seconds_since(t0);
   rep.box_particles = n_box;
   rep.bulk_solid_fraction = box.solid_fraction;

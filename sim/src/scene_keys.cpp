@@ -161,6 +161,11 @@ std::vector<SceneKey> make_keys() {
                   Range{0, 1, true, false}, "1",
                   "bond a Delaunay edge when its gap l0 / (r_i + r_j) - 1 < touching_gap (used by "
                   "bonding = touching only)"));
+  k.push_back(key("sample", "packer_start_fraction", &S::sample,
+                  &SampleParams::packer_start_fraction, Range{0.3, 0.645, false, false}, "1",
+                  "solid fraction of the random gas the packer quenches: 0.625 gives bulk 0.621, "
+                  "0.635 (near jamming) 0.631 at ~8 x the time; a gas that does not relax is "
+                  "retried 0.0025 lower"));
   // [beam]
   k.push_back(key("beam", "youngs_modulus", &S::beam, &BeamParams::youngs_modulus, positive, "Pa",
                   "beam Young's modulus E_b"));

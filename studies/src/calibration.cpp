@@ -173,7 +173,10 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params,
   const auto n_box = static_cast<std::size_t>(std::ceil(0.62 * side * side * side / v_particle));
   BoxPackerOptions opt;
   opt.threads = scene.integration.threads;
-  const BoxPacking box = pack_periodic_box(n_box, sp.size_spread, sp.seed, opt);
+  opt.start_fraction = sp.packer_start_fraction;
+  const BoxPacking box =
+      pack_periodic_box_densest(n_box, sp.size_spread, sp.seed, opt,
+                                BoxPackerOptions{}.start_fraction, "sample.packer_start_fraction");
   const double L = box.box_side;
 
   std::vector<Vec3> pos;

@@ -180,11 +180,11 @@ PrecisionRunner default_precision_runner() {
   auto cache = std::make_shared<std::map<std::string, std::pair<Packing, double>>>();
   return [cache](const Scene& s) {
     const SampleParams& sp = s.sample;
-    const std::string key =
-        fmt::format("{}|{}|{:.17g}|{:.17g}|{:.17g}|{}|{:.17g}|{}|{}|{:.17g}|{}|{:.17g}", sp.seed,
-                    sp.target_particles, sp.sphere_diameter, sp.size_spread, sp.density,
-                    sp.packing_file, sp.packing_length_unit, sp.bond_file, sp.cache_dir,
-                    sp.bond_length_factor, static_cast<int>(sp.bonding), sp.touching_gap);
+    const std::string key = fmt::format(
+        "{}|{}|{:.17g}|{:.17g}|{:.17g}|{}|{:.17g}|{}|{}|{:.17g}|{}|{:.17g}|{:.17g}", sp.seed,
+        sp.target_particles, sp.sphere_diameter, sp.size_spread, sp.density, sp.packing_file,
+        sp.packing_length_unit, sp.bond_file, sp.cache_dir, sp.bond_length_factor,
+        static_cast<int>(sp.bonding), sp.touching_gap, sp.packer_start_fraction);
     auto it = cache->find(key);
     if (it == cache->end()) {
       PackReport rep;

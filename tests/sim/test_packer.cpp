@@ -164,6 +164,36 @@ TEST_CASE("Packer: touching bonding keeps the positions and bonds only near-cont
   CHECK_THROWS_WITH(pack_sphere(s), Catch::Contains("sample.touching_gap = -1"));
 }
 
+TEST_CASE("Packer: a denser gas packs denser, one that does not relax is retried 0.0025 lower",
+          "[sim][packer]") {
+  // 300 spheres, seed 3: the gases at 0.635 and 0.6325 do not relax within the iteration
+  // budget, 0.63 does
+  BoxPackerOptions o;
+  o.threads = 1;
+  o.start_fraction = 0.635;
+  double used = 0;
+  const BoxPacking b =
+      pack_periodic_box_densest(300, 0.05, 3, o, 0.625, "sample.packer_start_fraction", &used);
+  CHECK(used == Approx(0.63).margin(1e-12));
+  CHECK(b.solid_fraction > 0.625);  // the default gas gives 0.621
+  CHECK(min_contact_ratio(b) >= 1.0 - 1e-12);
+  o.start_fraction = used;  // the same packing as asking for that gas directly
+  CHECK(pack_periodic_box(300, 0.05, 3, o).position == b.position);
+  // none relaxes down to the floor: the key is named with what was tried
+  o.start_fraction = 0.645;
+  CHECK_THROWS_WITH(
+      pack_periodic_box_densest(300, 0.05, 3, o, 0.645, "sample.packer_start_fraction"),
+      Catch::Contains("Scene::sample.packer_start_fraction = 0.645") &&
+          Catch::Contains("none did down to 0.645 (300 spheres, seed 3)"));
+  // through the scene: the report says which gas was used; the default is 0.625
+  SampleParams s = small_sample();
+  PackReport def;
+  pack_sphere(s, &def);
+  CHECK(def.start_fraction == 0.625);
+  s.packer_start_fraction = 0.7;
+  CHECK_THROWS_WITH(pack_sphere(s), Catch::Contains("sample.packer_start_fraction = 0.7"));
+}
+
 TEST_CASE("Packer: the cache returns the identical packing and is keyed by the parameters",
           "[sim][packer]") {
   SampleParams s = small_sample();

@@ -162,6 +162,13 @@ TEST_CASE("Packing file: the cache path is a stable hash of the sample parameter
   CHECK(packing_cache_key(c) == packing_cache_key(b));
   c.touching_gap = 0.02;
   CHECK(packing_cache_path(c) != packing_cache_path(b));
+  // the packer's gas fraction: in the key only when not the default (older keys stay valid)
+  CHECK(packing_cache_key(a).find("packer_start_fraction") == std::string::npos);
+  b = a;
+  b.packer_start_fraction = 0.635;
+  CHECK(packing_cache_key(b).find("packer_start_fraction=0.63500000000000001") !=
+        std::string::npos);
+  CHECK(packing_cache_path(b) != packing_cache_path(a));
 }
 
 TEST_CASE("Packing: solid fraction within a ball uses exact lens volumes", "[sim][packing]") {

@@ -140,6 +140,9 @@ TEST_CASE("Scene: an out-of-range value is refused with key, value, rule and lin
       parse_scene("[sample]\ntouching_gap = 0.0\n", "r.toml"),
       Contains("Scene::sample.touching_gap = 0. Violated constraint: 0 < touching_gap "
                "<= 1, finite"));
+  CHECK_THROWS_WITH(parse_scene("[sample]\npacker_start_fraction = 0.7\n", "r.toml"),
+                    Contains("Scene::sample.packer_start_fraction = 0.7. Violated constraint: 0.3 "
+                             "<= packer_start_fraction <= 0.645"));
   CHECK_THROWS_WITH(parse_scene("[sample]\nbonding = \"contact\"\n", "r.toml"),
                     Contains("sample.bonding") && Contains("delaunay") && Contains("touching"));
   const Scene t = parse_scene("[sample]\nbonding = \"touching\"\ntouching_gap = 0.01\n", "t.toml");

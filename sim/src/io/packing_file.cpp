@@ -260,12 +260,15 @@ Packing read_packing(const std::filesystem::path& path, double length_unit,
 
 // Bump the version whenever the packer would give a different packing for the same
 // parameters (v2: FIRE dt_max 0.4).
-// The touching rule appends its own parameters (the delaunay key is unchanged, so caches and
-// the run files' /packing@origin of earlier versions stay valid).
+// The touching rule and a packer start fraction other than the default add their parameters
+// (the default key is unchanged, so caches and the run files' /packing@origin of earlier
+// versions stay valid).
 std::string packing_cache_key(const SampleParams& s) {
   std::string key = fmt::format(
       "fragkit-packer-v2 sphere_diameter={:.17g} target_particles={} size_spread={:.17g} seed={} ",
       s.sphere_diameter, s.target_particles, s.size_spread, s.seed);
+  if (s.packer_start_fraction != SampleParams{}.packer_start_fraction)  // the default: as before
+    key += fmt::format("packer_start_fraction={:.17g} ", s.packer_start_fraction);
   if (s.bonding == BondingRule::touching)
     return key + fmt::format("bonding=touching touching_gap={:.17g}", s.touching_gap);
   return key + fmt::format("bond_length_factor={:.17g}", s.bond_length_factor);

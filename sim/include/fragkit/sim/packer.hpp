@@ -46,14 +46,26 @@ struct BoxPackerOptions {
 BoxPacking pack_periodic_box(std::size_t n, double size_spread, std::uint64_t seed,
                              const BoxPackerOptions& options = {});
 
+/// pack_periodic_box from options.start_fraction; when that gas does not relax (near jamming,
+/// fragkit::Error numerical), again 0.0025 lower, until `floor_fraction` (no lower than
+/// options.start_fraction itself when that is below it). Deterministic. `*used` (when not null)
+/// receives the start fraction that relaxed. Throws fragkit::Error (parameter) naming `key`
+/// when even the floor does not relax, and what pack_periodic_box throws otherwise.
+BoxPacking pack_periodic_box_densest(std::size_t n, double size_spread, std::uint64_t seed,
+                                     const BoxPackerOptions& options, double floor_fraction,
+                                     const std::string& key, double* used = nullptr);
+
 /// Reorders spheres (positions [any unit] and radii together) along cells of side about 2
 /// units, z-major, over the cube [0, L)^3, so that neighbours are close in memory.
 void sort_spatially(std::vector<Vec3>& position, std::vector<double>& radius, double L);
 
 /// What pack_sphere did, for reports and tests.
 struct PackReport {
-  std::size_t box_particles = 0;     ///< spheres in the larger periodic packing
-  double bulk_solid_fraction = 0;    ///< solid fraction of the periodic packing [1]
+  std::size_t box_particles = 0;   ///< spheres in the larger periodic packing
+  double bulk_solid_fraction = 0;  ///< solid fraction of the periodic packing [1]
+  /// gas fraction the packer started from (sample.packer_start_fraction, or lower when that
+  /// did not relax) [1]; 0 when read from a file or the cache
+  double start_fraction = 0;
   double sphere_solid_fraction = 0;  ///< Packing::solid_fraction() of the carved sphere [1]
   /// Packing::core_solid_fraction(): the sphere without its surface layer [1]
   double core_solid_fraction = 0;

@@ -43,6 +43,10 @@ struct SampleParams {
   double bond_length_factor = 1.5;
   /// bonding = touching: bond a Delaunay edge when l0 / (r_i + r_j) - 1 < touching_gap [1]
   double touching_gap = 0.005;
+  /// solid fraction of the random gas the packer quenches [1]: 0.625 gives a bulk packing of
+  /// 0.621 with 6.1 contacts per particle, 0.635 (near jamming) 0.631 with 6.3 at about 8 x
+  /// the packing time; a gas that does not relax is retried 0.0025 lower (packer.hpp)
+  double packer_start_fraction = 0.625;
 };
 
 /// Elastic beams along Delaunay edges (docs/model.md §2).
