@@ -148,7 +148,8 @@ TEST_CASE("Scene: an out-of-range value is refused with key, value, rule and lin
   const Scene t = parse_scene("[sample]\nbonding = \"touching\"\ntouching_gap = 0.01\n", "t.toml");
   CHECK(t.sample.bonding == BondingRule::touching);
   CHECK(t.sample.touching_gap == 0.01);
-  CHECK(default_scene().sample.bonding == BondingRule::delaunay);
+  CHECK(SampleParams{}.bonding ==
+        BondingRule::delaunay);  // the key's default (the scene sets touching)
 }
 
 TEST_CASE("Scene: cross-key rules and direct validation name the key", "[sim][scene]") {
