@@ -9,14 +9,17 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 TIMEFORMAT='%R'
 secs() { { time "$@" > "$T/out" 2>&1; } 2> "$T/time"; cat "$T/time"; }
+# fragfit's chosen model from its CSV (columns by name, not by the printed table's layout)
+chosen() { awk -F, -v want="$2" 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+  $col["chosen"] == 1 { n = split(want, w, " "); for (i = 1; i <= n; i++) printf "%s ", $col[w[i]]; print "" }' "$1"; }
 command -v plfit > /dev/null || { echo "plfit not installed (apt-get install plfit): only fragfit runs" >&2; }
 
 echo "# 1. pure power law tau = 1.9, xmin by KS scan, one fit"
 printf "%8s %-8s %10s %12s %8s\n" n program tau xmin seconds
 for n in 1000 5000 100000; do
   "$G" export --n "$n" --seed 1 --out "$T/pl_$n.txt" > /dev/null
-  s=$(secs "$F" fit "$T/pl_$n.txt" --model powerlaw --continuous)
-  read -r tau xmin < <(awk '/powerlaw \*/ {print $4, $7}' "$T/out")
+  s=$(secs "$F" fit "$T/pl_$n.txt" --model powerlaw --continuous --csv "$T/f.csv")
+  read -r tau xmin < <(chosen "$T/f.csv" "tau xmin")
   printf "%8s %-8s %10s %12s %8s\n" "$n" fragfit "$tau" "$xmin" "$s"
   if command -v plfit > /dev/null; then
     s=$(secs plfit -b -c "$T/pl_$n.txt")
@@ -27,8 +30,8 @@ done
 
 echo
 echo "# 2. goodness-of-fit p-value by semi-parametric bootstrap with about 1000 resamples, n = 5000"
-s=$(secs "$F" fit "$T/pl_5000.txt" --model powerlaw --continuous --gof 1000 --threads 2)
-printf "%-8s p = %-8s %8s s\n" fragfit "$(awk '/powerlaw \*/ {print $11}' "$T/out")" "$s"
+s=$(secs "$F" fit "$T/pl_5000.txt" --model powerlaw --continuous --gof 1000 --threads 2 --csv "$T/f.csv")
+printf "%-8s p = %-8s %8s s\n" fragfit "$(chosen "$T/f.csv" p_value)" "$s"
 if command -v plfit > /dev/null; then
   s=$(secs plfit -b -c -p exact -e 0.0158 -s 1 "$T/pl_5000.txt")
   printf "%-8s p = %-8s %8s s\n" plfit "$(awk '{print $7}' "$T/out")" "$s"
@@ -47,7 +50,9 @@ if command -v Rscript > /dev/null && Rscript -e 'library(poweRlaw)' > /dev/null 
   echo "# 4. R poweRlaw on the same samples (conpl, estimate_xmin, bootstrap with 4 resamples on 2 threads)"
   "$G" export --n 5000 --seed 1 --out "$T/pl_5000.txt"
   awk '{print $1 * 1e6}' "$T/pl_5000.txt" > "$T/pl_5000_micro.txt"
-  "$F" fit "$T/pl_5000_micro.txt" --model powerlaw --continuous | awk '/powerlaw \*/ {print "fragfit, masses x 1e6: tau = " $4 ", xmin = " $7}'
+  "$F" fit "$T/pl_5000_micro.txt" --model powerlaw --continuous --csv "$T/f.csv" > /dev/null
+  read -r tau xmin < <(chosen "$T/f.csv" "tau xmin")
+  echo "fragfit, masses x 1e6: tau = $tau, xmin = $xmin"
   cat > "$T/p.R" <<'RS'
 suppressMessages(library(poweRlaw))
 fit1 <- function(f) {
