@@ -18,6 +18,7 @@ set(_engine
   src/engine.cpp
   src/integrator.cpp
   src/fragments.cpp
+  src/stop_rule.cpp
   src/simulation.cpp)
 # The inner loops need no errno from sqrt and no FP traps (NaN checks stay exact: no
 # -ffast-math).

@@ -77,12 +77,13 @@ void status_line(const RunStatus& s) {
   static const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::fprintf(stderr,
                "%sstep %lld  t = %.3e s (of %.3g)  %.3g particle-steps/s  ~%.0f s left  broken "
-               "%lld  healed %lld  "
+               "%lld  healed %lld  quiet %lld/%lld  "
                "energy error %+.2e%s",
                tty ? "\r" : "", static_cast<long long>(s.step), s.time, s.max_time,
                s.particle_steps_per_second, s.estimated_seconds_left,
-               static_cast<long long>(s.broken), static_cast<long long>(s.healed), s.energy_error,
-               tty ? "   " : "\n");
+               static_cast<long long>(s.broken), static_cast<long long>(s.healed),
+               static_cast<long long>(s.quiet), static_cast<long long>(s.quiet_window),
+               s.energy_error, tty ? "   " : "\n");
   std::fflush(stderr);
 }
 

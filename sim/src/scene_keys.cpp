@@ -41,10 +41,14 @@ template <>
 std::vector<std::string> choice_names<BondingRule>() {
   return {"delaunay", "touching"};
 }
+template <>
+std::vector<std::string> choice_names<QuietCounts>() {
+  return {"openings", "breaks", "breaks_and_heals"};
+}
 
 template <class E>
 constexpr bool is_choice = std::is_same_v<E, Integrator> || std::is_same_v<E, DensityKind> ||
-                           std::is_same_v<E, BondingRule>;
+                           std::is_same_v<E, BondingRule> || std::is_same_v<E, QuietCounts>;
 
 // Builds a key for field `f` of sub-struct `s` of Scene. The field type decides the key
 // type: double, optional<double>, integers, bool, std::string, Integrator.
@@ -242,8 +246,17 @@ std::vector<SceneKey> make_keys() {
                   positive, "s", "stop at this simulated time"));
   k.push_back(key("integration", "quiet_steps", &S::integration, &IntegrationParams::quiet_steps,
                   Range{1, kMaxInt, false, false}, "",
-                  "stop after this many steps without breaking or healing, counted after first "
-                  "contact while nothing touches the wall"));
+                  "stop after this many counted steps without an event (quiet_counts), counted "
+                  "after first contact while no particle of the largest fragment touches the "
+                  "wall"));
+  k.push_back(key("integration", "quiet_time", &S::integration, &IntegrationParams::quiet_time,
+                  positive, "s",
+                  "... and at least this much simulated time: the stop window is max(quiet_steps, "
+                  "quiet_time / dt) steps"));
+  k.push_back(key("integration", "quiet_counts", &S::integration, &IntegrationParams::quiet_counts,
+                  any_bool, "",
+                  "events that restart the stop window: openings (breaks not healed again within "
+                  "t_h + 2 steps), breaks, or breaks_and_heals"));
   k.push_back(key("integration", "threads", &S::integration, &IntegrationParams::threads,
                   Range{0, 4096, false, false}, "", "OpenMP threads; 0 = all cores"));
   // [output]

@@ -24,12 +24,6 @@ namespace {
 
 constexpr double kEnergyTolerance = 0.05;  // allowed relative excess over the input energy
 
-double momentum_z(const ParticleState& s) {  // total momentum along the wall normal [kg m/s]
-  double p = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i) p += s.mass[i] * s.v[i].z;
-  return p;
-}
-
 std::string format_g(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -143,6 +137,18 @@ const char* to_string(StopReason r) {
   return "unknown";
 }
 
+const char* to_string(QuietCounts c) {
+  switch (c) {
+    case QuietCounts::openings:
+      return "openings";
+    case QuietCounts::breaks:
+      return "breaks";
+    case QuietCounts::breaks_and_heals:
+      return "breaks_and_heals";
+  }
+  return "unknown";
+}
+
 Packing place_on_wall(const Packing& packing) {
   Packing p = packing;
   double w = 0.0, cx = 0.0, cy = 0.0, zmin = std::numeric_limits<double>::max();
@@ -215,7 +221,7 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   const std::int64_t check_every =
       sample_every > 0 ? std::min<std::int64_t>(sample_every, 100) : 100;
   bool contact = e.touching_wall();
-  std::int64_t quiet = 0;
+  StopRule stop(e);
   std::int64_t steps = 0;
   double wall_before = 0.0;  // wall time of the loop before a restart [s]
   if (resume) {
@@ -223,7 +229,14 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     res.bond_log = resume->bond_log;
     sum.first_contact_time = resume->first_contact_time;
     contact = resume->first_contact_time >= 0.0;
-    quiet = resume->quiet;
+    if (resume->stop) {
+      stop.restore(*resume->stop);
+    } else {  // a checkpoint written before the stop rule's state was stored
+      StopRule::State st = stop.state();
+      st.window.quiet = resume->quiet;
+      st.contact = contact;
+      stop.restore(st);
+    }
     steps = resume->steps;
     wall_before = resume->wall_time;
   } else {
@@ -271,17 +284,10 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       contact = true;
       sum.first_contact_time = e.time();
     }
-    // Stop rule, paper: quiet_steps steps without breaking (or healing) after the loading
-    // phase (stop_rule.hpp).
-    if (contact) {
-      const bool event = !e.last_breaks().empty() || !e.last_heals().empty();
-      double pz = 0.0;
-      if (!event && e.touching_wall()) pz = momentum_z(e.state());
-      quiet = next_quiet_count(quiet, event, e.touching_wall(), pz);
-      if (quiet >= ip.quiet_steps) {
-        sum.stop_reason = StopReason::quiet;
-        break;
-      }
+    // Stop rule, paper: a quiet window after the impact (stop_rule.hpp)
+    if (stop.after_step(e)) {
+      sum.stop_reason = StopReason::quiet;
+      break;
     }
     const bool sample = sample_every > 0 && steps % sample_every == 0;
     if (sample || steps % check_every == 0) {
@@ -296,7 +302,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       p.bond_log = res.bond_log;
       p.energy_input = e0;
       p.first_contact_time = sum.first_contact_time;
-      p.quiet = quiet;
+      p.quiet = stop.window().quiet();
+      p.stop = stop.state();
       p.steps = steps;
       p.beams_initial = sum.beams_initial;
       p.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -319,6 +326,8 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
         st.broken = e.broken();
         st.healed = e.healed();
         st.energy_error = energy_error(e, e.energies(), e0);
+        st.quiet = stop.window().quiet();
+        st.quiet_window = stop.window().window();
         observer->on_status(st);
       }
     }
@@ -334,6 +343,10 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
     sum.snapshots = snap->index;
   }
   sum.steps = steps;
+  sum.quiet_counts = to_string(ip.quiet_counts);
+  sum.quiet_window_steps = stop.window().window();
+  sum.quiet_window_time = stop.window_time(dt);
+  sum.quiet_steps_at_end = stop.window().quiet();
   sum.simulated_time = e.time();
   sum.energy_error = energy_error(e, en, e0);
   sum.broken = e.broken();

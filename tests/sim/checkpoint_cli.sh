@@ -20,6 +20,17 @@ for r in first resumed; do
 done
 grep -q 'broken [1-9]' "$T/whole.txt" || fail "nothing broke: the test would not test breaking"
 
+# a run that ends by its stop rule, resumed from a checkpoint inside the impact: it stops at
+# the same step (the stop rule's state is in the checkpoint)
+Q="--set sample.target_particles=200 --set integration.max_time=1e-4 --set integration.quiet_steps=50 --set integration.quiet_time=1e-6 --set output.progress=false --set integration.threads=2"
+"$F" run $Q --out "$T/qwhole.h5" > "$T/qwhole.txt" || fail "uninterrupted quiet run"
+grep -q 'stop: quiet' "$T/qwhole.txt" || fail "the quiet run did not stop by its stop rule"
+"$F" run $Q --out "$T/qfirst.h5" --checkpoint "$T/qck.h5" --checkpoint-every 3e-5 > /dev/null || fail "checkpointed quiet run"
+"$F" run --restart "$T/qck.h5" --out "$T/qresumed.h5" > "$T/qresumed.txt" || fail "quiet restart"
+grep -v '^run file\|^run time' "$T/qwhole.txt" > "$T/a.txt"
+grep -v '^run file\|^run time' "$T/qresumed.txt" > "$T/b.txt"
+cmp -s "$T/a.txt" "$T/b.txt" || { diff "$T/a.txt" "$T/b.txt"; fail "the resumed quiet run differs from the uninterrupted run"; }
+
 # bad input: non-zero exit, one line on stderr naming the problem, no run file
 bad() {  # name, expected text, fragsim arguments...
   name=$1; want=$2; shift 2

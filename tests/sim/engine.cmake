@@ -12,6 +12,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_energy.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_healing.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_fragments.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_stop_rule.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_threads.cpp

@@ -278,3 +278,43 @@ TEST_CASE("Checkpoint: an engine-only checkpoint cannot be resumed as a run", "[
   CHECK_THROWS_WITH(resume_run(p), Catch::Contains("checkpoint-engine-only.h5") &&
                                        Catch::Contains("no /checkpoint/run and /packing"));
 }
+
+TEST_CASE("Checkpoint: a run resumed inside the stop window stops exactly where the whole run does",
+          "[sim][checkpoint][stop]") {
+  Scene sc = run_scene(Integrator::velocity_verlet);
+  sc.integration.max_time = 2e-5;
+  sc.integration.quiet_steps = 100;
+  sc.integration.quiet_time = 2e-7;
+  const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
+  const RunResult whole = run_impact(sc, packing);
+  REQUIRE(whole.summary.stop_reason == StopReason::quiet);
+  const double t_stop = whole.summary.simulated_time, window = whole.summary.quiet_window_time;
+  REQUIRE(whole.summary.first_contact_time >= 0.0);
+  // one checkpoint in the step of a late break (undecided in the window's state), one in the
+  // last window (counted steps in it); each the only one of its run
+  const double dt = whole.summary.time_step;
+  double t_break = -1.0;
+  for (std::size_t k = 0; k < whole.bond_log.size(); ++k)
+    if (whole.bond_log.kind[k] != static_cast<std::int8_t>(BondEventKind::healed))
+      t_break = whole.bond_log.time[k];
+  REQUIRE(t_break > 0.5 * t_stop);
+  const double at[2] = {t_break - 0.5 * dt, t_stop - 0.5 * window};
+  for (int k = 0; k < 2; ++k) {
+    RunControl control;
+    control.checkpoint_path = tmp("run-checkpoint-stop-" + std::to_string(k) + ".h5");
+    control.checkpoint_every = at[k];  // the next multiple is after the stop
+    REQUIRE(2 * at[k] > t_stop);
+    fs::remove(control.checkpoint_path);
+    const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);
+    check_same_run(whole, checkpointed);
+    const Restart rs = read_restart(control.checkpoint_path);
+    REQUIRE(rs.progress->stop.has_value());
+    const QuietWindow::State& w = rs.progress->stop->window;
+    if (k == 0) CHECK(!w.pending.empty());
+    if (k == 1) CHECK(w.quiet > 0);
+    const ResumedRun resumed = resume_run(control.checkpoint_path);
+    check_same_run(whole, resumed.result);
+    CHECK(resumed.result.summary.stop_reason == StopReason::quiet);
+    CHECK(resumed.result.summary.quiet_window_steps == whole.summary.quiet_window_steps);
+  }
+}

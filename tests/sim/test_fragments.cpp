@@ -8,7 +8,6 @@
 #include "fragkit/sim/engine.hpp"
 #include "fragkit/sim/fragments.hpp"
 #include "fragkit/sim/simulation.hpp"
-#include "fragkit/sim/stop_rule.hpp"
 
 using namespace fragkit::sim;
 using fragkit::sim::test::chain;
@@ -182,14 +181,15 @@ TEST_CASE("Fragments: the status observer reports step, time, rate and counts",
   CHECK(std::abs(seen.back().energy_error) < 0.05);
 }
 
-TEST_CASE("Fragments: the quiet-steps stop rule waits until the loading phase is over",
+TEST_CASE("Fragments: the quiet-steps stop rule waits until the ball has left the wall",
           "[sim][fragments]") {
   // No beam can break (huge thresholds), so every step is quiet; the run must still go on
-  // through the compression and stop only once the ball moves away from the wall.
+  // through the compression and the rebound and stop only once the ball is off the wall.
   Scene sc = impact_scene(5.0);
   sc.breaking.threshold_strain = 10.0;
   sc.breaking.threshold_bending_deg = 180.0;
   sc.integration.quiet_steps = 50;
+  sc.integration.quiet_time = 1e-9;  // the window is the 50 steps
   const Packing p = ball(4, 6 * kA);
   const RunResult r = run_impact(sc, p);
   CHECK(r.summary.broken == 0);
@@ -197,21 +197,4 @@ TEST_CASE("Fragments: the quiet-steps stop rule waits until the loading phase is
   REQUIRE(r.fragments.size() == 1);
   CHECK(r.fragments.velocity[0][2] > 0.0);  // moving away from the wall: the loading is over
   CHECK(r.summary.steps > 50 + 10);         // more than the quiet window after first contact
-}
-
-TEST_CASE("Fragments: the stop rule's counter, step by step", "[sim][fragments]") {
-  // loading phase on the wall: never counts, however long
-  std::int64_t q = 0;
-  for (int k = 0; k < 5000; ++k) q = next_quiet_count(q, false, true, -1e-3);
-  CHECK(q == 0);
-  // a break resets, off the wall counts
-  q = next_quiet_count(7, true, false, 0.0);
-  CHECK(q == 0);
-  CHECK(next_quiet_count(7, false, false, -1.0) == 8);  // off the wall p_z is not read
-  // after the rebound, debris lying on the wall does not hold the run (it used to run to max_time)
-  q = 0;
-  for (int k = 0; k < 1000; ++k) q = next_quiet_count(q, false, true, 2e-6);
-  CHECK(q == 1000);
-  CHECK(next_quiet_count(q, false, true, 0.0) ==
-        1001);  // p_z = 0 (at rest on the wall) is not loading
 }

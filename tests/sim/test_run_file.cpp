@@ -82,6 +82,10 @@ RunResult synthetic_result() {
   m.time_step = 1e-8;
   m.stable_time_step = 5e-8;
   m.stop_reason = StopReason::quiet;
+  m.quiet_window_steps = 1000;
+  m.quiet_window_time = 1e-5;
+  m.quiet_counts = "openings";
+  m.quiet_steps_at_end = 1000;
   m.energy_input = 1.0;
   m.energy_error = 1e-4;
   m.beams_initial = 2;
@@ -137,6 +141,10 @@ TEST_CASE("Run file: every group round-trips through HDF5", "[sim][run_file]") {
   const RunSummary s = read_run_summary(in);
   CHECK(s.steps == 10);
   CHECK(s.stop_reason == StopReason::quiet);
+  CHECK(s.quiet_window_steps == 1000);
+  CHECK(s.quiet_window_time == 1e-5);
+  CHECK(s.quiet_counts == "openings");
+  CHECK(s.quiet_steps_at_end == 1000);
   CHECK(s.stable_time_step == 5e-8);
   CHECK(s.integrator == "velocity_verlet");
   CHECK(s.threads == 2);
@@ -149,6 +157,9 @@ TEST_CASE("Run file: every group round-trips through HDF5", "[sim][run_file]") {
   CHECK(report.find("largest       2e-07 kg  (0.6667 m0)") != std::string::npos);
   CHECK(report.find("second        1e-07 kg  (0.3333 m0)") != std::string::npos);
   CHECK(report.find("stop: quiet") != std::string::npos);
+  CHECK(report.find("stop rule     quiet window full: window 1000 steps = 10 us without openings "
+                    "(largest fragment off the wall), 1000 counted at the end") !=
+        std::string::npos);
   CHECK(report.find("sample        coordination 1.3333") != std::string::npos);
 }
 

@@ -32,6 +32,10 @@ TEST_CASE("Scene: the embedded default is the 4 mm PP sphere of the letter and v
   REQUIRE(s.healing.healing_time.has_value());
   CHECK(*s.healing.healing_time == 0.0);
   CHECK(s.sample.target_particles == 2000);
+  // the stop rule: 1000 steps and at least 10 us, restarted by openings
+  CHECK(s.integration.quiet_steps == 1000);
+  CHECK(s.integration.quiet_time == 10e-6);
+  CHECK(s.integration.quiet_counts == QuietCounts::openings);
 }
 
 TEST_CASE("Scene: the data-samples scenes parse to the letter's limiting cases", "[sim][scene]") {
@@ -62,6 +66,8 @@ TEST_CASE("Scene: scene_to_toml reads back to the same scene, key by key", "[sim
   s.sample.seed = 123456789012345ull;
   s.output.snapshots = true;
   s.breaking.weibull_shape = 3;
+  s.integration.quiet_time = 2.5e-6;
+  s.integration.quiet_counts = QuietCounts::breaks_and_heals;
   const Scene r = parse_scene(scene_to_toml(s), "roundtrip");
   for (const SceneKey& k : scene_keys()) {
     INFO(k.full_name());
@@ -135,6 +141,14 @@ TEST_CASE("Scene: an out-of-range value is refused with key, value, rule and lin
                     Contains("impact.velocity = inf"));
   CHECK_THROWS_WITH(parse_scene("[integration]\nquiet_steps = 0\n", "r.toml"),
                     Contains("1 <= quiet_steps"));
+  CHECK_THROWS_WITH(parse_scene("[integration]\nquiet_time = 0.0\n", "r.toml"),
+                    Contains("scene 'r.toml', line 2: Scene::integration.quiet_time = 0. Violated "
+                             "constraint: 0 < quiet_time [s], finite"));
+  CHECK_THROWS_WITH(parse_scene("[integration]\nquiet_time = inf\n", "r.toml"),
+                    Contains("Scene::integration.quiet_time = inf"));
+  CHECK_THROWS_WITH(parse_scene("[integration]\nquiet_counts = \"heals\"\n", "r.toml"),
+                    Contains("Scene::integration.quiet_counts = \"heals\". Violated constraint: "
+                             "quiet_counts is one of openings, breaks, breaks_and_heals"));
   CHECK_THROWS_WITH(parse_scene("[sample]\nseed = -3\n", "r.toml"), Contains("sample.seed = -3"));
   CHECK_THROWS_WITH(
       parse_scene("[sample]\ntouching_gap = 0.0\n", "r.toml"),
@@ -162,6 +176,10 @@ TEST_CASE("Scene: cross-key rules and direct validation name the key", "[sim][sc
   CHECK_THROWS_WITH(
       s.validate(),
       Contains("Scene::beam.shear_modulus = 0. Violated constraint: 0 < shear_modulus [Pa]"));
+  s = default_scene();
+  s.integration.quiet_time = std::nan("");
+  CHECK_THROWS_WITH(s.validate(), Contains("Scene::integration.quiet_time = nan. Violated "
+                                           "constraint: 0 < quiet_time [s], finite"));
   s = default_scene();
   s.output.time_series_interval = std::nan("");
   CHECK_THROWS_WITH(s.validate(), Contains("output.time_series_interval = nan"));

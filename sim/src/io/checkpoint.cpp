@@ -282,6 +282,28 @@ void write_progress(H5Writer& w, const std::string& group, const RunProgress& p)
   w.write(g + "bond_log/z", b.z);
   const std::vector<std::int64_t> kind(b.kind.begin(), b.kind.end());
   w.write(g + "bond_log/kind", kind);
+  if (p.stop) {  // the stop rule (stop_rule.hpp): window, undecided breaks, largest fragment
+    const StopRule::State& st = *p.stop;
+    const QuietWindow::State& q = st.window;
+    integer("stop_rule/quiet", q.quiet);
+    integer("stop_rule/frontier", q.frontier);
+    w.write(g + "stop_rule/counting", q.counting);
+    std::vector<std::int32_t> beam, heal_count;
+    std::vector<std::int64_t> step;
+    for (const QuietWindow::Pending& e : q.pending) {
+      beam.push_back(e.beam);
+      heal_count.push_back(e.heal_count);
+      step.push_back(e.step);
+    }
+    w.write(g + "stop_rule/pending_beam", beam);
+    w.write(g + "stop_rule/pending_heal_count", heal_count);
+    w.write(g + "stop_rule/pending_step", step);
+    w.write(g + "stop_rule/openings", q.openings);
+    integer("stop_rule/contact", st.contact ? 1 : 0);
+    w.write(g + "stop_rule/largest_fragment", st.members);
+    integer("stop_rule/refreshed_step", st.refreshed_step);
+    integer("stop_rule/refreshed_events", st.refreshed_events);
+  }
 }
 
 RunProgress read_progress(const H5Reader& r, const std::string& group) {
@@ -316,6 +338,25 @@ RunProgress read_progress(const H5Reader& r, const std::string& group) {
   b.y = c.doubles("bond_log/y", nl);
   b.z = c.doubles("bond_log/z", nl);
   b.kind = c.ints<std::int8_t>("bond_log/kind", nl);
+  if (r.has(c.path("stop_rule"))) {  // older checkpoints: none (run_engine starts it afresh)
+    StopRule::State st;
+    QuietWindow::State& q = st.window;
+    q.quiet = c.integer("stop_rule/quiet");
+    q.frontier = c.integer("stop_rule/frontier");
+    q.counting = c.ints<std::uint8_t>("stop_rule/counting", c.length("stop_rule/counting"));
+    const std::size_t np = c.length("stop_rule/pending_beam");
+    const auto beam = c.ints<std::int32_t>("stop_rule/pending_beam", np);
+    const auto heal_count = c.ints<std::int32_t>("stop_rule/pending_heal_count", np);
+    const auto step = c.ints<std::int64_t>("stop_rule/pending_step", np);
+    for (std::size_t k = 0; k < np; ++k) q.pending.push_back({beam[k], heal_count[k], step[k]});
+    q.openings = c.ints<std::int64_t>("stop_rule/openings", c.length("stop_rule/openings"));
+    st.contact = c.integer("stop_rule/contact") != 0;
+    st.members =
+        c.ints<std::int32_t>("stop_rule/largest_fragment", c.length("stop_rule/largest_fragment"));
+    st.refreshed_step = c.integer("stop_rule/refreshed_step");
+    st.refreshed_events = c.integer("stop_rule/refreshed_events");
+    p.stop = std::move(st);
+  }
   return p;
 }
 
@@ -389,6 +430,24 @@ ResumedRun resume_run(Restart rs, const std::filesystem::path& path, const RunOb
         "fragsim", path,
         "checkpoint of an engine only (no /checkpoint/run and /packing): written by "
         "write_checkpoint, not by fragsim run --checkpoint, so there is no run to continue");
+  if (const auto& st = rs.progress->stop) {  // indices the stop rule will read
+    const std::size_t n = rs.engine.state().size(), nb = rs.engine.beams().size();
+    auto bad = [&](const char* dataset, const std::string& what) {
+      throw Error::bad_file(
+          "fragsim", path,
+          std::string("checkpoint dataset checkpoint/run/stop_rule/") + dataset + " " + what);
+    };
+    for (const std::int32_t i : st->members)
+      if (i < 0 || static_cast<std::size_t>(i) >= n)
+        bad("largest_fragment", "has a particle outside [0, " + std::to_string(n) + ")");
+    for (const QuietWindow::Pending& e : st->window.pending)
+      if (e.beam < 0 || static_cast<std::size_t>(e.beam) >= nb)
+        bad("pending_beam", "has a beam outside [0, " + std::to_string(nb) + ")");
+    const std::int64_t after = rs.engine.step_count() - st->window.frontier;
+    if (after < 0 || static_cast<std::size_t>(after) != st->window.counting.size())
+      bad("counting", "has " + std::to_string(st->window.counting.size()) +
+                          " values, expected step - frontier = " + std::to_string(after));
+  }
   RunControl c = control ? *control : RunControl{};
   c.packing = &*rs.packing;
   ResumedRun out{{}, *rs.packing, rs.engine.scene()};

@@ -103,6 +103,10 @@ void write_run_groups(H5Writer& out, const Scene& scene, const Packing& packing,
   dbl("time_step", s.time_step);
   dbl("stable_time_step", s.stable_time_step);
   out.attribute("summary", "stop_reason", std::string(to_string(s.stop_reason)));
+  i64("quiet_window_steps", s.quiet_window_steps);
+  dbl("quiet_window_time", s.quiet_window_time);
+  out.attribute("summary", "quiet_counts", s.quiet_counts);
+  i64("quiet_steps_at_end", s.quiet_steps_at_end);
   dbl("first_contact_time", s.first_contact_time);
   dbl("energy_input", s.energy_input);
   dbl("energy_error", s.energy_error);
@@ -174,6 +178,10 @@ RunSummary read_run_summary(const H5Reader& in) {
   s.stop_reason = in.attribute_string("summary", "stop_reason").value_or("") == "quiet"
                       ? StopReason::quiet
                       : StopReason::max_time;
+  s.quiet_window_steps = i64("quiet_window_steps");  // run files before the stop window: 0
+  s.quiet_window_time = dbl("quiet_window_time");
+  s.quiet_counts = in.attribute_string("summary", "quiet_counts").value_or("");
+  s.quiet_steps_at_end = i64("quiet_steps_at_end");
   s.first_contact_time = dbl("first_contact_time");
   s.energy_input = dbl("energy_input");
   s.energy_error = dbl("energy_error");
@@ -311,6 +319,12 @@ std::string run_file_report(const std::filesystem::path& path) {
   out += fmt::format(
       "steps         {}   dt {:.4g} s (stable bound {:.4g} s)   simulated {:.6g} s   stop: {}\n",
       s.steps, s.time_step, s.stable_time_step, s.simulated_time, to_string(s.stop_reason));
+  if (s.quiet_window_steps > 0)  // run files written before the stop window have none
+    out += fmt::format(
+        "stop rule     {}: window {} steps = {:.4g} us without {} (largest fragment off the "
+        "wall), {} counted at the end\n",
+        s.stop_reason == StopReason::quiet ? "quiet window full" : "max_time reached first",
+        s.quiet_window_steps, 1e6 * s.quiet_window_time, s.quiet_counts, s.quiet_steps_at_end);
   out += fmt::format("run time      {:.3f} s on {} threads, {:.3g} particle-steps/s, {}\n",
                      s.wall_time, s.threads, s.particle_steps_per_second, s.integrator);
   return out;

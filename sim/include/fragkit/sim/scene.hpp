@@ -102,6 +102,13 @@ struct ImpactParams {
 
 enum class Integrator { velocity_verlet, gear5 };
 
+/// Which events restart the stop rule's quiet window (docs/model.md §6).
+enum class QuietCounts {
+  openings,         ///< breaks whose beam is not healed again within t_h + 2 steps
+  breaks,           ///< every break
+  breaks_and_heals  ///< every break and every heal
+};
+
 /// Time stepping and stopping.
 struct IntegrationParams {
   Integrator integrator = Integrator::velocity_verlet;
@@ -109,10 +116,13 @@ struct IntegrationParams {
   std::optional<double> time_step;
   /// automatic dt = safety x stable bound [1] (Gear's bound is half Verlet's)
   double safety = 0.2;
-  double max_time = 2e-4;           ///< stop at this simulated time [s]
-  std::int64_t quiet_steps = 1000;  ///< stop after this many steps without breaking, counted once
-                                    ///< the sample has left the wall
-  std::int32_t threads = 0;         ///< OpenMP threads; 0 = all cores
+  double max_time = 2e-4;  ///< stop at this simulated time [s]
+  /// The stop rule's window: stop after this many counted steps without an event (quiet_counts),
+  /// counted while no particle of the largest fragment touches the wall, after first contact
+  std::int64_t quiet_steps = 1000;
+  double quiet_time = 10e-6;  ///< ... and at least this much simulated time [s]
+  QuietCounts quiet_counts = QuietCounts::openings;  ///< the events that restart the window
+  std::int32_t threads = 0;                          ///< OpenMP threads; 0 = all cores
 };
 
 /// What the run writes. Nothing else is computed for output.

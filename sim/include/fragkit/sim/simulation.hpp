@@ -7,12 +7,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/sim/packing.hpp"
 #include "fragkit/sim/scene.hpp"
+#include "fragkit/sim/stop_rule.hpp"
 
 namespace fragkit::sim {
 
@@ -72,11 +74,13 @@ struct FinalState {
 
 /// Why the run stopped.
 enum class StopReason : std::int8_t {
-  quiet = 0,     ///< quiet_steps steps without breaking (or healing) off the wall, after first wall
-                 ///< contact
+  quiet = 0,     ///< the quiet window was full (stop_rule.hpp): RunSummary::quiet_window_steps
+                 ///< counted steps without an event of IntegrationParams::quiet_counts
   max_time = 1,  ///< reached IntegrationParams::max_time
 };
 const char* to_string(StopReason r);
+/// "openings", "breaks" or "breaks_and_heals" (the scene key's names).
+const char* to_string(QuietCounts c);
 
 /// Run summary a person reads (and the run file stores as attributes).
 struct RunSummary {
@@ -87,8 +91,13 @@ struct RunSummary {
   /// stable bound dt_max derived from the stiffest beam/contact [s]
   double stable_time_step = 0.0;
   StopReason stop_reason = StopReason::max_time;
-  double first_contact_time = -1.0;  ///< first wall contact [s]; < 0 if never
-  double energy_input = 0.0;         ///< kinetic + elastic energy at t = 0 [J]
+  /// the stop rule's window W = max(quiet_steps, ceil(quiet_time / dt)) [steps]
+  std::int64_t quiet_window_steps = 0;
+  double quiet_window_time = 0.0;       ///< W dt [s]
+  std::string quiet_counts;             ///< the events that restarted it (integration.quiet_counts)
+  std::int64_t quiet_steps_at_end = 0;  ///< counted quiet steps when the run stopped (W if quiet)
+  double first_contact_time = -1.0;     ///< first wall contact [s]; < 0 if never
+  double energy_input = 0.0;            ///< kinetic + elastic energy at t = 0 [J]
   double energy_error = 0.0;  ///< (E_now + dissipated + broken - E_input) / E_input at the end [1]
   std::int64_t beams_initial = 0;      ///< beams at t = 0
   std::int64_t broken = 0;             ///< beams broken
@@ -129,7 +138,9 @@ struct RunStatus {
   double estimated_seconds_left = 0.0;
   std::int64_t broken = 0;
   std::int64_t healed = 0;
-  double energy_error = 0.0;  ///< as RunSummary::energy_error [1]
+  double energy_error = 0.0;      ///< as RunSummary::energy_error [1]
+  std::int64_t quiet = 0;         ///< counted quiet steps so far (stop rule)
+  std::int64_t quiet_window = 0;  ///< the window they must reach [steps]
 };
 
 /// Receives status reports during a run (called on the calling thread, between steps).
@@ -182,10 +193,12 @@ struct RunProgress {
   BondLog bond_log;                  ///< events so far
   double energy_input = 0.0;         ///< energy at t = 0 [J] (guard and energy error)
   double first_contact_time = -1.0;  ///< [s]; < 0 before wall contact
-  std::int64_t quiet = 0;            ///< steps without break or heal since contact (stop rule)
-  std::int64_t steps = 0;            ///< steps since the run started (sampling phase)
-  std::int64_t beams_initial = 0;    ///< beams at t = 0
-  double wall_time = 0.0;            ///< wall-clock time of the step loop so far [s]
+  std::int64_t quiet = 0;            ///< counted quiet steps (StopRule, as in the status line)
+  /// the stop rule's complete state (checkpoints written before it existed: absent)
+  std::optional<StopRule::State> stop;
+  std::int64_t steps = 0;          ///< steps since the run started (sampling phase)
+  std::int64_t beams_initial = 0;  ///< beams at t = 0
+  double wall_time = 0.0;          ///< wall-clock time of the step loop so far [s]
 };
 
 /// Runs one impact: the packing is placed just above the wall z = 0 (lowest particle

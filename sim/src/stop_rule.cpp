@@ -1,0 +1,198 @@
+// The stop rule: the quiet window's bookkeeping, the largest fragment's membership and the
+// rule on a running engine (stop_rule.hpp, docs/model.md §6).
+#include "fragkit/sim/stop_rule.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "fragkit/sim/engine.hpp"
+
+namespace fragkit::sim {
+namespace {
+
+// Drops the consumed head of a queue once it is large and more than half of it (amortised
+// O(1), no allocation).
+template <class T>
+void compact(std::vector<T>& v, std::size_t& head) {
+  if (head < 4096 || 2 * head < v.size()) return;
+  v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(head));
+  head = 0;
+}
+
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];  // path halving
+    a = parent[a];
+  }
+  return a;
+}
+
+}  // namespace
+
+std::int64_t quiet_window_steps(const IntegrationParams& ip, double dt) {
+  // 1e-9: a quiet_time that is a whole number of steps is not rounded up by round-off
+  const double by_time = std::ceil(ip.quiet_time / dt * (1.0 - 1e-9));
+  return std::max<std::int64_t>(ip.quiet_steps, static_cast<std::int64_t>(by_time));
+}
+
+std::int64_t opening_lag_steps(const Scene& scene, double dt) {
+  if (scene.integration.quiet_counts != QuietCounts::openings || !scene.healing.healing_time)
+    return 0;
+  // heal() accumulates dt per pressed step until pressed_time >= t_h: ceil(t_h / dt) steps,
+  // one more for round-off in the sum, one for the step after the break
+  return static_cast<std::int64_t>(std::ceil(*scene.healing.healing_time / dt)) + 2;
+}
+
+QuietWindow::QuietWindow(QuietCounts counts, std::int64_t window, std::int64_t lag,
+                         std::int64_t first_step)
+    : counts_(counts),
+      window_(std::max<std::int64_t>(window, 1)),
+      lag_(lag),
+      frontier_(first_step - 1) {}
+
+bool QuietWindow::book(std::int64_t step, bool counting, std::span<const std::int32_t> broken,
+                       std::span<const std::int32_t> healed,
+                       std::span<const std::int32_t> heal_count) {
+  counting_.push_back(counting ? 1 : 0);
+  const bool immediate = counts_ != QuietCounts::openings || lag_ == 0 || heal_count.empty();
+  if (immediate) {
+    const bool event =
+        !broken.empty() || (counts_ == QuietCounts::breaks_and_heals && !healed.empty());
+    if (event) openings_.push_back(step);
+  } else {
+    for (const std::int32_t k : broken) pending_.push_back({k, heal_count[k], step});
+  }
+  // decide the oldest breaks: healed again (no opening), or open for lag_ steps (an opening)
+  while (pending_head_ < pending_.size()) {
+    const Pending& p = pending_[pending_head_];
+    if (heal_count[p.beam] != p.heal_count) {
+      ++pending_head_;
+    } else if (step - p.step >= lag_) {
+      if (openings_.size() == openings_head_ || openings_.back() != p.step)
+        openings_.push_back(p.step);
+      ++pending_head_;
+    } else {
+      break;
+    }
+  }
+  compact(pending_, pending_head_);
+  fold(pending_head_ < pending_.size() ? pending_[pending_head_].step - 1 : step);
+  return full_;
+}
+
+void QuietWindow::fold(std::int64_t to) {
+  while (frontier_ < to && !full_) {
+    const std::int64_t s = ++frontier_;
+    const bool counts = counting_[counting_head_++] != 0;
+    if (openings_head_ < openings_.size() && openings_[openings_head_] == s) {
+      quiet_ = 0;  // the step of an opening is not quiet
+      ++openings_head_;
+    } else if (counts) {
+      full_ = ++quiet_ >= window_;
+    }
+  }
+  compact(counting_, counting_head_);
+  compact(openings_, openings_head_);
+}
+
+QuietWindow::State QuietWindow::state() const {
+  State s;
+  s.quiet = quiet_;
+  s.frontier = frontier_;
+  s.counting.assign(counting_.begin() + static_cast<std::ptrdiff_t>(counting_head_),
+                    counting_.end());
+  s.pending.assign(pending_.begin() + static_cast<std::ptrdiff_t>(pending_head_), pending_.end());
+  s.openings.assign(openings_.begin() + static_cast<std::ptrdiff_t>(openings_head_),
+                    openings_.end());
+  return s;
+}
+
+void QuietWindow::restore(const State& s) {
+  quiet_ = s.quiet;
+  frontier_ = s.frontier;
+  full_ = false;
+  counting_ = s.counting;
+  counting_head_ = 0;
+  pending_ = s.pending;
+  pending_head_ = 0;
+  openings_ = s.openings;
+  openings_head_ = 0;
+}
+
+void LargestFragment::refresh(const ParticleState& s, const BeamSet& beams) {
+  const std::size_t n = s.size();
+  parent_.resize(n);
+  std::iota(parent_.begin(), parent_.end(), 0);
+  for (std::size_t k = 0; k < beams.size(); ++k) {
+    if (!beams.intact[k]) continue;
+    std::int32_t a = find_root(parent_, beams.i[k]), b = find_root(parent_, beams.j[k]);
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    parent_[b] = a;  // root = lowest index
+  }
+  mass_.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    mass_[find_root(parent_, static_cast<std::int32_t>(i))] += s.mass[i];
+  std::int32_t best = 0;  // most mass; ties: the lowest root, i.e. the lowest particle index
+  for (std::size_t r = 1; r < n; ++r)
+    if (mass_[r] > mass_[best]) best = static_cast<std::int32_t>(r);
+  members_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (find_root(parent_, static_cast<std::int32_t>(i)) == best)
+      members_.push_back(static_cast<std::int32_t>(i));
+}
+
+bool LargestFragment::on_wall(const ParticleState& s) const {
+  for (const std::int32_t i : members_)
+    if (s.radius[i] - s.x[i].z > 0.0) return true;  // overlap with the wall z = 0, as the engine
+  return false;
+}
+
+StopRule::StopRule(const Engine& e)
+    : window_(e.scene().integration.quiet_counts,
+              quiet_window_steps(e.scene().integration, e.time_step()),
+              opening_lag_steps(e.scene(), e.time_step()), e.step_count() + 1),
+      contact_(e.touching_wall()) {
+  broken_.reserve(4096);
+}
+
+bool StopRule::after_step(const Engine& e) {
+  contact_ = contact_ || e.touching_wall();
+  bool counting = false;
+  if (contact_ && !e.touching_wall()) {
+    counting = true;  // nothing touches the wall, so no part of the largest fragment does
+  } else if (contact_) {
+    const std::int64_t step = e.step_count(), events = e.broken() + e.healed();
+    if (refreshed_step_ < 0 ||
+        (events != refreshed_events_ && step - refreshed_step_ >= kMembershipRefreshSteps)) {
+      largest_.refresh(e.state(), e.beams());
+      refreshed_step_ = step;
+      refreshed_events_ = events;
+    }
+    counting = !largest_.on_wall(e.state());
+  }
+  broken_.clear();
+  for (const BreakRecord& r : e.last_breaks()) broken_.push_back(r.beam);
+  return window_.book(e.step_count(), counting, broken_, e.last_heals(), e.beams().heal_count);
+}
+
+StopRule::State StopRule::state() const {
+  State s;
+  s.window = window_.state();
+  s.contact = contact_;
+  s.members = largest_.members();
+  s.refreshed_step = refreshed_step_;
+  s.refreshed_events = refreshed_events_;
+  return s;
+}
+
+void StopRule::restore(const State& s) {
+  window_.restore(s.window);
+  contact_ = s.contact;
+  largest_.set_members(s.members);
+  refreshed_step_ = s.refreshed_step;
+  refreshed_events_ = s.refreshed_events;
+}
+
+}  // namespace fragkit::sim
