@@ -1,5 +1,6 @@
 // Engine step throughput: particle-steps/s and beam updates/s for N = 1e3 ... 1e5 on 1
-// and 2 threads, and the engine's memory per particle. The sample is an FCC lattice ball
+// and 2 threads, and the engine's memory per particle; the stop rule's per-step costs
+// (BM_StopRule*) beside it. The sample is an FCC lattice ball
 // with 3 % jitter (12 neighbours, ~6 beams per particle, like a Delaunay-bonded dense
 // packing), at rest with small random velocities so contacts and the neighbour list do
 // real work. On a shared machine compare CPU time as well as real time.
@@ -26,6 +27,7 @@
 #include "fragkit/sim/scene.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/sim/simulation.hpp"
+#include "fragkit/sim/stop_rule.hpp"
 
 using namespace fragkit::sim;
 
@@ -101,7 +103,53 @@ void BM_Step(benchmark::State& st) {
       benchmark::Counter(steps * e.beams().size(), benchmark::Counter::kIsRate);
 }
 
+// The stop rule's two per-step costs (stop_rule.hpp) on the same ball, to compare with BM_Step
+// in one sitting: the largest fragment's refresh (union-find over all beams; at most every
+// kMembershipRefreshSteps steps, only after breaks or heals, only while something touches the
+// wall) and the test of its members against the wall (every step something touches it; here
+// the worst case: the whole ball, none touching, so every member is read).
+void BM_StopRuleRefresh(benchmark::State& st) {
+  const Packing& p = cached_ball(st.range(0));
+  Scene sc;
+  sc.integration.threads = 1;
+  Engine e(sc, p);
+  LargestFragment lf;
+  for (auto _ : st) {
+    lf.refresh(e.state(), e.beams());
+    benchmark::DoNotOptimize(lf.members().data());
+  }
+  st.counters["members"] = static_cast<double>(lf.members().size());
+}
+
+void BM_StopRuleOnWall(benchmark::State& st) {
+  const Packing& p = cached_ball(st.range(0));
+  Scene sc;
+  sc.integration.threads = 1;
+  Engine e(sc, p);
+  LargestFragment lf;
+  lf.refresh(e.state(), e.beams());
+  bool on = false;
+  for (auto _ : st) {
+    on = lf.on_wall(e.state());
+    benchmark::DoNotOptimize(on);
+  }
+  if (on) st.SkipWithError("the ball touches the wall");
+}
+
 }  // namespace
+
+BENCHMARK(BM_StopRuleRefresh)
+    ->ArgNames({"N"})
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(24000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StopRuleOnWall)
+    ->ArgNames({"N"})
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(24000)
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(BM_Step)
     ->ArgNames({"N", "threads", "gear"})

@@ -15,7 +15,7 @@
 // is the step the window fills. The largest fragment's membership is refreshed by union-find
 // only when beams broke or healed since the last refresh, and then at most every
 // kMembershipRefreshSteps steps, and only in steps in which some particle touches the wall
-// (otherwise none of it does).
+// (otherwise none of it does); bench_sim_step measures its cost (BM_StopRule*).
 #pragma once
 
 #include <cstdint>
