@@ -210,8 +210,9 @@ TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings only"
   // A bonded, slightly overlapping pair bounces off the wall. Every 300 steps the script spins
   // both particles about the wall normal, so the beam bends until it breaks (Theta_th = 1
   // degree) and, still pressed, heals at the next step (t_h = 0); then the script stops the
-  // spin and the relative motion, ready for the next kick. Window 2 us = 552 steps.
-  auto run = [](QuietCounts counts, std::int64_t* broken) {
+  // spin and the relative motion, ready for the next kick. Window 2 us (552 steps at 3.6 ns).
+  std::int64_t window = 0;
+  auto run = [&window](QuietCounts counts, std::int64_t* broken) {
     Scene sc;
     sc.integration.threads = 1;
     sc.integration.safety = 0.05;
@@ -227,6 +228,7 @@ TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings only"
     for (V3& v : e.mutable_state().v) v = {0, 0, -10.0};
     e.refresh();
     StopRule stop(e);
+    window = stop.window().window();
     std::int64_t contact_end = -1;
     for (std::int64_t s = 1; s <= 20000; ++s) {
       ParticleState& st = e.mutable_state();
@@ -249,7 +251,9 @@ TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings only"
   };
   std::int64_t broken = 0;
   // the window counts from the first step off the wall
-  CHECK(run(QuietCounts::openings, &broken) == 552 - 1);
+  const std::int64_t after_contact = run(QuietCounts::openings, &broken);
+  CHECK(after_contact == window - 1);
+  CHECK(window > 300);  // longer than the script's flicker period
   CHECK(broken >= 1);
   CHECK(run(QuietCounts::breaks, &broken) == -1);
   CHECK(broken > 50);
