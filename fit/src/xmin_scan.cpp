@@ -53,6 +53,7 @@ std::vector<std::size_t> candidates(const Sample& s, std::size_t hi, const ScanO
 // does not change the minimum.
 template <class Visit>
 void coarse_to_fine(std::size_t nc, const std::size_t& best_k, Visit visit) {
+  if (nc == 0) return;  // (nc - 1 below would wrap around)
   const std::size_t stride = std::max<std::size_t>(1, nc / 32);
   for (std::size_t k = 0; k < nc; k += stride) visit(k);
   const std::size_t c = best_k;

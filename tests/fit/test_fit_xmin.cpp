@@ -88,6 +88,23 @@ TEST_CASE("xmin scan: every occupied distinct value with a large enough tail is 
   CHECK(rd.candidates > 10);  // the old cutoff scan of integer data tried at most 10
 }
 
+TEST_CASE("xmin scan: no candidate gives a reason, for every model and kind, and returns",
+          "[fit][xmin]") {
+  // A sweep's velocity with a handful of equal fragments, or a floor above the data: the
+  // pruned scans once looped for ever here (an unsigned nc - 1 with nc = 0).
+  const Sample equal = make_sample(std::vector<double>(80, 3.0));
+  Sample above = tied_continuous(7);
+  ScanOptions floor_high;
+  floor_high.xmin_floor = 1e9;
+  for (Model m : {Model::powerlaw, Model::truncated, Model::cutoff})
+    for (const auto& [s, o] : {std::pair{equal, ScanOptions{}}, std::pair{above, floor_high}}) {
+      const ScanResult r = scan_xmin(s, m, o);
+      CHECK(r.candidates == 0);
+      CHECK_FALSE(r.found);
+      CHECK_THAT(r.why_not, Catch::Contains("no xmin candidate"));
+    }
+}
+
 TEST_CASE("xmin scan: the pruned search finds the plain scan's minimum for every model and kind",
           "[fit][xmin]") {
   ScanOptions pruned, plain;
