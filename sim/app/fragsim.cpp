@@ -93,6 +93,17 @@ struct CheckpointOptions {
   std::string restart;     // checkpoint to continue from
 };
 
+// Every file the run writes is checked before the checkpoint is read or the sample packed.
+void check_run_outputs(const CheckpointOptions& c, const std::string& out,
+                       const std::string& xdmf) {
+  check_output_file(out, "fragsim run", "--out");
+  if (!xdmf.empty()) {
+    check_output_file(xdmf, "fragsim run", "--xdmf");
+    check_output_file(fs::path(xdmf).replace_extension(".h5"), "fragsim run", "--xdmf");
+  }
+  if (!c.checkpoint.empty()) check_output_file(c.checkpoint, "fragsim run", "--checkpoint");
+}
+
 void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::string& out,
                  const std::string& xdmf) {
   if (!c.checkpoint.empty() && !(c.every > 0.0 && std::isfinite(c.every)))
@@ -107,9 +118,12 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
         "fragsim", "--restart", c.restart,
         "no scene file, --set, --packing-unit or --bonds with it (the checkpoint holds the scene "
         "and the packing)");
+  check_run_outputs(c, out, xdmf);
   std::optional<Restart> restart;
   if (!c.restart.empty()) restart.emplace(read_restart(c.restart));
   const Scene scene = restart ? restart->engine.scene() : load_scene(o);
+  if (scene.output.snapshots)
+    check_output_file(snapshot_xdmf_path(out), "fragsim run", "--out (its snapshot series)");
   if (scene.output.snapshots && (!c.checkpoint.empty() || !c.restart.empty()))
     throw Error::parameter(
         "Scene", "output.snapshots", "true",
@@ -157,6 +171,7 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
 }
 
 void pack_command(const SceneOptions& o, const std::string& out) {
+  check_output_file(out, "fragsim pack", "--out");
   const Scene scene = load_scene(o);
   PackReport rep;
   const Packing p = load_sample(scene.sample, &rep, scene.integration.threads);
@@ -202,6 +217,8 @@ void pack_command(const SceneOptions& o, const std::string& out) {
 }
 
 void info_command(const std::vector<std::string>& paths, const std::string& morphology_csv) {
+  if (!morphology_csv.empty())
+    check_output_file(morphology_csv, "fragsim info", "--morphology-csv");
   std::vector<MorphologyRow> rows;
   for (const std::string& path : paths) {
     if (&path != &paths.front()) std::cout << "\n";  // a blank line between files

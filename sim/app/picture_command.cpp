@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
@@ -84,6 +85,10 @@ void run_picture_command(const PictureOptions& o) {
   if (p.width < 64 || p.width > 20000)
     throw Error::parameter("fragsim picture", "--width", std::to_string(o.width),
                            "an image width in [64, 20000] px");
+  const fs::path out =
+      o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
+  check_output_file(out, "fragsim picture",
+                    o.out.empty() ? "--out (default: the run file's name with .png)" : "--out");
   if (!fs::is_regular_file(o.run_file))
     throw Error::missing_file("fragsim picture", o.run_file, "run file");
   if (!is_hdf5_file(o.run_file))
@@ -108,8 +113,6 @@ void run_picture_command(const PictureOptions& o) {
   }
   std::int64_t outside = 0;
   const Image img = render_picture(f, p, &outside);
-  const fs::path out =
-      o.out.empty() ? fs::path(o.run_file).replace_extension(".png") : fs::path(o.out);
   write_png_rgb(out, static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height),
                 img.rgb);
   std::cout << fmt::format(

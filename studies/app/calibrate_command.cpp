@@ -106,6 +106,7 @@ void run_inverse(const CalibrateOptions& o, const Scene& scene) {
 }
 
 void run_calibrate(const CalibrateOptions& o) {
+  check_output_folder(o.out, "fragsim calibrate", "--out");  // before the block is built
   const Scene scene = load_scene(o.scene);
   if (o.target_youngs || o.target_poisson || o.target_density) {
     run_inverse(o, scene);

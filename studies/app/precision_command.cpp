@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/precision.hpp"
@@ -37,6 +38,7 @@ struct PrecisionOptions {
 };
 
 void run_precision_command(const PrecisionOptions& o) {
+  check_output_folder(o.out, "fragsim precision", "--out");  // before the first impact
   Scene scene = load_scene(o.scene, [&](Scene& scene) {
     if (o.velocity != 0) {
       if (!(o.velocity > 0 && std::isfinite(o.velocity)))

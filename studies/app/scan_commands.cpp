@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/studies/scan_check.hpp"
 #include "fragkit/studies/virtual_scanner.hpp"
@@ -95,6 +96,7 @@ void add_scan_commands(CLI::App& app) {
       "sampling error). "
       "Fragments whose projection is below one pixel are the powder: counted, not drawn.");
   scan->callback([o] {
+    check_output_folder(o->out, "fragsim scan", "--out");  // before any run file is read
     ScannerParams p = o->p;
     parse_page(o->page, p);
     if (o->format == "png")
@@ -136,6 +138,7 @@ void add_scan_commands(CLI::App& app) {
   check->add_option("--seed", co->seed, "Bootstrap seed (default 1)");
   check->add_flag("--no-plots", *no_plots, "No gnuplot plots");
   check->callback([co, others, no_plots] {
+    check_output_folder(co->out_dir, "fragsim scan-check", "--out");  // before fragscan runs
     ScanCheckParams p = *co;
     for (const auto& f : *others) p.others.emplace_back(f);
     p.plots = !*no_plots;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/series_analysis.hpp"
@@ -41,6 +42,14 @@ std::string hms(double s) {
 }
 
 void run_sweep_command(const SweepOptions& o) {
+  // Every output is checked before the first impact: no work lost to a bad path.
+  check_output_file(o.out, "fragsim sweep", "--out");
+  if (o.parts.empty())
+    check_output_folder(o.out + ".parts", "fragsim sweep", "--parts (default: OUT.parts)");
+  else
+    check_output_folder(o.parts, "fragsim sweep", "--parts");
+  if (!o.final_states.empty())
+    check_output_folder(o.final_states, "fragsim sweep", "--final-states");
   Scene scene = load_scene(o.scene);
   const std::string scene_text = scene_to_toml(scene, false);
 
@@ -160,6 +169,7 @@ void add_series_commands(CLI::App& app) {
   auto no_stability = std::make_shared<bool>(false);
   analyze->add_flag("--no-stability", *no_stability, "No xmin-stability tables and plots");
   analyze->callback([ao, files, no_plots, no_fits, mass_unit, no_stability] {
+    check_output_folder(files->second, "fragsim analyze", "--out");
     AnalysisParams p = *ao;
     p.mass_unit = parse_mass_unit(*mass_unit);
     p.stability = !*no_stability;

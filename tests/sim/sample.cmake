@@ -38,3 +38,12 @@ grep -q \"no_such.toml' (scene TOML file): file does not exist\" '${_tmp}/missin
   set_tests_properties("fragsim (slow): run the smoke scene, then info reads the run file" PROPERTIES
     LABELS slow PASS_REGULAR_EXPRESSION "fragments +[0-9]+ +sphere mass m0")
 endif()
+
+# A bad output path (a folder for a file, a path under a file, /sys) is refused before any
+# work, naming the subcommand, the option and the path; nothing is packed, run or written.
+if(TARGET fragsim)
+  add_test(NAME "fragsim run, pack, info, picture: bad output paths refused before the work"
+    COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/output_paths_cli.sh $<TARGET_FILE:fragsim> ${PROJECT_BINARY_DIR}/test-tmp sim)
+  set_tests_properties("fragsim run, pack, info, picture: bad output paths refused before the work"
+    PROPERTIES PASS_REGULAR_EXPRESSION "output paths CLI \\(sim\\): ok" TIMEOUT 60)
+endif()

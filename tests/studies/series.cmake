@@ -66,3 +66,12 @@ if(TARGET fragkit_studies)
                          PROPERTIES FIXTURES_REQUIRED "series_single;series_mpi" TIMEOUT 60)
   endif()
 endif()
+
+# sweep, analyze, calibrate, precision, scan, scan-check: a bad output path is refused before
+# any impact, block or file is run or read, naming the option (the script is the program's).
+if(TARGET fragsim)
+  add_test(NAME "fragsim sweep, analyze, calibrate, precision, scan: bad output paths refused before the work"
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/sim/output_paths_cli.sh $<TARGET_FILE:fragsim> ${PROJECT_BINARY_DIR}/test-tmp studies)
+  set_tests_properties("fragsim sweep, analyze, calibrate, precision, scan: bad output paths refused before the work"
+    PROPERTIES PASS_REGULAR_EXPRESSION "output paths CLI \\(studies\\): ok" TIMEOUT 60)
+endif()
