@@ -9,6 +9,7 @@
 #include "fragkit/atomic_output.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
+#include "fragkit/memory.hpp"
 #include "fragkit/sim/delaunay_bonds.hpp"
 #include "fragkit/sim/io/packing_file.hpp"
 #include "fragkit/sim/packer.hpp"
@@ -76,6 +77,18 @@ Packing pack_sphere(const SampleParams& s, PackReport* report, int threads) {
   const double side = 2 * r_est + 2 * margin;
   const auto n_box =
       static_cast<std::size_t>(std::ceil(phi_bulk * side * side * side / v_particle));
+
+  // Refuse a sample the machine cannot hold before allocating it. Peak resident memory of
+  // fragsim pack, measured at N = 2000 and 8000: 0.62 kB per sphere of the periodic box (about
+  // 3 N of them); 1 kB each is the estimate, the engine's < 1 kB per kept particle fits in it.
+  const double need = 1000.0 * static_cast<double>(n_box);
+  const std::uint64_t avail = available_memory_bytes();
+  if (avail > 0 && need > static_cast<double>(avail))
+    throw Error::parameter(
+        "Scene", "sample.target_particles", fmt::format("{}", s.target_particles),
+        fmt::format("a sample this machine can hold: packing it needs about {} ({} spheres in "
+                    "the periodic box at about 1 kB each), more than the {} of memory available",
+                    format_bytes(need), n_box, format_bytes(static_cast<double>(avail))));
 
   auto t0 = std::chrono::steady_clock::now();
   BoxPackerOptions opt;

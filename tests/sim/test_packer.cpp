@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "fragkit/error.hpp"
+#include "fragkit/memory.hpp"
 #include "fragkit/sim/packer.hpp"
 
 using namespace fragkit::sim;
@@ -229,6 +230,21 @@ TEST_CASE("Packer: bad sample parameters are refused with the key and rule", "[s
   s.sphere_diameter = -1;
   CHECK_THROWS_WITH(pack_sphere(s), Catch::Contains("sample.sphere_diameter = -1"));
   CHECK_THROWS_WITH(pack_periodic_box(0, 0.05, 1), Catch::Contains("n >= 1"));
+}
+
+TEST_CASE("Packer: a sample larger than the memory is refused before packing", "[sim][packer]") {
+  // N = 1e8 needs about 3e8 box spheres at ~1 kB: 300 GB. Only meaningful (and only safe)
+  // where that does not fit.
+  SampleParams s;
+  s.target_particles = 100000000;
+  const std::uint64_t avail = fragkit::available_memory_bytes();
+  if (avail == 0 || avail > 300e9) {
+    WARN("available memory unknown or above 300 GB: not run");
+    return;
+  }
+  CHECK_THROWS_WITH(pack_sphere(s), Catch::Contains("sample.target_particles = 100000000") &&
+                                        Catch::Contains("memory available") &&
+                                        Catch::Contains("spheres in the periodic box"));
 }
 
 TEST_CASE("Packer: N = 24 000 sphere (figures for the report)", "[sim][packer][slow]") {
