@@ -16,6 +16,7 @@ set(_engine
   src/contact.cpp
   src/time_step.cpp
   src/engine.cpp
+  src/engine_state.cpp
   src/integrator.cpp
   src/fragments.cpp
   src/stop_rule.cpp

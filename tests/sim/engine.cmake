@@ -15,6 +15,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_stop_rule.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_input.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_checkpoint.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_engine_state.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_threads.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_sample_density.cpp
     LIBS fragkit::sim fragkit::core)

@@ -1,4 +1,4 @@
-// Engine checkpoints: Engine::save_state / load_state and the file around them.
+// Engine checkpoints: an EngineState (Engine::state_snapshot / restore) in an HDF5 file.
 #include "fragkit/sim/io/checkpoint.hpp"
 
 #include <span>
@@ -78,9 +78,7 @@ class ColumnReader {
   std::string g_;
 };
 
-}  // namespace
-
-void Engine::save_state(H5Writer& w, const std::string& group) const {
+void write_engine_state(H5Writer& w, const std::string& group, const EngineState& st) {
   const std::string g = group + "/";
   auto scalar = [&](const char* name, double v) {
     w.write(g + name, std::span<const double>(&v, 1));
@@ -91,99 +89,100 @@ void Engine::save_state(H5Writer& w, const std::string& group) const {
   auto vec = [&](const std::string& name, const std::vector<V3>& v) {
     w.write(g + name, flat(v), {v.size(), 3});
   };
-  integer("step", step_);
-  scalar("time", time_);
-  scalar("time_step", dt_);
-  scalar("stable_bound", bound_.bound);
-  scalar("stable_translational", bound_.translational);
-  scalar("stable_rotational", bound_.rotational);
-  integer("threads", threads_);
-  scalar("dissipated", dissipated_);
-  scalar("broken_energy", broken_energy_);
-  integer("broken", broken_);
-  integer("broken_stretching", broken_stretching_);
-  integer("healed", healed_);
-  scalar("wall_force", wall_force_);
-  integer("touching_wall", touching_wall_ ? 1 : 0);
+  integer("step", st.step);
+  scalar("time", st.time);
+  scalar("time_step", st.time_step);
+  scalar("stable_bound", st.stable_step.bound);
+  scalar("stable_translational", st.stable_step.translational);
+  scalar("stable_rotational", st.stable_step.rotational);
+  integer("threads", st.threads);
+  scalar("dissipated", st.dissipated);
+  scalar("broken_energy", st.broken_energy);
+  integer("broken", st.broken);
+  integer("broken_stretching", st.broken_stretching);
+  integer("healed", st.healed);
+  scalar("wall_force", st.wall_force);
+  integer("touching_wall", st.touching_wall ? 1 : 0);
   // particles
-  w.write(g + "particles/radius", s_.radius);
-  vec("particles/x", s_.x);
-  vec("particles/v", s_.v);
-  w.write(g + "particles/q", flat(s_.q), {s_.q.size(), 4});
-  vec("particles/w", s_.w);
-  vec("particles/f", s_.f);  // Verlet's first half kick uses the last loads
-  vec("particles/m", s_.m);
-  const bool gear_history = gear_ && !g_[1].empty();
+  w.write(g + "particles/radius", st.radius);
+  vec("particles/x", st.x);
+  vec("particles/v", st.v);
+  w.write(g + "particles/q", flat(st.q), {st.q.size(), 4});
+  vec("particles/w", st.w);
+  vec("particles/f", st.f);  // Verlet's first half kick uses the last loads
+  vec("particles/m", st.m);
+  const bool gear_history = !st.gear_g[0].empty();
   integer("gear/present", gear_history ? 1 : 0);
-  for (int k = 1; gear_history && k < 5; ++k) {  // g2..g5 (the first is v, w)
-    vec("gear/g" + std::to_string(k + 1), g_[k]);
-    vec("gear/h" + std::to_string(k + 1), h_[k]);
+  for (int k = 0; gear_history && k < 4; ++k) {  // g2..g5 (the first is v, w)
+    vec("gear/g" + std::to_string(k + 2), st.gear_g[k]);
+    vec("gear/h" + std::to_string(k + 2), st.gear_h[k]);
   }
   // beams: every column, including the optional ones (empty when unused)
-  w.write(g + "beams/i", b_.i);
-  w.write(g + "beams/j", b_.j);
-  w.write(g + "beams/rest_length", b_.rest_length);
-  w.write(g + "beams/frame_i", flat(b_.frame_i), {b_.frame_i.size(), 4});
-  w.write(g + "beams/frame_j", flat(b_.frame_j), {b_.frame_j.size(), 4});
-  w.write(g + "beams/intact", b_.intact);
-  w.write(g + "beams/threshold_strain", b_.threshold_strain);
-  w.write(g + "beams/threshold_bending", b_.threshold_bending);
-  w.write(g + "beams/broken_step", b_.broken_step);
-  w.write(g + "beams/pressed_time", b_.pressed_time);
-  w.write(g + "beams/heal_count", b_.heal_count);
-  w.write(g + "healing/dormant", dormant_);  // broken beams heal skips until the next list build
+  const BeamSet& b = st.beams;
+  w.write(g + "beams/i", b.i);
+  w.write(g + "beams/j", b.j);
+  w.write(g + "beams/rest_length", b.rest_length);
+  w.write(g + "beams/frame_i", flat(b.frame_i), {b.frame_i.size(), 4});
+  w.write(g + "beams/frame_j", flat(b.frame_j), {b.frame_j.size(), 4});
+  w.write(g + "beams/intact", b.intact);
+  w.write(g + "beams/threshold_strain", b.threshold_strain);
+  w.write(g + "beams/threshold_bending", b.threshold_bending);
+  w.write(g + "beams/broken_step", b.broken_step);
+  w.write(g + "beams/pressed_time", b.pressed_time);
+  w.write(g + "beams/heal_count", b.heal_count);
+  w.write(g + "healing/dormant", st.dormant);  // broken beams heal skips until the next build
   // neighbour list as it is, so the continued run rebuilds when the uninterrupted one does
-  w.write(g + "neighbours/first", nl_.first());
-  w.write(g + "neighbours/second", nl_.second());
-  vec("neighbours/reference_positions", nl_.reference_positions());
-  integer("neighbours/builds", nl_.builds());
-  w.write(g + "thread_ranges", part_);  // the force loop's particle ranges (Engine::rebalance)
+  w.write(g + "neighbours/first", st.pair_first);
+  w.write(g + "neighbours/second", st.pair_second);
+  vec("neighbours/reference_positions", st.reference_positions);
+  integer("neighbours/builds", st.neighbour_builds);
+  w.write(g + "thread_ranges", st.thread_ranges);  // the force loop's ranges (Engine::rebalance)
 }
 
-void Engine::load_state(const H5Reader& r, const std::string& group) {
+// The state write_engine_state wrote, checked against `engine` (same radii, its optional beam
+// columns); errors name the file and dataset.
+EngineState read_engine_state(const H5Reader& r, const std::string& group, const Engine& engine) {
   const ColumnReader c(r, group);
-  const std::size_t n = s_.size();
-  const std::vector<double> radius = c.doubles("particles/radius", n);
+  const std::size_t n = engine.state().size();
+  EngineState st;
+  st.radius = c.doubles("particles/radius", n);
   for (std::size_t i = 0; i < n; ++i)
-    if (radius[i] != s_.radius[i])
+    if (st.radius[i] != engine.state().radius[i])
       throw Error::bad_file("fragsim", r.path(),
                             "checkpoint particle radii differ from the engine's");
-  step_ = c.integer("step");
-  time_ = c.scalar("time");
-  dt_ = c.scalar("time_step");
-  bound_ = {c.scalar("stable_bound"), c.scalar("stable_translational"),
-            c.scalar("stable_rotational")};
+  st.step = c.integer("step");
+  st.time = c.scalar("time");
+  st.time_step = c.scalar("time_step");
+  st.stable_step = {c.scalar("stable_bound"), c.scalar("stable_translational"),
+                    c.scalar("stable_rotational")};
   const std::int64_t threads = c.integer("threads");
   if (threads < 1 || threads > 4096)
     throw Error::bad_file("fragsim", r.path(),
                           "checkpoint dataset " + c.path("threads") + " = " +
                               std::to_string(threads) + ", expected 1 to 4096");
-  threads_ = static_cast<int>(threads);  // same thread count: same force summation order
-  size_thread_buffers();
-  dissipated_ = c.scalar("dissipated");
-  broken_energy_ = c.scalar("broken_energy");
-  broken_ = c.integer("broken");
-  broken_stretching_ = c.integer("broken_stretching");
-  healed_ = c.integer("healed");
-  wall_force_ = c.scalar("wall_force");
-  touching_wall_ = c.integer("touching_wall") != 0;
+  st.threads = static_cast<int>(threads);
+  st.dissipated = c.scalar("dissipated");
+  st.broken_energy = c.scalar("broken_energy");
+  st.broken = c.integer("broken");
+  st.broken_stretching = c.integer("broken_stretching");
+  st.healed = c.integer("healed");
+  st.wall_force = c.scalar("wall_force");
+  st.touching_wall = c.integer("touching_wall") != 0;
 
-  s_.x = c.vectors("particles/x", n);
-  s_.v = c.vectors("particles/v", n);
-  s_.q = c.quats("particles/q", n);
-  s_.w = c.vectors("particles/w", n);
-  s_.f = c.vectors("particles/f", n);
-  s_.m = c.vectors("particles/m", n);
-  const bool gear_history = c.integer("gear/present") != 0;
-  g_[0] = {};
-  h_[0] = {};
-  for (int k = 1; k < 5; ++k) {
-    g_[k] = gear_history ? c.vectors("gear/g" + std::to_string(k + 1), n) : std::vector<V3>{};
-    h_[k] = gear_history ? c.vectors("gear/h" + std::to_string(k + 1), n) : std::vector<V3>{};
-  }
+  st.x = c.vectors("particles/x", n);
+  st.v = c.vectors("particles/v", n);
+  st.q = c.quats("particles/q", n);
+  st.w = c.vectors("particles/w", n);
+  st.f = c.vectors("particles/f", n);
+  st.m = c.vectors("particles/m", n);
+  if (c.integer("gear/present") != 0)
+    for (int k = 0; k < 4; ++k) {
+      st.gear_g[k] = c.vectors("gear/g" + std::to_string(k + 2), n);
+      st.gear_h[k] = c.vectors("gear/h" + std::to_string(k + 2), n);
+    }
 
   const std::size_t nb = c.length("beams/i");
-  BeamSet b;
+  BeamSet& b = st.beams;
   b.i = c.ints<std::int32_t>("beams/i", nb);
   b.j = c.ints<std::int32_t>("beams/j", nb);
   for (std::size_t k = 0; k < nb; ++k)
@@ -193,58 +192,47 @@ void Engine::load_state(const H5Reader& r, const std::string& group) {
                             "checkpoint beam " + std::to_string(k) +
                                 " joins particles outside [0, " + std::to_string(n) + ")");
   b.rest_length = c.doubles("beams/rest_length", nb);
-  b.material = mat_;
   b.frame_i = c.quats("beams/frame_i", nb);
   b.frame_j = c.quats("beams/frame_j", nb);
   b.intact = c.ints<std::uint8_t>("beams/intact", nb);
-  const std::size_t nd = disorder_ ? nb : 0, nh = healing_ ? nb : 0;
+  const std::size_t nd = engine.beam_disorder() ? nb : 0, nh = engine.beam_healing() ? nb : 0;
   b.threshold_strain = c.doubles("beams/threshold_strain", nd);
   b.threshold_bending = c.doubles("beams/threshold_bending", nd);
   b.broken_step = c.ints<std::int64_t>("beams/broken_step", nh);
   b.pressed_time = c.doubles("beams/pressed_time", nh);
   b.heal_count = c.ints<std::int32_t>("beams/heal_count", nh);
-  b_ = std::move(b);
   // healing/dormant (older checkpoints: absent, i.e. none dormant, which heals the same
   // beams: a dormant beam is not pressed before the next list build, which marks anew)
-  const std::size_t nh_dormant = healing_ ? nb : 0;
-  dormant_ = r.has(c.path("healing/dormant")) ? c.ints<std::uint8_t>("healing/dormant", nh_dormant)
-                                              : std::vector<std::uint8_t>(nh_dormant, 0);
-  pair_beam_.clear();
-  if (any_touching_)
-    for (std::size_t k = 0; k < nb; ++k)
-      pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |
-                 static_cast<std::uint32_t>(b_.j[k])] = static_cast<std::int32_t>(k);
+  st.dormant = r.has(c.path("healing/dormant")) ? c.ints<std::uint8_t>("healing/dormant", nh)
+                                                : std::vector<std::uint8_t>(nh, 0);
 
   const std::size_t np = c.length("neighbours/first");
-  std::vector<std::int32_t> pi = c.ints<std::int32_t>("neighbours/first", np);
-  std::vector<std::int32_t> pj = c.ints<std::int32_t>("neighbours/second", np);
+  st.pair_first = c.ints<std::int32_t>("neighbours/first", np);
+  st.pair_second = c.ints<std::int32_t>("neighbours/second", np);
   for (std::size_t p = 0; p < np; ++p)
-    if (pi[p] < 0 || pj[p] < 0 || static_cast<std::size_t>(pi[p]) >= n ||
-        static_cast<std::size_t>(pj[p]) >= n)
+    if (st.pair_first[p] < 0 || st.pair_second[p] < 0 ||
+        static_cast<std::size_t>(st.pair_first[p]) >= n ||
+        static_cast<std::size_t>(st.pair_second[p]) >= n)
       throw Error::bad_file("fragsim", r.path(),
                             "checkpoint neighbour pair " + std::to_string(p) +
                                 " has a particle outside [0, " + std::to_string(n) + ")");
-  nl_.restore(std::move(pi), std::move(pj), c.vectors("neighbours/reference_positions", n),
-              c.integer("neighbours/builds"));
-  build_partition();  // this thread count, these beams; pairs are split at the next evaluation
-  // the saved ranges when the thread count is the same (older checkpoints: the equal split
-  // until the next neighbour-list build rebalances)
-  if (r.has(c.path("thread_ranges")) && c.length("thread_ranges") == part_.size()) {
-    const std::vector<std::int32_t> ranges = c.ints<std::int32_t>("thread_ranges", part_.size());
+  st.reference_positions = c.vectors("neighbours/reference_positions", n);
+  st.neighbour_builds = c.integer("neighbours/builds");
+  // the saved ranges when the thread count is the same (older checkpoints: none, the equal
+  // split until the next neighbour-list build rebalances)
+  const std::size_t nr = static_cast<std::size_t>(st.threads) + 1;
+  if (r.has(c.path("thread_ranges")) && c.length("thread_ranges") == nr) {
+    st.thread_ranges = c.ints<std::int32_t>("thread_ranges", nr);
+    const std::vector<std::int32_t>& ranges = st.thread_ranges;
     bool ok = ranges.front() == 0 && ranges.back() == static_cast<std::int32_t>(n);
     for (std::size_t t = 1; t < ranges.size(); ++t) ok = ok && ranges[t - 1] <= ranges[t];
     if (!ok)
       throw Error::bad_file(
           "fragsim", r.path(),
           "checkpoint thread_ranges is not ascending from 0 to " + std::to_string(n));
-    part_ = ranges;
-    assign_ranges();
   }
-  last_breaks_.clear();
-  last_heals_.clear();
+  return st;
 }
-
-namespace {
 
 void write_progress(H5Writer& w, const std::string& group, const RunProgress& p) {
   const std::string g = group + "/";
@@ -371,7 +359,7 @@ void write_checkpoint(const Engine& engine, const std::filesystem::path& path,
     w.attribute("checkpoint", "format", std::string(kFormat));
     w.attribute("checkpoint", "version", kVersion);
     w.write_string("checkpoint/scene", scene_to_toml(engine.scene(), false));
-    engine.save_state(w, "checkpoint/engine");
+    write_engine_state(w, "checkpoint/engine", engine.state_snapshot());
     if (progress) write_progress(w, "checkpoint/run", *progress);
     if (packing) write_packing_group(*packing, w);
     w.close();
@@ -408,7 +396,7 @@ Restart read_restart(const std::filesystem::path& path) {
     p.radius.push_back(radius[i]);
   }
   Restart out{Engine(scene, p, false), std::nullopt, std::nullopt};
-  out.engine.load_state(r, "checkpoint/engine");
+  out.engine.restore(read_engine_state(r, "checkpoint/engine", out.engine));
   if (r.has("checkpoint/run")) out.progress = read_progress(r, "checkpoint/run");
   if (r.has(kPackingGroup)) out.packing = read_packing_group(r);
   return out;

@@ -24,15 +24,11 @@
 
 #include "fragkit/sim/beam.hpp"
 #include "fragkit/sim/contact.hpp"
+#include "fragkit/sim/engine_state.hpp"
 #include "fragkit/sim/packing.hpp"
 #include "fragkit/sim/scene.hpp"
 #include "fragkit/sim/state.hpp"
 #include "fragkit/sim/time_step.hpp"
-
-namespace fragkit {
-class H5Writer;
-class H5Reader;
-}  // namespace fragkit
 
 namespace fragkit::sim {
 
@@ -116,14 +112,18 @@ class Engine {
   /// the velocity update, so the break happens exactly at this time).
   void compute_forces();
 
-  /// Writes the complete dynamic state under `group` (checkpoint.hpp): step, time, dt,
-  /// particles (x, v, q, w, f, m), Gear history, every beam column, dormant healing candidates,
-  /// neighbour list, energy and break counters, thread count.
-  void save_state(H5Writer& w, const std::string& group) const;
-  /// Restores what save_state wrote onto an engine of the same scene and radii; throws
-  /// fragkit::Error (bad_file) naming the file and dataset when a column is missing or
-  /// has the wrong length. Stepping on is then bit-identical to the engine that saved.
-  void load_state(const H5Reader& r, const std::string& group);
+  /// The complete dynamic state (engine_state.hpp): step, time, dt, particles, Gear history,
+  /// every beam column, dormant healing candidates, neighbour list, energy and break counters,
+  /// thread count and ranges. io/checkpoint.hpp writes it to a file.
+  EngineState state_snapshot() const;
+  /// Restores a state_snapshot onto an engine of the same scene and radii; stepping on is then
+  /// bit-identical to the engine it was taken from. Throws fragkit::Error (data) naming the
+  /// EngineState field when a column has the wrong length or an index is out of range.
+  void restore(const EngineState& state);
+  /// Whether the beams carry per-beam thresholds (breaking.weibull_shape > 0) and the
+  /// healing columns (healing.healing_time set): the optional BeamSet columns in use.
+  bool beam_disorder() const { return disorder_; }
+  bool beam_healing() const { return healing_; }
 
  private:
   void heal();
@@ -151,7 +151,7 @@ class Engine {
   void step_gear();
   void gear_init();
   void check_finite(bool bad) const;
-  void build_partition();  // equal particle ranges and per-range beam lists (set-up, load_state)
+  void build_partition();  // equal particle ranges and per-range beam lists (set-up, restore)
   void assign_ranges();    // per-range beam lists for the ranges part_
   /// After a neighbour-list build: ranges of equal force-loop work (beams and pairs).
   void rebalance();

@@ -1,7 +1,7 @@
 // Checkpoint and restart of one engine: the complete dynamic state in an HDF5 file, so a
 // run continued from it is bit-identical to one that never stopped (same thread count).
 // Layout: /checkpoint (attribute format = "fragsim-checkpoint", version), the scene text at
-// /checkpoint/scene, the engine columns under /checkpoint/engine (Engine::save_state), the
+// /checkpoint/scene, the engine columns under /checkpoint/engine (Engine::state_snapshot), the
 // run loop's progress under /checkpoint/run and the input packing at /packing (both when
 // written by run_engine).
 #pragma once
