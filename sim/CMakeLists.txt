@@ -17,6 +17,7 @@ set(_engine
   src/time_step.cpp
   src/engine.cpp
   src/engine_state.cpp
+  src/engine_forces.cpp
   src/integrator.cpp
   src/fragments.cpp
   src/stop_rule.cpp

@@ -126,6 +126,16 @@ class Engine {
   bool beam_healing() const { return healing_; }
 
  private:
+  static constexpr int kPad = 8;  // doubles per thread in the partial-sum arrays (a cache line)
+  // compute_forces for the particle range t (engine_forces.cpp): loads of the beams with
+  // their i end in it (and the breaks found), of the beams with only j in it, of the contact
+  // pairs (returns their dissipated power [W]), of the wall (stores the range's partial sums);
+  // then, after all ranges, the sums and the commit of the breaks.
+  void own_beam_loads(int t);
+  void cross_beam_loads(int t);
+  double pair_loads(int t);
+  void wall_loads(int t, double p_diss);
+  void commit_loads();
   void heal();
   /// Per-thread buffers (breaks, heals, partial sums) for threads_ threads.
   void size_thread_buffers();
