@@ -181,6 +181,139 @@ RunResult run_impact(const Scene& scene, const Packing& packing, const RunObserv
   return run_engine(engine, observer, &c);
 }
 
+namespace {
+
+// The summary fields known before the first step: step sizes, counts, sample mass and density.
+RunSummary start_summary(const Engine& e, const RunControl* control, const RunProgress* resume) {
+  const Scene& sc = e.scene();
+  const IntegrationParams& ip = sc.integration;
+  RunSummary sum;
+  sum.time_step = e.time_step();
+  sum.stable_time_step = e.stable_step().bound;
+  sum.beams_initial = resume ? resume->beams_initial : static_cast<std::int64_t>(e.beams().size());
+  sum.particles = static_cast<std::int64_t>(e.state().size());
+  sum.threads = e.threads();
+  sum.integrator = ip.integrator == Integrator::gear5 ? "gear5" : "velocity_verlet";
+  const ParticleState& s = e.state();
+  for (std::size_t i = 0; i < s.size(); ++i) sum.sample_mass += s.mass[i];
+  Packing from_state;  // positions and radii only, when the run was not given its packing
+  if (!control || !control->packing)
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      from_state.position.push_back({s.x[i].x, s.x[i].y, s.x[i].z});
+      from_state.radius.push_back(s.radius[i]);
+    }
+  const Packing& sphere = control && control->packing ? *control->packing : from_state;
+  sum.density_kind = sc.sample.density_kind == DensityKind::bulk ? "bulk" : "particle";
+  sum.particle_density = particle_density(sc.sample, sphere);
+  sum.bulk_diameter = bulk_sphere_diameter(sc.sample, sphere);
+  sum.bulk_density = sum.sample_mass / (std::numbers::pi / 6.0 * std::pow(sum.bulk_diameter, 3));
+  return sum;
+}
+
+// Snapshot steps (0: none); refuses snapshots with checkpoints, a restart or no sink.
+std::int64_t snapshot_every(const Scene& sc, double dt, const RunControl* control, bool checkpoints,
+                            bool resume) {
+  const OutputParams& out = sc.output;
+  if (!out.snapshots) return 0;
+  if (checkpoints || resume)
+    throw Error::parameter(
+        "Scene", "output.snapshots", "true",
+        "false with checkpoints or a restart (snapshots are written into the run file as they "
+        "are taken; those of an interrupted run cannot be continued)");
+  if (!control || !control->snapshot_sink)
+    throw Error::parameter(
+        "Scene", "output.snapshots", "true",
+        "a snapshot sink to write them to (RunControl::snapshot_sink; fragsim run writes them "
+        "into the run file)");
+  return std::max<std::int64_t>(1, std::llround(out.snapshot_interval / dt));
+}
+
+// The run loop's state for a checkpoint.
+RunProgress progress_of(const RunResult& res, const StopRule& stop, std::int64_t steps,
+                        double wall_time) {
+  RunProgress p;
+  p.series = res.series;
+  p.bond_log = res.bond_log;
+  p.energy_input = res.summary.energy_input;
+  p.first_contact_time = res.summary.first_contact_time;
+  p.quiet = stop.window().quiet();
+  p.stop = stop.state();
+  p.steps = steps;
+  p.beams_initial = res.summary.beams_initial;
+  p.wall_time = wall_time;
+  return p;
+}
+
+// A status report: elapsed [s] and done (this session's steps) give the rates.
+RunStatus status_of(const Engine& e, const StopRule& stop, double e0, double elapsed, double done) {
+  const IntegrationParams& ip = e.scene().integration;
+  const double n = static_cast<double>(e.state().size());
+  RunStatus st;
+  st.step = e.step_count();
+  st.time = e.time();
+  st.max_time = ip.max_time;
+  st.particle_steps_per_second = elapsed > 0 ? n * done / elapsed : 0.0;
+  st.estimated_seconds_left = (ip.max_time - e.time()) / e.time_step() * elapsed / done;
+  st.broken = e.broken();
+  st.healed = e.healed();
+  st.energy_error = energy_error(e, e.energies(), e0);
+  st.quiet = stop.window().quiet();
+  st.quiet_window = stop.window().window();
+  return st;
+}
+
+// The summary fields known at the end.
+void finish_summary(const Engine& e, const StopRule& stop, const Energies& en, std::int64_t steps,
+                    RunSummary& sum) {
+  const double n = static_cast<double>(e.state().size());
+  sum.steps = steps;
+  sum.quiet_counts = to_string(e.scene().integration.quiet_counts);
+  sum.quiet_window_steps = stop.window().window();
+  sum.quiet_window_time = stop.window_time(e.time_step());
+  sum.quiet_steps_at_end = stop.window().quiet();
+  sum.simulated_time = e.time();
+  sum.energy_error = energy_error(e, en, sum.energy_input);
+  sum.broken = e.broken();
+  sum.broken_stretching = e.broken_stretching();
+  sum.healed = e.healed();
+  sum.neighbour_builds = e.neighbour_builds();
+  sum.particle_steps_per_second =
+      sum.wall_time > 0 ? n * static_cast<double>(steps) / sum.wall_time : 0.0;
+}
+
+// Particles, fragment labels and beams at the end of the run.
+FinalState final_state_of(const Engine& e, std::vector<std::int64_t> fragment) {
+  const ParticleState& s = e.state();
+  FinalState f;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    f.x.push_back(s.x[i].x);
+    f.y.push_back(s.x[i].y);
+    f.z.push_back(s.x[i].z);
+    f.vx.push_back(s.v[i].x);
+    f.vy.push_back(s.v[i].y);
+    f.vz.push_back(s.v[i].z);
+    f.qw.push_back(s.q[i].w);
+    f.qx.push_back(s.q[i].x);
+    f.qy.push_back(s.q[i].y);
+    f.qz.push_back(s.q[i].z);
+    f.wx.push_back(s.w[i].x);
+    f.wy.push_back(s.w[i].y);
+    f.wz.push_back(s.w[i].z);
+    f.radius.push_back(s.radius[i]);
+    f.mass.push_back(s.mass[i]);
+  }
+  f.fragment = std::move(fragment);
+  const BeamSet& b = e.beams();
+  f.beam_i = b.i;
+  f.beam_j = b.j;
+  f.beam_intact = b.intact;
+  f.beam_rest_length = b.rest_length;
+  f.beam_heal_count = b.heal_count.empty() ? std::vector<std::int32_t>(b.size(), 0) : b.heal_count;
+  return f;
+}
+
+}  // namespace
+
 RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* control,
                      const RunProgress* resume) {
   using Clock = std::chrono::steady_clock;
@@ -188,30 +321,9 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
   const OutputParams& out = sc.output;
   const IntegrationParams& ip = sc.integration;
   const double dt = e.time_step();
-  const double n = static_cast<double>(e.state().size());
   RunResult res;
+  res.summary = start_summary(e, control, resume);
   RunSummary& sum = res.summary;
-  sum.time_step = dt;
-  sum.stable_time_step = e.stable_step().bound;
-  sum.beams_initial = resume ? resume->beams_initial : static_cast<std::int64_t>(e.beams().size());
-  sum.particles = static_cast<std::int64_t>(e.state().size());
-  sum.threads = e.threads();
-  sum.integrator = ip.integrator == Integrator::gear5 ? "gear5" : "velocity_verlet";
-  {
-    const ParticleState& s = e.state();
-    for (std::size_t i = 0; i < s.size(); ++i) sum.sample_mass += s.mass[i];
-    Packing from_state;  // positions and radii only, when the run was not given its packing
-    if (!control || !control->packing)
-      for (std::size_t i = 0; i < s.size(); ++i) {
-        from_state.position.push_back({s.x[i].x, s.x[i].y, s.x[i].z});
-        from_state.radius.push_back(s.radius[i]);
-      }
-    const Packing& sphere = control && control->packing ? *control->packing : from_state;
-    sum.density_kind = sc.sample.density_kind == DensityKind::bulk ? "bulk" : "particle";
-    sum.particle_density = particle_density(sc.sample, sphere);
-    sum.bulk_diameter = bulk_sphere_diameter(sc.sample, sphere);
-    sum.bulk_density = sum.sample_mass / (std::numbers::pi / 6.0 * std::pow(sum.bulk_diameter, 3));
-  }
 
   Energies en = e.energies();
   const double e0 = resume ? resume->energy_input : en.total() + e.dissipated() + e.broken_energy();
@@ -247,20 +359,9 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       control && !control->checkpoint_path.empty() && control->checkpoint_every > 0.0;
   // Snapshots: a buffer and a schedule only when the scene asks for them.
   std::optional<Snapshot> snap;
-  std::int64_t snapshot_every = 0;
-  if (out.snapshots) {
-    if (checkpoints || resume)
-      throw Error::parameter(
-          "Scene", "output.snapshots", "true",
-          "false with checkpoints or a restart (snapshots are written into the run file as they "
-          "are taken; those of an interrupted run cannot be continued)");
-    if (!control || !control->snapshot_sink)
-      throw Error::parameter(
-          "Scene", "output.snapshots", "true",
-          "a snapshot sink to write them to (RunControl::snapshot_sink; fragsim run writes them "
-          "into the run file)");
+  const std::int64_t snapshot_steps = snapshot_every(sc, dt, control, checkpoints, resume);
+  if (snapshot_steps > 0) {
     snap.emplace();
-    snapshot_every = std::max<std::int64_t>(1, std::llround(out.snapshot_interval / dt));
     take_snapshot(e, *snap, control->snapshot_sink);
   }
   // next multiple of checkpoint_every after the current time
@@ -295,18 +396,11 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       energy_guard(e, en, e0);
       if (sample) record_sample(e, en, res.series);
     }
-    if (snap && steps % snapshot_every == 0) take_snapshot(e, *snap, control->snapshot_sink);
+    if (snap && steps % snapshot_steps == 0) take_snapshot(e, *snap, control->snapshot_sink);
     if (checkpoints && e.time() >= next_checkpoint) {
-      RunProgress p;
-      p.series = res.series;
-      p.bond_log = res.bond_log;
-      p.energy_input = e0;
-      p.first_contact_time = sum.first_contact_time;
-      p.quiet = stop.window().quiet();
-      p.stop = stop.state();
-      p.steps = steps;
-      p.beams_initial = sum.beams_initial;
-      p.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
+      const RunProgress p =
+          progress_of(res, stop, steps,
+                      wall_before + std::chrono::duration<double>(Clock::now() - t_start).count());
       write_checkpoint(e, control->checkpoint_path, &p, control->packing);
       next_checkpoint =
           (std::floor(e.time() / control->checkpoint_every) + 1.0) * control->checkpoint_every;
@@ -316,19 +410,7 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       if (std::chrono::duration<double>(now - last_report).count() >= observer->interval_seconds) {
         last_report = now;
         const double el = std::chrono::duration<double>(now - t_start).count();
-        RunStatus st;
-        st.step = e.step_count();
-        st.time = e.time();
-        st.max_time = ip.max_time;
-        const double done = static_cast<double>(steps - steps0);  // this session's steps
-        st.particle_steps_per_second = el > 0 ? n * done / el : 0.0;
-        st.estimated_seconds_left = (ip.max_time - e.time()) / dt * el / done;
-        st.broken = e.broken();
-        st.healed = e.healed();
-        st.energy_error = energy_error(e, e.energies(), e0);
-        st.quiet = stop.window().quiet();
-        st.quiet_window = stop.window().window();
-        observer->on_status(st);
+        observer->on_status(status_of(e, stop, e0, el, static_cast<double>(steps - steps0)));
       }
     }
   }
@@ -342,52 +424,12 @@ RunResult run_engine(Engine& e, const RunObserver* observer, const RunControl* c
       take_snapshot(e, *snap, control->snapshot_sink);  // the final state
     sum.snapshots = snap->index;
   }
-  sum.steps = steps;
-  sum.quiet_counts = to_string(ip.quiet_counts);
-  sum.quiet_window_steps = stop.window().window();
-  sum.quiet_window_time = stop.window_time(dt);
-  sum.quiet_steps_at_end = stop.window().quiet();
-  sum.simulated_time = e.time();
-  sum.energy_error = energy_error(e, en, e0);
-  sum.broken = e.broken();
-  sum.broken_stretching = e.broken_stretching();
-  sum.healed = e.healed();
-  sum.neighbour_builds = e.neighbour_builds();
-  sum.particle_steps_per_second =
-      sum.wall_time > 0 ? n * static_cast<double>(steps) / sum.wall_time : 0.0;
+  finish_summary(e, stop, en, steps, sum);
 
   std::vector<std::int64_t> frag;
   res.fragments = fragment_table(e.state(), e.beams(), {0.0, 0.0, -1.0}, &frag);
   res.fragments.sample_names = {sc.name};
-  if (out.final_state) {
-    const ParticleState& s = e.state();
-    FinalState& f = res.final_state;
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      f.x.push_back(s.x[i].x);
-      f.y.push_back(s.x[i].y);
-      f.z.push_back(s.x[i].z);
-      f.vx.push_back(s.v[i].x);
-      f.vy.push_back(s.v[i].y);
-      f.vz.push_back(s.v[i].z);
-      f.qw.push_back(s.q[i].w);
-      f.qx.push_back(s.q[i].x);
-      f.qy.push_back(s.q[i].y);
-      f.qz.push_back(s.q[i].z);
-      f.wx.push_back(s.w[i].x);
-      f.wy.push_back(s.w[i].y);
-      f.wz.push_back(s.w[i].z);
-      f.radius.push_back(s.radius[i]);
-      f.mass.push_back(s.mass[i]);
-    }
-    f.fragment = frag;
-    const BeamSet& b = e.beams();
-    f.beam_i = b.i;
-    f.beam_j = b.j;
-    f.beam_intact = b.intact;
-    f.beam_rest_length = b.rest_length;
-    f.beam_heal_count =
-        b.heal_count.empty() ? std::vector<std::int32_t>(b.size(), 0) : b.heal_count;
-  }
+  if (out.final_state) res.final_state = final_state_of(e, std::move(frag));
   return res;
 }
 
