@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Peer for bench_imaging_peer: scikit-image label + regionprops on the same scan.
 
-usage: bench_imaging_skimage.py SCAN.tif LEVEL REPS
+usage: bench_imaging_skimage.py SCAN.tif|SCAN.png LEVEL REPS
 Prints: <regions> <median seconds incl. decoding> <median seconds label+regionprops only>
-Decoding uses tifffile; the threshold is one global LEVEL (no background flattening).
+Decoding uses tifffile for TIFF and skimage.io (imageio) for PNG; the threshold is one global
+LEVEL (no background flattening).
 Per region it reads area, centroid and inertia_tensor_eigvals (what fragscan reports).
 """
 import statistics
@@ -11,7 +12,7 @@ import sys
 import time
 
 import tifffile
-from skimage import measure
+from skimage import io, measure
 
 
 def main():
@@ -19,7 +20,7 @@ def main():
     total, core, n = [], [], 0
     for _ in range(reps):
         t0 = time.perf_counter()
-        img = tifffile.imread(path)
+        img = io.imread(path) if path.lower().endswith(".png") else tifffile.imread(path)
         t1 = time.perf_counter()
         lab = measure.label(img > level, connectivity=2)
         out = [(p.area, p.centroid, p.inertia_tensor_eigvals) for p in measure.regionprops(lab)]
