@@ -21,4 +21,4 @@ target_include_directories(fragkit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(fragkit_fit PUBLIC fragkit::core PRIVATE GSL::gsl fmt::fmt Threads::Threads)
 
 add_executable(fragfit app/fragfit.cpp)
-target_link_libraries(fragfit PRIVATE fragkit::fit fragkit::core CLI11::CLI11 fmt::fmt GSL::gsl)
+target_link_libraries(fragfit PRIVATE fragkit::fit fragkit::core fragkit::cli fmt::fmt GSL::gsl)

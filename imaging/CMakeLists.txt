@@ -22,8 +22,8 @@ target_link_libraries(fragkit_imaging PUBLIC fragkit::core
 
 # fragscan: scans -> fragment table, overlays, shape check.
 add_executable(fragscan app/fragscan.cpp)
-target_link_libraries(fragscan PRIVATE fragkit::imaging fragkit::core CLI11::CLI11 fmt::fmt)
+target_link_libraries(fragscan PRIVATE fragkit::imaging fragkit::core fragkit::cli fmt::fmt)
 
 # fragscan-synth: synthetic scans with ground truth (data-samples/scans, tests, benchmarks).
 add_executable(fragscan-synth app/fragscan_synth.cpp)
-target_link_libraries(fragscan-synth PRIVATE fragkit::imaging CLI11::CLI11 fmt::fmt)
+target_link_libraries(fragscan-synth PRIVATE fragkit::imaging fragkit::cli fmt::fmt)

@@ -60,7 +60,7 @@ target_link_libraries(fragkit_sim
 # to this target when it is built (studies/CMakeLists.txt), otherwise it has none.
 add_executable(fragsim app/fragsim.cpp app/picture_command.cpp app/scene_options.cpp)
 target_include_directories(fragsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
-target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::core CLI11::CLI11 fmt::fmt)
+target_link_libraries(fragsim PRIVATE fragkit::sim fragkit::core fragkit::cli fmt::fmt)
 if(NOT FRAGKIT_BUILD_STUDIES)
   target_sources(fragsim PRIVATE app/no_study_commands.cpp)
 endif()

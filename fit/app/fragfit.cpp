@@ -12,6 +12,7 @@
 #include <iostream>
 #include <thread>
 
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fit/commands.hpp"
 #include "fragkit/version.hpp"
@@ -20,6 +21,7 @@ namespace {
 
 using namespace fragkit;
 using namespace fragkit::fit;
+namespace cli = fragkit::cli;
 
 // Options shared by fit and compare, kept as strings until validated by the library.
 struct CommonArgs {
@@ -32,29 +34,23 @@ struct CommonArgs {
   bool exclude_largest = false, continuous = false;
 };
 
-// An unsigned option's value as typed: a negative one is refused (CLI11 would read "-3" as
-// 2^64 - 3). CLI11 prefixes the message with the option's name: "--bootstrap: ...".
-const CLI::Validator kCount(
-    [](std::string& v) {
-      const auto b = v.find_first_not_of(" \t");
-      return b != std::string::npos && v[b] == '-' ? "a count >= 0, not " + v : std::string();
-    },
-    "COUNT >= 0");
-
 void add_common(CLI::App* app, CommonArgs& a) {
   app->add_option("--model", a.model,
-                  "auto|powerlaw|truncated|cutoff|all (auto picks by likelihood-ratio tests)");
+                  "auto (picks by likelihood-ratio tests) or one model; all fits each")
+      ->check(cli::one_of({"auto", "powerlaw", "truncated", "cutoff", "all"}));
   app->add_option("--xmin", a.xmin,
                   "auto (KS scan, never below the table's detection limit) or a value of mass/m0");
   app->add_option("--xmax", a.xmax,
                   "upper end of the truncated model: auto (largest value), none, or a value");
   app->add_option("--bootstrap", a.bootstrap,
                   "resamples of the whole procedure for the confidence interval (0 = none)")
-      ->check(kCount);
-  app->add_option("--gof", a.gof, "goodness-of-fit resamples (default: the --bootstrap count)");
-  app->add_option("--seed", a.seed, "seed of all random draws")->check(kCount);
-  app->add_option("--threads", a.threads, "bootstrap threads")->check(kCount);
-  app->add_option("--min-tail", a.min_tail, "minimum points above xmin")->check(kCount);
+      ->check(cli::count());
+  app->add_option("--gof", a.gof, "goodness-of-fit resamples (default: the --bootstrap count)")
+      ->check(cli::count());
+  app->add_option("--seed", a.seed, "seed of all random draws")->check(cli::count());
+  app->add_option("--threads", a.threads, "bootstrap threads")
+      ->check(cli::count_at_least(1, "a count >= 1"));
+  app->add_option("--min-tail", a.min_tail, "minimum points above xmin")->check(cli::count());
   app->add_flag("--exclude-largest", a.exclude_largest, "drop the largest fragment before fitting");
   app->add_flag("--continuous", a.continuous, "use the continuous models even for integer data");
 }
@@ -121,16 +117,17 @@ int main(int argc, char** argv) {
   std::string gen_out;
   auto* gen =
       app.add_subcommand("generate", "write a sample with known parameters as a fragment table");
-  gen->add_option("--kind", g.kind, "powerlaw|truncated|cutoff|lognormal|exponential");
+  gen->add_option("--kind", g.kind, "distribution of the sample (default powerlaw)")
+      ->check(cli::one_of({"powerlaw", "truncated", "cutoff", "lognormal", "exponential"}));
   gen->add_flag("--discrete", g.discrete, "integer values (powerlaw, truncated, cutoff)");
-  gen->add_option("--n", g.n, "number of values");
+  gen->add_option("--n", g.n, "number of values")->check(cli::count_at_least(1, "a count >= 1"));
   gen->add_option("--tau", g.tau, "exponent");
   gen->add_option("--xmin", g.xmin, "lower end");
   gen->add_option("--xmax", g.xmax, "upper end (truncated)");
   gen->add_option("--lambda", g.lambda, "cutoff rate (cutoff) or rate (exponential)");
   gen->add_option("--mu", g.mu, "lognormal: mean of ln x");
   gen->add_option("--sigma", g.sigma, "lognormal: standard deviation of ln x");
-  gen->add_option("--seed", g.seed, "seed");
+  gen->add_option("--seed", g.seed, "seed")->check(cli::count());
   gen->add_option("--out", gen_out, "output file: .h5, .csv, or text (one value a line)")
       ->required();
 

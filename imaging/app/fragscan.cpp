@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/batch.hpp"
 #include "fragkit/version.hpp"
@@ -23,6 +24,7 @@ std::string command_line(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   namespace im = fragkit::imaging;
+  namespace cli = fragkit::cli;
   CLI::App app{
       "fragscan: scans of fragments (white on black) -> fragment table, overlays, shape check"};
   std::vector<std::string> images;
@@ -34,7 +36,8 @@ int main(int argc, char** argv) {
   std::string labeller = "runs";
   app.add_option("IMAGE", images, "scan images (PNG, TIFF, JPEG; 8/16-bit, grey or colour)")
       ->required();
-  app.add_option("--dpi", p.dpi, "resolution [dots per inch]; default: the file's resolution tag");
+  app.add_option("--dpi", p.dpi, "resolution [dots per inch]; default: the file's resolution tag")
+      ->check(cli::greater_than(0.0, "a resolution > 0 dpi"));
   app.add_option("--out", out_h5, "fragment table, HDF5");
   app.add_option("--csv", out_csv, "fragment table, CSV (one row per fragment)");
   app.add_option("--overlay", overlay_dir,
@@ -43,24 +46,33 @@ int main(int argc, char** argv) {
       "--threshold", threshold,
       "auto (default: background flattened, threshold halfway to the fragment level, at least "
       "6 noise sigma) or a fixed raw grey LEVEL (fragment = value > LEVEL, no flattening)");
-  app.add_option("--labeller", labeller, "runs (default: one pass, no label image) or opencv");
-  app.add_option("--connectivity", p.connectivity, "4 or 8 (default 8: thin fragments stay whole)");
+  app.add_option("--labeller", labeller, "runs (default: one pass, no label image) or opencv")
+      ->check(cli::one_of({"runs", "opencv"}));
+  app.add_option("--connectivity", p.connectivity, "4 or 8 (default 8: thin fragments stay whole)")
+      ->check(cli::one_of({"4", "8"}));
   app.add_option("--min-area", p.min_area_px,
-                 "detection limit [px]: smaller components are specks (default 5)");
+                 "detection limit [px]: smaller components are specks (default 5)")
+      ->check(cli::count());
   app.add_option("--sample-mass", cal.sample_mass_kg,
-                 "weighed mass of all fragments of the batch [kg]");
-  app.add_option("--density", cal.density_kg_m3, "density [kg/m^3], with --shape-factor");
-  app.add_option("--shape-factor", cal.shape_factor, "m / (density A^1.5); sphere 0.7523");
+                 "weighed mass of all fragments of the batch [kg]")
+      ->check(cli::greater_than(0.0, "a mass > 0 kg"));
+  app.add_option("--density", cal.density_kg_m3, "density [kg/m^3], with --shape-factor")
+      ->check(cli::greater_than(0.0, "a density > 0 kg/m^3"));
+  app.add_option("--shape-factor", cal.shape_factor, "m / (density A^1.5); sphere 0.7523")
+      ->check(cli::greater_than(0.0, "a shape factor > 0"));
   app.add_option("--m0", cal.m0_kg,
-                 "reference mass m0 [kg] (default: sample mass, else total fragment mass)");
+                 "reference mass m0 [kg] (default: sample mass, else total fragment mass)")
+      ->check(cli::greater_than(0.0, "a mass > 0 kg"));
   app.add_flag("--split", p.split_touching,
                "split touching fragments (distance transform + watershed; also cuts single "
                "fragments at narrow necks, imaging/README.md)");
   app.add_option("--split-tolerance", p.split_tolerance_px,
-                 "min dynamic of a watershed marker [px] (default 1)");
+                 "min dynamic of a watershed marker [px] (default 1)")
+      ->check(cli::at_least(0.0, "a length >= 0 px"));
   app.add_flag("--fill-holes", p.fill_holes, "fill holes inside fragments");
   app.add_flag("--invert", p.invert, "fragments dark on a light background");
-  app.add_option("--threads", threads, "scans analysed in parallel (default: all cores)");
+  app.add_option("--threads", threads, "scans analysed in parallel (default: all cores)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
   app.add_option("--summary", summary_csv,
                  "per-scan summary CSV (count, threshold, detection limit, mass fraction)");
   app.add_option("--shape-table", shape_csv, "shape check CSV: sqrt(I1/I2) binned in m/m0");

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
@@ -16,20 +17,26 @@ int main(int argc, char** argv) {
   double dpi = 600;
   app.add_option("OUT", out, "image file (.png, .tif, .jpg)")->required();
   app.add_option("--truth", truth, "ground truth CSV");
-  app.add_option("--width", p.width_px);
-  app.add_option("--height", p.height_px);
-  app.add_option("--bits", p.bit_depth, "8 or 16");
-  app.add_option("--seed", p.seed);
-  app.add_option("--fragments", p.n_fragments);
-  app.add_option("--min-radius", p.min_radius_px, "[px]");
-  app.add_option("--max-radius", p.max_radius_px, "[px]");
-  app.add_option("--touching", p.n_touching_pairs);
-  app.add_option("--border", p.n_border);
-  app.add_option("--dust", p.n_dust);
-  app.add_option("--blur", p.blur_sigma_px, "[px]");
-  app.add_option("--noise", p.noise_sigma, "[fraction of full scale]");
+  namespace cli = fragkit::cli;
+  app.add_option("--width", p.width_px, "[px]")->check(cli::count_at_least(1, "a width >= 1 px"));
+  app.add_option("--height", p.height_px, "[px]")
+      ->check(cli::count_at_least(1, "a height >= 1 px"));
+  app.add_option("--bits", p.bit_depth, "8 or 16")->check(cli::one_of({"8", "16"}));
+  app.add_option("--seed", p.seed)->check(cli::count());
+  app.add_option("--fragments", p.n_fragments)->check(cli::count());
+  app.add_option("--min-radius", p.min_radius_px, "[px]")
+      ->check(cli::greater_than(0.0, "a radius > 0 px"));
+  app.add_option("--max-radius", p.max_radius_px, "[px]")
+      ->check(cli::greater_than(0.0, "a radius > 0 px"));
+  app.add_option("--touching", p.n_touching_pairs)->check(cli::count());
+  app.add_option("--border", p.n_border)->check(cli::count());
+  app.add_option("--dust", p.n_dust)->check(cli::count());
+  app.add_option("--blur", p.blur_sigma_px, "[px]")->check(cli::at_least(0.0, "a sigma >= 0 px"));
+  app.add_option("--noise", p.noise_sigma, "[fraction of full scale]")
+      ->check(cli::at_least(0.0, "a sigma >= 0"));
   app.add_option("--gradient", p.gradient, "[fraction of full scale]");
-  app.add_option("--dpi", dpi, "resolution tag written (0 = none)");
+  app.add_option("--dpi", dpi, "resolution tag written (0 = none)")
+      ->check(cli::at_least(0.0, "a resolution >= 0 dpi (0 = none)"));
   CLI11_PARSE(app, argc, argv);
   try {
     const std::filesystem::path path(out);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/fragment_table.hpp"
 #include "fragkit/hdf5_file.hpp"
@@ -134,20 +135,27 @@ void add_picture_command(CLI::App& app) {
   c->add_option("--view", o->view,
                 "side (wall at the bottom), top (from above), both side by side, cut (side view of "
                 "the slab --slab about the sphere's centre plane y = y_c, which holds the impact "
-                "axis) or side+cut (default side)");
+                "axis) or side+cut (default side)")
+      ->check(cli::one_of({"side", "top", "both", "cut", "side+cut"}));
   c->add_option("--colour", o->colour,
                 "fragment (one colour per fragment, the default) or damage (each particle shaded "
-                "by the share of its initial beams broken at the end, with a colour bar)");
+                "by the share of its initial beams broken at the end, with a colour bar)")
+      ->check(cli::one_of({"fragment", "damage"}));
   c->add_option("--slab", o->slab,
                 "Thickness of the cut's slab |y - y_c| < slab/2 [m] (default 0 = 2 mean particle "
-                "diameters)");
-  c->add_option("--width", o->width, "Image width in pixels (default 1200)");
+                "diameters)")
+      ->check(cli::at_least(0.0, "a thickness >= 0 m"));
+  c->add_option("--width", o->width, "Image width in pixels (default 1200)")
+      ->check(cli::number_rule([](double w) { return w >= 64 && w <= 20000 && w == std::floor(w); },
+                               "an image width in [64, 20000] px"));
   c->add_option("--frame-mass", o->frame_mass,
                 "Frame the box holding this central mass fraction along each image axis, widened "
                 "to the whole "
                 "largest fragment (default 0.98; 1 frames every particle); the caption counts the "
                 "particles left "
-                "outside");
+                "outside")
+      ->check(cli::number_rule([](double f) { return f > 0.0 && f <= 1.0; },
+                               "a mass fraction in (0, 1]"));
   c->add_option("--snapshot", o->snapshot,
                 "Draw interval snapshot K (0 = the start; needs output.snapshots) instead of the "
                 "final state");

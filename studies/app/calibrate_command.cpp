@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/gnuplot.hpp"
 #include "fragkit/sim/scene_file.hpp"
@@ -168,7 +169,8 @@ void add_calibrate_command(CLI::App& app) {
                                "Virtual uniaxial test of a bonded block: macroscopic E, nu, "
                                "strength of the scene's micro-parameters");
   add_scene_options(c, o->scene);
-  c->add_option("--mode", o->mode, "tension (default) or compression");
+  c->add_option("--mode", o->mode, "tension (default) or compression")
+      ->check(cli::one_of({"tension", "compression"}));
   c->add_option("--strain-rate", o->params.strain_rate,
                 "Axial strain rate [1/s] (default 0: eps_th reached after 50 wave transit times)");
   c->add_option("--max-strain", o->params.max_strain,
@@ -177,8 +179,10 @@ void add_calibrate_command(CLI::App& app) {
       "--failure-drop", o->params.failure_drop,
       "Stop when the stress fell below this fraction of its peak after beams broke (default 0.5)");
   c->add_option("--width", o->params.width_diameters,
-                "Block width in mean particle diameters (default 8)");
-  c->add_option("--aspect", o->params.aspect_ratio, "Block height / width (default 2)");
+                "Block width in mean particle diameters (default 8)")
+      ->check(cli::greater_than(0.0, "a width > 0 mean diameters"));
+  c->add_option("--aspect", o->params.aspect_ratio, "Block height / width (default 2)")
+      ->check(cli::greater_than(0.0, "a ratio > 0"));
   c->add_option("--grip", o->params.grip_diameters, "Grip thickness in mean diameters (default 2)");
   c->add_option("--damping", o->params.local_damping,
                 "Cundall local damping alpha in [0, 1) (default 0.3)");
@@ -187,7 +191,8 @@ void add_calibrate_command(CLI::App& app) {
   c->add_option("--fit-fraction", o->params.fit_fraction,
                 "Fit E and nu up to this fraction of the strain at peak (default 0.5)");
   c->add_option("--records", o->params.records,
-                "Stress-strain points up to --max-strain (default 400)");
+                "Stress-strain points up to --max-strain (default 400)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
   c->add_option("--diameter", o->params.particle_diameter,
                 "Mean particle diameter of the block [m] (default: that of the scene's sample)");
   c->add_flag("--rate-check", o->rate_check,
@@ -204,7 +209,8 @@ void add_calibrate_command(CLI::App& app) {
       "Inverse calibration: target bulk density of the sphere [kg/m^3] (sets the particle "
       "density)");
   c->add_option("--shear-knob", o->shear_knob,
-                "Knob for nu: shear_coefficient (Timoshenko kappa, default) or diameter_ratio");
+                "Knob for nu: shear_coefficient (Timoshenko kappa, default) or diameter_ratio")
+      ->check(cli::one_of({"shear_coefficient", "diameter_ratio"}));
   c->add_option("--knob-min", o->fit.knob_min,
                 "Lower end of the knob range (default: kappa 0.01, ratio 0.2)");
   c->add_option("--knob-max", o->fit.knob_max,
@@ -212,7 +218,8 @@ void add_calibrate_command(CLI::App& app) {
   c->add_option("--poisson-tolerance", o->fit.poisson_tolerance,
                 "Stop when |nu - target| is below this (default 0.002)");
   c->add_option("--verify-packings", o->fit.verify_packings,
-                "Packings (seeds) of the final check; their spread is the error (default 3)");
+                "Packings (seeds) of the final check; their spread is the error (default 3)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
   c->callback([o] {
     o->command = "fragsim calibrate";
     if (!o->scene.scene_file.empty()) o->command += " " + o->scene.scene_file;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/precision.hpp"
@@ -119,10 +120,12 @@ void add_precision_command(CLI::App& app) {
       "--particles", o->particles,
       "sample.target_particles of the N axis, comma list, or none (default 500,1000,2000,4000)");
   c->add_option(
-      "--realizations", o->realizations,
-      "K impacts (packing seeds) pooled k = 1..K for the error of tau; 0 = off (default 8)");
+       "--realizations", o->realizations,
+       "K impacts (packing seeds) pooled k = 1..K for the error of tau; 0 = off (default 8)")
+      ->check(cli::count("a count: 0 (off) or 2 <= K <= 10000"));
   c->add_option("--noise-seeds", o->noise_seeds,
-                "Packing seeds run at the reference dt for the noise floor (default 3)");
+                "Packing seeds run at the reference dt for the noise floor (default 3)")
+      ->check(cli::count("a count: 2 <= seeds <= 100"));
   c->add_flag(
       "--no-chaos-probe", o->no_chaos,
       "Skip the rerun of the reference on another thread count (the chaos-only difference)");
@@ -133,7 +136,8 @@ void add_precision_command(CLI::App& app) {
   c->add_option("--seed", o->seed,
                 "Packing seed of the base sample (default: the scene's sample.seed)");
   c->add_option("--fit-bootstrap", o->fit_bootstrap,
-                "Bootstrap resamples per tau fit (default 0: Fisher errors)");
+                "Bootstrap resamples per tau fit (default 0: Fisher errors)")
+      ->check(cli::count());
   c->add_flag("--no-plots", o->no_plots, "Tables and report only (no gnuplot)");
   c->add_flag("--quiet,-q", o->quiet, "No progress lines");
   c->callback([o] { run_precision_command(*o); });

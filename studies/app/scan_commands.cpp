@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/studies/scan_check.hpp"
 #include "fragkit/studies/virtual_scanner.hpp"
@@ -61,27 +62,34 @@ void add_scan_commands(CLI::App& app) {
   scan->add_option("RUN", o->inputs,
                    "Run files (fragsim run) or sweep files (fragsim sweep --final-states DIR)")
       ->required();
-  scan->add_option("--dpi", o->p.dpi, "Resolution [dots per inch]")->required();
+  scan->add_option("--dpi", o->p.dpi, "Resolution [dots per inch]")
+      ->required()
+      ->check(cli::greater_than(0.0, "a resolution > 0 dpi"));
   scan->add_option("--out,-o", o->out, "Output folder: page_001.png ..., truth.csv")->required();
   scan->add_option(
-      "--seed", o->p.seed,
-      "Seed of every random choice: rotations, offsets, pairs, noise, dust (default 1)");
+          "--seed", o->p.seed,
+          "Seed of every random choice: rotations, offsets, pairs, noise, dust (default 1)")
+      ->check(cli::count());
   scan->add_option("--touching", o->p.touching,
-                   "Fraction of the fragments laid out in touching pairs (default 0)");
+                   "Fraction of the fragments laid out in touching pairs (default 0)")
+      ->check(cli::in_range(0.0, 1.0, "a fraction in [0, 1]"));
   scan->add_option(
       "--final-states", o->final_states,
       "Folder of a sweep's final states (<impact>.h5, from fragsim sweep --final-states)");
   scan->add_option("--page", o->page,
                    "Page (glass) size: a4 (default), letter or WxH in millimetres");
   scan->add_option("--format", o->format,
-                   "png (default: pHYs chunk holds the dpi) or tiff (uncompressed, XResolution)");
-  scan->add_option("--bits", o->p.bits, "8 (default) or 16 bits per pixel");
+                   "png (default: pHYs chunk holds the dpi) or tiff (uncompressed, XResolution)")
+      ->check(cli::one_of({"png", "tiff", "tif"}));
+  scan->add_option("--bits", o->p.bits, "8 (default) or 16 bits per pixel")
+      ->check(cli::one_of({"8", "16"}));
   scan->add_option("--blur", o->p.blur_px, "Gaussian blur sigma [px] (default 0)");
   scan->add_option("--noise", o->p.noise,
                    "Gaussian pixel noise sigma [fraction of full scale] (default 0)");
   scan->add_option("--gradient", o->p.gradient,
                    "Background ramp corner to corner [fraction of full scale] (default 0)");
-  scan->add_option("--dust", o->p.dust, "Dust specks per page, radius 0.5-1 px (default 0)");
+  scan->add_option("--dust", o->p.dust, "Dust specks per page, radius 0.5-1 px (default 0)")
+      ->check(cli::count());
   scan->add_option("--gap", o->p.gap_px,
                    "Least gap between fragments and to the page edge [px] (default 4 + 4 blur)");
   scan->add_flag("--quiet,-q", o->quiet, "No summary on stdout");
@@ -130,12 +138,15 @@ void add_scan_commands(CLI::App& app) {
                     "The fragscan program (default: beside fragsim, else on PATH)");
   check->add_option("--compare-with", *others,
                     "More tables for the side-by-side fit, e.g. real scans (repeatable)");
-  check->add_option("--min-area", co->min_area_px, "fragscan's detection limit [px] (default 5)");
+  check->add_option("--min-area", co->min_area_px, "fragscan's detection limit [px] (default 5)")
+      ->check(cli::count_at_least(1, "a count >= 1 px"));
   check->add_option("--threshold", co->threshold,
                     "fragscan's --threshold: auto (default) or a grey level");
-  check->add_option("--bootstrap", co->bootstrap,
-                    "Bootstrap resamples of the exponents (default 200)");
-  check->add_option("--seed", co->seed, "Bootstrap seed (default 1)");
+  check
+      ->add_option("--bootstrap", co->bootstrap,
+                   "Bootstrap resamples of the exponents (default 200)")
+      ->check(cli::count());
+  check->add_option("--seed", co->seed, "Bootstrap seed (default 1)")->check(cli::count());
   check->add_flag("--no-plots", *no_plots, "No gnuplot plots");
   check->callback([co, others, no_plots] {
     check_output_folder(co->out_dir, "fragsim scan-check", "--out");  // before fragscan runs

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/sim/scene_file.hpp"
 #include "fragkit/studies/series_analysis.hpp"
@@ -110,10 +111,13 @@ void add_series_commands(CLI::App& app) {
       ->add_option("--velocities,-v", so->velocities,
                    "Impact speeds [m/s]: 50,60,75 or FROM:TO:STEP")
       ->required();
-  sweep->add_option("--realizations,-k", so->realizations, "Realizations per velocity (default 1)");
-  sweep->add_option("--vary", so->vary,
-                    "Seed that differs between realizations: packing (sample.seed + r) or disorder "
-                    "(breaking.disorder_seed + r)");
+  sweep->add_option("--realizations,-k", so->realizations, "Realizations per velocity (default 1)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
+  sweep
+      ->add_option("--vary", so->vary,
+                   "Seed that differs between realizations: packing (sample.seed + r) or disorder "
+                   "(breaking.disorder_seed + r)")
+      ->check(cli::one_of({"packing", "disorder"}));
   sweep->add_option("--out,-o", so->out, "Sweep file to write (HDF5)")->required();
   sweep->add_option(
       "--parts", so->parts,
@@ -121,12 +125,18 @@ void add_series_commands(CLI::App& app) {
   sweep->add_option("--final-states", so->final_states,
                     "Folder for ParaView snapshots of each impact's final state (<name>.xdmf + "
                     ".h5, <name>_*.vtp)");
-  sweep->add_option("--jobs,-j", so->jobs,
-                    "Impacts run at once on this machine (default: cores / impact threads)");
-  sweep->add_option("--impact-threads", so->impact_threads,
-                    "OpenMP threads per impact (default 1; results depend on it, not on --jobs)");
-  sweep->add_option("--bootstrap", so->bootstrap,
-                    "Bootstrap resamples for the error of v_c (default 200)");
+  sweep
+      ->add_option("--jobs,-j", so->jobs,
+                   "Impacts run at once on this machine (default: cores / impact threads)")
+      ->check(cli::count("a count >= 0 (0 = cores / impact threads)"));
+  sweep
+      ->add_option("--impact-threads", so->impact_threads,
+                   "OpenMP threads per impact (default 1; results depend on it, not on --jobs)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
+  sweep
+      ->add_option("--bootstrap", so->bootstrap,
+                   "Bootstrap resamples for the error of v_c (default 200)")
+      ->check(cli::count());
   sweep->add_flag("--mpi", so->mpi,
                   "Distribute over MPI ranks (automatic under mpirun with > 1 rank)");
   sweep->add_flag("--quiet,-q", so->quiet, "No progress lines");
@@ -140,32 +150,46 @@ void add_series_commands(CLI::App& app) {
       "Tables (CSV) and plots (PNG, SVG) of a sweep: <M_max>, <M_2nd>, v_c, P(Phi), F(m)");
   analyze->add_option("sweep", files->first, "Sweep file written by fragsim sweep")->required();
   analyze->add_option("--out,-o", files->second, "Output folder")->required();
-  analyze->add_option("--phi-bins", ao->phi_bins, "Bins of Phi over [0, 180] degrees (default 18)");
-  analyze->add_option("--mass-bins-per-decade", ao->mass_bins_per_decade,
-                      "Bins per decade of m/M0 (default 5)");
-  analyze->add_option("--min-particles", ao->min_particles,
-                      "Leave fragments with fewer particles out of P(Phi) (default 1)");
-  analyze->add_option("--bootstrap", ao->bootstrap,
-                      "Bootstrap resamples for the error of v_c (default 200)");
+  analyze->add_option("--phi-bins", ao->phi_bins, "Bins of Phi over [0, 180] degrees (default 18)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
+  analyze
+      ->add_option("--mass-bins-per-decade", ao->mass_bins_per_decade,
+                   "Bins per decade of m/M0 (default 5)")
+      ->check(cli::count_at_least(1, "a count >= 1"));
+  analyze
+      ->add_option("--min-particles", ao->min_particles,
+                   "Leave fragments with fewer particles out of P(Phi) (default 1)")
+      ->check(cli::count());
+  analyze
+      ->add_option("--bootstrap", ao->bootstrap,
+                   "Bootstrap resamples for the error of v_c (default 200)")
+      ->check(cli::count());
   analyze->add_option("--seed", ao->seed, "Bootstrap seed (default 1)");
   analyze->add_flag("--no-plots", *no_plots, "Tables only (no gnuplot)");
   auto no_fits = std::make_shared<bool>(false);
   analyze->add_flag("--no-fits", *no_fits, "No F(m) exponent fits");
-  analyze->add_option(
-      "--fit-bootstrap", ao->fit_bootstrap,
-      "Bootstrap resamples for the exponent's confidence interval (default 0: Fisher errors)");
+  analyze
+      ->add_option(
+          "--fit-bootstrap", ao->fit_bootstrap,
+          "Bootstrap resamples for the exponent's confidence interval (default 0: Fisher errors)")
+      ->check(cli::count());
   analyze->add_flag("--fit-exclude-largest", ao->fit_exclude_largest,
                     "Leave each impact's largest fragment out of the F(m) fits");
   auto mass_unit = std::make_shared<std::string>("auto");
-  analyze->add_option(
-      "--mass-unit", *mass_unit,
-      "Variable of the F(m) fits: particles (k = n_particles, discrete estimators), mass (m/M0, "
-      "continuous) or auto (default: particles when the table has n_particles, as simulation "
-      "tables do)");
-  analyze->add_option(
-      "--kmin-floor", ao->kmin_floor,
-      "Smallest xmin the KS scan may choose, in particles (default 2: above the single-particle "
-      "debris peak; 1 = no floor)");
+  analyze
+      ->add_option(
+          "--mass-unit", *mass_unit,
+          "Variable of the F(m) fits: particles (k = n_particles, discrete estimators), mass "
+          "(m/M0, "
+          "continuous) or auto (default: particles when the table has n_particles, as simulation "
+          "tables do)")
+      ->check(cli::one_of({"auto", "particles", "mass"}));
+  analyze
+      ->add_option("--kmin-floor", ao->kmin_floor,
+                   "Smallest xmin the KS scan may choose, in particles (default 2: above the "
+                   "single-particle "
+                   "debris peak; 1 = no floor)")
+      ->check(cli::count_at_least(1, "a particle count >= 1"));
   auto no_stability = std::make_shared<bool>(false);
   analyze->add_flag("--no-stability", *no_stability, "No xmin-stability tables and plots");
   analyze->callback([ao, files, no_plots, no_fits, mass_unit, no_stability] {

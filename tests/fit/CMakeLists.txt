@@ -39,3 +39,15 @@ if(TARGET fragfit)
     PASS_REGULAR_EXPRESSION "^fragfit: compare --out: cannot write '/sys/compare': the folder '/sys/compare' cannot be created in '/sys'.*exit=2"
     FAIL_REGULAR_EXPRESSION "tension_tau1.9 \\|")
 endif()
+
+# Enumerated options are checked by the command line: the value as typed and the allowed ones.
+if(TARGET fragfit)
+  add_test(NAME "fragfit: --model banana is refused listing the models"
+    COMMAND fragfit fit ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --model banana)
+  set_tests_properties("fragfit: --model banana is refused listing the models" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^--model: banana not in \\{auto,powerlaw,truncated,cutoff,all\\}")
+  add_test(NAME "fragfit: generate --kind gauss is refused listing the kinds"
+    COMMAND fragfit generate --kind gauss --out ${PROJECT_BINARY_DIR}/test-tmp/gauss.csv)
+  set_tests_properties("fragfit: generate --kind gauss is refused listing the kinds" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^--kind: gauss not in \\{powerlaw,truncated,cutoff,lognormal,exponential\\}")
+endif()
