@@ -13,6 +13,7 @@ add_library(fragkit_fit
   src/bootstrap.cpp
   src/binned.cpp
   src/pipeline.cpp
+  src/model_choice.cpp
   src/xmin_stability.cpp
   src/plot.cpp
   src/commands.cpp)

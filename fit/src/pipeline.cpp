@@ -10,6 +10,7 @@
 
 #include "fragkit/error.hpp"
 #include "fragkit/fit/estimators.hpp"
+#include "model_choice.hpp"
 #include "numeric.hpp"
 
 namespace fragkit::fit {
@@ -147,6 +148,34 @@ std::string g(double v, int digits = 4) {
   return fmt::format("{:.{}g}", v, digits);
 }
 
+// Bootstrap (the chosen model for auto, every usable model otherwise) and goodness of fit of
+// the chosen model; the reported error becomes the bootstrap one when a bootstrap ran.
+void bootstrap_models(const Sample& s, const FitOptions& o, const ScanOptions& sc, DatasetFit& d) {
+  auto procedure = [&o, sc](Model m) -> Procedure {
+    return [&o, sc, m](const Sample& r) { return run_model(r, m, o, sc); };
+  };
+  const int chosen = d.chosen;
+  BootstrapOptions bo{o.bootstrap, o.seed, o.threads};
+  for (std::size_t i = 0; i < d.models.size(); ++i) {
+    if (o.model == ModelChoice::auto_ && static_cast<int>(i) != chosen) continue;
+    std::string w = bootstrap_ci(s, procedure(d.models[i].model), d.models[i], bo);
+    if (!w.empty()) d.warnings.push_back(w);
+  }
+  if (chosen >= 0) {
+    BootstrapOptions go{o.gof == std::numeric_limits<std::size_t>::max() ? o.bootstrap : o.gof,
+                        o.seed, o.threads};
+    ModelFit& cf = d.models[static_cast<std::size_t>(chosen)];
+    std::string w = goodness_of_fit(s, procedure(cf.model), cf, go);
+    if (!w.empty()) d.warnings.push_back(w);
+  }
+  // --- the reported error: the bootstrap one when a bootstrap ran (it includes the choice
+  // of xmin), the Fisher error kept beside it
+  for (ModelFit& f : d.models) {
+    f.tau_err_fisher = f.tau_err;
+    if (f.n_boot >= 2 && std::isfinite(f.boot_err)) f.tau_err = f.boot_err;
+  }
+}
+
 }  // namespace
 
 DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& name,
@@ -217,204 +246,15 @@ DatasetFit fit_dataset(const std::vector<double>& values_in, const std::string& 
   sc.xmin_floor = std::max(sc.xmin_floor, o.detection_limit);
   sc.xmax = o.xmax_mode == XmaxMode::value ? o.xmax : INFINITY;
 
-  auto procedure = [&o, sc](Model m) -> Procedure {
-    return [&o, sc, m](const Sample& r) { return run_model(r, m, o, sc); };
-  };
-  auto index_of = [&](Model m) -> int {
-    for (std::size_t i = 0; i < d.models.size(); ++i)
-      if (d.models[i].model == m) return static_cast<int>(i);
-    return -1;
-  };
   for (Model m : wanted) d.models.push_back(run_model(s, m, o, sc));
-  const ModelFit* pure = index_of(Model::powerlaw) >= 0
-                             ? &d.models[static_cast<std::size_t>(index_of(Model::powerlaw))]
-                             : nullptr;
-  const ModelFit* trunc = index_of(Model::truncated) >= 0
-                              ? &d.models[static_cast<std::size_t>(index_of(Model::truncated))]
-                              : nullptr;
-  const ModelFit* cut = index_of(Model::cutoff) >= 0
-                            ? &d.models[static_cast<std::size_t>(index_of(Model::cutoff))]
-                            : nullptr;
-
-  // --- tests between the models
-  if (pure && std::isfinite(pure->tau))
-    d.tests.upper_log_p = upper_end_log_p(*pure, s.value.back());
-  // Nested test on the cutoff model's tail: the pure law refitted at the same xmin.
-  if (pure && cut && cut->usable()) {
-    ModelFit pure_there = fit_model(s, Model::powerlaw, cut->xmin, INFINITY);
-    d.tests.pure_vs_cutoff = nested_cutoff_test(pure_there, *cut);
-  }
-  if (trunc && cut && trunc->usable() && cut->usable() && cut->xmin == trunc->xmin)
-    d.tests.truncated_vs_cutoff = vuong_test(
-        s, trunc->xmin, trunc->xmax, [&](double x) { return trunc->log_density(x); },
-        [&](double x) { return cut->log_density(x); }, "cutoff");
-
-  // --- model choice (auto), with the reason
-  const double a = o.alpha;
-  int chosen = -1;
-  if (wanted.size() == 1) {
-    if (d.models[0].usable()) {
-      chosen = 0;
-      d.reason = "requested with --model";
-    }
-  } else if (pure && pure->usable()) {
-    const NestedTest& t = d.tests.pure_vs_cutoff;
-    if (cut && cut->usable() && t.ok && t.p < a) {
-      chosen = index_of(Model::cutoff);
-      d.reason = fmt::format(
-          "an exponential cutoff improves the pure power law significantly "
-          "(nested LR = {:.3g}, p = {:.2g} < {})",
-          t.lr, t.p, a);
-    } else {
-      chosen = index_of(Model::powerlaw);
-      d.reason = fmt::format(
-          "pure power law: no significant cutoff (nested LR p = {}), largest value "
-          "consistent with it (P = {})",
-          g(t.p, 2), g(std::exp(d.tests.upper_log_p), 2));
-    }
-  } else if (trunc && trunc->usable()) {
-    const VuongTest& v = d.tests.truncated_vs_cutoff;
-    std::string why_pure = pure ? pure->message : "not fitted";
-    if (cut && cut->usable() && v.ok && v.R < 0 && v.p < a) {
-      chosen = index_of(Model::cutoff);
-      d.reason = fmt::format(
-          "the pure power law does not apply ({}); Vuong prefers the exponential "
-          "cutoff over the hard one (R = {:.3g}, p = {:.2g})",
-          why_pure, v.R, v.p);
-    } else {
-      chosen = index_of(Model::truncated);
-      d.reason = fmt::format(
-          "the pure power law does not apply ({}); a hard upper cutoff at xmax fits ({})", why_pure,
-          v.ok ? fmt::format("Vuong vs exponential cutoff R = {:.3g}, p = {:.2g}", v.R, v.p)
-               : std::string("the cutoff model chose another xmin, so no Vuong test"));
-    }
-  } else if (cut && cut->usable()) {
-    chosen = index_of(Model::cutoff);
-    d.reason = "the only usable model";
-  }
+  const detail::FittedModels fitted = detail::fitted_models(d);
+  detail::test_between_models(s, fitted, d);
+  const int chosen = detail::choose_model(wanted.size() == 1, fitted, o.alpha, d);
   d.chosen = chosen;
-
-  // --- alternatives on the chosen model's range
+  detail::test_alternatives(s, d);
+  bootstrap_models(s, o, sc, d);
+  detail::write_verdict(wanted, fitted.pure, o.alpha, d);
   const ModelFit* c = d.chosen_fit();
-  if (c) {
-    LognormalFit ln = fit_lognormal(s, c->xmin, c->xmax);
-    ExponentialFit ex = fit_exponential(s, c->xmin, c->xmax);
-    auto lp = [c](double x) { return c->log_density(x); };
-    if (ln.ok)
-      d.tests.vs_lognormal = vuong_test(
-          s, c->xmin, c->xmax, lp, [&](double x) { return ln.log_density(x); }, "lognormal");
-    if (ex.ok)
-      d.tests.vs_exponential = vuong_test(
-          s, c->xmin, c->xmax, lp, [&](double x) { return ex.log_density(x); }, "exponential");
-    // Clauset et al. (2009) Sec. 5: the stretched exponential as a further alternative
-    StretchedExpFit se = fit_stretched_exp(s, c->xmin, c->xmax);
-    if (se.ok)
-      d.tests.vs_stretched_exp = vuong_test(
-          s, c->xmin, c->xmax, lp, [&](double x) { return se.log_density(x); },
-          "stretched exponential");
-    // Do the alternatives differ from a power law on this range? Against the chosen model's
-    // power-law limit: the pure law at the same xmin, or the chosen bounded law itself.
-    ModelFit pl = c->model == Model::cutoff ? fit_model(s, Model::powerlaw, c->xmin, INFINITY) : *c;
-    auto curved = [&](const std::function<double(double)>& alt) {
-      NestedTest t;
-      if (!pl.usable()) return t;
-      double l = 0;
-      for (std::size_t i = lower_index(s, c->xmin); i < upper_index(s, c->xmax); ++i)
-        if (s.count[i] > 0) l += s.count[i] * alt(s.value[i]);
-      if (!std::isfinite(l)) return t;
-      t.lr = std::max(0.0, 2 * (l - pl.log_likelihood));
-      t.p =
-          t.lr > 0 ? 0.5 * gsl_cdf_chisq_Q(t.lr, 1) : 1.0;  // Self & Liang (1987) boundary mixture
-      t.ok = true;
-      return t;
-    };
-    if (ln.ok) d.tests.lognormal_vs_powerlaw = curved([&](double x) { return ln.log_density(x); });
-    if (se.ok)
-      d.tests.stretched_exp_vs_powerlaw = curved([&](double x) { return se.log_density(x); });
-  }
-
-  // --- bootstrap: the chosen model for auto, every usable model otherwise
-  BootstrapOptions bo{o.bootstrap, o.seed, o.threads};
-  for (std::size_t i = 0; i < d.models.size(); ++i) {
-    if (o.model == ModelChoice::auto_ && static_cast<int>(i) != chosen) continue;
-    std::string w = bootstrap_ci(s, procedure(d.models[i].model), d.models[i], bo);
-    if (!w.empty()) d.warnings.push_back(w);
-  }
-  if (chosen >= 0) {
-    BootstrapOptions go{o.gof == std::numeric_limits<std::size_t>::max() ? o.bootstrap : o.gof,
-                        o.seed, o.threads};
-    ModelFit& cf = d.models[static_cast<std::size_t>(chosen)];
-    std::string w = goodness_of_fit(s, procedure(cf.model), cf, go);
-    if (!w.empty()) d.warnings.push_back(w);
-  }
-  // --- the reported error: the bootstrap one when a bootstrap ran (it includes the choice
-  // of xmin), the Fisher error kept beside it
-  for (ModelFit& f : d.models) {
-    f.tau_err_fisher = f.tau_err;
-    if (f.n_boot >= 2 && std::isfinite(f.boot_err)) f.tau_err = f.boot_err;
-  }
-  c = d.chosen_fit();
-
-  // --- verdict
-  std::vector<std::string> against;
-  if (!c) {
-    if (wanted.size() == 1)
-      against.push_back(fmt::format("{} {}: {}", to_string(wanted[0]),
-                                    to_string(d.models[0].status), d.models[0].message));
-    else
-      against.push_back("no model could be fitted");
-  } else {
-    if (d.tests.vs_lognormal.ok && d.tests.vs_lognormal.R < 0 && d.tests.vs_lognormal.p < a)
-      against.push_back(fmt::format("a lognormal fits better (Vuong R = {:.3g}, p = {:.2g})",
-                                    d.tests.vs_lognormal.R, d.tests.vs_lognormal.p));
-    if (d.tests.vs_stretched_exp.ok && d.tests.vs_stretched_exp.R < 0 &&
-        d.tests.vs_stretched_exp.p < a)
-      against.push_back(
-          fmt::format("a stretched exponential fits better (Vuong R = {:.3g}, p = {:.2g})",
-                      d.tests.vs_stretched_exp.R, d.tests.vs_stretched_exp.p));
-    if (d.tests.vs_exponential.ok && d.tests.vs_exponential.R < 0 && d.tests.vs_exponential.p < a)
-      against.push_back(fmt::format("an exponential fits better (Vuong R = {:.3g}, p = {:.2g})",
-                                    d.tests.vs_exponential.R, d.tests.vs_exponential.p));
-    if (std::isfinite(c->p_value) && c->p_value <= 0.1)
-      against.push_back(fmt::format("goodness of fit p = {:.3g} <= 0.1", c->p_value));
-  }
-  d.power_law_rejected = !against.empty();
-  // A curved alternative that fits as well as the chosen model (Vuong undecided: Clauset et
-  // al. 2009, Sec. 5.1) and is significantly curved (not itself a power law on the range)
-  // leaves the exponent unestablished.
-  std::vector<std::string> ties;
-  if (c && !d.power_law_rejected) {
-    auto tie = [&](const VuongTest& v, const NestedTest& curv, const char* name) {
-      if (v.ok && curv.ok && !(v.R > 0 && v.p < a) && curv.p < a)
-        ties.push_back(fmt::format(
-            "a {} (Vuong R = {:.3g}, p = {:.2g}; it improves on a power law over the same range "
-            "with p = {:.2g})",
-            name, v.R, v.p, curv.p));
-    };
-    tie(d.tests.vs_lognormal, d.tests.lognormal_vs_powerlaw, "lognormal");
-    tie(d.tests.vs_stretched_exp, d.tests.stretched_exp_vs_powerlaw, "stretched exponential");
-  }
-  d.exponent_established = c && !d.power_law_rejected && ties.empty();
-  if (!ties.empty()) {
-    d.caveat = "the data cannot be told from " + ties[0];
-    for (std::size_t i = 1; i < ties.size(); ++i) d.caveat += " or from " + ties[i];
-  }
-  if (d.power_law_rejected) {
-    d.verdict = "power law rejected: " + against[0];
-    for (std::size_t i = 1; i < against.size(); ++i) d.verdict += "; " + against[i];
-  } else {
-    d.verdict = fmt::format("{}{}{} with tau = {:.4g} ± {:.2g}",
-                            ties.empty() ? ""
-                                         : "no power-law exponent established: " + d.caveat +
-                                               "; taken as a power law, ",
-                            d.discrete ? "discrete " : "", to_string(c->model), c->tau, c->tau_err);
-    if (c->n_boot >= 2) d.verdict += " (bootstrap error)";
-    if (pure && !pure->usable() && c->model != Model::powerlaw)
-      d.verdict += "; a pure power law does not apply";
-    else if (pure && c->model == Model::cutoff)
-      d.verdict += fmt::format("; the pure power law is rejected by the nested test (p = {:.2g})",
-                               d.tests.pure_vs_cutoff.p);
-  }
 
   // --- literature slope over the chosen range
   d.binned = log_binned(s, o.bins_per_decade, o.detection_limit);
