@@ -231,22 +231,16 @@ Packing calibration_block(const Scene& scene, const CalibrationParams& params,
   return p;
 }
 
-CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
-                                   const CalibrationParams& params) {
-  params.validate();
-  sample.check("calibration sample");
-  Scene scene = scene_in;
-  // bulk: the particles get the density they have in the scene's sphere, not in the block
-  if (scene.sample.density_kind == DensityKind::bulk) {
-    scene.sample.density = particle_density(
-        scene.sample, load_sample(scene.sample, nullptr, scene.integration.threads));
-    scene.sample.density_kind = DensityKind::particle;
-  }
-  scene.integration.integrator = Integrator::velocity_verlet;  // grips need Verlet (see header)
-  scene.output.progress = false;
+namespace {
 
-  CalibrationResult res;
-  res.mode = params.mode;
+// Bounding box of the particles [m].
+struct Box {
+  double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY, zlo = INFINITY,
+         zhi = -INFINITY;
+};
+
+// Mean diameter, area, height, solid fraction and counts of the sample into res; its box.
+Box measure_sample(const Packing& sample, CalibrationResult& res) {
   const std::size_t n = sample.size();
   double dsum = 0, zlo = INFINITY, zhi = -INFINITY, xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY,
          yhi = -INFINITY, vol = 0;
@@ -266,112 +260,118 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   res.particles = n;
   res.beams = sample.bonds.size();
   if (zlo <= 0) throw Error::data("calibration", "the sample must lie above the wall z = 0");
+  return {xlo, xhi, ylo, yhi, zlo, zhi};
+}
 
-  // Grips: particles whose centre is within grip_diameters mean diameters of a face.
-  const double g = params.grip_diameters * res.mean_diameter;
+// The grips and the gauge between them.
+struct Grips {
   std::vector<std::int32_t> top, bottom, free_idx;
-  double zb = -INFINITY, zt = INFINITY;
-  for (std::size_t i = 0; i < n; ++i) {
+  double zb = -INFINITY, zt = INFINITY;  // innermost grip centres [m]
+};
+
+// Grips: particles whose centre is within g [m] of the bottom or top face.
+Grips find_grips(const Packing& sample, const Box& box, double g) {
+  Grips gr;
+  for (std::size_t i = 0; i < sample.size(); ++i) {
     const double z = sample.position[i][2];
     const auto id = static_cast<std::int32_t>(i);
-    if (z < zlo + g) {
-      bottom.push_back(id);
-      zb = std::max(zb, z);
-    } else if (z > zhi - g) {
-      top.push_back(id);
-      zt = std::min(zt, z);
+    if (z < box.zlo + g) {
+      gr.bottom.push_back(id);
+      gr.zb = std::max(gr.zb, z);
+    } else if (z > box.zhi - g) {
+      gr.top.push_back(id);
+      gr.zt = std::min(gr.zt, z);
     } else {
-      free_idx.push_back(id);
+      gr.free_idx.push_back(id);
     }
   }
-  if (top.empty() || bottom.empty() || free_idx.empty() || !(zt > zb))
+  if (gr.top.empty() || gr.bottom.empty() || gr.free_idx.empty() || !(gr.zt > gr.zb))
     throw Error::data(
         "calibration",
         fmt::format("the sample has {} bottom-grip, {} top-grip and {} free particles; "
                     "expected all three non-empty (lower --grip or enlarge the sample)",
-                    bottom.size(), top.size(), free_idx.size()));
-  res.grip_particles = top.size() + bottom.size();
-  res.gauge_length = zt - zb;
-  const double L0 = res.gauge_length;
-  std::vector<double> x0(n), y0(n), z0(n), xc(n), yc(n), zc(n);
+                    gr.bottom.size(), gr.top.size(), gr.free_idx.size()));
+  return gr;
+}
+
+// Reference coordinates [m] and the free particles of the middle half and middle third of
+// the gauge (local axial and lateral strains).
+struct Gauge {
+  std::vector<double> x0, y0, z0;
+  std::vector<std::int32_t> mid_half, mid_third;
+};
+Gauge gauge_of(const Packing& sample, const std::vector<std::int32_t>& free_idx, double zb,
+               double L0) {
+  const std::size_t n = sample.size();
+  Gauge gg;
+  std::vector<double>&x0 = gg.x0, &y0 = gg.y0, &z0 = gg.z0;
+  x0.resize(n), y0.resize(n), z0.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     x0[i] = sample.position[i][0];
     y0[i] = sample.position[i][1];
     z0[i] = sample.position[i][2];
   }
-  std::vector<std::int32_t> mid_half, mid_third;
   for (auto i : free_idx) {
-    if (z0[i] >= zb + 0.25 * L0 && z0[i] <= zb + 0.75 * L0) mid_half.push_back(i);
-    if (std::abs(z0[i] - (zb + 0.5 * L0)) <= L0 / 6) mid_third.push_back(i);
+    if (z0[i] >= zb + 0.25 * L0 && z0[i] <= zb + 0.75 * L0) gg.mid_half.push_back(i);
+    if (std::abs(z0[i] - (zb + 0.5 * L0)) <= L0 / 6) gg.mid_third.push_back(i);
   }
-  if (mid_half.size() < 2 || mid_third.size() < 2)
+  if (gg.mid_half.size() < 2 || gg.mid_third.size() < 2)
     throw Error::data("calibration",
                       "too few particles in the middle of the gauge to measure local strains");
+  return gg;
+}
 
-  // Interior volume for the Love-Weber stress: one mean diameter in from the lateral
-  // faces, the middle third of the gauge along z (reference coordinates).
-  const double hx = 0.5 * (xhi - xlo), hy = 0.5 * (yhi - ylo), xm = 0.5 * (xhi + xlo),
-               ym = 0.5 * (yhi + ylo);
-  const double cx = hx - res.mean_diameter > 0.25 * hx ? hx - res.mean_diameter : 0.5 * hx;
-  const double cy = hy - res.mean_diameter > 0.25 * hy ? hy - res.mean_diameter : 0.5 * hy;
-  const V3 core_lo{xm - cx, ym - cy, zb + L0 / 3}, core_hi{xm + cx, ym + cy, zb + 2 * L0 / 3};
-  const double core_volume =
-      (core_hi.x - core_lo.x) * (core_hi.y - core_lo.y) * (core_hi.z - core_lo.z);
-  std::vector<double> core_weight;  // per engine beam: fraction of its reference branch inside
-
-  Engine e(scene, sample);
-  const double dt = e.time_step();
-  res.time_step = dt;
-  ParticleState& s = e.mutable_state();
-  for (auto idx : {&top, &bottom})
+// Rigid grips: the integrator leaves their v and w as prescribed.
+void make_rigid(const Grips& gr, ParticleState& s) {
+  for (auto idx : {&gr.top, &gr.bottom})
     for (auto i : *idx) {
-      s.inv_mass[i] = 0.0;  // rigid grip: the integrator leaves v and w as prescribed
+      s.inv_mass[i] = 0.0;
       s.inv_inertia[i] = 0.0;
       s.w[i] = V3{};
     }
+}
 
-  res.beam_modulus = scene.beam.youngs_modulus;
-  res.wave_speed = std::sqrt(scene.beam.youngs_modulus / scene.sample.density);
-  const double transit = L0 / res.wave_speed;
-  res.strain_rate =
-      params.strain_rate > 0
-          ? params.strain_rate
-          : std::min(scene.breaking.threshold_strain, params.max_strain) / (50.0 * transit);
-  const double sign = params.mode == LoadingMode::tension ? 1.0 : -1.0;
-  const double t_ramp = params.ramp_transit_times * transit;
-  res.ramp_time = t_ramp;
-  const double v_grip = 0.5 * res.strain_rate * L0;  // each grip [m/s]
-  // time to max_strain: the linear ramp covers strain_rate t_ramp / 2
-  const double t_end = params.max_strain / res.strain_rate + 0.5 * t_ramp;
-  const auto steps_planned = static_cast<std::int64_t>(std::ceil(t_end / dt));
-  const std::int64_t record_every = std::max<std::int64_t>(1, steps_planned / params.records);
-  const std::int64_t step_limit = 2 * steps_planned + 10;
+// Interior volume for the Love-Weber stress: one mean diameter in from the lateral faces, the
+// middle third of the gauge along z (reference coordinates).
+struct Core {
+  V3 lo, hi;
+  double volume = 0;  // [m^3]
+};
+Core interior_core(const Box& box, double mean_diameter, double zb, double L0) {
+  const double hx = 0.5 * (box.xhi - box.xlo), hy = 0.5 * (box.yhi - box.ylo),
+               xm = 0.5 * (box.xhi + box.xlo), ym = 0.5 * (box.yhi + box.ylo);
+  const double cx = hx - mean_diameter > 0.25 * hx ? hx - mean_diameter : 0.5 * hx;
+  const double cy = hy - mean_diameter > 0.25 * hy ? hy - mean_diameter : 0.5 * hy;
+  const V3 core_lo{xm - cx, ym - cy, zb + L0 / 3}, core_hi{xm + cx, ym + cy, zb + 2 * L0 / 3};
+  const double core_volume =
+      (core_hi.x - core_lo.x) * (core_hi.y - core_lo.y) * (core_hi.z - core_lo.z);
+  return {core_lo, core_hi, core_volume};
+}
 
-  const double inv_area = 1.0 / res.area;
-  auto grip_stress = [&](double& top_s, double& bot_s) {
-    double ft = 0, fb = 0;
-    for (auto i : top) ft -= s.f[i].z;  // the sample pulls the top grip down in tension
-    for (auto i : bottom) fb += s.f[i].z;
-    top_s = ft * inv_area;
-    bot_s = fb * inv_area;
-  };
-  // Nominal axial stress of the interior volume (Love-Weber average, e.g. Christoffersen,
-  // Mehrabadi & Nemat-Nasser, J. Appl. Mech. 48, 339, 1981): sigma_zz = -(1/V0) sum_c
-  // w_c f_j,z (x0_j - x0_i)_z over beams and Hertz contacts of bonded pairs, w_c = fraction
-  // of the reference branch inside V0; reference branches make it force per initial area,
-  // like the grip stress. (Contacts of never-bonded pairs are not counted.)
-  const BeamSet& beams = e.beams();
-  const ContactLaw& law = e.contact_law();
-  auto interior_stress = [&] {
+// Nominal axial stress of the interior volume (Love-Weber average, e.g. Christoffersen,
+// Mehrabadi & Nemat-Nasser, J. Appl. Mech. 48, 339, 1981): sigma_zz = -(1/V0) sum_c
+// w_c f_j,z (x0_j - x0_i)_z over beams and Hertz contacts of bonded pairs, w_c = fraction
+// of the reference branch inside V0; reference branches make it force per initial area,
+// like the grip stress. (Contacts of never-bonded pairs are not counted.)
+class InteriorStress {
+ public:
+  InteriorStress(const Engine& e, const Core& core, const std::vector<double>& x0,
+                 const std::vector<double>& y0, const std::vector<double>& z0)
+      : e_(e), core_(core), x0_(x0), y0_(y0), z0_(z0) {}
+
+  double operator()() {
+    const BeamSet& beams = e_.beams();
+    const ParticleState& s = e_.state();
+    const ContactLaw& law = e_.contact_law();
     // (filled on first use; beams that healing of never-bonded pairs appends are added then)
-    for (std::size_t k = core_weight.size(); k < beams.size(); ++k) {
+    for (std::size_t k = core_weight_.size(); k < beams.size(); ++k) {
       const std::int32_t i = beams.i[k], j = beams.j[k];
-      core_weight.push_back(
-          fraction_inside(V3{x0[i], y0[i], z0[i]}, V3{x0[j], y0[j], z0[j]}, core_lo, core_hi));
+      core_weight_.push_back(fraction_inside(V3{x0_[i], y0_[i], z0_[i]}, V3{x0_[j], y0_[j], z0_[j]},
+                                             core_.lo, core_.hi));
     }
     double sum = 0;
     for (std::size_t k = 0; k < beams.size(); ++k) {
-      if (core_weight[k] == 0) continue;
+      if (core_weight_[k] == 0) continue;
       const std::int32_t i = beams.i[k], j = beams.j[k];
       double fz = 0;
       if (beams.intact[k]) fz += beam_loads<false>(beams, k, s).f_j.z;
@@ -381,100 +381,55 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
         const double r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
         fz += hertz_force(law.e_star_pair, r_eff, xi) * r.z / dist;  // pushes j away from i
       }
-      sum += core_weight[k] * fz * (z0[j] - z0[i]);
+      sum += core_weight_[k] * fz * (z0_[j] - z0_[i]);
     }
-    return -sum / core_volume;
-  };
-  const std::int32_t ref_top = top.front(), ref_bottom = bottom.front();
-  auto grip_strain = [&] {
-    return ((s.x[ref_top].z - z0[ref_top]) - (s.x[ref_bottom].z - z0[ref_bottom])) / L0;
-  };
-
-  double peak = 0, peak_strain = 0, peak_time = 0, peak_top = 0, peak_bottom = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const double alpha = params.local_damping;
-  bool failed = false;
-  while (e.step_count() < step_limit) {
-    // grip velocities at mid-step: the drift x += dt v integrates the ramp exactly
-    const double ramp = t_ramp > 0 ? std::min(1.0, (e.time() + 0.5 * dt) / t_ramp) : 1.0;
-    const double vz = sign * v_grip * ramp;
-    for (auto i : top) s.v[i] = V3{0, 0, vz};
-    for (auto i : bottom) s.v[i] = V3{0, 0, -vz};
-    e.step();
-    if (alpha > 0) {
-      // Cundall local damping: dv_c = -alpha dt |F_c| / m sign(v_c), per component
-      for (auto i : free_idx) {
-        const double cf = alpha * dt * s.inv_mass[i], cm = alpha * dt * s.inv_inertia[i];
-        const V3 f = s.f[i], m = s.m[i];
-        V3& v = s.v[i];
-        V3& w = s.w[i];
-        v.x -= std::copysign(cf * std::abs(f.x), v.x);
-        v.y -= std::copysign(cf * std::abs(f.y), v.y);
-        v.z -= std::copysign(cf * std::abs(f.z), v.z);
-        w.x -= std::copysign(cm * std::abs(m.x), w.x);
-        w.y -= std::copysign(cm * std::abs(m.y), w.y);
-        w.z -= std::copysign(cm * std::abs(m.z), w.z);
-      }
-    }
-    double st, sb;
-    grip_stress(st, sb);
-    const double stress = 0.5 * (st + sb);
-    const double strain = grip_strain();
-    if (std::abs(stress) > peak) {
-      peak = std::abs(stress);
-      peak_strain = strain;
-      peak_time = e.time();
-      peak_top = st;
-      peak_bottom = sb;
-    }
-    const bool last = std::abs(strain) >= params.max_strain;
-    if (e.step_count() % record_every == 0 || last) {
-      CalibrationPoint pt;
-      pt.time = e.time();
-      pt.strain = strain;
-      for (std::size_t i = 0; i < n; ++i) {
-        xc[i] = s.x[i].x;
-        yc[i] = s.x[i].y;
-        zc[i] = s.x[i].z;
-      }
-      pt.strain_local = displacement_slope(mid_half, z0, zc);
-      pt.strain_lateral =
-          0.5 * (displacement_slope(mid_third, x0, xc) + displacement_slope(mid_third, y0, yc));
-      pt.stress = stress;
-      pt.stress_interior = interior_stress();
-      pt.stress_top = st;
-      pt.stress_bottom = sb;
-      pt.broken = e.broken();
-      // kinetic energy relative to the affine axial field the grips impose (that part is
-      // the steady deformation itself, not a dynamic error)
-      const double rate = 2.0 * vz / L0, z_mid = zb + 0.5 * L0;
-      double ke = 0;
-      for (auto i : free_idx) {
-        const V3 dv{s.v[i].x, s.v[i].y, s.v[i].z - rate * (z0[i] - z_mid)};
-        ke += 0.5 * (s.mass[i] * norm2(dv) + s.inertia[i] * norm2(s.w[i]));
-      }
-      pt.kinetic = ke;
-      const Energies en = e.energies();
-      pt.elastic = en.beam_elastic + en.contact_elastic;
-      res.curve.push_back(pt);
-      if (e.broken() > 0 && std::abs(stress) < params.failure_drop * peak &&
-          std::abs(strain) > std::abs(peak_strain)) {
-        failed = true;
-        break;
-      }
-    }
-    if (last) break;
+    return -sum / core_.volume;
   }
-  res.wall_seconds = seconds_since(t0);
-  res.steps = e.step_count();
-  res.failed = failed;
-  res.strength = peak;
+
+ private:
+  const Engine& e_;
+  Core core_;
+  const std::vector<double>&x0_, &y0_, &z0_;
+  std::vector<double> core_weight_;  // per engine beam: fraction of its reference branch inside
+};
+
+// Cundall local damping: dv_c = -alpha dt |F_c| / m sign(v_c), per component
+void local_damping(const std::vector<std::int32_t>& free_idx, double alpha, double dt,
+                   ParticleState& s) {
+  for (auto i : free_idx) {
+    const double cf = alpha * dt * s.inv_mass[i], cm = alpha * dt * s.inv_inertia[i];
+    const V3 f = s.f[i], m = s.m[i];
+    V3& v = s.v[i];
+    V3& w = s.w[i];
+    v.x -= std::copysign(cf * std::abs(f.x), v.x);
+    v.y -= std::copysign(cf * std::abs(f.y), v.y);
+    v.z -= std::copysign(cf * std::abs(f.z), v.z);
+    w.x -= std::copysign(cm * std::abs(m.x), w.x);
+    w.y -= std::copysign(cm * std::abs(m.y), w.y);
+    w.z -= std::copysign(cm * std::abs(m.z), w.z);
+  }
+}
+
+// Kinetic energy of the free particles relative to the affine axial field the grips impose
+// (that part is the steady deformation itself, not a dynamic error) [J].
+double kinetic_off_affine(const ParticleState& s, const std::vector<std::int32_t>& free_idx,
+                          const std::vector<double>& z0, double vz, double zb, double L0) {
+  const double rate = 2.0 * vz / L0, z_mid = zb + 0.5 * L0;
+  double ke = 0;
+  for (auto i : free_idx) {
+    const V3 dv{s.v[i].x, s.v[i].y, s.v[i].z - rate * (z0[i] - z_mid)};
+    ke += 0.5 * (s.mass[i] * norm2(dv) + s.inertia[i] * norm2(s.w[i]));
+  }
+  return ke;
+}
+
+// Strength, kinetic ratios and the E and nu fits over the records up to fit_fraction of the
+// strain at peak (after the ramp).
+void fit_curve(const CalibrationParams& params, double peak_strain, double peak_time, double t_ramp,
+               CalibrationResult& res) {
   for (const auto& pt : res.curve)
     res.strength_interior = std::max(res.strength_interior, std::abs(pt.stress_interior));
   res.strain_at_peak = peak_strain;
-  res.grip_imbalance_at_peak = peak > 0 ? std::abs(peak_top - peak_bottom) / peak : 0.0;
-
-  // Fits over the records up to fit_fraction of the strain at peak.
   res.fit_max_strain = params.fit_fraction * std::abs(peak_strain);
   std::vector<double> eg, el, sg, lat, si;
   double ke_peak_dist = INFINITY;
@@ -510,6 +465,140 @@ CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
   res.youngs_modulus_grip_se = fg.slope_se;
   res.poisson_ratio = -fn.slope;
   res.poisson_ratio_se = fn.slope_se;
+}
+
+// The scene the block is loaded in: the sphere's particle density, Verlet, no progress.
+Scene calibration_scene(const Scene& scene_in) {
+  Scene scene = scene_in;
+  // bulk: the particles get the density they have in the scene's sphere, not in the block
+  if (scene.sample.density_kind == DensityKind::bulk) {
+    scene.sample.density = particle_density(
+        scene.sample, load_sample(scene.sample, nullptr, scene.integration.threads));
+    scene.sample.density_kind = DensityKind::particle;
+  }
+  scene.integration.integrator = Integrator::velocity_verlet;  // grips need Verlet (see header)
+  scene.output.progress = false;
+  return scene;
+}
+
+}  // namespace
+
+CalibrationResult calibrate_sample(const Scene& scene_in, const Packing& sample,
+                                   const CalibrationParams& params) {
+  params.validate();
+  sample.check("calibration sample");
+  const Scene scene = calibration_scene(scene_in);
+
+  CalibrationResult res;
+  res.mode = params.mode;
+  const std::size_t n = sample.size();
+  const Box box = measure_sample(sample, res);
+  const Grips gr = find_grips(sample, box, params.grip_diameters * res.mean_diameter);
+  const std::vector<std::int32_t>&top = gr.top, &bottom = gr.bottom, &free_idx = gr.free_idx;
+  const double zb = gr.zb;
+  res.grip_particles = top.size() + bottom.size();
+  res.gauge_length = gr.zt - zb;
+  const double L0 = res.gauge_length;
+  const Gauge gauge = gauge_of(sample, free_idx, zb, L0);
+  const std::vector<double>&x0 = gauge.x0, &y0 = gauge.y0, &z0 = gauge.z0;
+  std::vector<double> xc(n), yc(n), zc(n);
+
+  Engine e(scene, sample);
+  const double dt = e.time_step();
+  res.time_step = dt;
+  ParticleState& s = e.mutable_state();
+  make_rigid(gr, s);
+
+  res.beam_modulus = scene.beam.youngs_modulus;
+  res.wave_speed = std::sqrt(scene.beam.youngs_modulus / scene.sample.density);
+  const double transit = L0 / res.wave_speed;
+  res.strain_rate =
+      params.strain_rate > 0
+          ? params.strain_rate
+          : std::min(scene.breaking.threshold_strain, params.max_strain) / (50.0 * transit);
+  const double sign = params.mode == LoadingMode::tension ? 1.0 : -1.0;
+  const double t_ramp = params.ramp_transit_times * transit;
+  res.ramp_time = t_ramp;
+  const double v_grip = 0.5 * res.strain_rate * L0;  // each grip [m/s]
+  // time to max_strain: the linear ramp covers strain_rate t_ramp / 2
+  const double t_end = params.max_strain / res.strain_rate + 0.5 * t_ramp;
+  const auto steps_planned = static_cast<std::int64_t>(std::ceil(t_end / dt));
+  const std::int64_t record_every = std::max<std::int64_t>(1, steps_planned / params.records);
+  const std::int64_t step_limit = 2 * steps_planned + 10;
+
+  const double inv_area = 1.0 / res.area;
+  auto grip_stress = [&](double& top_s, double& bot_s) {
+    double ft = 0, fb = 0;
+    for (auto i : top) ft -= s.f[i].z;  // the sample pulls the top grip down in tension
+    for (auto i : bottom) fb += s.f[i].z;
+    top_s = ft * inv_area;
+    bot_s = fb * inv_area;
+  };
+  InteriorStress interior_stress(e, interior_core(box, res.mean_diameter, zb, L0), x0, y0, z0);
+  const std::int32_t ref_top = top.front(), ref_bottom = bottom.front();
+  auto grip_strain = [&] {
+    return ((s.x[ref_top].z - z0[ref_top]) - (s.x[ref_bottom].z - z0[ref_bottom])) / L0;
+  };
+
+  double peak = 0, peak_strain = 0, peak_time = 0, peak_top = 0, peak_bottom = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double alpha = params.local_damping;
+  bool failed = false;
+  while (e.step_count() < step_limit) {
+    // grip velocities at mid-step: the drift x += dt v integrates the ramp exactly
+    const double ramp = t_ramp > 0 ? std::min(1.0, (e.time() + 0.5 * dt) / t_ramp) : 1.0;
+    const double vz = sign * v_grip * ramp;
+    for (auto i : top) s.v[i] = V3{0, 0, vz};
+    for (auto i : bottom) s.v[i] = V3{0, 0, -vz};
+    e.step();
+    if (alpha > 0) local_damping(free_idx, alpha, dt, s);
+    double st, sb;
+    grip_stress(st, sb);
+    const double stress = 0.5 * (st + sb);
+    const double strain = grip_strain();
+    if (std::abs(stress) > peak) {
+      peak = std::abs(stress);
+      peak_strain = strain;
+      peak_time = e.time();
+      peak_top = st;
+      peak_bottom = sb;
+    }
+    const bool last = std::abs(strain) >= params.max_strain;
+    if (e.step_count() % record_every == 0 || last) {
+      CalibrationPoint pt;
+      pt.time = e.time();
+      pt.strain = strain;
+      for (std::size_t i = 0; i < n; ++i) {
+        xc[i] = s.x[i].x;
+        yc[i] = s.x[i].y;
+        zc[i] = s.x[i].z;
+      }
+      pt.strain_local = displacement_slope(gauge.mid_half, z0, zc);
+      pt.strain_lateral = 0.5 * (displacement_slope(gauge.mid_third, x0, xc) +
+                                 displacement_slope(gauge.mid_third, y0, yc));
+      pt.stress = stress;
+      pt.stress_interior = interior_stress();
+      pt.stress_top = st;
+      pt.stress_bottom = sb;
+      pt.broken = e.broken();
+      pt.kinetic = kinetic_off_affine(s, free_idx, z0, vz, zb, L0);
+      const Energies en = e.energies();
+      pt.elastic = en.beam_elastic + en.contact_elastic;
+      res.curve.push_back(pt);
+      if (e.broken() > 0 && std::abs(stress) < params.failure_drop * peak &&
+          std::abs(strain) > std::abs(peak_strain)) {
+        failed = true;
+        break;
+      }
+    }
+    if (last) break;
+  }
+  res.wall_seconds = seconds_since(t0);
+  res.steps = e.step_count();
+  res.failed = failed;
+  res.strength = peak;
+  res.grip_imbalance_at_peak = peak > 0 ? std::abs(peak_top - peak_bottom) / peak : 0.0;
+  fit_curve(params, peak_strain, peak_time, t_ramp, res);
   return res;
 }
 
