@@ -158,6 +158,200 @@ const PrecisionRun* recommended(const PrecisionStudy& s) {
   return best;
 }
 
+// The time-step axis: the table of runs against the reference.
+std::string report_dt_runs(const PrecisionStudy& s, const PrecisionRun& ref) {
+  std::string m;
+  m += "## Time step and integrator\n\n";
+  m += fmt::format(
+      "Reference: {} at safety {} (dt = {:.4g} s). Error = |value − reference|; the fragment "
+      "count "
+      "relative to the reference's; the energy error is the run's own (E_end + dissipated + "
+      "broken-beam "
+      "energy − E_in) / E_in. Gear's automatic dt is safety × half Verlet's bound. The stop rule "
+      "counts "
+      "steps (quiet_steps), so its simulated duration scales with dt.\n\n",
+      ref.integrator, ref.safety, ref.time_step_s);
+  m += "| integrator | safety | dt [s] | steps | end [s] (stop) | wall [s] | fragments | "
+       "M_max/M0 | M_2nd/M0 | tau | "
+       "energy error | above noise floor | above chaos "
+       "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : s.dt_runs) {
+    if (!ok(r)) {
+      m += fmt::format("| {} | {} | | | | | | | | | blow-up | {} | |\n", r.integrator, r.safety,
+                       r.error);
+      continue;
+    }
+    const RunErrors e = run_errors(r, ref, s.noise_runs, s.chaos_runs);
+    const std::string above = &r == &ref              ? "(reference)"
+                              : above_list(e).empty() ? "none"
+                                                      : above_list(e);
+    const std::string chaos = &r == &ref || s.chaos_runs.empty() ? ""
+                              : above_chaos_list(e).empty()      ? "none"
+                                                                 : above_chaos_list(e);
+    m += fmt::format(
+        "| {} | {} | {:.3g} | {} | {:.3g} ({}) | {:.1f} | {} | {:.4f} | {:.4f} | {} | {:+.2e} | "
+        "{} | {} |\n",
+        r.integrator, r.safety, r.time_step_s, r.steps, r.simulated_time_s, r.stop_reason,
+        r.wall_time_s, r.fragments, r.m_max_rel, r.m_2nd_rel, tau_text(r.tau), r.energy_error,
+        above, chaos);
+  }
+  return m;
+}
+
+// The time-step axis: the noise floor's seeds and the chaos probe.
+std::string report_noise_and_chaos(const PrecisionStudy& s, const PrecisionRun& ref) {
+  std::string m;
+  m += fmt::format(
+      "\nNoise floor: {} packing seeds at the reference dt (different samples, so this is the "
+      "realization-to-realization spread, an upper bound on the trajectory chaos alone). A "
+      "difference is "
+      "*above the floor* when it exceeds 2 × the seeds' standard deviation.\n\n",
+      s.noise_runs.size());
+  m += "| seed | wall [s] | fragments | M_max/M0 | M_2nd/M0 | tau | energy error "
+       "|\n|---|---|---|---|---|---|---|\n";
+  std::vector<double> n, mx, m2, t, en;
+  for (const auto& r : s.noise_runs) {
+    if (!ok(r)) continue;
+    m += fmt::format("| {} | {:.1f} | {} | {:.4f} | {:.4f} | {} | {:+.2e} |\n", r.seed,
+                     r.wall_time_s, r.fragments, r.m_max_rel, r.m_2nd_rel, tau_text(r.tau),
+                     r.energy_error);
+    n.push_back(static_cast<double>(r.fragments));
+    mx.push_back(r.m_max_rel);
+    m2.push_back(r.m_2nd_rel);
+    t.push_back(r.tau.usable() ? r.tau.tau : std::nan(""));
+    en.push_back(r.energy_error);
+  }
+  auto sd = [](double v, const char* f) {
+    return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string("n/a");
+  };
+  m += fmt::format("| std. dev. | | {} | {} | {} | {} | {} |\n\n", sd(spread(n), "{:.3g}"),
+                   sd(spread(mx), "{:.3g}"), sd(spread(m2), "{:.3g}"), sd(spread(t), "{:.3g}"),
+                   sd(spread(en), "{:.2g}"));
+  for (const auto& c : s.chaos_runs) {
+    if (!ok(c)) {
+      m += fmt::format("Chaos probe (the reference at v0 = {:.12g} m/s) failed: {}\n\n", c.velocity,
+                       c.error);
+      continue;
+    }
+    const RunErrors ce = run_errors(c, ref, s.noise_runs, s.chaos_runs);
+    m += fmt::format(
+        "Chaos probe: the reference rerun with the impact velocity changed by a relative {:.2g} "
+        "(v0 = "
+        "{:.12g} m/s; same packing, same dt) gives {} fragments, M_max/M0 {:.4f}, M_2nd/M0 "
+        "{:.4f}, tau "
+        "{}, energy error {:+.2e}: |Δ| = {:.3g} (fragments, rel.), {:.3g} (M_max), {:.3g} "
+        "(M_2nd), {} "
+        "(tau). Differences between dt settings up to this size are chaos, not discretisation "
+        "error "
+        "(column *above chaos*).\n\n",
+        c.velocity / ref.velocity - 1, c.velocity, c.fragments, c.m_max_rel, c.m_2nd_rel,
+        tau_text(c.tau), c.energy_error, ce.fragments_rel.error, ce.m_max.error, ce.m_2nd.error,
+        ce.tau.defined ? fmt::format("{:.3g}", ce.tau.error) : std::string("n/a"));
+  }
+  return m;
+}
+
+// The time-step axis: energy errors at the scene's safety, the recommendation, costs.
+std::string report_dt_conclusions(const PrecisionStudy& s, const PrecisionRun& ref) {
+  std::string m;
+  m += "Energy error of each integrator at the scene's safety " + fmt::format("{}", s.base_safety) +
+       ": ";
+  std::string drift;
+  for (const auto& r : s.dt_runs)
+    if (ok(r) && r.safety == s.base_safety)
+      drift += fmt::format("{}{} {:+.2e} (dt {:.3g} s, {:.1f} s)", drift.empty() ? "" : "; ",
+                           r.integrator, r.energy_error, r.time_step_s, r.wall_time_s);
+  m += (drift.empty() ? "not in the safety list" : drift) + ".\n\n";
+  if (const PrecisionRun* b = recommended(s))
+    m += fmt::format(
+        "**Recommended: {} at safety {}** (dt = {:.3g} s, {:.1f} s wall time measured, {:.2g}× "
+        "the "
+        "reference's estimated cost): the cheapest setting whose fragment count, M_max, M_2nd "
+        "and tau "
+        "differ from the reference by no more than the noise floor and whose energy error "
+        "({:+.1e}) is "
+        "below {:g}. Cost = steps × N × the integrator's median wall time per particle-step in "
+        "this "
+        "study (single wall times scatter with the machine's load).\n\n",
+        b->integrator, b->safety, b->time_step_s, b->wall_time_s,
+        estimated_cost(s, *b) / estimated_cost(s, ref), b->energy_error, kEnergyTolerance);
+  else
+    m += fmt::format(
+        "No setting has every difference within the noise floor and an energy error below {:g}: "
+        "keep "
+        "the reference.\n\n",
+        kEnergyTolerance);
+  for (const char* name : {"velocity_verlet", "gear5"})
+    if (const double t = seconds_per_particle_step(s, name); std::isfinite(t))
+      m += fmt::format(
+          "Median wall time per particle-step, {}: {:.3g} s ({:.3g} particle-steps/s).\n", name, t,
+          1 / t);
+  m += "\n";
+  return m;
+}
+
+std::string report_n_axis(const PrecisionStudy& s) {
+  std::string m;
+  m += "## Particle count N\n\n";
+  const PrecisionRun* ref = largest_n(s);
+  m += fmt::format(
+      "Reference: the largest N ({}). Same scene otherwise; dt follows the particle size.\n\n",
+      ref ? ref->particles : 0);
+  m += "| N | dt [s] | steps | pack [s] | wall [s] | fragments | M_max/M0 | M_2nd/M0 | tau | "
+       "energy error |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : s.n_runs) {
+    if (!ok(r)) {
+      m += fmt::format("| {} | | | | | | | | | blow-up |\n", r.particles);
+      continue;
+    }
+    m += fmt::format(
+        "| {} | {:.3g} | {} | {:.1f} | {:.1f} | {} | {:.4f} | {:.4f} | {} | {:+.2e} |\n",
+        r.particles, r.time_step_s, r.steps, r.pack_time_s, r.wall_time_s, r.fragments, r.m_max_rel,
+        r.m_2nd_rel, tau_text(r.tau), r.energy_error);
+  }
+  m += "\n";
+  return m;
+}
+
+std::string report_realizations(const PrecisionStudy& s) {
+  std::string m;
+  m += "## Realizations\n\n";
+  m += fmt::format(
+      "K = {} impacts at {} m/s with packing seeds base + r (the impacts of `fragsim sweep -v {} "
+      "-k {}`); "
+      "F(m) of the first k pooled (m/M0 of each impact). The pure power law's MLE error is (tau "
+      "− 1)/sqrt(n_tail) "
+      "(Clauset, Shalizi, Newman 2009, Eq. 3.2), so with n_tail growing like k the error falls "
+      "like "
+      "1/sqrt(k): tau_err × sqrt(k) then stays about constant.\n\n",
+      s.realizations.size(), s.velocity, s.velocity, s.realizations.size());
+  m += "| k | cumulative wall [s] | fragments | pooled tau | tau_err × sqrt(k) | realization k "
+       "alone |\n"
+       "|---|---|---|---|---|---|\n";
+  std::vector<double> singles;
+  for (const auto& r : s.realizations) {
+    m += fmt::format(
+        "| {} | {:.1f} | {} | {} | {} | {} |\n", r.k, r.cumulative_wall_time_s, r.fragments,
+        tau_text(r.pooled),
+        r.pooled.usable()
+            ? fmt::format("{:.3f}", r.pooled.tau_err * std::sqrt(static_cast<double>(r.k)))
+            : "",
+        tau_text(r.single));
+    if (r.single.usable()) singles.push_back(r.single.tau);
+  }
+  const double sd = spread(singles);
+  const auto& last = s.realizations.back();
+  if (std::isfinite(sd) && last.pooled.usable())
+    m += fmt::format(
+        "\nSpread of the single-realization exponents: std. dev. {:.3f} over {} usable fits; "
+        "divided by "
+        "sqrt({}) = {:.3f}, to compare with the pooled Fisher error {:.3f} at k = {}.\n",
+        sd, singles.size(), singles.size(), sd / std::sqrt(static_cast<double>(singles.size())),
+        last.pooled.tau_err, last.k);
+  return m;
+}
+
 std::string report(const PrecisionStudy& s) {
   std::string m = "# Work–precision study of one impact\n\n";
   m += fmt::format(
@@ -169,177 +363,10 @@ std::string report(const PrecisionStudy& s) {
       s.velocity, s.base_integrator, s.base_safety, s.total_wall_time_s);
   if (!s.dt_runs.empty()) {
     const PrecisionRun& ref = dt_reference(s);
-    m += "## Time step and integrator\n\n";
-    m += fmt::format(
-        "Reference: {} at safety {} (dt = {:.4g} s). Error = |value − reference|; the fragment "
-        "count "
-        "relative to the reference's; the energy error is the run's own (E_end + dissipated + "
-        "broken-beam "
-        "energy − E_in) / E_in. Gear's automatic dt is safety × half Verlet's bound. The stop rule "
-        "counts "
-        "steps (quiet_steps), so its simulated duration scales with dt.\n\n",
-        ref.integrator, ref.safety, ref.time_step_s);
-    m += "| integrator | safety | dt [s] | steps | end [s] (stop) | wall [s] | fragments | "
-         "M_max/M0 | M_2nd/M0 | tau | "
-         "energy error | above noise floor | above chaos "
-         "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& r : s.dt_runs) {
-      if (!ok(r)) {
-        m += fmt::format("| {} | {} | | | | | | | | | blow-up | {} | |\n", r.integrator, r.safety,
-                         r.error);
-        continue;
-      }
-      const RunErrors e = run_errors(r, ref, s.noise_runs, s.chaos_runs);
-      const std::string above = &r == &ref              ? "(reference)"
-                                : above_list(e).empty() ? "none"
-                                                        : above_list(e);
-      const std::string chaos = &r == &ref || s.chaos_runs.empty() ? ""
-                                : above_chaos_list(e).empty()      ? "none"
-                                                                   : above_chaos_list(e);
-      m += fmt::format(
-          "| {} | {} | {:.3g} | {} | {:.3g} ({}) | {:.1f} | {} | {:.4f} | {:.4f} | {} | {:+.2e} | "
-          "{} | {} |\n",
-          r.integrator, r.safety, r.time_step_s, r.steps, r.simulated_time_s, r.stop_reason,
-          r.wall_time_s, r.fragments, r.m_max_rel, r.m_2nd_rel, tau_text(r.tau), r.energy_error,
-          above, chaos);
-    }
-    m += fmt::format(
-        "\nNoise floor: {} packing seeds at the reference dt (different samples, so this is the "
-        "realization-to-realization spread, an upper bound on the trajectory chaos alone). A "
-        "difference is "
-        "*above the floor* when it exceeds 2 × the seeds' standard deviation.\n\n",
-        s.noise_runs.size());
-    m += "| seed | wall [s] | fragments | M_max/M0 | M_2nd/M0 | tau | energy error "
-         "|\n|---|---|---|---|---|---|---|\n";
-    std::vector<double> n, mx, m2, t, en;
-    for (const auto& r : s.noise_runs) {
-      if (!ok(r)) continue;
-      m += fmt::format("| {} | {:.1f} | {} | {:.4f} | {:.4f} | {} | {:+.2e} |\n", r.seed,
-                       r.wall_time_s, r.fragments, r.m_max_rel, r.m_2nd_rel, tau_text(r.tau),
-                       r.energy_error);
-      n.push_back(static_cast<double>(r.fragments));
-      mx.push_back(r.m_max_rel);
-      m2.push_back(r.m_2nd_rel);
-      t.push_back(r.tau.usable() ? r.tau.tau : std::nan(""));
-      en.push_back(r.energy_error);
-    }
-    auto sd = [](double v, const char* f) {
-      return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string("n/a");
-    };
-    m += fmt::format("| std. dev. | | {} | {} | {} | {} | {} |\n\n", sd(spread(n), "{:.3g}"),
-                     sd(spread(mx), "{:.3g}"), sd(spread(m2), "{:.3g}"), sd(spread(t), "{:.3g}"),
-                     sd(spread(en), "{:.2g}"));
-    for (const auto& c : s.chaos_runs) {
-      if (!ok(c)) {
-        m += fmt::format("Chaos probe (the reference at v0 = {:.12g} m/s) failed: {}\n\n",
-                         c.velocity, c.error);
-        continue;
-      }
-      const RunErrors ce = run_errors(c, ref, s.noise_runs, s.chaos_runs);
-      m += fmt::format(
-          "Chaos probe: the reference rerun with the impact velocity changed by a relative {:.2g} "
-          "(v0 = "
-          "{:.12g} m/s; same packing, same dt) gives {} fragments, M_max/M0 {:.4f}, M_2nd/M0 "
-          "{:.4f}, tau "
-          "{}, energy error {:+.2e}: |Δ| = {:.3g} (fragments, rel.), {:.3g} (M_max), {:.3g} "
-          "(M_2nd), {} "
-          "(tau). Differences between dt settings up to this size are chaos, not discretisation "
-          "error "
-          "(column *above chaos*).\n\n",
-          c.velocity / ref.velocity - 1, c.velocity, c.fragments, c.m_max_rel, c.m_2nd_rel,
-          tau_text(c.tau), c.energy_error, ce.fragments_rel.error, ce.m_max.error, ce.m_2nd.error,
-          ce.tau.defined ? fmt::format("{:.3g}", ce.tau.error) : std::string("n/a"));
-    }
-    m += "Energy error of each integrator at the scene's safety " +
-         fmt::format("{}", s.base_safety) + ": ";
-    std::string drift;
-    for (const auto& r : s.dt_runs)
-      if (ok(r) && r.safety == s.base_safety)
-        drift += fmt::format("{}{} {:+.2e} (dt {:.3g} s, {:.1f} s)", drift.empty() ? "" : "; ",
-                             r.integrator, r.energy_error, r.time_step_s, r.wall_time_s);
-    m += (drift.empty() ? "not in the safety list" : drift) + ".\n\n";
-    if (const PrecisionRun* b = recommended(s))
-      m += fmt::format(
-          "**Recommended: {} at safety {}** (dt = {:.3g} s, {:.1f} s wall time measured, {:.2g}× "
-          "the "
-          "reference's estimated cost): the cheapest setting whose fragment count, M_max, M_2nd "
-          "and tau "
-          "differ from the reference by no more than the noise floor and whose energy error "
-          "({:+.1e}) is "
-          "below {:g}. Cost = steps × N × the integrator's median wall time per particle-step in "
-          "this "
-          "study (single wall times scatter with the machine's load).\n\n",
-          b->integrator, b->safety, b->time_step_s, b->wall_time_s,
-          estimated_cost(s, *b) / estimated_cost(s, ref), b->energy_error, kEnergyTolerance);
-    else
-      m += fmt::format(
-          "No setting has every difference within the noise floor and an energy error below {:g}: "
-          "keep "
-          "the reference.\n\n",
-          kEnergyTolerance);
-    for (const char* name : {"velocity_verlet", "gear5"})
-      if (const double t = seconds_per_particle_step(s, name); std::isfinite(t))
-        m += fmt::format(
-            "Median wall time per particle-step, {}: {:.3g} s ({:.3g} particle-steps/s).\n", name,
-            t, 1 / t);
-    m += "\n";
+    m += report_dt_runs(s, ref) + report_noise_and_chaos(s, ref) + report_dt_conclusions(s, ref);
   }
-  if (!s.n_runs.empty()) {
-    m += "## Particle count N\n\n";
-    const PrecisionRun* ref = largest_n(s);
-    m += fmt::format(
-        "Reference: the largest N ({}). Same scene otherwise; dt follows the particle size.\n\n",
-        ref ? ref->particles : 0);
-    m += "| N | dt [s] | steps | pack [s] | wall [s] | fragments | M_max/M0 | M_2nd/M0 | tau | "
-         "energy error |\n"
-         "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& r : s.n_runs) {
-      if (!ok(r)) {
-        m += fmt::format("| {} | | | | | | | | | blow-up |\n", r.particles);
-        continue;
-      }
-      m += fmt::format(
-          "| {} | {:.3g} | {} | {:.1f} | {:.1f} | {} | {:.4f} | {:.4f} | {} | {:+.2e} |\n",
-          r.particles, r.time_step_s, r.steps, r.pack_time_s, r.wall_time_s, r.fragments,
-          r.m_max_rel, r.m_2nd_rel, tau_text(r.tau), r.energy_error);
-    }
-    m += "\n";
-  }
-  if (!s.realizations.empty()) {
-    m += "## Realizations\n\n";
-    m += fmt::format(
-        "K = {} impacts at {} m/s with packing seeds base + r (the impacts of `fragsim sweep -v {} "
-        "-k {}`); "
-        "F(m) of the first k pooled (m/M0 of each impact). The pure power law's MLE error is (tau "
-        "− 1)/sqrt(n_tail) "
-        "(Clauset, Shalizi, Newman 2009, Eq. 3.2), so with n_tail growing like k the error falls "
-        "like "
-        "1/sqrt(k): tau_err × sqrt(k) then stays about constant.\n\n",
-        s.realizations.size(), s.velocity, s.velocity, s.realizations.size());
-    m += "| k | cumulative wall [s] | fragments | pooled tau | tau_err × sqrt(k) | realization k "
-         "alone |\n"
-         "|---|---|---|---|---|---|\n";
-    std::vector<double> singles;
-    for (const auto& r : s.realizations) {
-      m += fmt::format(
-          "| {} | {:.1f} | {} | {} | {} | {} |\n", r.k, r.cumulative_wall_time_s, r.fragments,
-          tau_text(r.pooled),
-          r.pooled.usable()
-              ? fmt::format("{:.3f}", r.pooled.tau_err * std::sqrt(static_cast<double>(r.k)))
-              : "",
-          tau_text(r.single));
-      if (r.single.usable()) singles.push_back(r.single.tau);
-    }
-    const double sd = spread(singles);
-    const auto& last = s.realizations.back();
-    if (std::isfinite(sd) && last.pooled.usable())
-      m += fmt::format(
-          "\nSpread of the single-realization exponents: std. dev. {:.3f} over {} usable fits; "
-          "divided by "
-          "sqrt({}) = {:.3f}, to compare with the pooled Fisher error {:.3f} at k = {}.\n",
-          sd, singles.size(), singles.size(), sd / std::sqrt(static_cast<double>(singles.size())),
-          last.pooled.tau_err, last.k);
-  }
+  if (!s.n_runs.empty()) m += report_n_axis(s);
+  if (!s.realizations.empty()) m += report_realizations(s);
   return m;
 }
 
@@ -395,21 +422,11 @@ RunErrors run_errors(const PrecisionRun& run, const PrecisionRun& ref,
   return e;
 }
 
-std::vector<std::filesystem::path> write_precision_outputs(const PrecisionStudy& s,
-                                                           const PrecisionParams& params,
-                                                           const std::filesystem::path& dir,
-                                                           bool plots) {
-  params.validate();
-  std::vector<std::filesystem::path> files;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw Error::output(
-        "fragsim precision", dir,
-        "cannot create the output folder" + (ec ? " (" + ec.message() + ")" : std::string()));
-  const PrecisionRun* dref = s.dt_runs.empty() ? nullptr : &dt_reference(s);
-  const PrecisionRun* nref = largest_n(s);
+namespace {
 
+// The four CSV tables (dt axis, noise and chaos runs, N axis, realizations).
+void write_tables(const PrecisionStudy& s, const PrecisionRun* dref, const PrecisionRun* nref,
+                  const std::filesystem::path& dir, std::vector<std::filesystem::path>& files) {
   std::string dt = std::string(kRunHeader) + "\n";
   for (const auto& r : s.dt_runs) {
     const RunErrors e = run_errors(r, *dref, s.noise_runs, s.chaos_runs);
@@ -446,20 +463,25 @@ std::vector<std::filesystem::path> write_precision_outputs(const PrecisionStudy&
   write_text(dir / "precision_noise.csv", noise, files);
   write_text(dir / "precision_n.csv", n, files);
   write_text(dir / "precision_realizations.csv", k, files);
-  write_text(dir / "precision.md", report(s), files);
+}
 
-  // The plot: one panel per axis that ran; a log-scale curve without a positive point is a
-  // gnuplot error, so such curves are left out.
-  struct Curve {
-    std::string block, title;
-    std::vector<std::pair<double, double>> xy;
-  };
-  struct Panel {
-    std::string title, xlabel, ylabel;
-    std::vector<Curve> curves;
-    std::vector<std::pair<std::string, double>> floors;  // horizontal lines
-    std::string guide;                                   // extra function to plot
-  };
+// The plot: one panel per axis that ran; a log-scale curve without a positive point is a
+// gnuplot error, so such curves are left out.
+struct Curve {
+  std::string block, title;
+  std::vector<std::pair<double, double>> xy;
+};
+struct Panel {
+  std::string title, xlabel, ylabel;
+  std::vector<Curve> curves;
+  std::vector<std::pair<std::string, double>> floors;  // horizontal lines
+  std::string guide;                                   // extra function to plot
+};
+
+// The plot's panels: energy error and differences over wall time for the dt axis, the N
+// axis, and the pooled tau's error over the realizations.
+std::vector<Panel> plot_panels(const PrecisionStudy& s, const PrecisionRun* dref,
+                               const PrecisionRun* nref) {
   std::vector<Panel> panels;
   auto add_curve = [](Panel& p, const std::string& title,
                       std::vector<std::pair<double, double>> xy) {
@@ -548,51 +570,76 @@ std::vector<std::filesystem::path> write_precision_outputs(const PrecisionStudy&
       }
     if (!p.curves.empty()) panels.push_back(p);
   }
+  return panels;
+}
+
+// The gnuplot script of the panels (PNG and SVG), output names from target.
+std::string plot_script(const std::vector<Panel>& panels, const PlotTarget& target) {
+  std::string g = "# work-precision plot written by fragsim precision\n";
+  for (std::size_t i = 0; i < panels.size(); ++i)
+    for (std::size_t c = 0; c < panels[i].curves.size(); ++c) {
+      g += fmt::format("$p{}c{} << EOD\n", i, c);
+      for (const auto& [x, y] : panels[i].curves[c].xy) g += fmt::format("{} {}\n", pos(x), pos(y));
+      g += "EOD\n";
+    }
+  const int cols = panels.size() > 1 ? 2 : 1;
+  const int rows = static_cast<int>((panels.size() + 1) / 2);
+  const std::array<std::pair<std::string, const char*>, 2> terms{
+      {{gnuplot_png_terminal() +
+            fmt::format(" size {},{} enhanced font ',11'", 900 * cols, 520 * rows),
+        ".png"},
+       {fmt::format("svg size {},{} enhanced font ',11'", 900 * cols, 520 * rows), ".svg"}}};
+  for (const auto& [term, ext] : terms) {
+    g += fmt::format("set terminal {}\nset output '{}'\n", term,
+                     target(std::string("precision") + ext));
+    g += fmt::format("set multiplot layout {},{}\n", rows, cols);
+    g += "set logscale xy\nset format y '10^{%L}'\nset key outside right top vertical font "
+         "',9'\nset grid\n";
+    for (std::size_t i = 0; i < panels.size(); ++i) {
+      const Panel& p = panels[i];
+      g += fmt::format("set title \"{}\"\nset xlabel '{}'\nset ylabel \"{}\"\n", p.title, p.xlabel,
+                       p.ylabel);
+      std::string cmd = "plot ";
+      for (std::size_t c = 0; c < p.curves.size(); ++c)
+        cmd += fmt::format("{}$p{}c{} using 1:2 with linespoints title \"{}\"", c ? ", " : "", i, c,
+                           p.curves[c].title);
+      for (const auto& [title, y] : p.floors)
+        cmd += fmt::format(", {:.6g} with lines dt 3 title \"{}\"", y, title);
+      if (!p.guide.empty()) cmd += ", " + p.guide;
+      g += cmd + "\n";
+    }
+    g += "unset multiplot\nset output\n";
+  }
+  return g;
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> write_precision_outputs(const PrecisionStudy& s,
+                                                           const PrecisionParams& params,
+                                                           const std::filesystem::path& dir,
+                                                           bool plots) {
+  params.validate();
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw Error::output(
+        "fragsim precision", dir,
+        "cannot create the output folder" + (ec ? " (" + ec.message() + ")" : std::string()));
+  const PrecisionRun* dref = s.dt_runs.empty() ? nullptr : &dt_reference(s);
+  const PrecisionRun* nref = largest_n(s);
+
+  write_tables(s, dref, nref, dir, files);
+  write_text(dir / "precision.md", report(s), files);
+
+  const std::vector<Panel> panels = plot_panels(s, dref, nref);
   if (!plots || panels.empty()) return files;
   if (!gnuplot_available())
     throw Error::output(
         "fragsim precision", dir / "precision.png",
         "gnuplot was not found on PATH (tables were written; install gnuplot or pass --no-plots)");
-
-  auto script = [&](const PlotTarget& target) {
-    std::string g = "# work-precision plot written by fragsim precision\n";
-    for (std::size_t i = 0; i < panels.size(); ++i)
-      for (std::size_t c = 0; c < panels[i].curves.size(); ++c) {
-        g += fmt::format("$p{}c{} << EOD\n", i, c);
-        for (const auto& [x, y] : panels[i].curves[c].xy)
-          g += fmt::format("{} {}\n", pos(x), pos(y));
-        g += "EOD\n";
-      }
-    const int cols = panels.size() > 1 ? 2 : 1;
-    const int rows = static_cast<int>((panels.size() + 1) / 2);
-    const std::array<std::pair<std::string, const char*>, 2> terms{
-        {{gnuplot_png_terminal() +
-              fmt::format(" size {},{} enhanced font ',11'", 900 * cols, 520 * rows),
-          ".png"},
-         {fmt::format("svg size {},{} enhanced font ',11'", 900 * cols, 520 * rows), ".svg"}}};
-    for (const auto& [term, ext] : terms) {
-      g += fmt::format("set terminal {}\nset output '{}'\n", term,
-                       target(std::string("precision") + ext));
-      g += fmt::format("set multiplot layout {},{}\n", rows, cols);
-      g += "set logscale xy\nset format y '10^{%L}'\nset key outside right top vertical font "
-           "',9'\nset grid\n";
-      for (std::size_t i = 0; i < panels.size(); ++i) {
-        const Panel& p = panels[i];
-        g += fmt::format("set title \"{}\"\nset xlabel '{}'\nset ylabel \"{}\"\n", p.title,
-                         p.xlabel, p.ylabel);
-        std::string cmd = "plot ";
-        for (std::size_t c = 0; c < p.curves.size(); ++c)
-          cmd += fmt::format("{}$p{}c{} using 1:2 with linespoints title \"{}\"", c ? ", " : "", i,
-                             c, p.curves[c].title);
-        for (const auto& [title, y] : p.floors)
-          cmd += fmt::format(", {:.6g} with lines dt 3 title \"{}\"", y, title);
-        if (!p.guide.empty()) cmd += ", " + p.guide;
-        g += cmd + "\n";
-      }
-      g += "unset multiplot\nset output\n";
-    }
-    return g;
-  };
+  auto script = [&](const PlotTarget& target) { return plot_script(panels, target); };
   for (auto& f : write_and_run_gnuplot(dir, "precision.gnuplot", script, "fragsim precision"))
     files.push_back(f);
   return files;
