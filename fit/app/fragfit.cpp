@@ -131,8 +131,7 @@ int main(int argc, char** argv) {
   gen->add_option("--out", gen_out, "output file: .h5, .csv, or text (one value a line)")
       ->required();
 
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return cli::run_app(app, argc, argv, "fragfit", [&] {
     if (fit->parsed()) {
       FitCommand c;
       for (auto& f : fit_files) c.files.emplace_back(f);
@@ -153,12 +152,5 @@ int main(int argc, char** argv) {
       run_generate(g, gen_out);
       std::cout << "wrote " << gen_out << "\n";
     }
-  } catch (const fragkit::Error& e) {
-    std::fprintf(stderr, "fragfit: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fragfit: unexpected error: %s\n", e.what());
-    return 3;
-  }
-  return 0;
+  });
 }

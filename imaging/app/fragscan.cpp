@@ -79,12 +79,7 @@ int main(int argc, char** argv) {
   app.add_option("--shape-plot", shape_png, "shape check plot (PNG, needs gnuplot)");
   app.add_flag("--quiet", quiet, "no progress on stderr");
   app.set_version_flag("--version", fragkit::version_line("fragscan"));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  try {
+  return cli::run_app(app, argc, argv, "fragscan", [&] {
     if (threshold != "auto") {
       p.threshold_mode = im::ThresholdMode::fixed;
       std::size_t used = 0;
@@ -142,9 +137,5 @@ int main(int argc, char** argv) {
     if (!shape_csv.empty()) im::write_shape_check_csv(bins, shape_csv);
     if (!shape_png.empty()) im::plot_shape_check(table, bins, shape_png);
     if (!quiet) std::fprintf(stderr, "%s", summary.report().c_str());
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 1;
-  }
+  });
 }

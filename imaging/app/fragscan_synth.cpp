@@ -8,6 +8,7 @@
 #include "fragkit/error.hpp"
 #include "fragkit/imaging/image_io.hpp"
 #include "fragkit/imaging/synthetic_scan.hpp"
+#include "fragkit/version.hpp"
 
 int main(int argc, char** argv) {
   namespace im = fragkit::imaging;
@@ -37,8 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--gradient", p.gradient, "[fraction of full scale]");
   app.add_option("--dpi", dpi, "resolution tag written (0 = none)")
       ->check(cli::at_least(0.0, "a resolution >= 0 dpi (0 = none)"));
-  CLI11_PARSE(app, argc, argv);
-  try {
+  app.set_version_flag("--version", fragkit::version_line("fragscan-synth"));
+  return cli::run_app(app, argc, argv, "fragscan-synth", [&] {
     const std::filesystem::path path(out);
     const std::string ext = path.extension().string();
     if (ext != ".png" && ext != ".tif" && ext != ".tiff" && ext != ".jpg" && ext != ".jpeg")
@@ -56,9 +57,5 @@ int main(int argc, char** argv) {
       throw fragkit::Error::parameter("fragscan-synth", "OUT", out, "extension .png, .tif or .jpg");
     if (!truth.empty()) im::write_truth_csv(s.truth, truth);
     std::fprintf(stderr, "fragscan-synth: %s: %zu true components\n", out.c_str(), s.truth.size());
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 1;
-  }
+  });
 }

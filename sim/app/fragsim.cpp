@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "fragkit/atomic_output.hpp"
+#include "fragkit/cli.hpp"
 #include "fragkit/error.hpp"
 #include "fragkit/hdf5_file.hpp"
 #include "fragkit/sim/bond_gaps.hpp"
@@ -269,12 +270,6 @@ void info_command(const std::vector<std::string>& paths, const std::string& morp
   }
 }
 
-// One line on stderr, prefixed "fragsim: " unless the message already names it.
-void print_error(const std::exception& e) {
-  const std::string m = e.what();
-  std::fprintf(stderr, "%s%s\n", m.rfind("fragsim", 0) == 0 ? "" : "fragsim: ", m.c_str());
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -336,15 +331,8 @@ int main(int argc, char** argv) {
   add_picture_command(app);
   add_study_commands(app);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {  // subcommand callbacks (series commands)
-    print_error(e);
-    return 1;
-  }
-  try {
+  // the studies' and picture's subcommands run in their callbacks, during the parse
+  return cli::run_app(app, argc, argv, "fragsim", [&] {
     if (*pack)
       pack_command(*pack_opt, *pack_out);
     else if (*info)
@@ -353,9 +341,5 @@ int main(int argc, char** argv) {
       std::cout << (*scene_doc ? scene_documentation() : scene_to_toml(load_scene(*scene_opt)));
     else if (*run || app.get_subcommands().empty())
       run_command(*run_opt, *run_ckpt, *run_out, *run_xdmf);
-  } catch (const std::exception& e) {
-    print_error(e);
-    return 1;
-  }
-  return 0;
+  });
 }

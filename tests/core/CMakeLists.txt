@@ -3,3 +3,5 @@
 fragkit_add_catch_test(test_core
   SOURCES test_fragment_table.cpp test_atomic_output.cpp test_gnuplot.cpp test_memory_guard.cpp
   LIBS fragkit::core hdf5::hdf5)
+# The programs' shared command line (fragkit/cli.hpp): validators' messages, exit statuses.
+fragkit_add_catch_test(test_cli SOURCES test_cli.cpp LIBS fragkit::cli)

@@ -29,14 +29,14 @@ if(TARGET fragfit)
       ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --bootstrap 1000
       --csv ${PROJECT_SOURCE_DIR}/data-samples/tables)
   set_tests_properties("fragfit: an output that is a folder is refused before the fit" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^fragfit: fit --csv: cannot write '[^']*tables': it is a folder, expected a file name.exit=2"
+    PASS_REGULAR_EXPRESSION "^fragfit: fit --csv: cannot write '[^']*tables': it is a folder, expected a file name.exit=1"
     FAIL_REGULAR_EXPRESSION ": n = ")
   add_test(NAME "fragfit: an output in an unwritable folder is refused before the fit"
     COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo exit=$?" $<TARGET_FILE:fragfit> compare
       ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5
       ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --out /sys/compare)
   set_tests_properties("fragfit: an output in an unwritable folder is refused before the fit" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^fragfit: compare --out: cannot write '/sys/compare': the folder '/sys/compare' cannot be created in '/sys'.*exit=2"
+    PASS_REGULAR_EXPRESSION "^fragfit: compare --out: cannot write '/sys/compare': the folder '/sys/compare' cannot be created in '/sys'.*exit=1"
     FAIL_REGULAR_EXPRESSION "tension_tau1.9 \\|")
 endif()
 
@@ -45,9 +45,9 @@ if(TARGET fragfit)
   add_test(NAME "fragfit: --model banana is refused listing the models"
     COMMAND fragfit fit ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --model banana)
   set_tests_properties("fragfit: --model banana is refused listing the models" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--model: banana not in \\{auto,powerlaw,truncated,cutoff,all\\}")
+    PASS_REGULAR_EXPRESSION "^fragfit fit --model: banana not in \\{auto,powerlaw,truncated,cutoff,all\\}")
   add_test(NAME "fragfit: generate --kind gauss is refused listing the kinds"
     COMMAND fragfit generate --kind gauss --out ${PROJECT_BINARY_DIR}/test-tmp/gauss.csv)
   set_tests_properties("fragfit: generate --kind gauss is refused listing the kinds" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--kind: gauss not in \\{powerlaw,truncated,cutoff,lognormal,exponential\\}")
+    PASS_REGULAR_EXPRESSION "^fragfit generate --kind: gauss not in \\{powerlaw,truncated,cutoff,lognormal,exponential\\}")
 endif()

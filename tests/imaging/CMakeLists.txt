@@ -24,23 +24,23 @@ fragscan_cli_test("missing file exits non-zero" "no-such-scan.png.*does not exis
 fragscan_cli_test("without a calibration: analysed with relative masses and one warning"
   "^fragscan: warning: no --sample-mass[^:]*: masses are not calibrated[^:]*left NaN.exit=0"
   ${_scans}/scan_a.png --dpi 600 --csv ${_out}/uncalibrated.csv --quiet)
-fragscan_cli_test("m0 without a calibration is refused" "MassCalibration::m0_kg = 1.*needs a mass calibration.*exit=1"
+fragscan_cli_test("m0 without a calibration is refused" "MassCalibration::m0_kg = 1.*needs a mass calibration.*exit=2"
   ${_scans}/scan_a.png --m0 1 --csv ${_out}/x.csv)
 fragscan_cli_test("a file that is no image is refused" "README.md.*not a PNG, TIFF or JPEG.*exit=1"
   ${_scans}/README.md --sample-mass 1 --csv ${_out}/x.csv)
-fragscan_cli_test("bad threshold is refused" "fragscan::threshold = half. Violated constraint.*exit=1"
+fragscan_cli_test("bad threshold is refused" "^fragscan::threshold = half. Violated constraint[^\n]*.exit=2"
   ${_scans}/scan_a.png --threshold half --sample-mass 1 --csv ${_out}/x.csv)
 # Numbers with a range and enumerated options are checked by the command line, naming the
 # option and the value as typed (not MassCalibration::sample_mass_kg or ScanParams::dpi).
-fragscan_cli_test("a negative --dpi is refused as typed" "^--dpi: a resolution > 0 dpi, not -600"
+fragscan_cli_test("a negative --dpi is refused as typed" "^fragscan --dpi: a resolution > 0 dpi, not -600.exit=2"
   ${_scans}/scan_a.png --dpi -600 --sample-mass 1 --csv ${_out}/x.csv)
-fragscan_cli_test("--sample-mass 0 is refused as typed" "^--sample-mass: a mass > 0 kg, not 0"
+fragscan_cli_test("--sample-mass 0 is refused as typed" "^fragscan --sample-mass: a mass > 0 kg, not 0.exit=2"
   ${_scans}/scan_a.png --sample-mass 0 --csv ${_out}/x.csv)
 fragscan_cli_test("an unknown --labeller is refused listing the labellers"
-  "^--labeller: cv not in \\{runs,opencv\\}" ${_scans}/scan_a.png --labeller cv --csv ${_out}/x.csv)
-fragscan_cli_test("--connectivity 6 is refused listing 4 and 8" "^--connectivity: 6 not in \\{4,8\\}"
+  "^fragscan --labeller: cv not in \\{runs,opencv\\}.exit=2" ${_scans}/scan_a.png --labeller cv --csv ${_out}/x.csv)
+fragscan_cli_test("--connectivity 6 is refused listing 4 and 8" "^fragscan --connectivity: 6 not in \\{4,8\\}.exit=2"
   ${_scans}/scan_a.png --connectivity 6 --csv ${_out}/x.csv)
-fragscan_cli_test("no output is refused" "give --out TABLE.h5 and/or --csv TABLE.csv.*exit=1"
+fragscan_cli_test("no output is refused" "give --out TABLE.h5 and/or --csv TABLE.csv.exit=2"
   ${_scans}/scan_a.png --sample-mass 1)
 # A bad output path is refused before the first scan is analysed (no "[1/1] ..." progress
 # line), naming the option: an existing folder, a folder that cannot be created (under a

@@ -2,7 +2,7 @@
 # fragsim refuses a bad output path before the work: an existing folder where a file is asked
 # for, a path under a regular file, a folder no file can be created in (/sys, which root cannot
 # write either). Each refusal is one line on stderr naming the subcommand, the option and the
-# path, a non-zero exit, no progress or status line (nothing was packed, run or read) and no
+# path, exit status 1, no progress or status line (nothing was packed, run or read) and no
 # file left behind. Usage: output_paths_cli.sh FRAGSIM TMPDIR sim|studies
 set -u
 F=$1
@@ -16,7 +16,9 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 refused() {  # name, expected text, fragsim arguments...
   name=$1; want=$2; shift 2
-  if "$F" "$@" > "$T/out.txt" 2> "$T/err.txt"; then fail "$name: succeeded"; fi
+  "$F" "$@" > "$T/out.txt" 2> "$T/err.txt"
+  status=$?
+  test $status -eq 1 || { cat "$T/err.txt"; fail "$name: exit status $status, expected 1"; }
   test "$(wc -l < "$T/err.txt")" -eq 1 || { cat "$T/err.txt"; fail "$name: not one line on stderr"; }
   grep -qF -- "$want" "$T/err.txt" || { cat "$T/err.txt"; fail "$name: message lacks '$want'"; }
   ! grep -q '^\[pack\]\|^\[sweep\]\|^\[precision\]\|^step \|^wrote ' "$T/out.txt" "$T/err.txt" ||

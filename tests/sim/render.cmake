@@ -16,19 +16,19 @@ if(TARGET fragsim)
   add_test(NAME "fragsim picture: a bad --view is named"
     COMMAND fragsim picture x.h5 --view front)
   set_tests_properties("fragsim picture: a bad --view is named" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--view: front not in \\{side,top,both,cut,side\\+cut\\}")
+    PASS_REGULAR_EXPRESSION "^fragsim picture --view: front not in \\{side,top,both,cut,side\\+cut\\}")
   add_test(NAME "fragsim picture: a bad --colour is named"
     COMMAND fragsim picture x.h5 --colour red)
   set_tests_properties("fragsim picture: a bad --colour is named" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--colour: red not in \\{fragment,damage\\}")
+    PASS_REGULAR_EXPRESSION "^fragsim picture --colour: red not in \\{fragment,damage\\}")
   add_test(NAME "fragsim picture: a bad --slab is named"
     COMMAND fragsim picture x.h5 --slab -1e-4)
   set_tests_properties("fragsim picture: a bad --slab is named" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--slab: a thickness >= 0 m, not -1e-4")
+    PASS_REGULAR_EXPRESSION "^fragsim picture --slab: a thickness >= 0 m, not -1e-4")
   add_test(NAME "fragsim picture: a bad --width is named"
     COMMAND fragsim picture x.h5 --width 0)
   set_tests_properties("fragsim picture: a bad --width is named" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--width: an image width in \\[64, 20000\\] px, not 0")
+    PASS_REGULAR_EXPRESSION "^fragsim picture --width: an image width in \\[64, 20000\\] px, not 0")
   add_test(NAME "fragsim picture: exits non-zero on bad input"
     COMMAND fragsim picture ${PROJECT_BINARY_DIR}/test-tmp/render/no_such_run.h5)
   set_tests_properties("fragsim picture: exits non-zero on bad input" PROPERTIES WILL_FAIL TRUE)
@@ -109,7 +109,7 @@ if(TARGET fragsim)
   add_test(NAME "fragsim picture: a bad --frame-mass is named"
     COMMAND fragsim picture x.h5 --frame-mass 1.5)
   set_tests_properties("fragsim picture: a bad --frame-mass is named" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--frame-mass: a mass fraction in \\(0, 1\\], not 1.5")
+    PASS_REGULAR_EXPRESSION "^fragsim picture --frame-mass: a mass fraction in \\(0, 1\\], not 1.5")
 endif()
 
 # ParaView check: a real XDMF reader (ParaView's python3-paraview, or VTK built with its

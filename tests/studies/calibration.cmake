@@ -12,7 +12,7 @@ if(TARGET fragsim)
   add_test(NAME "fragsim calibrate: --mode shear is refused naming the option"
     COMMAND fragsim calibrate --mode shear --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
   set_tests_properties("fragsim calibrate: --mode shear is refused naming the option" PROPERTIES
-    PASS_REGULAR_EXPRESSION "^--mode: shear not in \\{tension,compression\\}" TIMEOUT 20)
+    PASS_REGULAR_EXPRESSION "^fragsim calibrate --mode: shear not in \\{tension,compression\\}" TIMEOUT 20)
   add_test(NAME "fragsim calibrate: a negative --strain-rate is refused naming the range"
     COMMAND fragsim calibrate --strain-rate -5 --out ${PROJECT_BINARY_DIR}/test-tmp/calibrate-cli)
   set_tests_properties("fragsim calibrate: a negative --strain-rate is refused naming the range" PROPERTIES

@@ -80,20 +80,22 @@ endif()
 # as typed and the allowed values (a negative count is not read as 2^64 - 3).
 if(TARGET fragsim)
   foreach(_case
-      "sweep --vary seed|sweep -v 50 -o bad.h5 --vary seed|^--vary: seed not in \\{packing,disorder\\}"
-      "sweep -k 0|sweep -v 50 -o bad.h5 -k 0|^--realizations: a count >= 1, not 0"
-      "analyze --bootstrap -3|analyze missing.h5 -o missing --bootstrap -3|^--bootstrap: a count >= 0, not -3"
-      "analyze --mass-unit kg|analyze missing.h5 -o missing --mass-unit kg|^--mass-unit: kg not in \\{auto,particles,mass\\}"
-      "calibrate --shear-knob kappa|calibrate --shear-knob kappa|^--shear-knob: kappa not in \\{shear_coefficient,diameter_ratio\\}"
-      "scan --dpi -600|scan r.h5 --dpi -600 -o pages|^--dpi: a resolution > 0 dpi, not -600")
+      "sweep --vary seed|sweep -v 50 -o bad.h5 --vary seed|sweep --vary: seed not in \\{packing,disorder\\}"
+      "sweep -k 0|sweep -v 50 -o bad.h5 -k 0|sweep --realizations: a count >= 1, not 0"
+      "analyze --bootstrap -3|analyze missing.h5 -o missing --bootstrap -3|analyze --bootstrap: a count >= 0, not -3"
+      "analyze --mass-unit kg|analyze missing.h5 -o missing --mass-unit kg|analyze --mass-unit: kg not in \\{auto,particles,mass\\}"
+      "calibrate --shear-knob kappa|calibrate --shear-knob kappa|calibrate --shear-knob: kappa not in \\{shear_coefficient,diameter_ratio\\}"
+      "scan --dpi -600|scan r.h5 --dpi -600 -o pages|scan --dpi: a resolution > 0 dpi, not -600")
     string(REPLACE "|" ";" _parts "${_case}")
     list(GET _parts 0 _name)
     list(GET _parts 1 _args)
     list(GET _parts 2 _want)
     separate_arguments(_args)
+    # one line, then the exit status: 2, a usage error
     add_test(NAME "fragsim ${_name}: refused by the command line, naming the option and value"
-      COMMAND fragsim ${_args} WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+      COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo exit=$?" $<TARGET_FILE:fragsim> ${_args}
+      WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
     set_tests_properties("fragsim ${_name}: refused by the command line, naming the option and value"
-      PROPERTIES PASS_REGULAR_EXPRESSION "${_want}" TIMEOUT 20)
+      PROPERTIES PASS_REGULAR_EXPRESSION "^fragsim ${_want}.exit=2" TIMEOUT 20)
   endforeach()
 endif()

@@ -248,8 +248,10 @@ TEST_CASE("Series fits: fragsim analyze --mass-unit particles end to end", "[sim
   // bad values on the command line: one line naming the option, non-zero exit
   CHECK(run("'" + exe + "' analyze '" + (dir / "sweep.h5").string() + "' --out '" + out.string() +
             "' --mass-unit grams 2> '" + err.string() + "'") != 0);
-  CHECK_THAT(read(err), Catch::StartsWith("--mass-unit: grams not in {auto,particles,mass}"));
+  CHECK_THAT(read(err),
+             Catch::StartsWith("fragsim analyze --mass-unit: grams not in {auto,particles,mass}"));
   CHECK(run("'" + exe + "' analyze '" + (dir / "sweep.h5").string() + "' --out '" + out.string() +
             "' --kmin-floor 0 2> '" + err.string() + "'") != 0);
-  CHECK_THAT(read(err), Catch::StartsWith("--kmin-floor: a particle count >= 1, not 0"));
+  CHECK_THAT(read(err),
+             Catch::StartsWith("fragsim analyze --kmin-floor: a particle count >= 1, not 0"));
 }

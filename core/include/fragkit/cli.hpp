@@ -1,17 +1,23 @@
 // What the three programs share on the command line: CLI11 validators whose refusal names
 // the option and the value as the user typed it ("--bootstrap: a count >= 0, not -3",
-// "--model: banana not in {auto,powerlaw,...}"), with the allowed values in --help.
+// "--model: banana not in {auto,powerlaw,...}"), with the allowed values in --help, and the
+// one way a program ends main (run_app: one line on stderr, exit status 0, 1 or 2).
 // For the programs only (target fragkit::cli, which brings CLI11); libraries never include it.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
+
+#include "fragkit/error.hpp"
 
 namespace fragkit::cli {
 
@@ -68,6 +74,65 @@ inline CLI::Validator at_least(double bound, std::string rule) {
 /// A number in [lo, hi].
 inline CLI::Validator in_range(double lo, double hi, std::string rule) {
   return number_rule([lo, hi](double v) { return v >= lo && v <= hi; }, std::move(rule));
+}
+
+/// Exit status of the programs: the work was done (or --help, --version printed).
+inline constexpr int kExitOk = 0;
+/// The work failed: an input file, the data, a computation or an output (fragkit::Error of any
+/// kind but parameter, or any other exception).
+inline constexpr int kExitFailure = 1;
+/// The command was refused before any work: the command line (an unknown option, a missing
+/// argument, a value not allowed) or a parameter or scene key (fragkit::Error, kind parameter).
+inline constexpr int kExitUsage = 2;
+
+namespace detail {
+
+// "fragsim picture": the program and the subcommands given on the command line.
+inline std::string command_path(const CLI::App& app, std::string_view program) {
+  std::string path(program);
+  for (const CLI::App* at = &app;;) {
+    const auto subs = at->get_subcommands();
+    if (subs.empty()) return path;
+    at = subs.front();
+    path += " " + at->get_name();
+  }
+}
+
+// One line on stderr: `message` prefixed "<who>: " (or "<who> " before an option name),
+// unless it names the program already.
+inline void print_error(std::string_view program, const std::string& who,
+                        const std::string& message) {
+  std::string line = message;
+  if (line.rfind(std::string(program), 0) != 0)
+    line = who + (line.rfind("--", 0) == 0 ? " " : ": ") + line;
+  for (char& c : line)
+    if (c == '\n') c = ' ';
+  std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+}  // namespace detail
+
+/// Parses the command line into `app` (running its subcommands' callbacks) and then `body`,
+/// and ends main the one way all programs do: one line on stderr naming the program (and
+/// subcommand) for an error, and the exit status kExitOk, kExitFailure or kExitUsage.
+inline int run_app(CLI::App& app, int argc, char** argv, std::string_view program,
+                   const std::function<void()>& body) {
+  try {
+    app.parse(argc, argv);
+    if (body) body();
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success))
+      return app.exit(e);  // --help, --version
+    detail::print_error(program, detail::command_path(app, program), e.what());
+    return kExitUsage;
+  } catch (const Error& e) {
+    detail::print_error(program, std::string(program), e.what());
+    return e.kind() == Error::Kind::parameter ? kExitUsage : kExitFailure;
+  } catch (const std::exception& e) {
+    detail::print_error(program, std::string(program), e.what());
+    return kExitFailure;
+  }
 }
 
 }  // namespace fragkit::cli
