@@ -180,19 +180,12 @@ std::string plot_lines(const std::string& name, const std::vector<double>& veloc
 
 }  // namespace
 
-AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
-                             const std::filesystem::path& dir, const AnalysisParams& p) {
-  p.validate();
-  const SweepFile f = read_sweep_file(sweep_path);
-  AnalysisReport rep;
-  const auto rel = f.fragments_relative_to_impact();
-  rep.aggregates = aggregate_sweep(rel, f.velocity, p.bootstrap, p.seed);
-  const auto& agg = rep.aggregates.by_velocity;
-  const auto& vc = rep.aggregates.critical;
-  std::filesystem::create_directories(dir);
-  const std::string source = fmt::format("# sweep: {}\n", sweep_path.string());
+namespace {
 
-  // Fig. 3a: <M_max>, <M_2nd> against v0 and v0/v_c
+// Fig. 3a: <M_max>, <M_2nd> against v0 and v0/v_c, and v_c.
+void write_largest_tables(const std::vector<VelocityAverage>& agg, const CriticalVelocity& vc,
+                          const std::string& source, const std::filesystem::path& dir,
+                          std::vector<std::filesystem::path>& files) {
   std::string s =
       source +
       "# masses relative to each impact's sphere mass M0; errors: standard error of the mean\n";
@@ -201,7 +194,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
     s += fmt::format("{},{},{},{},{},{},{}\n", num(a.velocity),
                      num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN), a.realizations, num(a.m_max_mean),
                      num(a.m_max_err), num(a.m_2nd_mean), num(a.m_2nd_err));
-  write_text(dir / "largest_fragments.csv", s, rep.files);
+  write_text(dir / "largest_fragments.csv", s, files);
   write_text(
       dir / "critical_velocity.csv",
       source +
@@ -209,13 +202,17 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
           "v_c,v_c_err,at_edge,bootstrap\n" +
           fmt::format("{},{},{},{}\n", num(vc.v_c), num(vc.v_c_err), vc.at_edge ? 1 : 0,
                       vc.bootstrap),
-      rep.files);
+      files);
+}
 
-  // per impact
+// One row per impact; a warning when impacts stopped at max_time.
+void write_impacts_table(const SweepFile& f, const FragmentTable& rel, const std::string& source,
+                         const std::filesystem::path& dir, AnalysisReport& rep) {
   const auto pairs = largest_per_sample(rel);
   std::vector<std::int64_t> n_frag(f.impacts(), 0);
   for (auto id : f.fragments.sample) n_frag[static_cast<std::size_t>(id)]++;
-  s = source +
+  std::string s =
+      source +
       "name,v0,realization,seed,steps,wall_time,stop_reason,energy_error,fragments,m_max,m_2nd\n";
   auto at = [](const auto& v, std::size_t i) {
     return i < v.size() ? num(static_cast<double>(v[i])) : "NaN";
@@ -238,28 +235,12 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
                     "1000 steps without breaking); their fragments may still break up - "
                     "see stop_reason in impacts.csv and consider a larger max_time",
                     at_max_time, f.impacts()));
+}
 
-  // Fig. 4: P(Phi); Fig. 3b: F(m)
-  std::vector<HistogramBin> phi;
-  if (f.fragments.phi.size() == f.fragments.size()) {
-    phi = phi_distribution(f, p);
-    write_text(
-        dir / "phi_distribution.csv",
-        histogram_csv(
-            phi, "phi_lo_deg", "phi_hi_deg", "phi_deg", "p_per_deg",
-            source + fmt::format("# Phi: angle of fragment velocity to the impact direction; "
-                                 "fragments with >= {} particles; sum p x width = 1 per v0\n",
-                                 p.min_particles)),
-        rep.files);
-  }
-  const auto mass = mass_distribution(f, p);
-  write_text(dir / "mass_distribution.csv",
-             histogram_csv(
-                 mass, "m_lo", "m_hi", "m", "F",
-                 source + "# m = mass / M0 of its impact; F = fragments per impact per unit m\n"),
-             rep.files);
-
-  // Fig. 3b exponents through the fit module's pipeline
+// Fig. 3b exponents through the fit module's pipeline (when p.fits); rep.fits and
+// rep.fit_status.
+void write_fits(const SweepFile& f, const CriticalVelocity& vc, const AnalysisParams& p,
+                const std::string& source, const std::filesystem::path& dir, AnalysisReport& rep) {
   if (p.fits) {
     rep.fits = fit_mass_distributions(f, vc, p);
     if (rep.fits.available) {
@@ -287,6 +268,96 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
   } else {
     rep.fit_status = "F(m) exponent fits not asked for";
   }
+}
+
+// The gnuplot script of the four figures (PNG and SVG), output names from target.
+std::string plot_script(const std::vector<VelocityAverage>& agg, const CriticalVelocity& vc,
+                        const std::vector<HistogramBin>& phi, const std::vector<HistogramBin>& mass,
+                        bool any_2nd, const PlotTarget& target) {
+  std::string g = "# gnuplot script written by fragsim analyze\nset key top right\n";
+  g += "$largest << EOD\n";
+  for (const auto& a : agg)
+    g += fmt::format("{} {} {} {} {} {}\n", num(a.velocity),
+                     num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN), pos(a.m_max_mean),
+                     num(a.m_max_err), pos(a.m_2nd_mean), num(a.m_2nd_err));
+  g += "EOD\n";
+  std::vector<double> phi_v, mass_v;
+  g += histogram_blocks(phi, "phi", false, phi_v);
+  g += histogram_blocks(mass, "mass", true, mass_v);
+  const std::array<std::pair<std::string, const char*>, 2> terms{
+      {{gnuplot_png_terminal() + " size 900,650 enhanced font ',12'", ".png"},
+       {"svg size 900,650 enhanced font ',12'", ".svg"}}};
+  for (const auto& [term, ext] : terms) {
+    g += fmt::format("set terminal {}\n", term);
+    g += "set logscale y\nset format y '10^{%L}'\nset yrange [*:1.5]\nset ylabel 'M / M_0'\n";
+    g += fmt::format("set output '{}'\nset xlabel 'v_0 [m/s]'\n",
+                     target(std::string("largest_fragments") + ext));
+    g += fmt::format("set title 'v_c = {:.4g} +- {:.2g} m/s'\n", vc.v_c, vc.v_c_err);
+    g += std::string("plot $largest using 1:3:4 with yerrorlines title '<M_{max}>'") +
+         (any_2nd ? ", $largest using 1:5:6 with yerrorlines title '<M_{2nd}>'\n" : "\n");
+    g += fmt::format("set output '{}'\nset xlabel 'v_0 / v_c'\n",
+                     target(std::string("largest_fragments_scaled") + ext));
+    if (vc.v_c > 0)
+      g += std::string("plot $largest using 2:3:4 with yerrorlines title '<M_{max}>'") +
+           (any_2nd ? ", $largest using 2:5:6 with yerrorlines title '<M_{2nd}>'\n" : "\n");
+    g += "unset title\nset autoscale y\n";
+    if (!phi.empty()) {
+      g += "unset logscale y\nset format y '%g'\nset xrange [0:180]\nset xtics 30\n";
+      g += fmt::format(
+          "set output '{}'\nset xlabel '{{/Symbol F}} [degrees]'\nset ylabel 'P({{/Symbol F}}) "
+          "[1/degree]'\n",
+          target(std::string("phi_distribution") + ext));
+      g += plot_lines("phi", phi_v, "histeps");
+      g += "unset xrange\nset xtics autofreq\n";
+    }
+    g += "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\n";
+    g += fmt::format("set output '{}'\nset xlabel 'm / M_0'\nset ylabel 'F(m)'\n",
+                     target(std::string("mass_distribution") + ext));
+    g += plot_lines("mass", mass_v, "linespoints");
+    g += "unset logscale\nset format x '%g'\nset format y '%g'\nset output\n";
+  }
+  return g;
+}
+
+}  // namespace
+
+AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
+                             const std::filesystem::path& dir, const AnalysisParams& p) {
+  p.validate();
+  const SweepFile f = read_sweep_file(sweep_path);
+  AnalysisReport rep;
+  const auto rel = f.fragments_relative_to_impact();
+  rep.aggregates = aggregate_sweep(rel, f.velocity, p.bootstrap, p.seed);
+  const auto& agg = rep.aggregates.by_velocity;
+  const auto& vc = rep.aggregates.critical;
+  std::filesystem::create_directories(dir);
+  const std::string source = fmt::format("# sweep: {}\n", sweep_path.string());
+
+  write_largest_tables(agg, vc, source, dir, rep.files);
+
+  write_impacts_table(f, rel, source, dir, rep);
+
+  // Fig. 4: P(Phi); Fig. 3b: F(m)
+  std::vector<HistogramBin> phi;
+  if (f.fragments.phi.size() == f.fragments.size()) {
+    phi = phi_distribution(f, p);
+    write_text(
+        dir / "phi_distribution.csv",
+        histogram_csv(
+            phi, "phi_lo_deg", "phi_hi_deg", "phi_deg", "p_per_deg",
+            source + fmt::format("# Phi: angle of fragment velocity to the impact direction; "
+                                 "fragments with >= {} particles; sum p x width = 1 per v0\n",
+                                 p.min_particles)),
+        rep.files);
+  }
+  const auto mass = mass_distribution(f, p);
+  write_text(dir / "mass_distribution.csv",
+             histogram_csv(
+                 mass, "m_lo", "m_hi", "m", "F",
+                 source + "# m = mass / M0 of its impact; F = fragments per impact per unit m\n"),
+             rep.files);
+
+  write_fits(f, vc, p, source, dir, rep);
 
   if (!p.plots) return rep;
   if (!gnuplot_available())
@@ -300,49 +371,7 @@ AnalysisReport analyze_sweep(const std::filesystem::path& sweep_path,
   const bool any_2nd = std::any_of(agg.begin(), agg.end(),
                                    [](const VelocityAverage& a) { return a.m_2nd_mean > 0; });
   auto script = [&](const PlotTarget& target) {
-    std::string g = "# gnuplot script written by fragsim analyze\nset key top right\n";
-    g += "$largest << EOD\n";
-    for (const auto& a : agg)
-      g += fmt::format("{} {} {} {} {} {}\n", num(a.velocity),
-                       num(vc.v_c > 0 ? a.velocity / vc.v_c : NAN), pos(a.m_max_mean),
-                       num(a.m_max_err), pos(a.m_2nd_mean), num(a.m_2nd_err));
-    g += "EOD\n";
-    std::vector<double> phi_v, mass_v;
-    g += histogram_blocks(phi, "phi", false, phi_v);
-    g += histogram_blocks(mass, "mass", true, mass_v);
-    const std::array<std::pair<std::string, const char*>, 2> terms{
-        {{gnuplot_png_terminal() + " size 900,650 enhanced font ',12'", ".png"},
-         {"svg size 900,650 enhanced font ',12'", ".svg"}}};
-    for (const auto& [term, ext] : terms) {
-      g += fmt::format("set terminal {}\n", term);
-      g += "set logscale y\nset format y '10^{%L}'\nset yrange [*:1.5]\nset ylabel 'M / M_0'\n";
-      g += fmt::format("set output '{}'\nset xlabel 'v_0 [m/s]'\n",
-                       target(std::string("largest_fragments") + ext));
-      g += fmt::format("set title 'v_c = {:.4g} +- {:.2g} m/s'\n", vc.v_c, vc.v_c_err);
-      g += std::string("plot $largest using 1:3:4 with yerrorlines title '<M_{max}>'") +
-           (any_2nd ? ", $largest using 1:5:6 with yerrorlines title '<M_{2nd}>'\n" : "\n");
-      g += fmt::format("set output '{}'\nset xlabel 'v_0 / v_c'\n",
-                       target(std::string("largest_fragments_scaled") + ext));
-      if (vc.v_c > 0)
-        g += std::string("plot $largest using 2:3:4 with yerrorlines title '<M_{max}>'") +
-             (any_2nd ? ", $largest using 2:5:6 with yerrorlines title '<M_{2nd}>'\n" : "\n");
-      g += "unset title\nset autoscale y\n";
-      if (!phi.empty()) {
-        g += "unset logscale y\nset format y '%g'\nset xrange [0:180]\nset xtics 30\n";
-        g += fmt::format(
-            "set output '{}'\nset xlabel '{{/Symbol F}} [degrees]'\nset ylabel 'P({{/Symbol F}}) "
-            "[1/degree]'\n",
-            target(std::string("phi_distribution") + ext));
-        g += plot_lines("phi", phi_v, "histeps");
-        g += "unset xrange\nset xtics autofreq\n";
-      }
-      g += "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\n";
-      g += fmt::format("set output '{}'\nset xlabel 'm / M_0'\nset ylabel 'F(m)'\n",
-                       target(std::string("mass_distribution") + ext));
-      g += plot_lines("mass", mass_v, "linespoints");
-      g += "unset logscale\nset format x '%g'\nset format y '%g'\nset output\n";
-    }
-    return g;
+    return plot_script(agg, vc, phi, mass, any_2nd, target);
   };
   for (auto& path : write_and_run_gnuplot(dir, "plots.gp", script, "fragsim analyze"))
     rep.files.push_back(path);
