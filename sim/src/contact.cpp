@@ -20,17 +20,17 @@ ContactLaw ContactLaw::from_scene(const ContactParams& c, const WallParams& w) {
   return law;
 }
 
-void NeighbourList::build(const ParticleState& s, int threads) {
+namespace {
+
+// The cell grid of a neighbour-list build: origin [m], cell edge [m], cells along x, y, z.
+struct CellGrid {
+  V3 lo;
+  double h;
+  std::int64_t nx, ny, nz;
+};
+
+CellGrid cell_grid(const ParticleState& s, double skin) {
   const std::size_t n = s.size();
-  ++builds_;
-  x_ref_.assign(s.x.begin(), s.x.end());
-  pi_.clear();
-  pj_.clear();
-  if (pi_.capacity() == 0) {  // first build: room for ~8 pairs a particle, grown on demand
-    pi_.reserve(8 * n);
-    pj_.reserve(8 * n);
-  }
-  if (n < 2) return;
   double rmax = 0.0;
   V3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
         std::numeric_limits<double>::max()};
@@ -42,7 +42,7 @@ void NeighbourList::build(const ParticleState& s, int threads) {
   }
   // Cell edge >= the largest search distance; grown when fragments spread so the grid
   // never exceeds ~8 cells per particle.
-  double h = 2.0 * rmax + skin_;
+  double h = 2.0 * rmax + skin;
   const V3 ext = hi - lo;
   auto cells_for = [&](double hh) {
     return (std::floor(ext.x / hh) + 1) * (std::floor(ext.y / hh) + 1) *
@@ -52,6 +52,26 @@ void NeighbourList::build(const ParticleState& s, int threads) {
   const std::int64_t nx = static_cast<std::int64_t>(std::floor(ext.x / h)) + 1;
   const std::int64_t ny = static_cast<std::int64_t>(std::floor(ext.y / h)) + 1;
   const std::int64_t nz = static_cast<std::int64_t>(std::floor(ext.z / h)) + 1;
+  return {lo, h, nx, ny, nz};
+}
+
+}  // namespace
+
+void NeighbourList::build(const ParticleState& s, int threads) {
+  const std::size_t n = s.size();
+  ++builds_;
+  x_ref_.assign(s.x.begin(), s.x.end());
+  pi_.clear();
+  pj_.clear();
+  if (pi_.capacity() == 0) {  // first build: room for ~8 pairs a particle, grown on demand
+    pi_.reserve(8 * n);
+    pj_.reserve(8 * n);
+  }
+  if (n < 2) return;
+  const CellGrid g = cell_grid(s, skin_);
+  const V3 lo = g.lo;
+  const double h = g.h;
+  const std::int64_t nx = g.nx, ny = g.ny, nz = g.nz;
   const std::int64_t ncell = nx * ny * nz;
   cell_of_.resize(n);
   cell_start_.assign(static_cast<std::size_t>(ncell + 1), 0);
