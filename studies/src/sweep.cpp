@@ -260,6 +260,41 @@ class PackingCache {
   std::map<std::uint64_t, int> remaining_;
 };
 
+// The error of impact `task` named (impact, v0, seed; where the finished ones are kept), of
+// the kind of a fragkit::Error.
+Error impact_error(const std::exception& e, const ImpactTask& task, const SweepParams& params) {
+  const auto* fe = dynamic_cast<const Error*>(&e);
+  return Error(
+      fe ? fe->kind() : Error::Kind::numerical,
+      fmt::format(
+          "impact {} (v0 = {} m/s, seed {}): {}{}", task.name, task.velocity, task.seed, e.what(),
+          params.parts_dir.empty()
+              ? ""
+              : fmt::format(" [finished impacts are kept in {}]", params.parts_dir.string())));
+}
+
+// Resume: reads the finished impacts of this share (ids) from the part files into result and
+// have; returns the ids still to run.
+std::vector<std::size_t> resume_parts(const std::vector<ImpactTask>& plan,
+                                      const SweepParams& params, const std::string& scene_text,
+                                      const std::vector<std::size_t>& ids, SweepResult& result,
+                                      std::vector<char>& have) {
+  if (params.parts_dir.empty()) return ids;
+  std::vector<std::size_t> todo;
+  std::lock_guard h5(hdf5_mutex());
+  for (auto id : ids) {
+    auto path = part_path(params.parts_dir, plan[id]);
+    if (std::filesystem::exists(path)) {
+      result.impacts[id] = read_part_file(path, plan[id], params, scene_text);
+      have[id] = 1;
+      ++result.resumed;
+    } else {
+      todo.push_back(id);
+    }
+  }
+  return todo;
+}
+
 }  // namespace
 
 SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text,
@@ -276,23 +311,7 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text,
   result.impacts.resize(plan.size());
   std::vector<char> have(plan.size(), 0);
 
-  // Resume: read the finished impacts of this share.
-  std::vector<std::size_t> todo;
-  if (!params.parts_dir.empty()) {
-    std::lock_guard h5(hdf5_mutex());
-    for (auto id : ids) {
-      auto path = part_path(params.parts_dir, plan[id]);
-      if (std::filesystem::exists(path)) {
-        result.impacts[id] = read_part_file(path, plan[id], params, scene_text);
-        have[id] = 1;
-        ++result.resumed;
-      } else {
-        todo.push_back(id);
-      }
-    }
-  } else {
-    todo = ids;
-  }
+  const std::vector<std::size_t> todo = resume_parts(plan, params, scene_text, ids, result, have);
 
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   int jobs = params.jobs > 0
@@ -347,15 +366,7 @@ SweepResult run_sweep_subset(const Scene& scene, const std::string& scene_text,
         have[id] = 1;
         if (progress) progress(prog);
       } catch (const std::exception& e) {
-        // name the impact; keep the kind of a fragkit::Error
-        const auto* fe = dynamic_cast<const Error*>(&e);
-        Error named(
-            fe ? fe->kind() : Error::Kind::numerical,
-            fmt::format("impact {} (v0 = {} m/s, seed {}): {}{}", plan[id].name, plan[id].velocity,
-                        plan[id].seed, e.what(),
-                        params.parts_dir.empty() ? ""
-                                                 : fmt::format(" [finished impacts are kept in {}]",
-                                                               params.parts_dir.string())));
+        const Error named = impact_error(e, plan[id], params);
         std::lock_guard lock(result_mutex);
         if (!first_error) first_error = std::make_exception_ptr(named);
         stop = true;
