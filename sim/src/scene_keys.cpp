@@ -114,18 +114,9 @@ SceneKey key(const char* section, const char* name, Sub Scene::*s, Field Sub::*f
   return k;
 }
 
-std::vector<SceneKey> make_keys() {
+// [sample]: the sphere, its packing and bonding rule.
+void add_sample_keys(std::vector<SceneKey>& k) {
   using S = Scene;
-  std::vector<SceneKey> k;
-  {
-    SceneKey n;
-    n.name = std::string("name");
-    n.type = KeyType::text;
-    n.doc = std::string("name of the scene (stored in run files and fragment tables)");
-    n.get = [](const Scene& sc) -> KeyValue { return sc.name; };
-    n.set = [](Scene& sc, const KeyValue& v) { sc.name = std::get<std::string>(v); };
-    k.push_back(n);
-  }
   // [sample]
   k.push_back(key("sample", "sphere_diameter", &S::sample, &SampleParams::sphere_diameter, positive,
                   "m", "diameter D of the sphere"));
@@ -170,6 +161,11 @@ std::vector<SceneKey> make_keys() {
                   "solid fraction of the random gas the packer quenches: 0.625 gives bulk 0.621, "
                   "0.635 (near jamming) 0.631 at ~8 x the time; a gas that does not relax is "
                   "retried 0.0025 lower"));
+}
+
+// [beam], [breaking], [healing]: the bonds and how they break and heal.
+void add_material_keys(std::vector<SceneKey>& k) {
+  using S = Scene;
   // [beam]
   k.push_back(key("beam", "youngs_modulus", &S::beam, &BeamParams::youngs_modulus, positive, "Pa",
                   "beam Young's modulus E_b"));
@@ -213,6 +209,11 @@ std::vector<SceneKey> make_keys() {
                   &HealingParams::pressed_below_rest_length, any_bool, "",
                   "pressed means: true = closer than the last beam's rest length l0 (never bonded: "
                   "r_i + r_j); false = overlapping"));
+}
+
+// [contact], [wall], [impact]: Hertz contacts, the wall and the impact.
+void add_contact_keys(std::vector<SceneKey>& k) {
+  using S = Scene;
   // [contact]
   k.push_back(key("contact", "youngs_modulus", &S::contact, &ContactParams::youngs_modulus,
                   positive, "Pa", "particle Young's modulus for Hertz contacts"));
@@ -234,6 +235,11 @@ std::vector<SceneKey> make_keys() {
   // [impact]
   k.push_back(key("impact", "velocity", &S::impact, &ImpactParams::velocity,
                   Range{0, 1e4, true, false}, "m/s", "impact speed v0 towards the wall"));
+}
+
+// [integration], [output]: time stepping, the stop rule and what is written.
+void add_run_keys(std::vector<SceneKey>& k) {
+  using S = Scene;
   // [integration]
   k.push_back(key("integration", "integrator", &S::integration, &IntegrationParams::integrator,
                   any_bool, "", "time integrator"));
@@ -274,6 +280,23 @@ std::vector<SceneKey> make_keys() {
                   positive, "s", "interval between snapshots"));
   k.push_back(key("output", "progress", &S::output, &OutputParams::progress, any_bool, "",
                   "status line on stderr"));
+}
+
+std::vector<SceneKey> make_keys() {
+  std::vector<SceneKey> k;
+  {
+    SceneKey n;
+    n.name = std::string("name");
+    n.type = KeyType::text;
+    n.doc = std::string("name of the scene (stored in run files and fragment tables)");
+    n.get = [](const Scene& sc) -> KeyValue { return sc.name; };
+    n.set = [](Scene& sc, const KeyValue& v) { sc.name = std::get<std::string>(v); };
+    k.push_back(n);
+  }
+  add_sample_keys(k);
+  add_material_keys(k);
+  add_contact_keys(k);
+  add_run_keys(k);
   return k;
 }
 
