@@ -323,6 +323,71 @@ void draw_colour_bar(Image& img, int x1, int y, int ts, int bar_w) {
 
 }  // namespace
 
+namespace {
+
+// The panels of a picture, left to right.
+std::vector<Panel> panels_of(PictureViews views) {
+  std::vector<Panel> panels;
+  if (views == PictureViews::side || views == PictureViews::both || views == PictureViews::side_cut)
+    panels.push_back({View::side, false});
+  if (views == PictureViews::top || views == PictureViews::both)
+    panels.push_back({View::top, false});
+  if (views == PictureViews::cut || views == PictureViews::side_cut)
+    panels.push_back({View::side, true});
+  return panels;
+}
+
+// Particles whose centre lies outside every drawn panel (the side panel's wall band excluded; a
+// cut panel draws only its slab).
+std::int64_t count_outside(const FinalState& s, const std::vector<Panel>& panels,
+                           const std::vector<Camera>& cams,
+                           const std::vector<std::uint8_t>& in_slab) {
+  std::int64_t out_count = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    bool out = false;
+    for (std::size_t k = 0; k < cams.size(); ++k) {
+      if (panels[k].cut && !in_slab[i]) continue;
+      const Camera& cam = cams[k];
+      const double ppm = cam.pixels_per_metre;
+      const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
+      const double bottom = cam.top - cam.height / ppm;
+      out = out || c.u < cam.left || c.u > cam.left + cam.width / ppm || c.v > cam.top ||
+            c.v < bottom;
+    }
+    out_count += out;
+  }
+  return out_count;
+}
+
+// The scale bar with its label (and the damage colour bar), then the caption, in the strip
+// below the panels (sizes in pixels; ppm: pixels per metre).
+void draw_legend(Image& img, int width, int panel_w, int panel_h, int margin, int ts, int line,
+                 double ppm, bool damage, const std::string& caption) {
+  const double bar_m = scale_bar_length(0.25 * panel_w / ppm);
+  const int bar_px = std::max(1, static_cast<int>(std::lround(bar_m * ppm)));
+  const int y_bar = panel_h + margin / 2;
+  const int thick = std::max(2, 2 * ts);
+  const int mid = y_bar + detail::kGlyphHeight * ts / 2;
+  fill(img, margin, mid - thick / 2, margin + bar_px, mid - thick / 2 + thick, kInk);
+  fill(img, margin, mid - 2 * thick, margin + std::max(1, ts), mid + 2 * thick, kInk);
+  fill(img, margin + bar_px - std::max(1, ts), mid - 2 * thick, margin + bar_px, mid + 2 * thick,
+       kInk);
+  draw_text(img, margin + bar_px + 3 * ts * detail::kGlyphAdvance / 2, y_bar, ts,
+            fmt::format("{:g} mm", bar_m * 1e3), kInk);
+  if (damage) draw_colour_bar(img, width - margin, y_bar, ts, std::max(16, width / 6));
+  if (!caption.empty()) {
+    int cs = ts;  // shrink the caption's text until it fits
+    while (cs > 1 && text_width(caption, cs) > width - 2 * margin) --cs;
+    std::string cap = caption;
+    const std::size_t fit =
+        static_cast<std::size_t>(std::max(0, (width - 2 * margin) / (detail::kGlyphAdvance * cs)));
+    if (cap.size() > fit) cap = cap.substr(0, fit);
+    draw_text(img, margin, y_bar + line, cs, cap, kInk);
+  }
+}
+
+}  // namespace
+
 Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* outside) {
   if (p.width < 64 || p.width > 20000)
     throw Error::parameter("PictureParams", "width", std::to_string(p.width),
@@ -334,14 +399,7 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
   const std::vector<Rgb> colour =
       damage ? damage_colours(broken_beam_share(s, p.initial_beams)) : fragment_colours(s.fragment);
 
-  std::vector<Panel> panels;
-  if (p.views == PictureViews::side || p.views == PictureViews::both ||
-      p.views == PictureViews::side_cut)
-    panels.push_back({View::side, false});
-  if (p.views == PictureViews::top || p.views == PictureViews::both)
-    panels.push_back({View::top, false});
-  if (p.views == PictureViews::cut || p.views == PictureViews::side_cut)
-    panels.push_back({View::side, true});
+  const std::vector<Panel> panels = panels_of(p.views);
   std::vector<std::uint8_t> in_slab;
   double slab = p.slab;
   for (const Panel& pn : panels)
@@ -385,21 +443,7 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
                                      : 0.5 * (ext[k].v0 + ext[k].v1) + 0.5 * panel_h / ppm;
     cams.push_back(cam);
   }
-  // particles whose centre lies outside a drawn panel (the side panel's wall band excluded;
-  // a cut panel draws only its slab)
-  std::int64_t out_count = 0;
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
-    bool out = false;
-    for (std::size_t k = 0; k < cams.size(); ++k) {
-      if (panels[k].cut && !in_slab[i]) continue;
-      const Camera& cam = cams[k];
-      const ViewPoint c = to_view(cam.view, s.x[i], s.y[i], s.z[i]);
-      const double bottom = cam.top - cam.height / ppm;
-      out = out || c.u < cam.left || c.u > cam.left + cam.width / ppm || c.v > cam.top ||
-            c.v < bottom;
-    }
-    out_count += out;
-  }
+  const std::int64_t out_count = count_outside(s, panels, cams, in_slab);
   if (outside) *outside = out_count;
   std::string caption = p.caption;
   if (out_count > 0)
@@ -429,28 +473,7 @@ Image render_picture(const FinalState& s, const PictureParams& p, std::int64_t* 
     }
   }
 
-  // scale bar with its label (and the damage colour bar), then the caption
-  const double bar_m = scale_bar_length(0.25 * panel_w / ppm);
-  const int bar_px = std::max(1, static_cast<int>(std::lround(bar_m * ppm)));
-  const int y_bar = panel_h + margin / 2;
-  const int thick = std::max(2, 2 * ts);
-  const int mid = y_bar + detail::kGlyphHeight * ts / 2;
-  fill(img, margin, mid - thick / 2, margin + bar_px, mid - thick / 2 + thick, kInk);
-  fill(img, margin, mid - 2 * thick, margin + std::max(1, ts), mid + 2 * thick, kInk);
-  fill(img, margin + bar_px - std::max(1, ts), mid - 2 * thick, margin + bar_px, mid + 2 * thick,
-       kInk);
-  draw_text(img, margin + bar_px + 3 * ts * detail::kGlyphAdvance / 2, y_bar, ts,
-            fmt::format("{:g} mm", bar_m * 1e3), kInk);
-  if (damage) draw_colour_bar(img, p.width - margin, y_bar, ts, std::max(16, p.width / 6));
-  if (!caption.empty()) {
-    int cs = ts;  // shrink the caption's text until it fits
-    while (cs > 1 && text_width(caption, cs) > p.width - 2 * margin) --cs;
-    std::string cap = caption;
-    const std::size_t fit = static_cast<std::size_t>(
-        std::max(0, (p.width - 2 * margin) / (detail::kGlyphAdvance * cs)));
-    if (cap.size() > fit) cap = cap.substr(0, fit);
-    draw_text(img, margin, y_bar + line, cs, cap, kInk);
-  }
+  draw_legend(img, p.width, panel_w, panel_h, margin, ts, line, ppm, damage, caption);
   return img;
 }
 
