@@ -34,14 +34,19 @@ struct CommonArgs {
   bool exclude_largest = false, continuous = false;
 };
 
+// --xmin and --xmax values
+bool positive(double v) { return v > 0.0; }
+
 void add_common(CLI::App* app, CommonArgs& a) {
   app->add_option("--model", a.model,
                   "auto (picks by likelihood-ratio tests) or one model; all fits each")
       ->check(cli::one_of({"auto", "powerlaw", "truncated", "cutoff", "all"}));
   app->add_option("--xmin", a.xmin,
-                  "auto (KS scan, never below the table's detection limit) or a value of mass/m0");
+                  "auto (KS scan, never below the table's detection limit) or a value of mass/m0")
+      ->check(cli::word_or_number({"auto"}, positive, "auto or a value > 0"));
   app->add_option("--xmax", a.xmax,
-                  "upper end of the truncated model: auto (largest value), none, or a value");
+                  "upper end of the truncated model: auto (largest value), none, or a value")
+      ->check(cli::word_or_number({"auto", "none"}, positive, "auto, none or a value > 0"));
   app->add_option("--bootstrap", a.bootstrap,
                   "resamples of the whole procedure for the confidence interval (0 = none)")
       ->check(cli::count());

@@ -43,9 +43,11 @@ int main(int argc, char** argv) {
   app.add_option("--overlay", overlay_dir,
                  "folder for <scan>_overlay.png (outlines, numbers, B = border)");
   app.add_option(
-      "--threshold", threshold,
-      "auto (default: background flattened, threshold halfway to the fragment level, at least "
-      "6 noise sigma) or a fixed raw grey LEVEL (fragment = value > LEVEL, no flattening)");
+         "--threshold", threshold,
+         "auto (default: background flattened, threshold halfway to the fragment level, at least "
+         "6 noise sigma) or a fixed raw grey LEVEL (fragment = value > LEVEL, no flattening)")
+      ->check(cli::word_or_number(
+          {"auto"}, [](double v) { return v >= 0.0; }, "auto or a grey level >= 0"));
   app.add_option("--labeller", labeller, "runs (default: one pass, no label image) or opencv")
       ->check(cli::one_of({"runs", "opencv"}));
   app.add_option("--connectivity", p.connectivity, "4 or 8 (default 8: thin fragments stay whole)")

@@ -140,8 +140,11 @@ void add_scan_commands(CLI::App& app) {
                     "More tables for the side-by-side fit, e.g. real scans (repeatable)");
   check->add_option("--min-area", co->min_area_px, "fragscan's detection limit [px] (default 5)")
       ->check(cli::count_at_least(1, "a count >= 1 px"));
-  check->add_option("--threshold", co->threshold,
-                    "fragscan's --threshold: auto (default) or a grey level");
+  check
+      ->add_option("--threshold", co->threshold,
+                   "fragscan's --threshold: auto (default) or a grey level")
+      ->check(cli::word_or_number(
+          {"auto"}, [](double v) { return v >= 0.0; }, "auto or a grey level >= 0"));
   check
       ->add_option("--bootstrap", co->bootstrap,
                    "Bootstrap resamples of the exponents (default 200)")

@@ -48,6 +48,10 @@ if(TARGET fragfit)
     PASS_REGULAR_EXPRESSION "^fragfit fit --model: banana not in \\{auto,powerlaw,truncated,cutoff,all\\}")
   add_test(NAME "fragfit: generate --kind gauss is refused listing the kinds"
     COMMAND fragfit generate --kind gauss --out ${PROJECT_BINARY_DIR}/test-tmp/gauss.csv)
+  add_test(NAME "fragfit: --xmin -1 is refused as typed"
+    COMMAND fragfit fit ${PROJECT_SOURCE_DIR}/data-samples/tables/tension_tau1.9.h5 --xmin -1)
+  set_tests_properties("fragfit: --xmin -1 is refused as typed" PROPERTIES
+    PASS_REGULAR_EXPRESSION "^fragfit fit --xmin: auto or a value > 0, not -1")
   set_tests_properties("fragfit: generate --kind gauss is refused listing the kinds" PROPERTIES
     PASS_REGULAR_EXPRESSION "^fragfit generate --kind: gauss not in \\{powerlaw,truncated,cutoff,lognormal,exponential\\}")
 endif()

@@ -28,7 +28,7 @@ fragscan_cli_test("m0 without a calibration is refused" "MassCalibration::m0_kg 
   ${_scans}/scan_a.png --m0 1 --csv ${_out}/x.csv)
 fragscan_cli_test("a file that is no image is refused" "README.md.*not a PNG, TIFF or JPEG.*exit=1"
   ${_scans}/README.md --sample-mass 1 --csv ${_out}/x.csv)
-fragscan_cli_test("bad threshold is refused" "^fragscan::threshold = half. Violated constraint[^\n]*.exit=2"
+fragscan_cli_test("bad threshold is refused" "^fragscan --threshold: auto or a grey level >= 0, not half.exit=2"
   ${_scans}/scan_a.png --threshold half --sample-mass 1 --csv ${_out}/x.csv)
 # Numbers with a range and enumerated options are checked by the command line, naming the
 # option and the value as typed (not MassCalibration::sample_mass_kg or ScanParams::dpi).

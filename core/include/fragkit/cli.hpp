@@ -50,6 +50,19 @@ inline CLI::Validator number_rule(std::function<bool(double)> ok, std::string ru
       rule);
 }
 
+/// One of `words`, or a number `ok` accepts: "--xmin: auto or a value > 0, not -1".
+inline CLI::Validator word_or_number(std::vector<std::string> words, std::function<bool(double)> ok,
+                                     std::string rule) {
+  return CLI::Validator(
+      [words = std::move(words), ok = std::move(ok), rule](std::string& typed) {
+        for (const auto& w : words)
+          if (typed == w) return std::string();
+        double v = 0.0;
+        return detail::read_number(typed, v) && ok(v) ? std::string() : rule + ", not " + typed;
+      },
+      rule);
+}
+
 /// A whole number >= 0. Put it on every unsigned option: CLI11 alone reads "-3" as 2^64 - 3.
 inline CLI::Validator count(std::string rule = "a count >= 0") {
   return number_rule([](double v) { return v >= 0.0 && v == std::floor(v); }, std::move(rule));
