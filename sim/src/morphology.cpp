@@ -96,6 +96,62 @@ std::uint64_t pair_key(std::int64_t i, std::int64_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }
 
+// Body frame of the largest fragment: the rotation R that best maps its initial onto its final
+// positions (Kabsch, Acta Cryst. A 32, 922 (1976): SVD of the mass-weighted covariance), so a
+// fragment tumbling after the rebound is measured along its own impact axis R e_z.
+struct BodyFrame {
+  Eigen::Matrix3d R;  // p - c = R (p0 - c0)
+  Eigen::Vector3d c;  // final centre of mass [m]
+};
+BodyFrame body_frame(const FinalState& f, const std::vector<std::size_t>& largest,
+                     const std::vector<double>& x0, const std::vector<double>& y0,
+                     const std::vector<double>& z0, double m_max) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), c0 = Eigen::Vector3d::Zero();
+  for (const std::size_t i : largest) {
+    c += f.mass[i] * Eigen::Vector3d(f.x[i], f.y[i], f.z[i]);
+    c0 += f.mass[i] * Eigen::Vector3d(x0[i], y0[i], z0[i]);
+  }
+  c /= m_max, c0 /= m_max;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (const std::size_t i : largest)
+    H += f.mass[i] * (Eigen::Vector3d(x0[i], y0[i], z0[i]) - c0) *
+         (Eigen::Vector3d(f.x[i], f.y[i], f.z[i]) - c).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+  // no reflection
+  fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d R = svd.matrixV() * fix * svd.matrixU().transpose();  // p - c = R (p0 - c0)
+  return {R, c};
+}
+
+// Largest extent of the fragment's particles over `directions` horizontal directions in its
+// body frame (bx, by) [m].
+double lateral_extent(const std::vector<std::size_t>& largest, const std::vector<double>& bx,
+                      const std::vector<double>& by, const std::vector<double>& radius,
+                      int directions) {
+  double extent = 0.0;
+  for (int k = 0; k < directions; ++k) {
+    const double th = std::numbers::pi * k / directions, ux = std::cos(th), uy = std::sin(th);
+    double a = std::numeric_limits<double>::max(), b = -a;
+    for (const std::size_t i : largest) {
+      const double s = bx[i] * ux + by[i] * uy;
+      a = std::min(a, s - radius[i]), b = std::max(b, s + radius[i]);
+    }
+    extent = std::max(extent, b - a);
+  }
+  return extent;
+}
+
+// The kind of the last break of each pair in the bond log (none: no log).
+std::unordered_map<std::uint64_t, std::int8_t> last_breaks(const BondLog* log) {
+  std::unordered_map<std::uint64_t, std::int8_t> last_break;
+  if (log)
+    for (std::size_t e = 0; e < log->size(); ++e)
+      if (log->kind[e] != static_cast<std::int8_t>(BondEventKind::healed))
+        last_break[pair_key(log->i[e], log->j[e])] = log->kind[e];
+  return last_break;
+}
+
 }  // namespace
 
 void MorphologyParams::validate() const {
@@ -143,24 +199,9 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
   m.largest_mass_fraction = m_max / mass;
   m.velocity_z = pz / m_max;
 
-  // Body frame of the largest fragment: the rotation R that best maps its initial onto its final
-  // positions (Kabsch, Acta Cryst. A 32, 922 (1976): SVD of the mass-weighted covariance), so a
-  // fragment tumbling after the rebound is measured along its own impact axis R e_z.
-  Eigen::Vector3d c = Eigen::Vector3d::Zero(), c0 = Eigen::Vector3d::Zero();
-  for (const std::size_t i : largest) {
-    c += f.mass[i] * Eigen::Vector3d(f.x[i], f.y[i], f.z[i]);
-    c0 += f.mass[i] * Eigen::Vector3d(x0[i], y0[i], z0[i]);
-  }
-  c /= m_max, c0 /= m_max;
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (const std::size_t i : largest)
-    H += f.mass[i] * (Eigen::Vector3d(x0[i], y0[i], z0[i]) - c0) *
-         (Eigen::Vector3d(f.x[i], f.y[i], f.z[i]) - c).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-  // no reflection
-  fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  const Eigen::Matrix3d R = svd.matrixV() * fix * svd.matrixU().transpose();  // p - c = R (p0 - c0)
+  const BodyFrame frame = body_frame(f, largest, x0, y0, z0, m_max);
+  const Eigen::Matrix3d& R = frame.R;
+  const Eigen::Vector3d& c = frame.c;
   m.tilt_deg = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) / kDeg;
   // final positions in the body frame: R^T (p - c) + c, so an untilted fragment keeps its
   // coordinates
@@ -179,16 +220,7 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
   m.height = hi - lo;
   m.flattening = 1.0 - m.height / D;
 
-  for (int k = 0; k < par.lateral_directions; ++k) {
-    const double th = std::numbers::pi * k / par.lateral_directions, ux = std::cos(th),
-                 uy = std::sin(th);
-    double a = std::numeric_limits<double>::max(), b = -a;
-    for (const std::size_t i : largest) {
-      const double s = bx[i] * ux + by[i] * uy;
-      a = std::min(a, s - f.radius[i]), b = std::max(b, s + f.radius[i]);
-    }
-    m.lateral_extent = std::max(m.lateral_extent, b - a);
-  }
+  m.lateral_extent = lateral_extent(largest, bx, by, f.radius, par.lateral_directions);
   m.lateral_ratio = m.lateral_extent / D;
 
   const Zone now = contact_zone(largest, bx.data(), by.data(), bz.data(), f.radius, f.mass, d);
@@ -217,11 +249,7 @@ Morphology measure_morphology(const FinalState& f, const Packing& p, const BondL
     if (rho <= 1e-9 * D || len == 0.0) return -1;
     return std::abs((-my * nx + mx * ny) / (rho * len)) > cos_cut ? 1 : 0;
   };
-  std::unordered_map<std::uint64_t, std::int8_t> last_break;
-  if (log)
-    for (std::size_t e = 0; e < log->size(); ++e)
-      if (log->kind[e] != static_cast<std::int8_t>(BondEventKind::healed))
-        last_break[pair_key(log->i[e], log->j[e])] = log->kind[e];
+  const std::unordered_map<std::uint64_t, std::int8_t> last_break = last_breaks(log);
   std::int64_t region_meridional = 0, region_counted = 0;
   for (std::size_t b = 0; b < f.beam_i.size(); ++b) {
     const std::int32_t i = f.beam_i[b], j = f.beam_j[b];
