@@ -79,6 +79,71 @@ struct Dataset {
   double mean_particle() const { return counted > 0 ? inv_particles_sum / counted : 0; }
 };
 
+// The xmin stability of one dataset's fits (fit::xmin_stability) into out (CSV rows, report
+// lines, a plot) and r (the chosen model's verdict). particles: the fit variable is the
+// particle count; else mp is one particle's mass in m/M0 (0: counts unknown).
+fit::StabilityTable stability_of(const std::vector<double>& values, const std::string& name,
+                                 const fit::DatasetFit& d, double floor, double detection,
+                                 bool particles, double mp, MassFitRow& r, MassFits& out) {
+  fit::StabilityTable st;
+  fit::StabilityOptions so;
+  so.models.clear();
+  for (const auto& m : d.models) {
+    so.models.push_back(m.model);
+    so.xmin_refs.push_back(m.usable() ? m.xmin : floor);
+  }
+  if (!particles &&
+      mp > 0) {  // rungs at (k - 1/2) mean particle masses, the first at one particle's mass
+    so.unit = mp;
+    double largest_value = *std::max_element(values.begin(), values.end());
+    for (double k : fit::xmin_ladder(1, largest_value / mp)) {
+      const double x = k == 1 ? detection : (k - 0.5) * mp;
+      if (x > 0 && (so.xmins.empty() || x > so.xmins.back())) so.xmins.push_back(x);
+    }
+  }
+  fit::Sample s = fit::make_sample(values, name.c_str());
+  st = fit::xmin_stability(s, name, floor, so);
+  out.stability_csv += fit::stability_csv_rows(st);
+  out.stability_verdicts_csv += fit::stability_verdict_csv_rows(st);
+  if (const auto* c = d.chosen_fit())
+    if (const auto* sv = st.verdict(c->model)) {
+      r.stability = fit::to_string(sv->verdict);
+      r.stability_text = sv->text;
+    }
+  out.report += "  xmin stability (tau at fixed xmin, from each model's chosen xmin up):\n";
+  for (const auto& sv : st.verdicts) out.report += "    " + sv.text + "\n";
+  const std::string label = particles ? "k_{min} [particles]" : "m_{min} / (mean particle mass)";
+  out.stability_plots.push_back({"xmin_stability_" + name, [st, label](const std::string& output) {
+                                   return fit::stability_gnuplot_script(st, output, label);
+                                 }});
+  return st;
+}
+
+// The summary CSV rows of one dataset: one per model, then the binned least-squares slope.
+std::string summary_rows(const fit::DatasetFit& d, const fit::StabilityTable& st,
+                         const std::string& name, double v, const std::string& unit, double floor) {
+  std::string rows;
+  for (std::size_t i = 0; i < d.models.size(); ++i) {
+    const auto& m = d.models[i];
+    const fit::StabilityVerdict* sv = st.verdict(m.model);
+    const bool ok = m.usable();
+    rows += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", name, num(v), unit, num(floor),
+        fit::to_string(m.model), static_cast<int>(i) == d.chosen ? 1 : 0, ok ? num(m.tau) : "",
+        ok ? num(m.tau_err) : "", ok ? num(m.xmin) : "", ok ? num(m.xmax) : "",
+        ok ? num(m.n_tail) : "", num(d.n), fit::to_string(m.status),
+        sv ? fit::to_string(sv->verdict) : "", sv ? num(sv->max_abs_z) : "", sv ? sv->text : "");
+  }
+  const auto& b = d.binned_fit;
+  rows += fmt::format(
+      "{},{},{},{},binned_lsq,0,{},{},{},{},,{},{},,,\"{}\"\n", name, num(v), unit, num(floor),
+      b.ok ? num(b.tau) : "", b.ok ? num(b.tau_err) : "", num(b.x_low), num(b.x_high), num(d.n),
+      b.ok ? "ok" : "unusable",
+      b.ok ? fmt::format("{} log bins with >= 5 fragments over the chosen model's range", b.bins)
+           : b.message);
+  return rows;
+}
+
 }  // namespace
 
 MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc,
@@ -175,60 +240,12 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc,
       r.model = "none";
       r.tau = r.tau_err = r.xmin = std::nan("");
     }
-    fit::StabilityTable st;
-    if (p.stability && !d.models.empty() && d.n >= 10) {
-      fit::StabilityOptions so;
-      so.models.clear();
-      for (const auto& m : d.models) {
-        so.models.push_back(m.model);
-        so.xmin_refs.push_back(m.usable() ? m.xmin : floor);
-      }
-      if (!particles &&
-          mp > 0) {  // rungs at (k - 1/2) mean particle masses, the first at one particle's mass
-        so.unit = mp;
-        double largest_value = *std::max_element(ds.values.begin(), ds.values.end());
-        for (double k : fit::xmin_ladder(1, largest_value / mp)) {
-          const double x = k == 1 ? detection : (k - 0.5) * mp;
-          if (x > 0 && (so.xmins.empty() || x > so.xmins.back())) so.xmins.push_back(x);
-        }
-      }
-      fit::Sample s = fit::make_sample(ds.values, name.c_str());
-      st = fit::xmin_stability(s, name, floor, so);
-      out.stability_csv += fit::stability_csv_rows(st);
-      out.stability_verdicts_csv += fit::stability_verdict_csv_rows(st);
-      if (const auto* c = d.chosen_fit())
-        if (const auto* sv = st.verdict(c->model)) {
-          r.stability = fit::to_string(sv->verdict);
-          r.stability_text = sv->text;
-        }
-      out.report += "  xmin stability (tau at fixed xmin, from each model's chosen xmin up):\n";
-      for (const auto& sv : st.verdicts) out.report += "    " + sv.text + "\n";
-      const std::string label =
-          particles ? "k_{min} [particles]" : "m_{min} / (mean particle mass)";
-      out.stability_plots.push_back(
-          {"xmin_stability_" + name, [st, label](const std::string& output) {
-             return fit::stability_gnuplot_script(st, output, label);
-           }});
-    }
+    const fit::StabilityTable st =
+        p.stability && !d.models.empty() && d.n >= 10
+            ? stability_of(ds.values, name, d, floor, detection, particles, mp, r, out)
+            : fit::StabilityTable{};
     out.report += "\n";
-    for (std::size_t i = 0; i < d.models.size(); ++i) {
-      const auto& m = d.models[i];
-      const fit::StabilityVerdict* sv = st.verdict(m.model);
-      const bool ok = m.usable();
-      out.summary_csv += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", name, num(v), unit, num(floor),
-          fit::to_string(m.model), static_cast<int>(i) == d.chosen ? 1 : 0, ok ? num(m.tau) : "",
-          ok ? num(m.tau_err) : "", ok ? num(m.xmin) : "", ok ? num(m.xmax) : "",
-          ok ? num(m.n_tail) : "", num(d.n), fit::to_string(m.status),
-          sv ? fit::to_string(sv->verdict) : "", sv ? num(sv->max_abs_z) : "", sv ? sv->text : "");
-    }
-    const auto& b = d.binned_fit;
-    out.summary_csv += fmt::format(
-        "{},{},{},{},binned_lsq,0,{},{},{},{},,{},{},,,\"{}\"\n", name, num(v), unit, num(floor),
-        b.ok ? num(b.tau) : "", b.ok ? num(b.tau_err) : "", num(b.x_low), num(b.x_high), num(d.n),
-        b.ok ? "ok" : "unusable",
-        b.ok ? fmt::format("{} log bins with >= 5 fragments over the chosen model's range", b.bins)
-             : b.message);
+    out.summary_csv += summary_rows(d, st, name, v, unit, floor);
     out.rows.push_back(r);
   };
   for (const auto& [v, ds] : by_v) add(ds, fmt::format("v{:03}", v), v);
