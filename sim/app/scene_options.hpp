@@ -4,8 +4,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fragkit/sim/scene.hpp"
@@ -30,5 +32,15 @@ double length_unit(const std::string& u);
 /// (recorded as scene keys, so run files hold them), then `adjust` (a subcommand's own
 /// shorthands, e.g. precision's --velocity), then Scene::validate().
 Scene load_scene(const SceneOptions& o, const std::function<void(Scene&)>& adjust = {});
+
+/// Memory to pack and run a sphere of `particles` [B]: 2 kB a particle (measured: the peak
+/// resident size of fragsim pack and run grows 1.83 kB a particle from N = 2000 to 16000,
+/// packing box included).
+std::uint64_t sample_memory_bytes(std::int64_t particles);
+
+/// Refuses, before packing, a scene whose sample (sample.target_particles, unless it is read
+/// from sample.packing_file) needs more memory than is available: fragkit::Error naming the
+/// key, its value, the estimate and the memory available.
+void check_sample_memory(const SceneOptions& o, const Scene& s, std::string_view who);
 
 }  // namespace fragkit::sim

@@ -50,6 +50,13 @@ if [ "$3" = sim ]; then
     info "$T/no_such_run.h5" --morphology-csv /sys/m.csv
   refused "picture --out folder (before the run file is read)" "fragsim picture --out: cannot write '$T/folder': it is a folder" \
     picture "$T/no_such_run.h5" --out "$T/folder"
+  # a sample larger than the memory (2 kB a particle: 200 GB) is refused before packing
+  if [ "$(awk '/MemAvailable/ {print $2}' /proc/meminfo)" -lt 190000000 ]; then
+    for c in pack run; do
+      refused "$c of 1e8 particles" "fragsim $c: '(the embedded default scene)': sample.target_particles = 100000000 at about 2 kB a particle needs about 200 GB, more than the" \
+        $c --set sample.target_particles=100000000 --out "$T/big.h5"
+    done
+  fi
   refused "picture beside a run file in /sys" "fragsim picture --out (default: the run file's name with .png): cannot write '/sys/run.png'" \
     picture /sys/run.h5
 else

@@ -41,6 +41,7 @@ endif()
 
 # A bad output path (a folder for a file, a path under a file, /sys) is refused before any
 # work, naming the subcommand, the option and the path; nothing is packed, run or written.
+# So is a sample of 1e8 particles (about 200 GB) on a machine with less memory.
 if(TARGET fragsim)
   add_test(NAME "fragsim run, pack, info, picture: bad output paths refused before the work"
     COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/output_paths_cli.sh $<TARGET_FILE:fragsim> ${PROJECT_BINARY_DIR}/test-tmp sim)
