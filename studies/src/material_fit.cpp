@@ -81,6 +81,52 @@ void MaterialFitParams::validate() const {
   test.validate();
 }
 
+namespace {
+
+// The scene with the particles' density stated (particle density kind, progress off), the
+// sphere's solid fraction and densities into fit, and the sphere's mean particle diameter [m]
+// (the sphere fixes the block's particle size and, for a bulk density, the solid fraction).
+Scene particle_density_scene(const Scene& scene_in, const MaterialTarget& target, MaterialFit& fit,
+                             double& mean_diameter) {
+  Scene scene = scene_in;
+  scene.output.progress = false;
+  const Packing sphere = load_sample(scene.sample, nullptr, scene.integration.threads);
+  double dsum = 0, vsum = 0;
+  for (double r : sphere.radius) {
+    dsum += 2 * r;
+    vsum += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  }
+  mean_diameter = dsum / static_cast<double>(sphere.size());
+  const double dia = scene.sample.sphere_diameter;
+  fit.sphere_solid_fraction = vsum / (std::numbers::pi * dia * dia * dia / 6.0);
+  // from here on the scene states the particles' density, whichever kind it was given in
+  scene.sample.density = target.bulk_density ? *target.bulk_density / fit.sphere_solid_fraction
+                                             : particle_density(scene.sample, sphere);
+  scene.sample.density_kind = DensityKind::particle;
+  fit.particle_density = scene.sample.density;
+  fit.bulk_density = scene.sample.density * vsum / (std::numbers::pi * dia * dia * dia / 6.0);
+  return scene;
+}
+
+// Mean and sample standard deviation of E and nu over the verification trials into fit (the
+// fits' own standard errors for a single trial).
+void average_trials(const std::vector<MaterialTrial>& v, MaterialFit& fit) {
+  const double n = static_cast<double>(v.size());
+  double me = 0, mn = 0;
+  for (const auto& t : v) me += t.youngs_modulus / n, mn += t.poisson_ratio / n;
+  double se = 0, sn = 0;
+  for (const auto& t : v) {
+    se += (t.youngs_modulus - me) * (t.youngs_modulus - me);
+    sn += (t.poisson_ratio - mn) * (t.poisson_ratio - mn);
+  }
+  fit.youngs_modulus = me;
+  fit.poisson_ratio = mn;
+  fit.youngs_modulus_sd = v.size() > 1 ? std::sqrt(se / (n - 1)) : fit.fit_se_youngs;
+  fit.poisson_ratio_sd = v.size() > 1 ? std::sqrt(sn / (n - 1)) : fit.fit_se_poisson;
+}
+
+}  // namespace
+
 MaterialFit fit_material(const Scene& scene_in, const MaterialTarget& target,
                          const MaterialFitParams& params_in) {
   target.validate();
@@ -100,24 +146,8 @@ MaterialFit fit_material(const Scene& scene_in, const MaterialTarget& target,
   fit.knob_min = params.knob_min;
   fit.knob_max = params.knob_max;
 
-  // The sphere fixes the block's particle size and, for a bulk density, the solid fraction.
-  Scene scene = scene_in;
-  scene.output.progress = false;
-  const Packing sphere = load_sample(scene.sample, nullptr, scene.integration.threads);
-  double dsum = 0, vsum = 0;
-  for (double r : sphere.radius) {
-    dsum += 2 * r;
-    vsum += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  }
-  const double mean_diameter = dsum / static_cast<double>(sphere.size());
-  const double dia = scene.sample.sphere_diameter;
-  fit.sphere_solid_fraction = vsum / (std::numbers::pi * dia * dia * dia / 6.0);
-  // from here on the scene states the particles' density, whichever kind it was given in
-  scene.sample.density = target.bulk_density ? *target.bulk_density / fit.sphere_solid_fraction
-                                             : particle_density(scene.sample, sphere);
-  scene.sample.density_kind = DensityKind::particle;
-  fit.particle_density = scene.sample.density;
-  fit.bulk_density = scene.sample.density * vsum / (std::numbers::pi * dia * dia * dia / 6.0);
+  double mean_diameter = 0;
+  const Scene scene = particle_density_scene(scene_in, target, fit, mean_diameter);
 
   // Elastic test: no breaking, no healing, small strain, E and nu fitted over all of it.
   Scene test_scene = scene;
@@ -201,18 +231,8 @@ MaterialFit fit_material(const Scene& scene_in, const MaterialTarget& target,
     std::vector<MaterialTrial> v;
     for (int k = 0; k < params.verify_packings; ++k)
       v.push_back(run(fit.knob_value, scale, seed + k));
-    const double n = static_cast<double>(v.size());
-    double me = 0, mn = 0;
-    for (const auto& t : v) me += t.youngs_modulus / n, mn += t.poisson_ratio / n;
-    double se = 0, sn = 0;
-    for (const auto& t : v) {
-      se += (t.youngs_modulus - me) * (t.youngs_modulus - me);
-      sn += (t.poisson_ratio - mn) * (t.poisson_ratio - mn);
-    }
-    fit.youngs_modulus = me;
-    fit.poisson_ratio = mn;
-    fit.youngs_modulus_sd = v.size() > 1 ? std::sqrt(se / (n - 1)) : fit.fit_se_youngs;
-    fit.poisson_ratio_sd = v.size() > 1 ? std::sqrt(sn / (n - 1)) : fit.fit_se_poisson;
+    average_trials(v, fit);
+    const double me = fit.youngs_modulus;
     if (std::abs(me - target.youngs_modulus) <= 0.005 * target.youngs_modulus) break;
     if (pass == 0) scale *= target.youngs_modulus / me;
   }
