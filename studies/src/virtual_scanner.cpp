@@ -393,18 +393,12 @@ std::vector<std::uint8_t> encode_tiff_grey(std::uint32_t width, std::uint32_t he
   return b;
 }
 
-ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
-                        const std::filesystem::path& out_dir) {
-  p.validate();
-  const auto t_start = std::chrono::steady_clock::now();
-  const double px = p.pixel_m();
-  ScanReport rep;
-  rep.width_px = static_cast<int>(std::llround(p.page_width_m / px));
-  rep.height_px = static_cast<int>(std::llround(p.page_height_m / px));
-  const int W = rep.width_px, H = rep.height_px;
-  const int gap = static_cast<int>(std::ceil(p.gap()));
+namespace {
 
-  // 1. each fragment at rest, projected, rotated at random about the glass normal
+// 1. each fragment at rest, projected, rotated at random about the glass normal (in pixels);
+// fragments below one pixel are counted as powder.
+std::vector<Member> project_fragments(const Collection& c, const ScannerParams& p, double px,
+                                      ScanReport& rep) {
   std::vector<Member> drawn;
   for (std::size_t k = 0; k < c.fragments.size(); ++k) {
     const auto& f = c.fragments[k];
@@ -425,7 +419,12 @@ ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
     drawn.push_back(std::move(m));
   }
 
-  // 2. groups: single fragments, and touching pairs (b slid against a from the right)
+  return drawn;
+}
+
+// 2. groups: single fragments, and touching pairs (b slid against a from the right)
+std::vector<Group> form_groups(std::vector<Member>& drawn, const ScannerParams& p,
+                               ScanReport& rep) {
   std::vector<std::size_t> order(drawn.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   auto pair_rng = stream(p.seed, 2, 0);
@@ -467,7 +466,13 @@ ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
     normalise(groups[gi], ox, oy);
   }
 
-  // 3. shelves: tallest first, left to right, a new shelf below, a new page when full
+  return groups;
+}
+
+// 3. shelves: tallest first, left to right, a new shelf below, a new page when full; returns
+// the page count.
+int lay_out(std::vector<Group>& groups, const Collection& c, const ScannerParams& p, int W, int H,
+            int gap) {
   std::vector<std::size_t> by_h(groups.size());
   for (std::size_t i = 0; i < by_h.size(); ++i) by_h[i] = i;
   std::stable_sort(by_h.begin(), by_h.end(),
@@ -525,7 +530,11 @@ ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
     }
   }
 
-  // truth rows in page order (page, shelf position)
+  return n_pages;
+}
+
+// Truth rows in page order (page, shelf position).
+void fill_truth_rows(std::vector<Group>& groups, const Collection& c, double px, ScanReport& rep) {
   std::vector<std::size_t> placed(groups.size());
   for (std::size_t i = 0; i < placed.size(); ++i) placed[i] = i;
   std::stable_sort(placed.begin(), placed.end(), [&](std::size_t a, std::size_t b) {
@@ -562,86 +571,88 @@ ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
       t.sqrt_I1_I2 = m.moments.sqrt_i1_i2;
     }
   }
+}
 
-  // 4. pages: exact coverage, dust, blur, levels, noise, quantisation
-  std::filesystem::create_directories(out_dir);
+// 4. page pg: exact coverage, dust, blur, levels, noise, quantisation; written to out_dir.
+void render_page(int pg, const std::vector<Group>& groups, const ScannerParams& p, int W, int H,
+                 int gap, const std::filesystem::path& out_dir, ScanReport& rep) {
   const double full = p.bits == 8 ? 255.0 : 65535.0;
-  for (int pg = 0; pg < n_pages; ++pg) {
-    std::vector<float> cov(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0.0f);
-    auto add = [&](const std::vector<Disc>& discs, const std::vector<BoundaryArc>& arcs, int X,
-                   int Y, double* sum) {
-      double x0, y0, x1, y1;
-      bounds(discs, x0, y0, x1, y1);
-      const auto wx = static_cast<std::int64_t>(std::floor(x0)),
-                 wy = static_cast<std::int64_t>(std::floor(y0));
-      const int ww = static_cast<int>(std::ceil(x1) - double(wx)),
-                wh = static_cast<int>(std::ceil(y1) - double(wy));
-      const auto patch = union_coverage(discs, arcs, wx, wy, ww, wh);
+  std::vector<float> cov(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0.0f);
+  auto add = [&](const std::vector<Disc>& discs, const std::vector<BoundaryArc>& arcs, int X, int Y,
+                 double* sum) {
+    double x0, y0, x1, y1;
+    bounds(discs, x0, y0, x1, y1);
+    const auto wx = static_cast<std::int64_t>(std::floor(x0)),
+               wy = static_cast<std::int64_t>(std::floor(y0));
+    const int ww = static_cast<int>(std::ceil(x1) - double(wx)),
+              wh = static_cast<int>(std::ceil(y1) - double(wy));
+    const auto patch = union_coverage(discs, arcs, wx, wy, ww, wh);
+    double s = 0;
+    for (int j = 0; j < wh; ++j)
+      for (int i = 0; i < ww; ++i) {
+        const double v = patch[static_cast<std::size_t>(j) * ww + i];
+        s += v;
+        float& dst =
+            cov[static_cast<std::size_t>(Y + wy + j) * W + static_cast<std::size_t>(X + wx + i)];
+        dst = std::min(1.0f, dst + static_cast<float>(v));
+      }
+    if (sum) *sum = s;
+  };
+  std::vector<std::array<int, 4>> boxes;
+  for (const auto& g : groups) {
+    if (g.page != pg) continue;
+    boxes.push_back({g.x, g.y, g.w, g.h});
+    for (const auto& m : g.members) {
       double s = 0;
-      for (int j = 0; j < wh; ++j)
-        for (int i = 0; i < ww; ++i) {
-          const double v = patch[static_cast<std::size_t>(j) * ww + i];
-          s += v;
-          float& dst =
-              cov[static_cast<std::size_t>(Y + wy + j) * W + static_cast<std::size_t>(X + wx + i)];
-          dst = std::min(1.0f, dst + static_cast<float>(v));
-        }
-      if (sum) *sum = s;
-    };
-    std::vector<std::array<int, 4>> boxes;
-    for (const auto& g : groups) {
-      if (g.page != pg) continue;
-      boxes.push_back({g.x, g.y, g.w, g.h});
-      for (const auto& m : g.members) {
-        double s = 0;
-        add(m.discs, m.arcs, g.x, g.y, &s);
-        rep.max_coverage_error_px =
-            std::max(rep.max_coverage_error_px, std::abs(s - m.moments.area));
-      }
+      add(m.discs, m.arcs, g.x, g.y, &s);
+      rep.max_coverage_error_px = std::max(rep.max_coverage_error_px, std::abs(s - m.moments.area));
     }
-    auto rng = stream(p.seed, 4, static_cast<std::uint64_t>(pg));
-    std::uniform_real_distribution<double> U(0, 1);
-    for (int k = 0; k < p.dust; ++k) {
-      for (int attempt = 0; attempt < 100; ++attempt) {
-        const double r = 0.5 + 0.5 * U(rng), dx = gap + (W - 2 * gap) * U(rng),
-                     dy = gap + (H - 2 * gap) * U(rng);
-        bool clear = true;
-        for (const auto& b : boxes)
-          if (dx + r + gap > b[0] && dx - r - gap < b[0] + b[2] && dy + r + gap > b[1] &&
-              dy - r - gap < b[1] + b[3]) {
-            clear = false;
-            break;
-          }
-        if (!clear) continue;
-        add({Disc{dx, dy, r}}, {BoundaryArc{0, 0.0, 2 * std::numbers::pi}}, 0, 0, nullptr);
-        boxes.push_back({static_cast<int>(dx - r), static_cast<int>(dy - r), 3, 3});
-        break;
-      }
-    }
-    if (p.blur_px > 0) gaussian_blur(cov, W, H, p.blur_px);
-    std::vector<std::uint16_t> pix(cov.size());
-    std::normal_distribution<double> N(0, 1);
-    for (int yy = 0; yy < H; ++yy)
-      for (int xx = 0; xx < W; ++xx) {
-        const std::size_t i = static_cast<std::size_t>(yy) * W + xx;
-        const double bg = p.background + p.gradient * 0.5 * (double(xx) / W + double(yy) / H);
-        double v = bg + (p.foreground - p.background) * cov[i];
-        if (p.noise > 0) v += p.noise * N(rng);
-        pix[i] = static_cast<std::uint16_t>(std::lround(std::clamp(v, 0.0, 1.0) * full));
-      }
-    const auto path = out_dir / fmt::format("page_{:03d}.{}", pg + 1,
-                                            p.format == PageFormat::png ? "png" : "tif");
-    if (p.format == PageFormat::png)
-      write_bytes(path, sim::encode_png_grey(static_cast<std::uint32_t>(W),
-                                             static_cast<std::uint32_t>(H), p.bits, pix, p.dpi,
-                                             1));  // zlib level 1: noisy pages barely compress
-    else
-      write_bytes(path, encode_tiff_grey(static_cast<std::uint32_t>(W),
-                                         static_cast<std::uint32_t>(H), p.bits, pix, p.dpi));
-    rep.pages.push_back(path);
   }
+  auto rng = stream(p.seed, 4, static_cast<std::uint64_t>(pg));
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int k = 0; k < p.dust; ++k) {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const double r = 0.5 + 0.5 * U(rng), dx = gap + (W - 2 * gap) * U(rng),
+                   dy = gap + (H - 2 * gap) * U(rng);
+      bool clear = true;
+      for (const auto& b : boxes)
+        if (dx + r + gap > b[0] && dx - r - gap < b[0] + b[2] && dy + r + gap > b[1] &&
+            dy - r - gap < b[1] + b[3]) {
+          clear = false;
+          break;
+        }
+      if (!clear) continue;
+      add({Disc{dx, dy, r}}, {BoundaryArc{0, 0.0, 2 * std::numbers::pi}}, 0, 0, nullptr);
+      boxes.push_back({static_cast<int>(dx - r), static_cast<int>(dy - r), 3, 3});
+      break;
+    }
+  }
+  if (p.blur_px > 0) gaussian_blur(cov, W, H, p.blur_px);
+  std::vector<std::uint16_t> pix(cov.size());
+  std::normal_distribution<double> N(0, 1);
+  for (int yy = 0; yy < H; ++yy)
+    for (int xx = 0; xx < W; ++xx) {
+      const std::size_t i = static_cast<std::size_t>(yy) * W + xx;
+      const double bg = p.background + p.gradient * 0.5 * (double(xx) / W + double(yy) / H);
+      double v = bg + (p.foreground - p.background) * cov[i];
+      if (p.noise > 0) v += p.noise * N(rng);
+      pix[i] = static_cast<std::uint16_t>(std::lround(std::clamp(v, 0.0, 1.0) * full));
+    }
+  const auto path =
+      out_dir / fmt::format("page_{:03d}.{}", pg + 1, p.format == PageFormat::png ? "png" : "tif");
+  if (p.format == PageFormat::png)
+    write_bytes(path, sim::encode_png_grey(static_cast<std::uint32_t>(W),
+                                           static_cast<std::uint32_t>(H), p.bits, pix, p.dpi,
+                                           1));  // zlib level 1: noisy pages barely compress
+  else
+    write_bytes(path, encode_tiff_grey(static_cast<std::uint32_t>(W), static_cast<std::uint32_t>(H),
+                                       p.bits, pix, p.dpi));
+  rep.pages.push_back(path);
+}
 
-  // 5. the truth table: a fragment table CSV (fragfit reads it) with the scan's facts on top
+// 5. the truth table: a fragment table CSV (fragfit reads it) with the scan's facts on top
+std::string truth_csv(const Collection& c, const ScannerParams& p, const ScanReport& rep, double px,
+                      int W, int H, int n_pages) {
   std::string s;
   s += "# source: simulation\n";
   s += fmt::format("# m0: {:.17g}\n", c.m0_kg);
@@ -677,6 +688,31 @@ ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
         t.id, t.run, t.sample, t.fragment, t.page, t.x_px, t.y_px, t.x_m, t.y_m, t.bbox_x, t.bbox_y,
         t.bbox_w, t.bbox_h, t.touching, to_string(t.rest), t.mass_kg, t.mass_kg / c.m0_kg,
         t.n_particles, t.area_m2, t.area_px, t.sqrt_I1_I2);
+  return s;
+}
+
+}  // namespace
+
+ScanReport virtual_scan(const Collection& c, const ScannerParams& p,
+                        const std::filesystem::path& out_dir) {
+  p.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  const double px = p.pixel_m();
+  ScanReport rep;
+  rep.width_px = static_cast<int>(std::llround(p.page_width_m / px));
+  rep.height_px = static_cast<int>(std::llround(p.page_height_m / px));
+  const int W = rep.width_px, H = rep.height_px;
+  const int gap = static_cast<int>(std::ceil(p.gap()));
+
+  std::vector<Member> drawn = project_fragments(c, p, px, rep);
+  std::vector<Group> groups = form_groups(drawn, p, rep);
+  const int n_pages = lay_out(groups, c, p, W, H, gap);
+  fill_truth_rows(groups, c, px, rep);
+
+  std::filesystem::create_directories(out_dir);
+  for (int pg = 0; pg < n_pages; ++pg) render_page(pg, groups, p, W, H, gap, out_dir, rep);
+
+  const std::string s = truth_csv(c, p, rep, px, W, H, n_pages);
   write_file_atomically(out_dir / "truth.csv", s, kWho);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return rep;
