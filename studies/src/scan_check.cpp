@@ -173,21 +173,12 @@ void ScanCheckParams::validate() const {
   if (min_area_px < 1) throw Error::parameter(kWho, "--min-area", double(min_area_px), ">= 1 px");
 }
 
-ScanCheckReport run_scan_check(const ScanCheckParams& p) {
-  p.validate();
-  fit::disable_gsl_abort();  // every GSL status is checked: a failed fit is a result, no abort
-  const auto truth_path = p.scan_dir / "truth.csv";
-  const Truth t = read_truth(truth_path);
-  ScanCheckReport rep;
-  rep.truth = t.size();
-  const double m0 = t.attr("m0", truth_path), pixel = t.attr("pixel_size_m", truth_path);
-  rep.total_mass_kg = t.attr("total_mass_kg", truth_path);
-  rep.powder_mass_fraction = t.attr("powder_mass_fraction", truth_path);
-  rep.density_kg_m3 = t.attrs.count("density_kg_m3") ? t.attr("density_kg_m3", truth_path) : 0.0;
-  const auto pages = static_cast<std::int64_t>(t.attr("pages", truth_path));
-  std::filesystem::create_directories(p.out_dir);
+namespace {
 
-  // 1. fragscan on the pages, calibrated to the mass on the pages (the powder fell through)
+// 1. fragscan on the pages, calibrated to the mass on the pages (the powder fell through);
+// returns the scanned table's path (p.scanned when given).
+std::filesystem::path run_fragscan(const ScanCheckParams& p, const Truth& t, std::int64_t pages,
+                                   double m0, ScanCheckReport& rep) {
   double drawn_mass = 0;
   for (double m : t.mass) drawn_mass += m;
   std::filesystem::path scanned = p.scanned;
@@ -215,19 +206,16 @@ ScanCheckReport run_scan_check(const ScanCheckParams& p) {
       throw Error::output(kWho, scanned, "fragscan failed: " + cmd);
     rep.files.push_back(scanned);
   }
-  const FragmentTable s = read_table(scanned);
-  rep.scanned = s.size();
-  if (s.cx_px.size() != s.size() || s.area_px.size() != s.size())
-    throw Error::bad_file(kWho, scanned, "not a fragscan table (no cx, cy, area_px)");
-  rep.k_kg_m3 = 0;
-  {
-    double w32 = 0, m = 0;
-    for (std::size_t i = 0; i < s.size(); ++i) w32 += std::pow(s.area_m2[i], 1.5), m += s.mass[i];
-    rep.k_kg_m3 = m / w32;
-  }
-  if (rep.density_kg_m3 > 0) rep.shape_factor = rep.k_kg_m3 / rep.density_kg_m3;
+  return scanned;
+}
 
-  // 2. match: each truth fragment to the nearest scanned centroid on its page
+// 2. match: each truth fragment to the nearest scanned centroid on its page (-1: none); owners:
+// the truth fragments matched to each scanned one.
+struct Matching {
+  std::vector<std::int64_t> match;
+  std::vector<std::vector<std::size_t>> owners;
+};
+Matching match_fragments(const Truth& t, const FragmentTable& s) {
   std::vector<std::int64_t> match(t.size(), -1);
   std::vector<std::vector<std::size_t>> owners(s.size());
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -243,6 +231,14 @@ ScanCheckReport run_scan_check(const ScanCheckParams& p) {
       match[i] = -1;
     if (match[i] >= 0) owners[static_cast<std::size_t>(match[i])].push_back(i);
   }
+  return {std::move(match), std::move(owners)};
+}
+
+// The matched fragments' mass and area statistics into rep; writes matched.csv.
+void compare_matched(const ScanCheckParams& p, const Truth& t, const FragmentTable& s,
+                     const Matching& mt, ScanCheckReport& rep) {
+  const std::vector<std::int64_t>& match = mt.match;
+  const std::vector<std::vector<std::size_t>>& owners = mt.owners;
   std::vector<double> lw, lwx, lm, ratio, aerr;
   double w32_scan = 0, w32_true = 0;
   double found_mass = 0;
@@ -296,10 +292,12 @@ ScanCheckReport run_scan_check(const ScanCheckParams& p) {
     for (double a : aerr) ae += a * a;
     rep.area_error_rms = aerr.empty() ? NAN : std::sqrt(ae / double(aerr.size()));
   }
-  for (double v : t.sqrt_i) rep.shape_mean_true += v / double(t.size());
-  for (double v : s.sqrt_I1_I2) rep.shape_mean_scan += v / double(s.size());
+}
 
-  // 3. the same pipeline on (a) the true 3D masses and (b) the w^(3/2) estimates
+// 3. the same pipeline on (a) the true 3D masses and (b) the w^(3/2) estimates; returns the
+// side-by-side report, the exponents into rep.
+std::string compare_fits(const ScanCheckParams& p, const Truth& t, const FragmentTable& s,
+                         double m0, double pixel, ScanCheckReport& rep) {
   FragmentTable a;
   a.source = Source::simulation;
   a.m0 = m0;
@@ -353,14 +351,19 @@ ScanCheckReport run_scan_check(const ScanCheckParams& p) {
     rep.tau_diff = d.diff, rep.tau_diff_err = d.err, rep.tau_diff_z = d.z, rep.tau_diff_p = d.p;
   }
 
-  // 4. report
+  return compare_md;
+}
+
+// 4. the report's table.
+std::string report_table(const ScanCheckParams& p, const ScanCheckReport& rep, std::int64_t pages,
+                         double dpi, double pixel) {
   auto num = [](double v) {
     return std::isfinite(v) ? fmt::format("{:.4g}", v) : std::string("-");
   };
   std::string md;
   md += "# The scanner step: true 3D masses against m ~ w^(3/2) of the same fragments\n\n";
   md += fmt::format("Scan: `{}` ({} pages, {:.0f} dpi, pixel {:.4g} m).\n\n", p.scan_dir.string(),
-                    pages, t.attr("dpi", truth_path), pixel);
+                    pages, dpi, pixel);
   md += "| quantity | value |\n|---|---|\n";
   md += fmt::format("| fragments drawn / found by fragscan | {} / {} |\n", rep.truth, rep.scanned);
   md += fmt::format(
@@ -392,73 +395,78 @@ ScanCheckReport run_scan_check(const ScanCheckParams& p) {
                     num(rep.tau_diff), num(rep.tau_diff_err), num(rep.tau_diff_z),
                     num(rep.tau_diff_p));
 
-  if (p.plots && gnuplot_available()) {
-    // the data the plots read, beside them
-    std::string shape =
-        "# mass_rel sqrt_I1_I2 (exact projection of the truth), then the scanned fragments\n";
-    for (std::size_t i = 0; i < t.size(); ++i)
-      shape += fmt::format("{:.8g} {:.6g}\n", t.mass[i] / m0, t.sqrt_i[i]);
+  return md;
+}
+
+// The plots' data (shape.dat, scatter.dat) and check.png through gnuplot.
+void write_plots(const ScanCheckParams& p, const Truth& t, const FragmentTable& s,
+                 const Matching& mt, double m0, ScanCheckReport& rep) {
+  const std::vector<std::int64_t>& match = mt.match;
+  const std::vector<std::vector<std::size_t>>& owners = mt.owners;
+  // the data the plots read, beside them
+  std::string shape =
+      "# mass_rel sqrt_I1_I2 (exact projection of the truth), then the scanned fragments\n";
+  for (std::size_t i = 0; i < t.size(); ++i)
+    shape += fmt::format("{:.8g} {:.6g}\n", t.mass[i] / m0, t.sqrt_i[i]);
+  shape += "\n\n";
+  for (std::size_t i = 0; i < s.size(); ++i)
+    shape += fmt::format("{:.8g} {:.6g}\n", s.mass[i] / m0,
+                         s.sqrt_I1_I2.empty() ? 1.0 : s.sqrt_I1_I2[i]);
+  std::vector<std::string> other_names;
+  for (const auto& o : p.others) {
+    const FragmentTable ot = read_table(o);
+    if (ot.sqrt_I1_I2.size() != ot.size()) continue;
     shape += "\n\n";
-    for (std::size_t i = 0; i < s.size(); ++i)
-      shape += fmt::format("{:.8g} {:.6g}\n", s.mass[i] / m0,
-                           s.sqrt_I1_I2.empty() ? 1.0 : s.sqrt_I1_I2[i]);
-    std::vector<std::string> other_names;
-    for (const auto& o : p.others) {
-      const FragmentTable ot = read_table(o);
-      if (ot.sqrt_I1_I2.size() != ot.size()) continue;
-      shape += "\n\n";
-      for (std::size_t i = 0; i < ot.size(); ++i)
-        shape += fmt::format("{:.8g} {:.6g}\n", ot.mass_rel[i], ot.sqrt_I1_I2[i]);
-      other_names.push_back(o.stem().string());
-    }
-    write_file_atomically(p.out_dir / "shape.dat", shape, kWho);
-    std::string sc = "# area_scan_px mass_true_rel mass_est_rel (one-to-one)\n";
-    for (std::size_t i = 0; i < t.size(); ++i)
-      if (match[i] >= 0 && owners[static_cast<std::size_t>(match[i])].size() == 1) {
-        const auto j = static_cast<std::size_t>(match[i]);
-        sc += fmt::format("{} {:.8g} {:.8g}\n", s.area_px[j], t.mass[i] / m0, s.mass[j] / m0);
-      }
-    write_file_atomically(p.out_dir / "scatter.dat", sc, kWho);
-    const std::string term = gnuplot_png_terminal();
-    const auto& lf = rep.log_m_vs_log_w;
-    auto written = write_and_run_gnuplot(
-        p.out_dir, "check.gp",
-        [&](const PlotTarget& target) {
-          std::string g;
-          g += fmt::format("set terminal {} size 1400,600\nset output '{}'\n", term,
-                           target("check.png"));
-          g += "set multiplot layout 1,2\nset logscale xy\nset format x \"10^{%L}\"\nset format y "
-               "\"10^{%L}\"\nset grid\nset key top left\n";
-          g += "set title 'true mass against scanned area'\nset xlabel 'w [px]'\nset ylabel 'm / "
-               "m0'\n";
-          g += fmt::format("f(x) = exp({:.10g}) * x**{:.10g} / {:.10g}\n", lf.intercept, lf.slope,
-                           m0);
-          g += fmt::format(
-              "plot 'scatter.dat' u 1:2 w p pt 7 ps 0.6 t 'true 3D mass', 'scatter.dat' u 1:3 w p "
-              "pt 6 ps "
-              "0.6 t 'w^{{3/2}} estimate', f(x) w l lw 2 t 'fit: slope {:.3f}'\n",
-              lf.slope);
-          g += "unset logscale y\nset format y '%g'\nset title 'shape check (the letter, Fig. 2 "
-               "inset)'\nset xlabel 'm / m0'\n"
-               "set ylabel 'sqrt(I1/I2)'\nset yrange [1:*]\n";
-          g += "plot 'shape.dat' index 0 u 1:2 w p pt 7 ps 0.5 t 'exact projections', 'shape.dat' "
-               "index 1 u 1:2 w p pt "
-               "6 ps 0.6 t 'scanned'";
-          for (std::size_t k = 0; k < other_names.size(); ++k)
-            g += fmt::format(", 'shape.dat' index {} u 1:2 w p pt 4 ps 0.6 t '{}'", k + 2,
-                             other_names[k]);
-          g += "\n";
-          g += "unset multiplot\n";
-          return g;
-        },
-        kWho);
-    for (const auto& w : written) rep.files.push_back(w);
-    md += "![true mass against scanned area; shape check](check.png)\n\n";
+    for (std::size_t i = 0; i < ot.size(); ++i)
+      shape += fmt::format("{:.8g} {:.6g}\n", ot.mass_rel[i], ot.sqrt_I1_I2[i]);
+    other_names.push_back(o.stem().string());
   }
-  md += "## Side-by-side fit\n\n" + compare_md.substr(0, compare_md.find("\n![")) +
-        "\n\n![F(m)](compare/compare.png)\n";
-  rep.markdown = md;
-  // the same figures for scripts: one key,value a line
+  write_file_atomically(p.out_dir / "shape.dat", shape, kWho);
+  std::string sc = "# area_scan_px mass_true_rel mass_est_rel (one-to-one)\n";
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (match[i] >= 0 && owners[static_cast<std::size_t>(match[i])].size() == 1) {
+      const auto j = static_cast<std::size_t>(match[i]);
+      sc += fmt::format("{} {:.8g} {:.8g}\n", s.area_px[j], t.mass[i] / m0, s.mass[j] / m0);
+    }
+  write_file_atomically(p.out_dir / "scatter.dat", sc, kWho);
+  const std::string term = gnuplot_png_terminal();
+  const auto& lf = rep.log_m_vs_log_w;
+  auto written = write_and_run_gnuplot(
+      p.out_dir, "check.gp",
+      [&](const PlotTarget& target) {
+        std::string g;
+        g += fmt::format("set terminal {} size 1400,600\nset output '{}'\n", term,
+                         target("check.png"));
+        g += "set multiplot layout 1,2\nset logscale xy\nset format x \"10^{%L}\"\nset format y "
+             "\"10^{%L}\"\nset grid\nset key top left\n";
+        g += "set title 'true mass against scanned area'\nset xlabel 'w [px]'\nset ylabel 'm / "
+             "m0'\n";
+        g +=
+            fmt::format("f(x) = exp({:.10g}) * x**{:.10g} / {:.10g}\n", lf.intercept, lf.slope, m0);
+        g += fmt::format(
+            "plot 'scatter.dat' u 1:2 w p pt 7 ps 0.6 t 'true 3D mass', 'scatter.dat' u 1:3 w p "
+            "pt 6 ps "
+            "0.6 t 'w^{{3/2}} estimate', f(x) w l lw 2 t 'fit: slope {:.3f}'\n",
+            lf.slope);
+        g += "unset logscale y\nset format y '%g'\nset title 'shape check (the letter, Fig. 2 "
+             "inset)'\nset xlabel 'm / m0'\n"
+             "set ylabel 'sqrt(I1/I2)'\nset yrange [1:*]\n";
+        g += "plot 'shape.dat' index 0 u 1:2 w p pt 7 ps 0.5 t 'exact projections', 'shape.dat' "
+             "index 1 u 1:2 w p pt "
+             "6 ps 0.6 t 'scanned'";
+        for (std::size_t k = 0; k < other_names.size(); ++k)
+          g += fmt::format(", 'shape.dat' index {} u 1:2 w p pt 4 ps 0.6 t '{}'", k + 2,
+                           other_names[k]);
+        g += "\n";
+        g += "unset multiplot\n";
+        return g;
+      },
+      kWho);
+  for (const auto& w : written) rep.files.push_back(w);
+}
+
+// The same figures for scripts: one key,value a line.
+std::string check_csv(const ScanCheckReport& rep) {
   std::string csv = "key,value\n";
   auto kv = [&](const char* k, double v) { csv += fmt::format("{},{:.10g}\n", k, v); };
   kv("fragments_drawn", double(rep.truth));
@@ -490,6 +498,55 @@ ScanCheckReport run_scan_check(const ScanCheckParams& p) {
   kv("tau_diff_err", rep.tau_diff_err);
   kv("tau_diff_z", rep.tau_diff_z);
   kv("tau_diff_p", rep.tau_diff_p);
+  return csv;
+}
+
+}  // namespace
+
+ScanCheckReport run_scan_check(const ScanCheckParams& p) {
+  p.validate();
+  fit::disable_gsl_abort();  // every GSL status is checked: a failed fit is a result, no abort
+  const auto truth_path = p.scan_dir / "truth.csv";
+  const Truth t = read_truth(truth_path);
+  ScanCheckReport rep;
+  rep.truth = t.size();
+  const double m0 = t.attr("m0", truth_path), pixel = t.attr("pixel_size_m", truth_path);
+  rep.total_mass_kg = t.attr("total_mass_kg", truth_path);
+  rep.powder_mass_fraction = t.attr("powder_mass_fraction", truth_path);
+  rep.density_kg_m3 = t.attrs.count("density_kg_m3") ? t.attr("density_kg_m3", truth_path) : 0.0;
+  const auto pages = static_cast<std::int64_t>(t.attr("pages", truth_path));
+  std::filesystem::create_directories(p.out_dir);
+
+  const std::filesystem::path scanned = run_fragscan(p, t, pages, m0, rep);
+  const FragmentTable s = read_table(scanned);
+  rep.scanned = s.size();
+  if (s.cx_px.size() != s.size() || s.area_px.size() != s.size())
+    throw Error::bad_file(kWho, scanned, "not a fragscan table (no cx, cy, area_px)");
+  rep.k_kg_m3 = 0;
+  {
+    double w32 = 0, m = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) w32 += std::pow(s.area_m2[i], 1.5), m += s.mass[i];
+    rep.k_kg_m3 = m / w32;
+  }
+  if (rep.density_kg_m3 > 0) rep.shape_factor = rep.k_kg_m3 / rep.density_kg_m3;
+
+  const Matching mt = match_fragments(t, s);
+  compare_matched(p, t, s, mt, rep);
+  for (double v : t.sqrt_i) rep.shape_mean_true += v / double(t.size());
+  for (double v : s.sqrt_I1_I2) rep.shape_mean_scan += v / double(s.size());
+
+  const std::string compare_md = compare_fits(p, t, s, m0, pixel, rep);
+
+  std::string md = report_table(p, rep, pages, t.attr("dpi", truth_path), pixel);
+
+  if (p.plots && gnuplot_available()) {
+    write_plots(p, t, s, mt, m0, rep);
+    md += "![true mass against scanned area; shape check](check.png)\n\n";
+  }
+  md += "## Side-by-side fit\n\n" + compare_md.substr(0, compare_md.find("\n![")) +
+        "\n\n![F(m)](compare/compare.png)\n";
+  rep.markdown = md;
+  const std::string csv = check_csv(rep);
   write_file_atomically(p.out_dir / "check.csv", csv, kWho);
   rep.files.push_back(p.out_dir / "check.csv");
   write_file_atomically(p.out_dir / "check.md", md, kWho);
