@@ -99,8 +99,8 @@ int main(int argc, char** argv) {
     else if (labeller != "runs")
       throw fragkit::Error::parameter("fragscan", "labeller", labeller, "'runs' or 'opencv'");
     if (out_h5.empty() && out_csv.empty())
-      throw fragkit::Error::parameter("fragscan", "out", "(none)",
-                                      "give --out TABLE.h5 and/or --csv TABLE.csv");
+      throw fragkit::Error(fragkit::Error::Kind::parameter,
+                           "fragscan: no output: give --out TABLE.h5 and/or --csv TABLE.csv");
     p.validate();
     cal.validate();
     // Every output is checked before the first scan is analysed: no work lost to a bad path.

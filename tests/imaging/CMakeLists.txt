@@ -40,7 +40,7 @@ fragscan_cli_test("an unknown --labeller is refused listing the labellers"
   "^fragscan --labeller: cv not in \\{runs,opencv\\}.exit=2" ${_scans}/scan_a.png --labeller cv --csv ${_out}/x.csv)
 fragscan_cli_test("--connectivity 6 is refused listing 4 and 8" "^fragscan --connectivity: 6 not in \\{4,8\\}.exit=2"
   ${_scans}/scan_a.png --connectivity 6 --csv ${_out}/x.csv)
-fragscan_cli_test("no output is refused" "give --out TABLE.h5 and/or --csv TABLE.csv.exit=2"
+fragscan_cli_test("no output is refused" "^fragscan: no output: give --out TABLE.h5 and/or --csv TABLE.csv.exit=2"
   ${_scans}/scan_a.png --sample-mass 1)
 # A bad output path is refused before the first scan is analysed (no "[1/1] ..." progress
 # line), naming the option: an existing folder, a folder that cannot be created (under a
