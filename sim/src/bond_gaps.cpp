@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "fragkit/error.hpp"
-#include "fragkit/hdf5_file.hpp"
 
 namespace fragkit::sim {
 
@@ -74,20 +73,6 @@ std::string bond_gap_report(const BondGapStats& s, std::size_t w) {
              : fmt::format("{:<{}}unknown (not recorded: bonds from a file, or an older file)\n",
                            "unbonded", w);
   return out;
-}
-
-void write_bond_gap_attributes(const BondGapStats& s, H5Writer& out, const std::string& g) {
-  out.attribute(g, "bond_gap_min", s.min);
-  out.attribute(g, "bond_gap_q05", s.q05);
-  out.attribute(g, "bond_gap_q25", s.q25);
-  out.attribute(g, "bond_gap_median", s.median);
-  out.attribute(g, "bond_gap_q75", s.q75);
-  out.attribute(g, "bond_gap_q95", s.q95);
-  out.attribute(g, "bond_gap_max", s.max);
-  out.attribute(g, "beams_per_particle_min", s.beams_per_particle_min);
-  out.attribute(g, "beams_per_particle_max", s.beams_per_particle_max);
-  out.attribute(g, "particles_without_beam", static_cast<std::int64_t>(s.particles_without_beam));
-  if (s.unbonded_edges >= 0) out.attribute(g, "unbonded_delaunay_edges", s.unbonded_edges);
 }
 
 }  // namespace fragkit::sim

@@ -48,6 +48,23 @@ std::ifstream open_text(const std::filesystem::path& path, std::string_view what
   return in;
 }
 
+// Writes the statistics as attributes of group g (bond_gap_min, bond_gap_q05, bond_gap_q25,
+// bond_gap_median, bond_gap_q75, bond_gap_q95, bond_gap_max [1], beams_per_particle_min,
+// beams_per_particle_max, particles_without_beam, and unbonded_delaunay_edges when known).
+void write_bond_gap_attributes(const BondGapStats& s, H5Writer& out, const std::string& g) {
+  out.attribute(g, "bond_gap_min", s.min);
+  out.attribute(g, "bond_gap_q05", s.q05);
+  out.attribute(g, "bond_gap_q25", s.q25);
+  out.attribute(g, "bond_gap_median", s.median);
+  out.attribute(g, "bond_gap_q75", s.q75);
+  out.attribute(g, "bond_gap_q95", s.q95);
+  out.attribute(g, "bond_gap_max", s.max);
+  out.attribute(g, "beams_per_particle_min", s.beams_per_particle_min);
+  out.attribute(g, "beams_per_particle_max", s.beams_per_particle_max);
+  out.attribute(g, "particles_without_beam", static_cast<std::int64_t>(s.particles_without_beam));
+  if (s.unbonded_edges >= 0) out.attribute(g, "unbonded_delaunay_edges", s.unbonded_edges);
+}
+
 }  // namespace
 
 TextPacking read_packing_text(const std::filesystem::path& path, double length_unit) {

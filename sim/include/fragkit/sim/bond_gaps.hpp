@@ -7,11 +7,6 @@
 
 #include "fragkit/sim/packing.hpp"
 
-namespace fragkit {
-class H5Writer;
-class H5Reader;
-}  // namespace fragkit
-
 namespace fragkit::sim {
 
 /// Distribution of the bond gaps and the beam count per particle of a packing.
@@ -38,11 +33,5 @@ BondGapStats bond_gap_stats(const Packing& packing);
 /// Three lines for reports ("bond gaps", "beam count", "unbonded"), labels padded to
 /// `label_width` characters (fragsim pack: 15, fragsim info of a run file: 14).
 std::string bond_gap_report(const BondGapStats& stats, std::size_t label_width = 15);
-
-/// Writes the statistics as attributes of `group` (bond_gap_min, bond_gap_q05, bond_gap_q25,
-/// bond_gap_median, bond_gap_q75, bond_gap_q95, bond_gap_max [1], beams_per_particle_min,
-/// beams_per_particle_max, particles_without_beam, and unbonded_delaunay_edges when known).
-void write_bond_gap_attributes(const BondGapStats& stats, fragkit::H5Writer& out,
-                               const std::string& group);
 
 }  // namespace fragkit::sim
