@@ -125,7 +125,6 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
   const Scene scene = restart ? restart->engine.scene() : load_scene(o);
   if (scene.output.snapshots)
     check_output_file(snapshot_xdmf_path(out), "fragsim run", "--out (its snapshot series)");
-  if (!restart) check_sample_memory(o, scene, "fragsim run");
   if (scene.output.snapshots && (!c.checkpoint.empty() || !c.restart.empty()))
     throw Error::parameter(
         "Scene", "output.snapshots", "true",
@@ -175,7 +174,6 @@ void run_command(const SceneOptions& o, const CheckpointOptions& c, const std::s
 void pack_command(const SceneOptions& o, const std::string& out) {
   check_output_file(out, "fragsim pack", "--out");
   const Scene scene = load_scene(o);
-  check_sample_memory(o, scene, "fragsim pack");
   PackReport rep;
   const Packing p = load_sample(scene.sample, &rep, scene.integration.threads);
   AtomicOutput file(out);

@@ -4,7 +4,6 @@
 #include <cstdlib>
 
 #include "fragkit/error.hpp"
-#include "fragkit/memory.hpp"
 #include "fragkit/sim/scene_file.hpp"
 
 namespace fragkit::sim {
@@ -40,18 +39,6 @@ Scene load_scene(const SceneOptions& o, const std::function<void(Scene&)>& adjus
   if (adjust) adjust(s);
   s.validate();
   return s;
-}
-
-std::uint64_t sample_memory_bytes(std::int64_t particles) {
-  return static_cast<std::uint64_t>(particles) * 2000u;
-}
-
-void check_sample_memory(const SceneOptions& o, const Scene& s, std::string_view who) {
-  if (!s.sample.packing_file.empty()) return;  // read from the file: its reader checks its size
-  check_memory_need(sample_memory_bytes(s.sample.target_particles), who,
-                    o.scene_file.empty() ? "(the embedded default scene)" : o.scene_file,
-                    "sample.target_particles = " + std::to_string(s.sample.target_particles) +
-                        " at about 2 kB a particle");
 }
 
 }  // namespace fragkit::sim

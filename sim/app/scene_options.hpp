@@ -33,14 +33,4 @@ double length_unit(const std::string& u);
 /// shorthands, e.g. precision's --velocity), then Scene::validate().
 Scene load_scene(const SceneOptions& o, const std::function<void(Scene&)>& adjust = {});
 
-/// Memory to pack and run a sphere of `particles` [B]: 2 kB a particle (measured: the peak
-/// resident size of fragsim pack and run grows 1.83 kB a particle from N = 2000 to 16000,
-/// packing box included).
-std::uint64_t sample_memory_bytes(std::int64_t particles);
-
-/// Refuses, before packing, a scene whose sample (sample.target_particles, unless it is read
-/// from sample.packing_file) needs more memory than is available: fragkit::Error naming the
-/// key, its value, the estimate and the memory available.
-void check_sample_memory(const SceneOptions& o, const Scene& s, std::string_view who);
-
 }  // namespace fragkit::sim

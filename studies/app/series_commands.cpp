@@ -52,7 +52,6 @@ void run_sweep_command(const SweepOptions& o) {
   if (!o.final_states.empty())
     check_output_folder(o.final_states, "fragsim sweep", "--final-states");
   Scene scene = load_scene(o.scene);
-  check_sample_memory(o.scene, scene, "fragsim sweep");  // one impact's; --jobs run at once
   const std::string scene_text = scene_to_toml(scene, false);
 
   SweepParams p;

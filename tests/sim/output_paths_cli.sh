@@ -18,7 +18,7 @@ refused() {  # name, expected text, fragsim arguments...
   name=$1; want=$2; shift 2
   "$F" "$@" > "$T/out.txt" 2> "$T/err.txt"
   status=$?
-  test $status -eq 1 || { cat "$T/err.txt"; fail "$name: exit status $status, expected 1"; }
+  test $status -eq "${STATUS:-1}" || { cat "$T/err.txt"; fail "$name: exit status $status, expected ${STATUS:-1}"; }
   test "$(wc -l < "$T/err.txt")" -eq 1 || { cat "$T/err.txt"; fail "$name: not one line on stderr"; }
   grep -qF -- "$want" "$T/err.txt" || { cat "$T/err.txt"; fail "$name: message lacks '$want'"; }
   ! grep -q '^\[pack\]\|^\[sweep\]\|^\[precision\]\|^step \|^wrote ' "$T/out.txt" "$T/err.txt" ||
@@ -50,11 +50,13 @@ if [ "$3" = sim ]; then
     info "$T/no_such_run.h5" --morphology-csv /sys/m.csv
   refused "picture --out folder (before the run file is read)" "fragsim picture --out: cannot write '$T/folder': it is a folder" \
     picture "$T/no_such_run.h5" --out "$T/folder"
-  # a sample larger than the memory (2 kB a particle: 200 GB) is refused before packing
+  # a sample larger than the memory (about 1 kB per sphere of the packing box, 209 GB) is
+  # refused by the packer before it allocates: a scene value out of this machine's range (2)
   if [ "$(awk '/MemAvailable/ {print $2}' /proc/meminfo)" -lt 190000000 ]; then
-    for c in pack run; do
-      refused "$c of 1e8 particles" "fragsim $c: '(the embedded default scene)': sample.target_particles = 100000000 at about 2 kB a particle needs about 200 GB, more than the" \
-        $c --set sample.target_particles=100000000 --out "$T/big.h5"
+    for c in pack run sweep; do
+      v=; [ $c = sweep ] && v="-v 40"
+      STATUS=2 refused "$c of 1e8 particles" "sample.target_particles = 100000000. Violated constraint: a sample this machine can hold: packing it needs about" \
+        $c --set sample.target_particles=100000000 $v --out "$T/big.h5"
     done
   fi
   refused "picture beside a run file in /sys" "fragsim picture --out (default: the run file's name with .png): cannot write '/sys/run.png'" \
