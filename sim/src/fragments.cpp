@@ -5,9 +5,7 @@
 #include <numeric>
 
 namespace fragkit::sim {
-namespace {
-
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
+std::int32_t cluster_root(std::vector<std::int32_t>& parent, std::int32_t a) {
   while (parent[a] != a) {
     parent[a] = parent[parent[a]];  // path halving
     a = parent[a];
@@ -15,25 +13,28 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
   return a;
 }
 
-}  // namespace
-
-std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams,
-                                          std::size_t* count) {
-  const std::size_t n = s.size();
-  std::vector<std::int32_t> parent(n);
+void link_fragments(std::size_t n, const BeamSet& beams, std::vector<std::int32_t>& parent) {
+  parent.resize(n);
   std::iota(parent.begin(), parent.end(), 0);
   for (std::size_t k = 0; k < beams.size(); ++k) {
     if (!beams.intact[k]) continue;
-    std::int32_t a = find_root(parent, beams.i[k]), b = find_root(parent, beams.j[k]);
+    std::int32_t a = cluster_root(parent, beams.i[k]), b = cluster_root(parent, beams.j[k]);
     if (a == b) continue;
     if (a > b) std::swap(a, b);
     parent[b] = a;  // root = lowest index
   }
+}
+
+std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams,
+                                          std::size_t* count) {
+  const std::size_t n = s.size();
+  std::vector<std::int32_t> parent;
+  link_fragments(n, beams, parent);
   std::vector<std::int64_t> root_id(n, -1);
   std::vector<std::int32_t> roots;
   std::vector<double> mass;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t r = find_root(parent, static_cast<std::int32_t>(i));
+    const std::int32_t r = cluster_root(parent, static_cast<std::int32_t>(i));
     if (root_id[r] < 0) {
       root_id[r] = static_cast<std::int64_t>(roots.size());
       roots.push_back(r);
@@ -49,7 +50,7 @@ std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet&
   for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<std::int64_t>(k);
   std::vector<std::int64_t> label(n);
   for (std::size_t i = 0; i < n; ++i)
-    label[i] = rank[root_id[find_root(parent, static_cast<std::int32_t>(i))]];
+    label[i] = rank[root_id[cluster_root(parent, static_cast<std::int32_t>(i))]];
   if (count) *count = roots.size();
   return label;
 }

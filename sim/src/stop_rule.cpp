@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/fragments.hpp"
 
 namespace fragkit::sim {
 namespace {
@@ -18,14 +18,6 @@ void compact(std::vector<T>& v, std::size_t& head) {
   if (head < 4096 || 2 * head < v.size()) return;
   v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(head));
   head = 0;
-}
-
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
-  while (parent[a] != a) {
-    parent[a] = parent[parent[a]];  // path halving
-    a = parent[a];
-  }
-  return a;
 }
 
 }  // namespace
@@ -122,24 +114,16 @@ void QuietWindow::restore(const State& s) {
 
 void LargestFragment::refresh(const ParticleState& s, const BeamSet& beams) {
   const std::size_t n = s.size();
-  parent_.resize(n);
-  std::iota(parent_.begin(), parent_.end(), 0);
-  for (std::size_t k = 0; k < beams.size(); ++k) {
-    if (!beams.intact[k]) continue;
-    std::int32_t a = find_root(parent_, beams.i[k]), b = find_root(parent_, beams.j[k]);
-    if (a == b) continue;
-    if (a > b) std::swap(a, b);
-    parent_[b] = a;  // root = lowest index
-  }
+  link_fragments(n, beams, parent_);
   mass_.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i)
-    mass_[find_root(parent_, static_cast<std::int32_t>(i))] += s.mass[i];
+    mass_[cluster_root(parent_, static_cast<std::int32_t>(i))] += s.mass[i];
   std::int32_t best = 0;  // most mass; ties: the lowest root, i.e. the lowest particle index
   for (std::size_t r = 1; r < n; ++r)
     if (mass_[r] > mass_[best]) best = static_cast<std::int32_t>(r);
   members_.clear();
   for (std::size_t i = 0; i < n; ++i)
-    if (find_root(parent_, static_cast<std::int32_t>(i)) == best)
+    if (cluster_root(parent_, static_cast<std::int32_t>(i)) == best)
       members_.push_back(static_cast<std::int32_t>(i));
 }
 

@@ -11,6 +11,12 @@
 
 namespace fragkit::sim {
 
+/// Union-find over the intact beams of `n` particles into `parent` (resized; reused as a
+/// workspace): afterwards cluster_root(parent, i) is the lowest particle index of i's fragment.
+void link_fragments(std::size_t n, const BeamSet& beams, std::vector<std::int32_t>& parent);
+/// The root of particle i in a forest made by link_fragments (path halving).
+std::int32_t cluster_root(std::vector<std::int32_t>& parent, std::int32_t i);
+
 /// Fragment id of every particle; fragments numbered by decreasing mass (ties: lowest
 /// particle index first). Returns the number of fragments in *count.
 std::vector<std::int64_t> label_fragments(const ParticleState& s, const BeamSet& beams,
