@@ -18,6 +18,7 @@
 #include "fragkit/sim/io/run_file.hpp"
 #include "fragkit/sim/render/png_writer.hpp"
 #include "fragkit/sim/render/render.hpp"
+#include "render_fixtures.hpp"
 
 using namespace fragkit::sim;
 namespace fs = std::filesystem;
@@ -30,23 +31,7 @@ fs::path scratch(const std::string& name) {
   return fs::path(FRAGKIT_TEST_TMP) / "render" / name;
 }
 
-// Particles at the given positions [m], radius r [m], fragment ids.
-FinalState spheres(const std::vector<std::array<double, 3>>& x, double r,
-                   const std::vector<std::int64_t>& frag) {
-  FinalState s;
-  for (const auto& p : x) {
-    s.x.push_back(p[0]);
-    s.y.push_back(p[1]);
-    s.z.push_back(p[2]);
-    s.vx.push_back(0), s.vy.push_back(0), s.vz.push_back(0);
-    s.qw.push_back(1), s.qx.push_back(0), s.qy.push_back(0), s.qz.push_back(0);
-    s.wx.push_back(0), s.wy.push_back(0), s.wz.push_back(0);
-    s.radius.push_back(r);
-    s.mass.push_back(1e-6);
-  }
-  s.fragment = frag;
-  return s;
-}
+using test::spheres;
 
 // A test-only PNG reader for what encode_png_rgb writes (8-bit RGB, filter 0): checks the
 // signature, every chunk's CRC and the IHDR fields, inflates the IDAT data with zlib.

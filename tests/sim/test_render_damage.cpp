@@ -8,26 +8,14 @@
 #include "fragkit/error.hpp"
 #include "fragkit/sim/render/damage.hpp"
 #include "fragkit/sim/render/render.hpp"
+#include "render_fixtures.hpp"
 
 using namespace fragkit::sim;
 using Catch::Contains;
 
 namespace {
 
-// Particles at the given positions [m], radius r [m], fragment ids, mass 1e-6 kg each.
-FinalState spheres(const std::vector<std::array<double, 3>>& x, double r,
-                   const std::vector<std::int64_t>& frag) {
-  FinalState s;
-  for (const auto& p : x) {
-    s.x.push_back(p[0]);
-    s.y.push_back(p[1]);
-    s.z.push_back(p[2]);
-    s.radius.push_back(r);
-    s.mass.push_back(1e-6);
-  }
-  s.fragment = frag;
-  return s;
-}
+using test::spheres;
 
 void beam(FinalState& s, int i, int j, bool intact) {
   s.beam_i.push_back(i);
