@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace fragkit::sim {
 
@@ -40,19 +41,46 @@ CellGrid cell_grid(const ParticleState& s, double skin) {
     lo = {std::min(lo.x, s.x[i].x), std::min(lo.y, s.x[i].y), std::min(lo.z, s.x[i].z)};
     hi = {std::max(hi.x, s.x[i].x), std::max(hi.y, s.x[i].y), std::max(hi.z, s.x[i].z)};
   }
-  // Cell edge >= the largest search distance; grown when fragments spread so the grid
-  // never exceeds ~8 cells per particle.
+  // Cell edge = the largest search distance, however far fragments spread: only occupied
+  // cells are stored. Grown only if the cell keys would not fit 62 bits.
   double h = 2.0 * rmax + skin;
   const V3 ext = hi - lo;
   auto cells_for = [&](double hh) {
     return (std::floor(ext.x / hh) + 1) * (std::floor(ext.y / hh) + 1) *
            (std::floor(ext.z / hh) + 1);
   };
-  while (cells_for(h) > 8.0 * static_cast<double>(n) + 64.0) h *= 1.25;
+  while (cells_for(h) > 0x1.0p62) h *= 2.0;
   const std::int64_t nx = static_cast<std::int64_t>(std::floor(ext.x / h)) + 1;
   const std::int64_t ny = static_cast<std::int64_t>(std::floor(ext.y / h)) + 1;
   const std::int64_t nz = static_cast<std::int64_t>(std::floor(ext.z / h)) + 1;
   return {lo, h, nx, ny, nz};
+}
+
+// Stable LSD radix sort of idx by key (11-bit digits, up to the highest set bit): equal keys
+// keep their order. tmp_key, tmp_idx: scratch of the same size.
+void radix_sort(std::vector<std::int64_t>& key, std::vector<std::int32_t>& idx,
+                std::vector<std::int64_t>& tmp_key, std::vector<std::int32_t>& tmp_idx) {
+  const std::size_t n = key.size();
+  std::int64_t max_key = 0;
+  for (const std::int64_t k : key) max_key = std::max(max_key, k);
+  tmp_key.resize(n);
+  tmp_idx.resize(n);
+  constexpr int kBits = 11;
+  constexpr std::size_t kBins = std::size_t{1} << kBits;
+  std::vector<std::size_t> count(kBins);
+  for (int shift = 0; shift < 63 && (max_key >> shift) > 0; shift += kBits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (const std::int64_t k : key) ++count[static_cast<std::size_t>(k >> shift) & (kBins - 1)];
+    std::size_t sum = 0;
+    for (auto& c : count) sum += std::exchange(c, sum);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t d = count[static_cast<std::size_t>(key[i] >> shift) & (kBins - 1)]++;
+      tmp_key[d] = key[i];
+      tmp_idx[d] = idx[i];
+    }
+    key.swap(tmp_key);
+    idx.swap(tmp_idx);
+  }
 }
 
 }  // namespace
@@ -72,50 +100,66 @@ void NeighbourList::build(const ParticleState& s, int threads) {
   const V3 lo = g.lo;
   const double h = g.h;
   const std::int64_t nx = g.nx, ny = g.ny, nz = g.nz;
-  const std::int64_t ncell = nx * ny * nz;
-  cell_of_.resize(n);
-  cell_start_.assign(static_cast<std::size_t>(ncell + 1), 0);
   auto coord = [&](double v, double l, std::int64_t nmax) {
     return std::min<std::int64_t>(static_cast<std::int64_t>((v - l) / h), nmax - 1);
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t c = (coord(s.x[i].z, lo.z, nz) * ny + coord(s.x[i].y, lo.y, ny)) * nx +
-                           coord(s.x[i].x, lo.x, nx);
-    cell_of_[i] = static_cast<std::int32_t>(c);
-    ++cell_start_[static_cast<std::size_t>(c) + 1];
-  }
-  for (std::int64_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  // the particles sorted by cell key (z, y, x), in index order within a cell
+  key_.resize(n);
   sorted_.resize(n);
-  {
-    std::vector<std::int32_t>& fill = pi_;  // reuse as a cursor buffer
-    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::int32_t>(i);
-    fill.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    key_[i] = (coord(s.x[i].z, lo.z, nz) * ny + coord(s.x[i].y, lo.y, ny)) * nx +
+              coord(s.x[i].x, lo.x, nx);
+    sorted_[i] = static_cast<std::int32_t>(i);
+  }
+  radix_sort(key_, sorted_, key_tmp_, sorted_tmp_);
+  // the occupied cells: key, first sorted particle; each particle's cell
+  cell_key_.clear();
+  cell_start_.clear();
+  cell_of_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k == 0 || key_[k] != key_[k - 1]) {
+      cell_key_.push_back(key_[k]);
+      cell_start_.push_back(static_cast<std::int32_t>(k));
+    }
+    cell_of_[sorted_[k]] = static_cast<std::int32_t>(cell_key_.size() - 1);
+  }
+  const std::size_t ncell = cell_key_.size();
+  cell_start_.push_back(static_cast<std::int32_t>(n));
+  // per occupied cell and row (dz, dy): the sorted particles of the cells x-1 .. x+1 of that
+  // row, [rows_[2r], rows_[2r + 1]). The targets grow with the cell key, so one forward
+  // sweep per row finds them all.
+  rows_.resize(ncell * 18);
+  for (int r = 0; r < 9; ++r) {
+    const std::int64_t dz = r / 3 - 1, dy = r % 3 - 1, off = (dz * ny + dy) * nx;
+    std::size_t p = 0, q = 0;
+    for (std::size_t c = 0; c < ncell; ++c) {
+      const std::int64_t key = cell_key_[c];
+      const std::int64_t cx = key % nx, cy = (key / nx) % ny, cz = key / (nx * ny);
+      std::int32_t* row = &rows_[18 * c + 2 * r];
+      if (cz + dz < 0 || cz + dz >= nz || cy + dy < 0 || cy + dy >= ny) {
+        row[0] = row[1] = 0;
+        continue;
+      }
+      const std::int64_t first = key + off - (cx > 0), last = key + off + (cx + 1 < nx);
+      while (p < ncell && cell_key_[p] < first) ++p;
+      q = std::max(q, p);
+      while (q < ncell && cell_key_[q] <= last) ++q;
+      row[0] = cell_start_[p];
+      row[1] = cell_start_[q];
+    }
   }
   // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j)
   auto search = [&](std::size_t first, std::size_t last, auto&& emit) {
     for (std::size_t i = first; i < last; ++i) {
-      const std::int64_t c = cell_of_[i];
-      const std::int64_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+      const std::int32_t* row = &rows_[18 * static_cast<std::size_t>(cell_of_[i])];
       const V3 xi = s.x[i];
-      for (std::int64_t dz = -1; dz <= 1; ++dz) {
-        const std::int64_t z = cz + dz;
-        if (z < 0 || z >= nz) continue;
-        for (std::int64_t dy = -1; dy <= 1; ++dy) {
-          const std::int64_t y = cy + dy;
-          if (y < 0 || y >= ny) continue;
-          // the three cells x-1 .. x+1 of this row are consecutive in sorted_
-          const std::int64_t row = (z * ny + y) * nx;
-          const std::int32_t k0 = cell_start_[row + std::max<std::int64_t>(cx - 1, 0)];
-          const std::int32_t k1 = cell_start_[row + std::min<std::int64_t>(cx + 1, nx - 1) + 1];
-          for (std::int32_t k = k0; k < k1; ++k) {
-            const std::int32_t j = sorted_[k];
-            if (j <= static_cast<std::int32_t>(i)) continue;
-            const double cut = s.radius[i] + s.radius[j] + skin_;
-            if (norm2(s.x[j] - xi) < cut * cut) emit(static_cast<std::int32_t>(i), j);
-          }
+      for (int r = 0; r < 9; ++r)
+        for (std::int32_t k = row[2 * r]; k < row[2 * r + 1]; ++k) {
+          const std::int32_t j = sorted_[k];
+          if (j <= static_cast<std::int32_t>(i)) continue;
+          const double cut = s.radius[i] + s.radius[j] + skin_;
+          if (norm2(s.x[j] - xi) < cut * cut) emit(static_cast<std::int32_t>(i), j);
         }
-      }
     }
   };
   auto to_list = [this](std::int32_t i, std::int32_t j) {

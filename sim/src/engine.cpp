@@ -86,7 +86,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
 
   double rsum = 0.0;
   for (double r : s_.radius) rsum += r;
-  nl_.set_skin(0.2 * rsum / static_cast<double>(n));
+  nl_.set_skin(scene.integration.neighbour_skin * rsum / static_cast<double>(n));
 
   build_partition();
   size_thread_buffers();

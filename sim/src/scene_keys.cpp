@@ -265,6 +265,10 @@ void add_run_keys(std::vector<SceneKey>& k) {
                   "t_h + 2 steps), breaks, or breaks_and_heals"));
   k.push_back(key("integration", "threads", &S::integration, &IntegrationParams::threads,
                   Range{0, 4096, false, false}, "", "OpenMP threads; 0 = all cores"));
+  k.push_back(key("integration", "neighbour_skin", &S::integration,
+                  &IntegrationParams::neighbour_skin, Range{0, 10, false, false}, "1",
+                  "Verlet-list skin / mean particle radius: pairs closer than r_i + r_j + skin "
+                  "are listed; rebuilt once a particle moved skin/2 (cost only, not results)"));
   // [output]
   k.push_back(key("output", "time_series", &S::output, &OutputParams::time_series, any_bool, "",
                   "write energies, broken/healed counts and wall force versus time"));

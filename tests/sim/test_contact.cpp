@@ -129,9 +129,9 @@ TEST_CASE(
 TEST_CASE(
     "Contact: through an impact the engine rebuilds its list exactly when needs_rebuild says so",
     "[sim][contact]") {
-  // a shadow list with the engine's skin (0.2 x mean radius) built whenever the engine
-  // built: the engine's skipping of the exact check (drift displacement box) must not
-  // change a single decision
+  // a shadow list with the engine's skin (integration.neighbour_skin x mean radius) built
+  // whenever the engine built: the engine's skipping of the exact check (drift displacement
+  // box) must not change a single decision
   Scene sc;
   sc.integration.threads = GENERATE(1, 2);
   Packing p =
@@ -141,7 +141,8 @@ TEST_CASE(
   e.refresh();
   double rsum = 0.0;
   for (double r : e.state().radius) rsum += r;
-  NeighbourList shadow(0.2 * rsum / static_cast<double>(e.state().size()));
+  NeighbourList shadow(sc.integration.neighbour_skin * rsum /
+                       static_cast<double>(e.state().size()));
   shadow.build(e.state());
   std::int64_t builds = e.neighbour_builds(), rebuilds = 0;
   int wrong = 0;

@@ -64,3 +64,36 @@ TEST_CASE("Neighbour list: exactly the pairs closer than r_i + r_j + skin, ascen
   CHECK(listed == brute);
   CHECK(ascending);
 }
+
+TEST_CASE("Neighbour list: a dense core with debris spread 10^4 times wider, exact and fine-celled",
+          "[sim][contact]") {
+  // the grid keeps its cell edge 2 r_max + skin however far the debris flew: occupied cells
+  // only are stored (a dense grid over this box would hold ~10^13 cells)
+  ParticleState s = cloud(3000, 5);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 1e-4, wide = 1.0;  // [m]
+  for (int k = 0; k < 300; ++k) {     // debris in close pairs: they must still be listed
+    const V3 c{wide * u(rng), wide * u(rng), 0.5 * wide * u(rng)};
+    s.add(c, r, 2500.0);
+    s.add(c + V3{1.5 * r * u(rng), 1.5 * r * u(rng), 1.5 * r * u(rng)}, r, 2500.0);
+  }
+  const double skin = 2e-5;
+  NeighbourList nl(skin);
+  nl.build(s, 2);
+  std::set<std::pair<std::int32_t, std::int32_t>> brute, listed;
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(s.size()); ++i)
+    for (std::int32_t j = i + 1; j < static_cast<std::int32_t>(s.size()); ++j) {
+      const double cut = s.radius[i] + s.radius[j] + skin;
+      if (norm2(s.x[j] - s.x[i]) < cut * cut) brute.insert({i, j});
+    }
+  for (std::size_t p = 0; p < nl.size(); ++p) listed.insert({nl.first()[p], nl.second()[p]});
+  CHECK(listed == brute);
+  CHECK(listed.size() == nl.size());
+  // the grid costs memory per particle, not per cell of the box
+  CHECK(nl.memory_bytes() < 400 * s.size());
+  NeighbourList one(skin);
+  one.build(s, 1);
+  CHECK(one.first() == nl.first());
+  CHECK(one.second() == nl.second());
+}

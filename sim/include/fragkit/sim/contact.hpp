@@ -48,7 +48,9 @@ inline double hertz_max_overlap(double e_star, double r_eff, double m_eff, doubl
   return std::pow(15.0 * m_eff * v * v / (16.0 * std::sqrt(r_eff) * e_star), 0.4);
 }
 
-/// Verlet list of particle pairs closer than r_i + r_j + skin, built with a cell grid.
+/// Verlet list of particle pairs closer than r_i + r_j + skin, built with a cell grid of
+/// edge 2 r_max + skin whose occupied cells only are stored (fragments flying apart do not
+/// coarsen it).
 /// It stays valid while every particle moved less than skin/2 relative to the mean
 /// displacement (a common translation changes no pair distance), so a sphere flying at
 /// v0 does not trigger rebuilds.
@@ -90,10 +92,12 @@ class NeighbourList {
   }
   /// Heap memory of the list and its grid [bytes].
   std::size_t memory_bytes() const {
-    std::size_t m = (pi_.capacity() + pj_.capacity() + cell_of_.capacity() +
-                     cell_start_.capacity() + sorted_.capacity()) *
-                        sizeof(std::int32_t) +
-                    x_ref_.capacity() * sizeof(V3);
+    std::size_t m =
+        (pi_.capacity() + pj_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
+         sorted_.capacity() + sorted_tmp_.capacity() + rows_.capacity()) *
+            sizeof(std::int32_t) +
+        (key_.capacity() + key_tmp_.capacity() + cell_key_.capacity()) * sizeof(std::int64_t) +
+        x_ref_.capacity() * sizeof(V3);
     for (const auto& v : range_pairs_) m += v.capacity() * sizeof(std::int32_t);
     return m;
   }
@@ -102,7 +106,9 @@ class NeighbourList {
   double skin_;
   std::vector<std::int32_t> pi_, pj_;
   std::vector<V3> x_ref_;
-  std::vector<std::int32_t> cell_of_, cell_start_, sorted_;
+  // the build's grid (contact.cpp): particles sorted by cell key, occupied cells only
+  std::vector<std::int64_t> key_, key_tmp_, cell_key_;
+  std::vector<std::int32_t> cell_of_, cell_start_, sorted_, sorted_tmp_, rows_;
   std::vector<std::vector<std::int32_t>>
       range_pairs_;                       // parallel build: pairs of each range (contact.cpp)
   std::vector<std::size_t> range_count_;  // parallel build: first pair of each range

@@ -123,6 +123,9 @@ struct IntegrationParams {
   double quiet_time = 10e-6;  ///< ... and at least this much simulated time [s]
   QuietCounts quiet_counts = QuietCounts::openings;  ///< the events that restart the window
   std::int32_t threads = 0;                          ///< OpenMP threads; 0 = all cores
+  /// Verlet-list skin as a fraction of the mean particle radius [1]: pairs closer than
+  /// r_i + r_j + skin are listed, and the list is rebuilt once a particle moved skin/2
+  double neighbour_skin = 0.4;
 };
 
 /// What the run writes. Nothing else is computed for output.
