@@ -13,6 +13,7 @@
 #include "fragkit/sim/beam_block.hpp"
 #include "fragkit/sim/contact_block.hpp"
 #include "fragkit/sim/sample_density.hpp"
+#include "fragkit/sim/time_step.hpp"
 
 namespace fragkit::sim {
 namespace {
@@ -114,6 +115,8 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   } else {
     dt_ = scene.integration.safety * bound_.bound;
   }
+  guard_step_ = check_time_step;
+  bound_seen_ = bound_.bound;
   refresh();
 }
 
@@ -127,6 +130,7 @@ void Engine::size_thread_buffers() {
 
 void Engine::refresh() {
   nl_.build(s_, threads_);
+  check_stable_step();
   rebalance();
   mark_dormant();
   last_breaks_.clear();
@@ -168,6 +172,25 @@ void Engine::set_time_step(double dt) {
     }
   }
   dt_ = dt;
+  guard_step_ = false;
+}
+
+void Engine::check_stable_step() {
+  if (!guard_step_) return;
+  StableStep now = stable_time_step_now(s_, b_, mat_, law_, nl_.first(), nl_.second());
+  if (gear_) now.bound *= 0.5;  // as at set-up
+  bound_seen_ = std::min(bound_seen_, now.bound);
+  if (dt_ <= now.bound) return;
+  throw Error::numerical(
+      "fragsim",
+      "time step " + format_g(dt_) + " s exceeds the stable bound " + format_g(now.bound) +
+          " s of the state at step " + std::to_string(step_) + " (t = " + format_g(time_) +
+          " s; translational " + format_g(now.translational) + " s, rotational " +
+          format_g(now.rotational) +
+          " s): contacts pressed deeper than the set-up bound assumed (" + format_g(bound_.bound) +
+          " s for impacts at up to 2 x impact.velocity)."
+          " Lower integration.safety (now " +
+          format_g(scene_.integration.safety) + ") or set a smaller integration.time_step");
 }
 
 void Engine::check_finite(bool bad) const {
@@ -273,6 +296,9 @@ void Engine::update_neighbour_list() {
   }
   if (rebuild) {
     nl_.build(s_, threads_);
+    // the bound of the state now costs about a step: every 8th build (the contacts change
+    // little between builds; blow-ups in between are caught by the NaN and energy checks)
+    if (nl_.builds() % 8 == 0) check_stable_step();
     rebalance();
     mark_dormant();
   }

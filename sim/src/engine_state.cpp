@@ -74,6 +74,7 @@ EngineState Engine::state_snapshot() const {
   st.time = time_;
   st.time_step = dt_;
   st.stable_step = bound_;
+  st.stable_step_seen = bound_seen_;
   st.threads = threads_;
   st.dissipated = dissipated_;
   st.broken_energy = broken_energy_;
@@ -114,6 +115,7 @@ void Engine::restore(const EngineState& st) {
   time_ = st.time;
   dt_ = st.time_step;
   bound_ = st.stable_step;
+  bound_seen_ = st.stable_step_seen;
   threads_ = st.threads;  // same thread count: same force summation order
   size_thread_buffers();
   dissipated_ = st.dissipated;

@@ -273,6 +273,7 @@ void finish_summary(const Engine& e, const StopRule& stop, const Energies& en, s
   sum.quiet_steps_at_end = stop.window().quiet();
   sum.simulated_time = e.time();
   sum.energy_error = energy_error(e, en, sum.energy_input);
+  sum.stable_time_step_seen = e.stable_step_seen();
   sum.broken = e.broken();
   sum.broken_stretching = e.broken_stretching();
   sum.healed = e.healed();

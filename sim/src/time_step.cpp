@@ -7,10 +7,11 @@
 
 namespace fragkit::sim {
 
-StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
-                            const ContactLaw& law, double v_est) {
-  const std::size_t n = s.size();
-  std::vector<double> lt(n, 0.0), lr(n, 0.0);
+namespace {
+
+// Gershgorin rows of the intact beams (lt: translational, lr: rotational) [1/s^2]
+void add_beam_rows(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
+                   std::vector<double>& lt, std::vector<double>& lr) {
   for (std::size_t k = 0; k < beams.size(); ++k) {
     if (!beams.intact[k]) continue;
     const std::int32_t i = beams.i[k], j = beams.j[k];
@@ -32,6 +33,26 @@ StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const 
     row(i, j);
     row(j, i);
   }
+}
+
+StableStep from_rows(const std::vector<double>& lt, const std::vector<double>& lr) {
+  const double max_t = lt.empty() ? 0.0 : *std::max_element(lt.begin(), lt.end());
+  const double max_r = lr.empty() ? 0.0 : *std::max_element(lr.begin(), lr.end());
+  const double inf = std::numeric_limits<double>::infinity();
+  StableStep out;
+  out.translational = max_t > 0 ? 2.0 / std::sqrt(max_t) : inf;
+  out.rotational = max_r > 0 ? 2.0 / std::sqrt(max_r) : inf;
+  out.bound = std::min(out.translational, out.rotational);
+  return out;
+}
+
+}  // namespace
+
+StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
+                            const ContactLaw& law, double v_est) {
+  const std::size_t n = s.size();
+  std::vector<double> lt(n, 0.0), lr(n, 0.0);
+  add_beam_rows(s, beams, mat, lt, lr);
   const double v = std::max(v_est, 1.0);
   for (std::size_t i = 0; i < n; ++i) {
     const double r = s.radius[i], m = s.mass[i];
@@ -43,14 +64,32 @@ StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const 
                                       hertz_max_overlap(law.e_star_pair, 0.5 * r, 0.5 * m, v));
     lt[i] += kw / m + 12.0 * 2.0 * kp / m;
   }
-  const double max_t = n ? *std::max_element(lt.begin(), lt.end()) : 0.0;
-  const double max_r = n ? *std::max_element(lr.begin(), lr.end()) : 0.0;
-  const double inf = std::numeric_limits<double>::infinity();
-  StableStep out;
-  out.translational = max_t > 0 ? 2.0 / std::sqrt(max_t) : inf;
-  out.rotational = max_r > 0 ? 2.0 / std::sqrt(max_r) : inf;
-  out.bound = std::min(out.translational, out.rotational);
-  return out;
+  return from_rows(lt, lr);
+}
+
+StableStep stable_time_step_now(const ParticleState& s, const BeamSet& beams,
+                                const BeamMaterial& mat, const ContactLaw& law,
+                                const std::vector<std::int32_t>& pair_i,
+                                const std::vector<std::int32_t>& pair_j) {
+  const std::size_t n = s.size();
+  std::vector<double> lt(n, 0.0), lr(n, 0.0);
+  add_beam_rows(s, beams, mat, lt, lr);
+  for (std::size_t i = 0; i < n; ++i) {  // the wall at z = 0, Hertz at the overlap now
+    const double xi = s.radius[i] - s.x[i].z;
+    if (xi > 0.0) lt[i] += hertz_stiffness(law.e_star_wall, s.radius[i], xi) / s.mass[i];
+  }
+  for (std::size_t p = 0; p < pair_i.size(); ++p) {
+    const std::int32_t i = pair_i[p], j = pair_j[p];
+    const double rsum = s.radius[i] + s.radius[j];
+    const double xi = rsum - norm(s.x[j] - s.x[i]);
+    if (!(xi > 0.0)) continue;
+    const double k = hertz_stiffness(law.e_star_pair, s.radius[i] * s.radius[j] / rsum, xi);
+    // Gershgorin row: diagonal k/m_a plus the off-diagonal k/sqrt(m_a m_b)
+    const double off = k / std::sqrt(s.mass[i] * s.mass[j]);
+    lt[i] += k / s.mass[i] + off;
+    lt[j] += k / s.mass[j] + off;
+  }
+  return from_rows(lt, lr);
 }
 
 }  // namespace fragkit::sim

@@ -18,6 +18,7 @@ if(TARGET fragkit_sim)
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_state.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_engine_threads.cpp
             ${CMAKE_CURRENT_LIST_DIR}/test_sample_density.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/test_time_step.cpp
     LIBS fragkit::sim fragkit::core)
 endif()
 

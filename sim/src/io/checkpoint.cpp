@@ -95,6 +95,7 @@ void write_engine_state(H5Writer& w, const std::string& group, const EngineState
   scalar("stable_bound", st.stable_step.bound);
   scalar("stable_translational", st.stable_step.translational);
   scalar("stable_rotational", st.stable_step.rotational);
+  scalar("stable_bound_seen", st.stable_step_seen);
   integer("threads", st.threads);
   scalar("dissipated", st.dissipated);
   scalar("broken_energy", st.broken_energy);
@@ -155,6 +156,7 @@ EngineState read_engine_state(const H5Reader& r, const std::string& group, const
   st.time_step = c.scalar("time_step");
   st.stable_step = {c.scalar("stable_bound"), c.scalar("stable_translational"),
                     c.scalar("stable_rotational")};
+  st.stable_step_seen = c.scalar("stable_bound_seen");
   const std::int64_t threads = c.integer("threads");
   if (threads < 1 || threads > 4096)
     throw Error::bad_file("fragsim", r.path(),

@@ -102,6 +102,7 @@ void write_run_groups(H5Writer& out, const Scene& scene, const Packing& packing,
   dbl("wall_time", s.wall_time);
   dbl("time_step", s.time_step);
   dbl("stable_time_step", s.stable_time_step);
+  dbl("stable_time_step_seen", s.stable_time_step_seen);
   out.attribute("summary", "stop_reason", std::string(to_string(s.stop_reason)));
   i64("quiet_window_steps", s.quiet_window_steps);
   dbl("quiet_window_time", s.quiet_window_time);
@@ -175,6 +176,7 @@ RunSummary read_run_summary(const H5Reader& in) {
   s.wall_time = dbl("wall_time");
   s.time_step = dbl("time_step");
   s.stable_time_step = dbl("stable_time_step");
+  s.stable_time_step_seen = dbl("stable_time_step_seen");
   s.stop_reason = in.attribute_string("summary", "stop_reason").value_or("") == "quiet"
                       ? StopReason::quiet
                       : StopReason::max_time;
@@ -317,8 +319,10 @@ std::string run_file_report(const std::filesystem::path& path) {
     out += fmt::format("snapshots     {} in /snapshots (ParaView: {})\n", s.snapshots,
                        snapshot_xdmf_path(path).filename().string());
   out += fmt::format(
-      "steps         {}   dt {:.4g} s (stable bound {:.4g} s)   simulated {:.6g} s   stop: {}\n",
-      s.steps, s.time_step, s.stable_time_step, s.simulated_time, to_string(s.stop_reason));
+      "steps         {}   dt {:.4g} s (stable bound {:.4g} s, smallest during the run {:.4g} s)"
+      "   simulated {:.6g} s   stop: {}\n",
+      s.steps, s.time_step, s.stable_time_step, s.stable_time_step_seen, s.simulated_time,
+      to_string(s.stop_reason));
   if (s.quiet_window_steps > 0)  // run files written before the stop window have none
     out += fmt::format(
         "stop rule     {}: window {} steps = {:.4g} us without {} (largest fragment off the "

@@ -70,7 +70,8 @@ class Engine {
   /// After changing the state from outside (positions, velocities, orientations): refresh
   /// the neighbour list and forces, and restart the integrator history.
   void refresh();
-  /// Sets dt [s] without the stability check (tests of the blow-up guard).
+  /// Sets dt [s] without the stability checks, at set-up and during the run (tests of the
+  /// blow-up guard).
   void set_time_step(double dt);
 
   const ParticleState& state() const { return s_; }
@@ -82,6 +83,11 @@ class Engine {
 
   double time_step() const { return dt_; }  ///< [s]
   const StableStep& stable_step() const { return bound_; }
+  /// The smallest stable bound for the state as it was at refresh() and at every 8th
+  /// neighbour-list build so far (stable_time_step_now: contacts at their overlaps, beams at
+  /// their rest lengths) [s]. A check at which dt exceeds it stops the run with
+  /// fragkit::Error (numerical).
+  double stable_step_seen() const { return bound_seen_; }
   std::int64_t step_count() const { return step_; }
   double time() const { return time_; }  ///< simulated time [s]
   int threads() const { return threads_; }
@@ -161,8 +167,9 @@ class Engine {
   void step_gear();
   void gear_init();
   void check_finite(bool bad) const;
-  void build_partition();  // equal particle ranges and per-range beam lists (set-up, restore)
-  void assign_ranges();    // per-range beam lists for the ranges part_
+  void check_stable_step();  // after a list build: dt against stable_time_step_now
+  void build_partition();    // equal particle ranges and per-range beam lists (set-up, restore)
+  void assign_ranges();      // per-range beam lists for the ranges part_
   /// After a neighbour-list build: ranges of equal force-loop work (beams and pairs).
   void rebalance();
   void add_to_partition(std::int32_t k);
@@ -176,6 +183,8 @@ class Engine {
   ContactLaw law_;
   NeighbourList nl_;
   StableStep bound_;
+  double bound_seen_ = 0.0;  // stable_step_seen
+  bool guard_step_ = true;   // check_stable_step on (off after set_time_step)
   double dt_ = 0.0;
   std::int64_t step_ = 0;
   double time_ = 0.0;

@@ -17,13 +17,14 @@ namespace fragkit::sim {
 /// An engine's dynamic state. Per-particle columns have one entry per particle (n); the beam
 /// columns follow BeamSet (the optional ones empty when their feature is off).
 struct EngineState {
-  std::int64_t step = 0;       ///< steps taken
-  double time = 0.0;           ///< simulated time [s]
-  double time_step = 0.0;      ///< dt [s]
-  StableStep stable_step;      ///< stable bounds the step was chosen from [s]
-  int threads = 1;             ///< force-loop thread count (fixes the summation order)
-  double dissipated = 0.0;     ///< cumulative damping + friction work [J]
-  double broken_energy = 0.0;  ///< elastic energy of beams at breaking [J]
+  std::int64_t step = 0;          ///< steps taken
+  double time = 0.0;              ///< simulated time [s]
+  double time_step = 0.0;         ///< dt [s]
+  StableStep stable_step;         ///< stable bounds the step was chosen from [s]
+  double stable_step_seen = 0.0;  ///< Engine::stable_step_seen [s]
+  int threads = 1;                ///< force-loop thread count (fixes the summation order)
+  double dissipated = 0.0;        ///< cumulative damping + friction work [J]
+  double broken_energy = 0.0;     ///< elastic energy of beams at breaking [J]
   std::int64_t broken = 0, broken_stretching = 0, healed = 0;  ///< event counters
   double wall_force = 0.0;     ///< wall normal force, last evaluation [N]
   bool touching_wall = false;  ///< some particle overlapped the wall

@@ -90,6 +90,9 @@ struct RunSummary {
   double time_step = 0.0;       ///< dt used [s]
   /// stable bound dt_max derived from the stiffest beam/contact [s]
   double stable_time_step = 0.0;
+  /// the smallest stable bound of the state during the run (contacts at their overlaps,
+  /// Engine::stable_step_seen) [s]; dt stayed below it
+  double stable_time_step_seen = 0.0;
   StopReason stop_reason = StopReason::max_time;
   /// the stop rule's window W = max(quiet_steps, ceil(quiet_time / dt)) [steps]
   std::int64_t quiet_window_steps = 0;

@@ -24,4 +24,13 @@ struct StableStep {
 StableStep stable_time_step(const ParticleState& s, const BeamSet& beams, const BeamMaterial& mat,
                             const ContactLaw& law, double v_est);
 
+/// The same bound for the state as it is: the intact beams at their rest lengths now (a
+/// healed beam is rebuilt at its pressed, shorter length, so stiffer), the wall and the
+/// listed pairs (pair_i[p], pair_j[p]) at their overlaps now. The engine compares its step
+/// with it during a run, since Hertz contacts stiffen with overlap (docs/model.md §6).
+StableStep stable_time_step_now(const ParticleState& s, const BeamSet& beams,
+                                const BeamMaterial& mat, const ContactLaw& law,
+                                const std::vector<std::int32_t>& pair_i,
+                                const std::vector<std::int32_t>& pair_j);
+
 }  // namespace fragkit::sim
