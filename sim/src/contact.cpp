@@ -129,23 +129,24 @@ void NeighbourList::build(const ParticleState& s, int threads) {
   // row, [rows_[2r], rows_[2r + 1]). The targets grow with the cell key, so one forward
   // sweep per row finds them all.
   rows_.resize(ncell * 18);
-  for (int r = 0; r < 9; ++r) {
-    const std::int64_t dz = r / 3 - 1, dy = r % 3 - 1, off = (dz * ny + dy) * nx;
-    std::size_t p = 0, q = 0;
-    for (std::size_t c = 0; c < ncell; ++c) {
-      const std::int64_t key = cell_key_[c];
-      const std::int64_t cx = key % nx, cy = (key / nx) % ny, cz = key / (nx * ny);
+  std::size_t p[9] = {}, q[9] = {};  // the sweeps' positions in cell_key_, one per row
+  for (std::size_t c = 0; c < ncell; ++c) {
+    const std::int64_t key = cell_key_[c];
+    const std::int64_t cx = key % nx, cy = (key / nx) % ny, cz = key / (nx * ny);
+    for (int r = 0; r < 9; ++r) {
+      const std::int64_t dz = r / 3 - 1, dy = r % 3 - 1;
       std::int32_t* row = &rows_[18 * c + 2 * r];
       if (cz + dz < 0 || cz + dz >= nz || cy + dy < 0 || cy + dy >= ny) {
         row[0] = row[1] = 0;
         continue;
       }
-      const std::int64_t first = key + off - (cx > 0), last = key + off + (cx + 1 < nx);
-      while (p < ncell && cell_key_[p] < first) ++p;
-      q = std::max(q, p);
-      while (q < ncell && cell_key_[q] <= last) ++q;
-      row[0] = cell_start_[p];
-      row[1] = cell_start_[q];
+      const std::int64_t mid = key + (dz * ny + dy) * nx;
+      const std::int64_t first = mid - (cx > 0), last = mid + (cx + 1 < nx);
+      while (p[r] < ncell && cell_key_[p[r]] < first) ++p[r];
+      q[r] = std::max(q[r], p[r]);
+      while (q[r] < ncell && cell_key_[q[r]] <= last) ++q[r];
+      row[0] = cell_start_[p[r]];
+      row[1] = cell_start_[q[r]];
     }
   }
   // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j)

@@ -136,7 +136,31 @@ void BM_StopRuleOnWall(benchmark::State& st) {
   if (on) st.SkipWithError("the ball touches the wall");
 }
 
+// One neighbour-list build (contact.hpp) on the ball as packed (spread 0) and with a tenth
+// of its particles thrown out to 5x the ball's radius, as debris late in an impact (spread 1):
+// the grid's cost must not grow with the box the debris span.
+void BM_NeighbourBuild(benchmark::State& st) {
+  ParticleState s;
+  const Packing& p = cached_ball(st.range(0));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    s.add({p.position[i][0], p.position[i][1], p.position[i][2]}, p.radius[i], 1000.0);
+  if (st.range(1)) {
+    for (std::size_t i = 0; i < s.size(); i += 10) s.x[i] = 5.0 * s.x[i];
+  }
+  NeighbourList nl(0.4 * 0.6e-4);
+  const int threads = static_cast<int>(st.range(2));
+  for (auto _ : st) nl.build(s, threads);
+  st.counters["pairs/particle"] = static_cast<double>(nl.size()) / s.size();
+  st.counters["bytes/particle"] = static_cast<double>(nl.memory_bytes()) / s.size();
+}
+
 }  // namespace
+
+BENCHMARK(BM_NeighbourBuild)
+    ->ArgNames({"N", "spread", "threads"})
+    ->ArgsProduct({{24000}, {0, 1}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_StopRuleRefresh)
     ->ArgNames({"N"})
