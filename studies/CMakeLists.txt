@@ -14,6 +14,7 @@ add_library(fragkit_studies
   src/sweep_file.cpp
   src/series_analysis.cpp
   src/series_fits.cpp
+  src/tau_trend.cpp
   # work-precision study (fragsim precision)
   src/precision.cpp
   src/precision_output.cpp

@@ -247,6 +247,7 @@ void write_fits(const SweepFile& f, const CriticalVelocity& vc, const AnalysisPa
       write_text(dir / "mass_fits.csv", rep.fits.csv, rep.files);
       write_text(dir / "mass_fits.txt", rep.fits.report, rep.files);
       write_text(dir / "mass_fit_summary.csv", source + rep.fits.summary_csv, rep.files);
+      write_text(dir / "tau_trend.csv", source + tau_trend_csv(rep.fits.trend), rep.files);
       if (p.stability) {
         write_text(dir / "xmin_stability.csv", rep.fits.stability_csv, rep.files);
         write_text(dir / "xmin_stability_verdicts.csv", rep.fits.stability_verdicts_csv, rep.files);
@@ -257,6 +258,7 @@ void write_fits(const SweepFile& f, const CriticalVelocity& vc, const AnalysisPa
             "F(m) at and above v_c ({} datasets, in {}): {} tau = {:.4g} +- {:.2g} ({}){}",
             rep.fits.rows.size(), last.unit, last.dataset, last.tau, last.tau_err, last.verdict,
             last.stability.empty() ? "" : "; xmin stability: " + last.stability);
+        rep.fit_status += "\n" + rep.fits.trend.text;
       } else {
         rep.fit_status = "F(m) exponent fits: no fragments at or above v_c";
       }

@@ -250,6 +250,11 @@ MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc,
   };
   for (const auto& [v, ds] : by_v) add(ds, fmt::format("v{:03}", v), v);
   if (!pooled.values.empty()) add(pooled, "at_and_above_vc", 0.0);
+  std::vector<TauPoint> points;
+  for (const MassFitRow& r : out.rows)
+    if (r.velocity > 0) points.push_back({r.velocity, r.tau, r.tau_err});
+  out.trend = fit_tau_trend(points, vc.v_c);
+  out.report += out.trend.text + "\n";
   return out;
 }
 

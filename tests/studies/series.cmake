@@ -8,7 +8,7 @@ if(TARGET fragkit_studies)
 
   # F(m) fits in particles / m/M0, kmin floor, xmin stability; runs fragsim analyze itself
   fragkit_add_catch_test(test_sim_series_fits
-    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_series_fits.cpp
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_series_fits.cpp ${CMAKE_CURRENT_LIST_DIR}/test_tau_trend.cpp
     LIBS fragkit::studies fragkit::sim fragkit::fit fragkit::core)
   target_compile_definitions(test_sim_series_fits PRIVATE FRAGKIT_FRAGSIM="$<TARGET_FILE:fragsim>")
   add_dependencies(test_sim_series_fits fragsim)

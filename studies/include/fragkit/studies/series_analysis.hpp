@@ -11,6 +11,7 @@
 
 #include "fragkit/studies/largest_fragments.hpp"
 #include "fragkit/studies/sweep_file.hpp"
+#include "fragkit/studies/tau_trend.hpp"
 
 namespace fragkit::sim {
 
@@ -135,6 +136,7 @@ struct MassFits {
   std::string stability_verdicts_csv;  ///< fit::stability_verdict_csv_header() + rows
   std::vector<StabilityPlot> stability_plots;
   ParticleMassSpread spread;
+  TauTrend trend;  ///< tau of the per-velocity datasets against v0 (fit_tau_trend)
 };
 MassFits fit_mass_distributions(const SweepFile& f, const CriticalVelocity& vc,
                                 const AnalysisParams& p);
@@ -156,6 +158,7 @@ struct AnalysisReport {
 ///   impacts.csv             per impact: name, v0, realization, seed, steps, wall time, stop
 ///                           reason, energy error, fragments, M_max/M0, M_2nd/M0
 ///   mass_fits.csv, mass_fits.txt   F(m) exponents (fit_mass_distributions), with fits = true
+///   tau_trend.csv           tau of each velocity at and above v_c against v0: weighted line
 ///   mass_fit_summary.csv    per dataset and model: unit, floor, tau, error, xmin, n_tail,
 ///                           chosen, xmin-stability verdict (fits and stability = true)
 ///   xmin_stability.csv, xmin_stability_verdicts.csv   tau of each model at fixed xmin =
