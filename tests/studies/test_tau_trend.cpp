@@ -21,7 +21,7 @@ TEST_CASE("tau trend: points on a line give its slope, and the analytic error", 
   CHECK(t.text.find("tau rises with v0") != std::string::npos);
 }
 
-TEST_CASE("tau trend: a flat set is consistent with no dependence; scatter widens the error",
+TEST_CASE("tau trend: a flat set is consistent with no dependence, scatter widens the error",
           "[studies][tau]") {
   // +-0.1 about 1.25 with errors 0.05: chi2/dof > 1 scales the formal error up
   const std::vector<TauPoint> pts = {
@@ -35,7 +35,7 @@ TEST_CASE("tau trend: a flat set is consistent with no dependence; scatter widen
   CHECK(std::isnan(t.slope_per_vc));  // no v_c given
 }
 
-TEST_CASE("tau trend: unusable points are left out; one speed gives no slope, said so",
+TEST_CASE("tau trend: unusable points are left out, one speed gives no slope, said so",
           "[studies][tau]") {
   const std::vector<TauPoint> pts = {{50, 1.3, 0.05}, {100, std::nan(""), 0.05}, {150, 1.2, 0.0}};
   const TauTrend t = fit_tau_trend(pts, 70.0);
