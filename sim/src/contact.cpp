@@ -85,17 +85,8 @@ void radix_sort(std::vector<std::int64_t>& key, std::vector<std::int32_t>& idx,
 
 }  // namespace
 
-void NeighbourList::build(const ParticleState& s, int threads) {
+void NeighbourList::build_cells(const ParticleState& s) {
   const std::size_t n = s.size();
-  ++builds_;
-  x_ref_.assign(s.x.begin(), s.x.end());
-  pi_.clear();
-  pj_.clear();
-  if (pi_.capacity() == 0) {  // first build: room for ~8 pairs a particle, grown on demand
-    pi_.reserve(8 * n);
-    pj_.reserve(8 * n);
-  }
-  if (n < 2) return;
   const CellGrid g = cell_grid(s, skin_);
   const V3 lo = g.lo;
   const double h = g.h;
@@ -149,6 +140,20 @@ void NeighbourList::build(const ParticleState& s, int threads) {
       row[1] = cell_start_[q[r]];
     }
   }
+}
+
+void NeighbourList::build(const ParticleState& s, int threads) {
+  const std::size_t n = s.size();
+  ++builds_;
+  x_ref_.assign(s.x.begin(), s.x.end());
+  pi_.clear();
+  pj_.clear();
+  if (pi_.capacity() == 0) {  // first build: room for ~8 pairs a particle, grown on demand
+    pi_.reserve(8 * n);
+    pj_.reserve(8 * n);
+  }
+  if (n < 2) return;
+  build_cells(s);
   // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j)
   auto search = [&](std::size_t first, std::size_t last, auto&& emit) {
     for (std::size_t i = first; i < last; ++i) {

@@ -113,6 +113,8 @@ class NeighbourList {
       range_pairs_;                       // parallel build: pairs of each range (contact.cpp)
   std::vector<std::size_t> range_count_;  // parallel build: first pair of each range
   std::int64_t builds_ = 0;
+  // the grid of a build: sorted_, cell_of_, cell_key_, cell_start_ and rows_ for s
+  void build_cells(const ParticleState& s);
 };
 
 }  // namespace fragkit::sim
