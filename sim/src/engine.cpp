@@ -94,14 +94,7 @@ Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step)
   last_breaks_.reserve(4096);
   last_heals_.reserve(4096);
 
-  bound_ = stable_time_step(s_, b_, mat_, law_, 2.0 * scene.impact.velocity);
-  if (gear_) {
-    // Gear's stability region is smaller than Verlet's: on a thermal bonded ball its energy
-    // error is 2e-3 at 0.5x and 0.23 at 0.7x the Verlet bound (Verlet: 4e-4, 1e-3)
-    bound_.bound *= 0.5;
-    bound_.translational *= 0.5;
-    bound_.rotational *= 0.5;
-  }
+  bound_ = for_integrator(stable_time_step(s_, b_, mat_, law_, 2.0 * scene.impact.velocity));
   if (scene.integration.time_step) {
     const double dt = *scene.integration.time_step;
     if (check_time_step && dt > bound_.bound)
@@ -175,10 +168,21 @@ void Engine::set_time_step(double dt) {
   guard_step_ = false;
 }
 
+StableStep Engine::for_integrator(StableStep verlet) const {
+  if (gear_) {
+    // Gear's stability region is smaller than Verlet's: on a thermal bonded ball its energy
+    // error is 2e-3 at 0.5x and 0.23 at 0.7x the Verlet bound (Verlet: 4e-4, 1e-3)
+    verlet.bound *= 0.5;
+    verlet.translational *= 0.5;
+    verlet.rotational *= 0.5;
+  }
+  return verlet;
+}
+
 void Engine::check_stable_step() {
   if (!guard_step_) return;
-  StableStep now = stable_time_step_now(s_, b_, mat_, law_, nl_.first(), nl_.second());
-  if (gear_) now.bound *= 0.5;  // as at set-up
+  const StableStep now =
+      for_integrator(stable_time_step_now(s_, b_, mat_, law_, nl_.first(), nl_.second()));
   bound_seen_ = std::min(bound_seen_, now.bound);
   if (dt_ <= now.bound) return;
   throw Error::numerical(

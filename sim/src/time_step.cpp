@@ -81,8 +81,9 @@ StableStep stable_time_step_now(const ParticleState& s, const BeamSet& beams,
   for (std::size_t p = 0; p < pair_i.size(); ++p) {
     const std::int32_t i = pair_i[p], j = pair_j[p];
     const double rsum = s.radius[i] + s.radius[j];
-    const double xi = rsum - norm(s.x[j] - s.x[i]);
-    if (!(xi > 0.0)) continue;
+    const double d2 = norm2(s.x[j] - s.x[i]);
+    if (!(d2 < rsum * rsum)) continue;  // not touching: no sqrt for most listed pairs
+    const double xi = rsum - std::sqrt(d2);
     const double k = hertz_stiffness(law.e_star_pair, s.radius[i] * s.radius[j] / rsum, xi);
     // Gershgorin row: diagonal k/m_a plus the off-diagonal k/sqrt(m_a m_b)
     const double off = k / std::sqrt(s.mass[i] * s.mass[j]);

@@ -168,8 +168,10 @@ class Engine {
   void gear_init();
   void check_finite(bool bad) const;
   void check_stable_step();  // after a list build: dt against stable_time_step_now
-  void build_partition();    // equal particle ranges and per-range beam lists (set-up, restore)
-  void assign_ranges();      // per-range beam lists for the ranges part_
+  /// A velocity Verlet bound (time_step.hpp) as this engine's integrator's: halved for Gear.
+  StableStep for_integrator(StableStep verlet) const;
+  void build_partition();  // equal particle ranges and per-range beam lists (set-up, restore)
+  void assign_ranges();    // per-range beam lists for the ranges part_
   /// After a neighbour-list build: ranges of equal force-loop work (beams and pairs).
   void rebalance();
   void add_to_partition(std::int32_t k);
