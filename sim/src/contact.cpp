@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
+
+#include "fragkit/error.hpp"
 
 namespace fragkit::sim {
 
@@ -28,18 +31,18 @@ struct CellGrid {
   V3 lo;
   double h;
   std::int64_t nx, ny, nz;
+  double rmax;
 };
 
-CellGrid cell_grid(const ParticleState& s, double skin) {
-  const std::size_t n = s.size();
+CellGrid cell_grid(const V3* x, const double* radius, std::size_t n, double skin) {
   double rmax = 0.0;
   V3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
         std::numeric_limits<double>::max()};
   V3 hi{-lo.x, -lo.y, -lo.z};
   for (std::size_t i = 0; i < n; ++i) {
-    rmax = std::max(rmax, s.radius[i]);
-    lo = {std::min(lo.x, s.x[i].x), std::min(lo.y, s.x[i].y), std::min(lo.z, s.x[i].z)};
-    hi = {std::max(hi.x, s.x[i].x), std::max(hi.y, s.x[i].y), std::max(hi.z, s.x[i].z)};
+    rmax = std::max(rmax, radius[i]);
+    lo = {std::min(lo.x, x[i].x), std::min(lo.y, x[i].y), std::min(lo.z, x[i].z)};
+    hi = {std::max(hi.x, x[i].x), std::max(hi.y, x[i].y), std::max(hi.z, x[i].z)};
   }
   // Cell edge = the largest search distance, however far fragments spread: only occupied
   // cells are stored. Grown only if the cell keys would not fit 62 bits.
@@ -53,7 +56,7 @@ CellGrid cell_grid(const ParticleState& s, double skin) {
   const std::int64_t nx = static_cast<std::int64_t>(std::floor(ext.x / h)) + 1;
   const std::int64_t ny = static_cast<std::int64_t>(std::floor(ext.y / h)) + 1;
   const std::int64_t nz = static_cast<std::int64_t>(std::floor(ext.z / h)) + 1;
-  return {lo, h, nx, ny, nz};
+  return {lo, h, nx, ny, nz, rmax};
 }
 
 // Stable LSD radix sort of idx by key (11-bit digits, up to the highest set bit): equal keys
@@ -85,9 +88,13 @@ void radix_sort(std::vector<std::int64_t>& key, std::vector<std::int32_t>& idx,
 
 }  // namespace
 
-void NeighbourList::build_cells(const ParticleState& s) {
-  const std::size_t n = s.size();
-  const CellGrid g = cell_grid(s, skin_);
+void NeighbourList::build_cells(const double* radius) {
+  const std::size_t n = x_ref_.size();
+  const V3* x = x_ref_.data();
+  const CellGrid g = cell_grid(x, radius, n, skin_);
+  grid_h_ = g.h;
+  grid_n_[0] = g.nx, grid_n_[1] = g.ny, grid_n_[2] = g.nz;
+  rmax_ = g.rmax;
   const V3 lo = g.lo;
   const double h = g.h;
   const std::int64_t nx = g.nx, ny = g.ny, nz = g.nz;
@@ -97,10 +104,21 @@ void NeighbourList::build_cells(const ParticleState& s) {
   // the particles sorted by cell key (z, y, x), in index order within a cell
   key_.resize(n);
   sorted_.resize(n);
+  margin_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    key_[i] = (coord(s.x[i].z, lo.z, nz) * ny + coord(s.x[i].y, lo.y, ny)) * nx +
-              coord(s.x[i].x, lo.x, nx);
+    const std::int64_t c[3] = {coord(x[i].x, lo.x, nx), coord(x[i].y, lo.y, ny),
+                               coord(x[i].z, lo.z, nz)};
+    key_[i] = (c[2] * ny + c[1]) * nx + c[0];
     sorted_[i] = static_cast<std::int32_t>(i);
+    // until the search sets the margin: the distance from x_i to the nearest face of its
+    // cell [m] (margin_for)
+    const double v[3] = {x[i].x - lo.x, x[i].y - lo.y, x[i].z - lo.z};
+    double inset = h;
+    for (int a = 0; a < 3; ++a) {
+      const double low = v[a] - static_cast<double>(c[a]) * h;
+      inset = std::min({inset, low, h - low});
+    }
+    margin_[i] = std::max(inset, 0.0);
   }
   radix_sort(key_, sorted_, key_tmp_, sorted_tmp_);
   // the occupied cells: key, first sorted particle; each particle's cell
@@ -143,29 +161,131 @@ void NeighbourList::build_cells(const ParticleState& s) {
 }
 
 void NeighbourList::build(const ParticleState& s, int threads) {
-  const std::size_t n = s.size();
   ++builds_;
   x_ref_.assign(s.x.begin(), s.x.end());
+  build_lists(s.radius.data(), threads);
+}
+
+void NeighbourList::restore(const std::vector<std::int32_t>& first,
+                            const std::vector<std::int32_t>& second, std::vector<V3> x_ref,
+                            std::int64_t builds, const std::vector<double>& radius) {
+  if (x_ref.size() != radius.size())
+    throw Error::data("NeighbourList::restore", "the saved list has " +
+                                                    std::to_string(x_ref.size()) +
+                                                    " reference positions for " +
+                                                    std::to_string(radius.size()) + " particles");
+  x_ref_ = std::move(x_ref);
+  builds_ = builds;
+  build_lists(radius.data(), 1);  // the pairs and margins of the saved build
+  if (pi_ != first || pj_ != second)
+    throw Error::data("NeighbourList::restore",
+                      "the saved pairs are not those of the saved reference positions (" +
+                          std::to_string(first.size()) + " saved, " + std::to_string(pi_.size()) +
+                          " found with skin " + std::to_string(skin_) +
+                          " m): a checkpoint of another scene or version");
+}
+
+std::size_t NeighbourList::seek_cell(std::size_t from, std::int64_t key) const {
+  // the first occupied cell with a key >= key, galloping from `from` (near targets cost
+  // a few steps, far ones a binary search)
+  const std::vector<std::int64_t>& ck = cell_key_;
+  const std::size_t n = ck.size();
+  auto first_at_least = [&](std::size_t lo, std::size_t hi) {
+    return static_cast<std::size_t>(std::lower_bound(ck.begin() + lo, ck.begin() + hi, key) -
+                                    ck.begin());
+  };
+  std::size_t step = 1;
+  if (from < n && ck[from] < key) {  // forward: ck[lo] < key
+    for (std::size_t lo = from;; step *= 2) {
+      const std::size_t hi = lo + step;
+      if (hi >= n || ck[hi] >= key) return first_at_least(lo + 1, std::min(hi, n));
+      lo = hi;
+    }
+  }
+  for (std::size_t hi = from;; step *= 2) {  // backward: ck[hi] >= key or hi == n
+    if (hi == 0) return 0;
+    const std::size_t lo = hi > step ? hi - step : 0;
+    if (ck[lo] < key) return first_at_least(lo + 1, hi);
+    hi = lo;
+  }
+}
+
+double NeighbourList::outer_ring_d2(std::size_t i) const {
+  // the cells of the 5 x 5 x 5 block around i's cell that are not in its 3 x 3 x 3 block,
+  // in ascending key order: the nearest particle in them, squared [m^2]
+  const std::int64_t nx = grid_n_[0], ny = grid_n_[1], nz = grid_n_[2];
+  std::size_t at = static_cast<std::size_t>(cell_of_[i]);
+  const std::int64_t key = cell_key_[at];
+  const std::int64_t cx = key % nx, cy = (key / nx) % ny, cz = key / (nx * ny);
+  const V3 xi = x_ref_[i];
+  double d2 = std::numeric_limits<double>::infinity();
+  auto scan = [&](std::int64_t row, std::int64_t x0, std::int64_t x1) {
+    x0 = std::max<std::int64_t>(x0, 0), x1 = std::min<std::int64_t>(x1, nx - 1);
+    if (x0 > x1) return;
+    for (at = seek_cell(at, row * nx + x0); at < cell_key_.size() && cell_key_[at] <= row * nx + x1;
+         ++at)
+      for (std::int32_t k = cell_start_[at]; k < cell_start_[at + 1]; ++k)
+        d2 = std::min(d2, norm2(x_ref_[sorted_[k]] - xi));
+  };
+  for (std::int64_t dz = -2; dz <= 2; ++dz)
+    for (std::int64_t dy = -2; dy <= 2; ++dy) {
+      if (cz + dz < 0 || cz + dz >= nz || cy + dy < 0 || cy + dy >= ny) continue;
+      const std::int64_t row = (cz + dz) * ny + cy + dy;
+      if (std::abs(dz) <= 1 && std::abs(dy) <= 1) {  // the inner rows: their two ends only
+        scan(row, cx - 2, cx - 2);
+        scan(row, cx + 2, cx + 2);
+      } else {
+        scan(row, cx - 2, cx + 2);
+      }
+    }
+  return d2;
+}
+
+double NeighbourList::margin_for(std::size_t i, double unlisted_d2, double radius_i) const {
+  // lower bound G of the distance from i to every particle not listed with it: the nearest
+  // one in the 3 x 3 x 3 cells or that block's faces (at least h + inset from x_i); for a
+  // lone particle (no unlisted one in those cells) the same one level out, 5 x 5 x 5 cells
+  const double inset = margin_[i];  // build_cells: x_i to the nearest face of its cell [m]
+  double g = std::min(std::sqrt(unlisted_d2), grid_h_ + inset);
+  if (unlisted_d2 == std::numeric_limits<double>::infinity())
+    g = std::min(std::sqrt(outer_ring_d2(i)), 2.0 * grid_h_ + inset);
+  // gap to any unlisted j >= G - r_i - r_max; the margins m_i + m_j stay below every gap
+  const double half_gap = 0.5 * (g - radius_i - rmax_) * (1.0 - 1e-9);
+  return std::max(0.5 * skin_, half_gap);
+}
+
+void NeighbourList::build_lists(const double* radius, int threads) {
+  const std::size_t n = x_ref_.size();
+  const V3* x = x_ref_.data();
   pi_.clear();
   pj_.clear();
   if (pi_.capacity() == 0) {  // first build: room for ~8 pairs a particle, grown on demand
     pi_.reserve(8 * n);
     pj_.reserve(8 * n);
   }
+  margin_.assign(n, 0.5 * skin_);  // n < 2; else build_cells and the search set them
   if (n < 2) return;
-  build_cells(s);
-  // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j)
+  build_cells(radius);
+  // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j), and
+  // the margins of those particles (the nearest unlisted particle, either index order)
   auto search = [&](std::size_t first, std::size_t last, auto&& emit) {
     for (std::size_t i = first; i < last; ++i) {
       const std::int32_t* row = &rows_[18 * static_cast<std::size_t>(cell_of_[i])];
-      const V3 xi = s.x[i];
+      const V3 xi = x[i];
+      const double ri = radius[i];
+      double unlisted = std::numeric_limits<double>::infinity();
       for (int r = 0; r < 9; ++r)
         for (std::int32_t k = row[2 * r]; k < row[2 * r + 1]; ++k) {
           const std::int32_t j = sorted_[k];
-          if (j <= static_cast<std::int32_t>(i)) continue;
-          const double cut = s.radius[i] + s.radius[j] + skin_;
-          if (norm2(s.x[j] - xi) < cut * cut) emit(static_cast<std::int32_t>(i), j);
+          if (j == static_cast<std::int32_t>(i)) continue;
+          const double cut = ri + radius[j] + skin_;  // symmetric in i, j
+          const double d2 = norm2(x[j] - xi);
+          if (d2 >= cut * cut)
+            unlisted = std::min(unlisted, d2);
+          else if (j > static_cast<std::int32_t>(i))
+            emit(static_cast<std::int32_t>(i), j);
         }
+      margin_[i] = margin_for(i, unlisted, ri);
     }
   };
   auto to_list = [this](std::int32_t i, std::int32_t j) {
@@ -231,9 +351,8 @@ V3 NeighbourList::displacement_sum(const ParticleState& s, std::size_t lo, std::
 
 bool NeighbourList::moved_beyond(const ParticleState& s, V3 mean, std::size_t lo,
                                  std::size_t hi) const {
-  const double lim2 = 0.25 * skin_ * skin_;
   for (std::size_t i = lo; i < hi; ++i)
-    if (norm2(s.x[i] - x_ref_[i] - mean) > lim2) return true;
+    if (norm2(s.x[i] - x_ref_[i] - mean) > margin_[i] * margin_[i]) return true;
   return false;
 }
 

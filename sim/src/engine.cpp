@@ -252,16 +252,16 @@ void Engine::heal() {
 
 void Engine::mark_dormant() {
   if (!healing_) return;
-  // dormant: apart by more than the pressed distance + skin at this build, so (list
-  // rule: every particle within skin/2 of the mean displacement until the next build)
-  // not pressed before it; their pressed time is 0, as heal would set it now
-  const double skin = 1.001 * nl_.skin();
+  // dormant: apart by more than the pressed distance + m_i + m_j at this build, so (list
+  // rule: no span changes by more than the two ends' margins until the next build) not
+  // pressed before it; their pressed time is 0, as heal would set it now
   const std::int64_t nb = static_cast<std::int64_t>(b_.size());
 #pragma omp parallel for num_threads(threads_) schedule(static) if (nb > 4096)
   for (std::int64_t k = 0; k < nb; ++k) {
     dormant_[k] = 0;
     if (b_.intact[k]) continue;
-    if (beam_span(k) >= pressed_distance(k) + skin) {
+    const double reach = 1.001 * (nl_.margin(b_.i[k]) + nl_.margin(b_.j[k]));
+    if (beam_span(k) >= pressed_distance(k) + reach) {
       dormant_[k] = 1;
       b_.pressed_time[k] = 0.0;
     }

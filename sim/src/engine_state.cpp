@@ -145,7 +145,8 @@ void Engine::restore(const EngineState& st) {
     for (std::size_t k = 0; k < b_.size(); ++k)
       pair_beam_[(static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_.i[k])) << 32) |
                  static_cast<std::uint32_t>(b_.j[k])] = static_cast<std::int32_t>(k);
-  nl_.restore(st.pair_first, st.pair_second, st.reference_positions, st.neighbour_builds);
+  nl_.restore(st.pair_first, st.pair_second, st.reference_positions, st.neighbour_builds,
+              s_.radius);
   build_partition();  // this thread count, these beams; pairs are split at the next evaluation
   if (st.thread_ranges.size() == part_.size()) {  // else the equal split until the next build
     part_ = st.thread_ranges;

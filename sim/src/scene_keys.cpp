@@ -268,7 +268,8 @@ void add_run_keys(std::vector<SceneKey>& k) {
   k.push_back(key("integration", "neighbour_skin", &S::integration,
                   &IntegrationParams::neighbour_skin, Range{0, 10, false, false}, "1",
                   "Verlet-list skin / mean particle radius: pairs closer than r_i + r_j + skin "
-                  "are listed; rebuilt once a particle moved skin/2 (changes the cost; results by "
+                  "are listed; rebuilt once a particle moved its margin (at least skin/2, up to "
+                  "half the gap to its nearest unlisted particle; changes the cost, results by "
                   "round-off only)"));
   // [output]
   k.push_back(key("output", "time_series", &S::output, &OutputParams::time_series, any_bool, "",

@@ -51,9 +51,12 @@ inline double hertz_max_overlap(double e_star, double r_eff, double m_eff, doubl
 /// Verlet list of particle pairs closer than r_i + r_j + skin, built with a cell grid of
 /// edge 2 r_max + skin whose occupied cells only are stored (fragments flying apart do not
 /// coarsen it).
-/// It stays valid while every particle moved less than skin/2 relative to the mean
-/// displacement (a common translation changes no pair distance), so a sphere flying at
-/// v0 does not trigger rebuilds.
+/// Each particle gets a margin m_i >= skin/2 at the build with m_i + m_j <= the gap
+/// d_ij - r_i - r_j of every pair not listed. The list stays valid (every touching pair is
+/// listed) while each particle moved less than its margin relative to the mean displacement
+/// (a common translation changes no pair distance): |d_i - d_j| < m_i + m_j <= gap. A lone
+/// splinter gets up to about r_max + skin (nearest particle found in the 5 x 5 x 5 cells),
+/// so it does not force a rebuild every skin/2 of its flight; a sphere flying at v0 none.
 class NeighbourList {
  public:
   /// skin [m]: extra search distance beyond touching.
@@ -63,17 +66,21 @@ class NeighbourList {
 
   /// Builds the list for the current positions (reuses its buffers). Pairs (i, j) have
   /// i < j and come in ascending order of i (the engine's work split relies on it). With
-  /// threads > 1 the pair search runs on contiguous ranges of i in parallel; the list is
-  /// the same (same pairs, same order) for every thread count.
+  /// threads > 1 the pair search runs on contiguous ranges of i in parallel; the list and
+  /// the margins are the same (same pairs, same order) for every thread count.
   void build(const ParticleState& s, int threads = 1);
-  /// True when some particle moved more than skin/2 relative to the mean displacement.
+  /// True when some particle moved more than its margin relative to the mean displacement.
   bool needs_rebuild(const ParticleState& s) const;
   /// The two passes of needs_rebuild over the particles [lo, hi), for a parallel check:
   /// the sum of displacements since the last build [m], and whether some particle moved
-  /// more than skin/2 relative to the mean displacement `mean` [m]. Require a list built
+  /// more than its margin relative to the mean displacement `mean` [m]. Require a list built
   /// for the current particle count (reference_positions().size() == s.size()).
   V3 displacement_sum(const ParticleState& s, std::size_t lo, std::size_t hi) const;
   bool moved_beyond(const ParticleState& s, V3 mean, std::size_t lo, std::size_t hi) const;
+  /// Particle i's margin at the last build [m]: >= skin/2, and m_i + m_j <= d_ij - r_i - r_j
+  /// for every pair not listed. Between builds no distance |x_i - x_j| changed by more than
+  /// m_i + m_j.
+  double margin(std::size_t i) const { return margin_[i]; }
 
   const std::vector<std::int32_t>& first() const { return pi_; }
   const std::vector<std::int32_t>& second() const { return pj_; }
@@ -81,15 +88,12 @@ class NeighbourList {
   std::int64_t builds() const { return builds_; }
   /// Positions at the last build [m] (checkpoints).
   const std::vector<V3>& reference_positions() const { return x_ref_; }
-  /// Replaces the list by a saved one (pairs, positions at its build [m], build count), so
-  /// a restored run rebuilds exactly when the uninterrupted one does (checkpoints).
-  void restore(std::vector<std::int32_t> first, std::vector<std::int32_t> second,
-               std::vector<V3> x_ref, std::int64_t builds) {
-    pi_ = std::move(first);
-    pj_ = std::move(second);
-    x_ref_ = std::move(x_ref);
-    builds_ = builds;
-  }
+  /// Replaces the list by the one built at the saved reference positions x_ref [m] for
+  /// particles of these radii [m] (checkpoints): its pairs are rebuilt and must equal the
+  /// saved `first`, `second` (else Error::data: another scene or version); with the build
+  /// count, a restored run rebuilds exactly when the uninterrupted one does.
+  void restore(const std::vector<std::int32_t>& first, const std::vector<std::int32_t>& second,
+               std::vector<V3> x_ref, std::int64_t builds, const std::vector<double>& radius);
   /// Heap memory of the list and its grid [bytes].
   std::size_t memory_bytes() const {
     std::size_t m =
@@ -97,7 +101,7 @@ class NeighbourList {
          sorted_.capacity() + sorted_tmp_.capacity() + rows_.capacity()) *
             sizeof(std::int32_t) +
         (key_.capacity() + key_tmp_.capacity() + cell_key_.capacity()) * sizeof(std::int64_t) +
-        x_ref_.capacity() * sizeof(V3);
+        x_ref_.capacity() * sizeof(V3) + margin_.capacity() * sizeof(double);
     for (const auto& v : range_pairs_) m += v.capacity() * sizeof(std::int32_t);
     return m;
   }
@@ -113,8 +117,19 @@ class NeighbourList {
       range_pairs_;                       // parallel build: pairs of each range (contact.cpp)
   std::vector<std::size_t> range_count_;  // parallel build: first pair of each range
   std::int64_t builds_ = 0;
-  // the grid of a build: sorted_, cell_of_, cell_key_, cell_start_ and rows_ for s
-  void build_cells(const ParticleState& s);
+  std::vector<double> margin_;        // per particle [m] (margin())
+  double grid_h_ = 0.0, rmax_ = 0.0;  // the last build's grid: cell edge [m], cells per axis
+  std::int64_t grid_n_[3] = {1, 1, 1};
+  // the grid of a build at x_ref_: sorted_, cell_of_, cell_key_, cell_start_ and rows_
+  void build_cells(const double* radius);
+  // pairs and margins at x_ref_ for particles of these radii
+  void build_lists(const double* radius, int threads);
+  // the first occupied cell (index into cell_key_) with a key >= key, searched from `from`
+  std::size_t seek_cell(std::size_t from, std::int64_t key) const;
+  // the nearest particle to i in the 5 x 5 x 5 cells but not the 3 x 3 x 3, squared [m^2]
+  double outer_ring_d2(std::size_t i) const;
+  // m_i from the nearest unlisted particle in the 3 x 3 x 3 cells (squared distance [m^2])
+  double margin_for(std::size_t i, double unlisted_d2, double radius_i) const;
 };
 
 }  // namespace fragkit::sim

@@ -124,7 +124,8 @@ struct IntegrationParams {
   QuietCounts quiet_counts = QuietCounts::openings;  ///< the events that restart the window
   std::int32_t threads = 0;                          ///< OpenMP threads; 0 = all cores
   /// Verlet-list skin as a fraction of the mean particle radius [1]: pairs closer than
-  /// r_i + r_j + skin are listed, and the list is rebuilt once a particle moved skin/2
+  /// r_i + r_j + skin are listed, and the list is rebuilt once a particle moved its margin
+  /// (at least skin/2; NeighbourList in contact.hpp)
   double neighbour_skin = 0.4;
 };
 
