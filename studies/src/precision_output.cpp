@@ -122,24 +122,9 @@ const PrecisionRun* largest_n(const PrecisionStudy& s) {
   return ref;
 }
 
-// Median wall time per particle-step of an integrator's dt-axis runs [s]: single wall
-// times on a shared machine scatter by 2x, the median rate much less.
-double seconds_per_particle_step(const PrecisionStudy& s, const std::string& integrator) {
-  std::vector<double> rate;
-  for (const auto& r : s.dt_runs)
-    if (ok(r) && r.integrator == integrator && !r.reused && r.steps > 0 && r.particles > 0)
-      rate.push_back(r.wall_time_s /
-                     (static_cast<double>(r.steps) * static_cast<double>(r.particles)));
-  if (rate.empty()) return std::nan("");
-  std::sort(rate.begin(), rate.end());
-  const std::size_t n = rate.size();
-  return n % 2 ? rate[n / 2] : 0.5 * (rate[n / 2 - 1] + rate[n / 2]);
-}
-
-// Cost of a run: steps x N x its integrator's median time per particle-step [s].
+// Cost of a run from its integrator's cost model (fit_cost_model) [s].
 double estimated_cost(const PrecisionStudy& s, const PrecisionRun& r) {
-  return static_cast<double>(r.steps) * static_cast<double>(r.particles) *
-         seconds_per_particle_step(s, r.integrator);
+  return fit_cost_model(s.dt_runs, r.integrator).cost(r);
 }
 
 // The cheapest (estimated_cost) dt-axis setting whose differences from the reference are
@@ -270,9 +255,9 @@ std::string report_dt_conclusions(const PrecisionStudy& s, const PrecisionRun& r
         "and tau "
         "differ from the reference by no more than the noise floor and whose energy error "
         "({:+.1e}) is "
-        "below {:g}. Cost = steps × N × the integrator's median wall time per particle-step in "
-        "this "
-        "study (single wall times scatter with the machine's load).\n\n",
+        "below {:g}. Cost = the integrator's cost model below, fitted to this study's wall "
+        "times (single wall times scatter with the machine's load; the model also counts work "
+        "per simulated time, which fewer, larger steps do not save).\n\n",
         b->integrator, b->safety, b->time_step_s, b->wall_time_s,
         estimated_cost(s, *b) / estimated_cost(s, ref), b->energy_error, kEnergyTolerance);
   else
@@ -282,10 +267,11 @@ std::string report_dt_conclusions(const PrecisionStudy& s, const PrecisionRun& r
         "the reference.\n\n",
         kEnergyTolerance);
   for (const char* name : {"velocity_verlet", "gear5"})
-    if (const double t = seconds_per_particle_step(s, name); std::isfinite(t))
+    if (const CostModel c = fit_cost_model(s.dt_runs, name); c.runs > 0)
       m += fmt::format(
-          "Median wall time per particle-step, {}: {:.3g} s ({:.3g} particle-steps/s).\n", name, t,
-          1 / t);
+          "Cost model, {} ({} runs): wall = {:.3g} s per particle-step + {:.3g} s per particle "
+          "and simulated second (work per simulated time, e.g. neighbour-list rebuilds).\n",
+          name, c.runs, c.per_particle_step_s, c.per_particle_second_s);
   m += "\n";
   return m;
 }
@@ -371,6 +357,40 @@ std::string report(const PrecisionStudy& s) {
 }
 
 }  // namespace
+
+double CostModel::cost(const PrecisionRun& r) const {
+  const double n = static_cast<double>(r.particles);
+  return per_particle_step_s * static_cast<double>(r.steps) * n +
+         per_particle_second_s * r.simulated_time_s * n;
+}
+
+CostModel fit_cost_model(const std::vector<PrecisionRun>& dt_runs, const std::string& integrator) {
+  // normal equations of wall = a u + b v, u = steps N, v = t_sim N (no intercept)
+  double uu = 0, uv = 0, vv = 0, uw = 0, vw = 0;
+  CostModel c;
+  for (const auto& r : dt_runs) {
+    if (!ok(r) || r.reused || r.integrator != integrator || r.steps <= 0 || r.particles <= 0 ||
+        !(r.wall_time_s > 0.0))
+      continue;
+    const double n = static_cast<double>(r.particles);
+    const double u = static_cast<double>(r.steps) * n, v = r.simulated_time_s * n;
+    uu += u * u, uv += u * v, vv += v * v, uw += u * r.wall_time_s, vw += v * r.wall_time_s;
+    ++c.runs;
+  }
+  if (c.runs == 0) return c;
+  const double det = uu * vv - uv * uv;
+  c.per_particle_step_s = uw / uu;  // b = 0: the runs cannot separate the two
+  c.per_particle_second_s = 0.0;
+  if (det > 1e-9 * uu * vv) {
+    const double a = (uw * vv - vw * uv) / det, b = (vw * uu - uw * uv) / det;
+    if (a >= 0.0 && b >= 0.0) {
+      c.per_particle_step_s = a, c.per_particle_second_s = b;
+    } else if (a < 0.0 && vv > 0.0) {
+      c.per_particle_step_s = 0.0, c.per_particle_second_s = vw / vv;
+    }
+  }
+  return c;
+}
 
 const PrecisionRun& dt_reference(const PrecisionStudy& s) {
   for (const auto& r : s.dt_runs)

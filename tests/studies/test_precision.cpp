@@ -353,3 +353,46 @@ TEST_CASE("Precision: outputs are written atomically, and an unwritable folder i
   CHECK_THROWS_WITH(write_precision_outputs(st, p, blocker, false),
                     Catch::Contains("precision-blocker"));
 }
+
+TEST_CASE("Precision: the cost model separates work per step from work per simulated time",
+          "[sim][precision]") {
+  // wall = a steps N + b t_sim N exactly, a = 2e-8 s, b = 0.4 s per particle and second
+  auto run = [](std::int64_t steps, double t_sim, double wall) {
+    PrecisionRun r;
+    r.integrator = "velocity_verlet";
+    r.particles = 1000;
+    r.steps = steps;
+    r.simulated_time_s = t_sim;
+    r.wall_time_s = wall;
+    return r;
+  };
+  auto exact = [&](std::int64_t steps, double t_sim) {
+    return run(steps, t_sim, 2e-8 * steps * 1000 + 0.4 * t_sim * 1000);
+  };
+  std::vector<PrecisionRun> runs = {exact(4000, 2e-4), exact(2000, 2e-4), exact(1000, 2e-4),
+                                    exact(2000, 1e-4)};
+  PrecisionRun reused = run(1000, 2e-4, 1e3), failed = run(1000, 2e-4, 1e3),
+               gear = run(1000, 2e-4, 1e3);
+  reused.reused = true;
+  failed.error = "blow-up";
+  gear.integrator = "gear5";
+  runs.insert(runs.end(), {reused, failed, gear});
+  const CostModel c = fit_cost_model(runs, "velocity_verlet");
+  CHECK(c.runs == 4);
+  CHECK(c.per_particle_step_s == Approx(2e-8).epsilon(1e-9));
+  CHECK(c.per_particle_second_s == Approx(0.4).epsilon(1e-9));
+  // halving the steps at the same simulated time halves only the per-step part
+  CHECK(c.cost(exact(1000, 2e-4)) / c.cost(exact(4000, 2e-4)) == Approx(0.1 / 0.16));
+  // runs that cannot separate the two: everything per step
+  const CostModel same = fit_cost_model({exact(2000, 2e-4), exact(2000, 2e-4)}, "velocity_verlet");
+  CHECK(same.per_particle_second_s == 0.0);
+  CHECK(same.per_particle_step_s == Approx((0.04 + 0.08) / 2e6));
+  // a fit that would make one part negative clamps it to 0
+  // (exact solution a = -1/3e6 s: more steps cost less here)
+  const CostModel clamp =
+      fit_cost_model({run(1000, 2e-4, 2.0), run(2000, 1e-4, 0.5)}, "velocity_verlet");
+  CHECK(clamp.per_particle_step_s == 0.0);
+  CHECK(clamp.per_particle_second_s == Approx((0.2 * 2.0 + 0.1 * 0.5) / (0.04 + 0.01)));
+  CHECK(fit_cost_model(runs, "gear5").runs == 1);
+  CHECK(fit_cost_model({}, "velocity_verlet").runs == 0);
+}

@@ -5,6 +5,7 @@
 // through an injectable runner so tests can use hand-built samples.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -172,6 +173,20 @@ RunErrors run_errors(const PrecisionRun& run, const PrecisionRun& reference,
 /// The reference of the dt axis: the smallest safety of velocity Verlet (else of the first
 /// integrator). Throws fragkit::Error (data) when the dt axis is empty or the reference failed.
 const PrecisionRun& dt_reference(const PrecisionStudy& s);
+
+/// Cost model of one integrator's dt-axis runs: wall = a steps N + b t_sim N, a [s] per
+/// particle-step (the step's work) and b [s] per particle and simulated second (work per
+/// simulated time: neighbour-list rebuilds, which follow how far particles move, not how
+/// many steps it takes). Least squares over the runs that ran (not reused); a or b is
+/// clamped to 0 if the fit makes it negative, b = 0 when the runs cannot separate the two.
+struct CostModel {
+  double per_particle_step_s = std::nan("");    ///< a [s]
+  double per_particle_second_s = std::nan("");  ///< b [s per particle per simulated s]
+  int runs = 0;                                 ///< runs fitted
+  /// a steps N + b t_sim N [s] (NaN without runs)
+  double cost(const PrecisionRun& r) const;
+};
+CostModel fit_cost_model(const std::vector<PrecisionRun>& dt_runs, const std::string& integrator);
 
 /// Writes into out_dir (created if missing), each file atomically:
 ///   precision_dt.csv, precision_noise.csv (the noise-floor seeds), precision_n.csv,
