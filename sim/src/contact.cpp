@@ -339,19 +339,10 @@ bool NeighbourList::needs_rebuild(const ParticleState& s) const {
   const std::size_t n = s.size();
   if (x_ref_.size() != n) return true;
   if (n < 2) return false;
-  const V3 mean = (1.0 / static_cast<double>(n)) * displacement_sum(s, 0, n);
-  return moved_beyond(s, mean, 0, n);
-}
-
-V3 NeighbourList::displacement_sum(const ParticleState& s, std::size_t lo, std::size_t hi) const {
   V3 sum{};
-  for (std::size_t i = lo; i < hi; ++i) sum += s.x[i] - x_ref_[i];
-  return sum;
-}
-
-bool NeighbourList::moved_beyond(const ParticleState& s, V3 mean, std::size_t lo,
-                                 std::size_t hi) const {
-  for (std::size_t i = lo; i < hi; ++i)
+  for (std::size_t i = 0; i < n; ++i) sum += s.x[i] - x_ref_[i];
+  const V3 mean = (1.0 / static_cast<double>(n)) * sum;
+  for (std::size_t i = 0; i < n; ++i)
     if (norm2(s.x[i] - x_ref_[i] - mean) > margin_[i] * margin_[i]) return true;
   return false;
 }

@@ -123,6 +123,8 @@ void Engine::size_thread_buffers() {
 
 void Engine::refresh() {
   nl_.build(s_, threads_);
+  list_mean_ = list_step_ = {};
+  list_checked_ = false;
   check_stable_step();
   rebalance();
   mark_dormant();
@@ -271,35 +273,13 @@ void Engine::mark_dormant() {
 void Engine::update_neighbour_list() {
   list_updated_ = true;
   const std::size_t n = s_.size();
-  const int nt = threads_;
-  // neighbour-list check, both passes split over the ranges (neighbour_list.needs_rebuild)
+  // the predictor's check (finish_list_check) when the step made one, else the exact one
   bool rebuild = nl_.reference_positions().size() != n;
-  // the drift's displacement box (list_valid_for_box)
-  const bool surely_valid = list_surely_valid_;
-  list_surely_valid_ = false;
-  if (!rebuild && n >= 2 && !surely_valid) {
-    if (nt == 1) {
-      rebuild = nl_.needs_rebuild(s_);
-    } else {
-#pragma omp parallel num_threads(nt)
-      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
-        const V3 d = nl_.displacement_sum(s_, part_[t], part_[t + 1]);
-        partial_[t * kPad + 0] = d.x;
-        partial_[t * kPad + 1] = d.y;
-        partial_[t * kPad + 2] = d.z;
-      }
-      V3 sum{};
-      for (int t = 0; t < nt; ++t)
-        sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
-      const V3 mean = (1.0 / static_cast<double>(n)) * sum;
-#pragma omp parallel num_threads(nt)
-      for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads())
-        partial_[t * kPad + 3] = nl_.moved_beyond(s_, mean, part_[t], part_[t + 1]) ? 1.0 : 0.0;
-      for (int t = 0; t < nt; ++t) rebuild = rebuild || partial_[t * kPad + 3] > 0.0;
-    }
-  }
+  if (!rebuild && n >= 2) rebuild = list_checked_ ? list_moved_ : nl_.needs_rebuild(s_);
+  list_checked_ = false;
   if (rebuild) {
     nl_.build(s_, threads_);
+    list_mean_ = {};  // displacements count from the new reference
     // the bound of the state now costs about a step: every 8th build (the contacts change
     // little between builds; blow-ups in between are caught by the NaN and energy checks)
     if (nl_.builds() % 8 == 0) check_stable_step();

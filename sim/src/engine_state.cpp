@@ -101,6 +101,8 @@ EngineState Engine::state_snapshot() const {
   st.pair_second = nl_.second();
   st.reference_positions = nl_.reference_positions();
   st.neighbour_builds = nl_.builds();
+  st.list_mean = list_mean_;
+  st.list_step = list_step_;
   st.thread_ranges = part_;
   return st;
 }
@@ -147,6 +149,9 @@ void Engine::restore(const EngineState& st) {
                  static_cast<std::uint32_t>(b_.j[k])] = static_cast<std::int32_t>(k);
   nl_.restore(st.pair_first, st.pair_second, st.reference_positions, st.neighbour_builds,
               s_.radius);
+  list_mean_ = st.list_mean;
+  list_step_ = st.list_step;
+  list_checked_ = false;
   build_partition();  // this thread count, these beams; pairs are split at the next evaluation
   if (st.thread_ranges.size() == part_.size()) {  // else the equal split until the next build
     part_ = st.thread_ranges;

@@ -13,17 +13,23 @@ namespace {
 
 inline bool finite3(V3 a) { return std::isfinite(a.x + a.y + a.z); }
 
-constexpr double kHuge = 1e300;
-
 }  // namespace
 
-bool Engine::list_valid_for_box(double lx, double ly, double lz, double hx, double hy,
-                                double hz) const {
-  // every displacement lies in the box [l, h], and so does their mean: each particle is
-  // within the box diagonal of the mean displacement (NeighbourList::needs_rebuild)
-  const double dx = hx - lx, dy = hy - ly, dz = hz - lz;
-  const double half_skin = 0.5 * nl_.skin();
-  return dx * dx + dy * dy + dz * dz <= (1.0 - 1e-9) * half_skin * half_skin;
+void Engine::finish_list_check(V3 tail_sum, bool tail_moved) {
+  // the per-thread sums of the predictor pass (partial_ [0, 4) per thread), in thread order
+  const std::size_t n = s_.size();
+  V3 sum{};
+  bool moved = tail_moved;
+  for (int t = 0; t < threads_; ++t) {
+    sum += V3{partial_[t * kPad + 0], partial_[t * kPad + 1], partial_[t * kPad + 2]};
+    moved = moved || partial_[t * kPad + 3] > 0.0;
+  }
+  sum += tail_sum;
+  const V3 mean = (1.0 / static_cast<double>(n)) * sum;
+  list_step_ = mean - list_mean_;
+  list_mean_ = mean;
+  list_checked_ = true;
+  list_moved_ = moved;
 }
 
 void Engine::step() {
@@ -41,18 +47,22 @@ void Engine::step_verlet() {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
   const double dt = dt_, h = 0.5 * dt_;
   ParticleState& s = s_;
-  // displacements since the neighbour-list build: their bounding box (list_valid_for_box)
+  // the list check in the same pass (NeighbourList::margin): each particle's displacement
+  // since the build against its margin, measured from the predicted mean c; their sum
   const V3* xr = nl_.reference_positions().data();
+  const double* margin = nl_.margins();
   const bool track = nl_.reference_positions().size() == s.size() && n >= 2;
-  double lx = kHuge, ly = kHuge, lz = kHuge, hx = -kHuge, hy = -kHuge, hz = -kHuge;
+  const V3 c = list_centre();
+  for (int t = 0; t < threads_; ++t) std::fill_n(&partial_[t * kPad], 4, 0.0);  // idle threads
   // half kick + drift; spheres: q(t+dt) = exp(dt w) q(t) with w in the world frame. Four
   // particles a vector (simd4.hpp), the lines of the scalar loop for the last n % 4.
   const std::int64_t blocks = n / 4;
-#pragma omp parallel num_threads(threads_) reduction(min : lx, ly, lz) reduction(max : hx, hy, hz)
+#pragma omp parallel num_threads(threads_)
   {
     using namespace simd4;
-    const vd huge = {kHuge, kHuge, kHuge, kHuge};
-    W3 lo{huge, huge, huge}, hi{-huge, -huge, -huge};
+    const vd zero = {0.0, 0.0, 0.0, 0.0};
+    W3 sum{zero, zero, zero};
+    vd moved = zero;  // > 0 in a lane that met a particle beyond its margin
 #pragma omp for schedule(static) nowait
     for (std::int64_t b = 0; b < blocks; ++b) {
       const std::int64_t i = 4 * b;
@@ -64,31 +74,34 @@ void Engine::step_verlet() {
       store4(&s.w[i], w);
       W3 phi = dt * w;
       const vd a2 = dot(phi, phi);
-      vd c, sn;
-      rotation_series(a2, c, sn);
+      vd cs, sn;
+      rotation_series(a2, cs, sn);
       for (int l = 0; l < 4; ++l)  // quat_from_rotation_vector's large-angle branch
         if (!(a2[l] < kSmallRotation2)) {
           const Quat e = quat_from_rotation_vector(V3{phi.x[l], phi.y[l], phi.z[l]});
-          c[l] = e.w, sn[l] = 1.0;
+          cs[l] = e.w, sn[l] = 1.0;
           phi.x[l] = e.x, phi.y[l] = e.y, phi.z[l] = e.z;
         }
-      const WQ e{c, sn * phi.x, sn * phi.y, sn * phi.z};
+      const WQ e{cs, sn * phi.x, sn * phi.y, sn * phi.z};
       const WQ q = mul(e, load4(&s.q[i]));
       const vd inv = 1.0 / vsqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);  // normalized
       store4(&s.q[i], WQ{q.w * inv, q.x * inv, q.y * inv, q.z * inv});
       if (track) {
         const W3 d = x - load4(&xr[i]);
-        lo = {d.x < lo.x ? d.x : lo.x, d.y < lo.y ? d.y : lo.y,
-              d.z < lo.z ? d.z : lo.z};  // std::min
-        hi = {hi.x < d.x ? d.x : hi.x, hi.y < d.y ? d.y : hi.y,
-              hi.z < d.z ? d.z : hi.z};  // std::max
+        sum = sum + d;
+        const W3 e3 = d - W3{zero + c.x, zero + c.y, zero + c.z};
+        const vd m = load4(&margin[i]);
+        moved += dot(e3, e3) > m * m ? vd{1.0, 1.0, 1.0, 1.0} : zero;
       }
     }
-    for (int l = 0; l < 4; ++l) {
-      lx = std::min(lx, lo.x[l]), ly = std::min(ly, lo.y[l]), lz = std::min(lz, lo.z[l]);
-      hx = std::max(hx, hi.x[l]), hy = std::max(hy, hi.y[l]), hz = std::max(hz, hi.z[l]);
-    }
+    const int t = omp_get_thread_num();
+    partial_[t * kPad + 0] = sum.x[0] + sum.x[1] + sum.x[2] + sum.x[3];
+    partial_[t * kPad + 1] = sum.y[0] + sum.y[1] + sum.y[2] + sum.y[3];
+    partial_[t * kPad + 2] = sum.z[0] + sum.z[1] + sum.z[2] + sum.z[3];
+    partial_[t * kPad + 3] = moved[0] + moved[1] + moved[2] + moved[3];
   }
+  V3 tail_sum{};
+  bool tail_moved = false;
   for (std::int64_t i = 4 * blocks; i < n; ++i) {
     s.v[i] += (h * s.inv_mass[i]) * s.f[i];
     s.x[i] += dt * s.v[i];
@@ -96,11 +109,11 @@ void Engine::step_verlet() {
     s.q[i] = normalized(mul(quat_from_rotation_vector(dt * s.w[i]), s.q[i]));
     if (track) {
       const V3 d = s.x[i] - xr[i];
-      lx = std::min(lx, d.x), ly = std::min(ly, d.y), lz = std::min(lz, d.z);
-      hx = std::max(hx, d.x), hy = std::max(hy, d.y), hz = std::max(hz, d.z);
+      tail_sum += d;
+      tail_moved = tail_moved || norm2(d - c) > margin[i] * margin[i];
     }
   }
-  list_surely_valid_ = track && list_valid_for_box(lx, ly, lz, hx, hy, hz);
+  if (track) finish_list_check(tail_sum, tail_moved);
   update_neighbour_list();  // before healing: it decides which candidates heal checks
   heal();
   compute_forces();
@@ -162,34 +175,42 @@ void Engine::step_gear() {
   // (change of dt v)/dt, with no round trip through dt v)
   V3 *g2 = g_[1].data(), *g3 = g_[2].data(), *g4 = g_[3].data(), *g5 = g_[4].data();
   V3 *h2 = h_[1].data(), *h3 = h_[2].data(), *h4 = h_[3].data(), *h5 = h_[4].data();
+  // the list check in the same pass, as in step_verlet
   const V3* xr = nl_.reference_positions().data();
+  const double* margin = nl_.margins();
   const bool track = nl_.reference_positions().size() == s.size() && n >= 2;
-  double lx = kHuge, ly = kHuge, lz = kHuge, hx = -kHuge, hy = -kHuge, hz = -kHuge;
-  // predictor: Taylor (Pascal triangle) on the scaled derivatives; rotation as the
-  // increment of the rotation vector, composed onto q
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min           \
-                                                                          : lx, ly, lz) \
-    reduction(max                                                                       \
-              : hx, hy, hz)
-  for (std::int64_t i = 0; i < n; ++i) {
-    s.x[i] += dt_ * s.v[i] + g2[i] + g3[i] + g4[i] + g5[i];
-    if (track) {
-      const V3 d = s.x[i] - xr[i];
-      lx = std::min(lx, d.x), ly = std::min(ly, d.y), lz = std::min(lz, d.z);
-      hx = std::max(hx, d.x), hy = std::max(hy, d.y), hz = std::max(hz, d.z);
+  const V3 c = list_centre();
+  for (int t = 0; t < threads_; ++t) std::fill_n(&partial_[t * kPad], 4, 0.0);  // idle threads
+    // predictor: Taylor (Pascal triangle) on the scaled derivatives; rotation as the
+    // increment of the rotation vector, composed onto q
+#pragma omp parallel num_threads(threads_)
+  {
+    V3 sum{};
+    double moved = 0.0;
+#pragma omp for schedule(static) nowait
+    for (std::int64_t i = 0; i < n; ++i) {
+      s.x[i] += dt_ * s.v[i] + g2[i] + g3[i] + g4[i] + g5[i];
+      if (track) {
+        const V3 d = s.x[i] - xr[i];
+        sum += d;
+        moved += norm2(d - c) > margin[i] * margin[i] ? 1.0 : 0.0;
+      }
+      s.v[i] += inv_dt * (2.0 * g2[i] + 3.0 * g3[i] + 4.0 * g4[i] + 5.0 * g5[i]);
+      g2[i] += 3.0 * g3[i] + 6.0 * g4[i] + 10.0 * g5[i];
+      g3[i] += 4.0 * g4[i] + 10.0 * g5[i];
+      g4[i] += 5.0 * g5[i];
+      const V3 dphi = dt_ * s.w[i] + h2[i] + h3[i] + h4[i] + h5[i];
+      s.q[i] = normalized(mul(quat_from_rotation_vector(dphi), s.q[i]));
+      s.w[i] += inv_dt * (2.0 * h2[i] + 3.0 * h3[i] + 4.0 * h4[i] + 5.0 * h5[i]);
+      h2[i] += 3.0 * h3[i] + 6.0 * h4[i] + 10.0 * h5[i];
+      h3[i] += 4.0 * h4[i] + 10.0 * h5[i];
+      h4[i] += 5.0 * h5[i];
     }
-    s.v[i] += inv_dt * (2.0 * g2[i] + 3.0 * g3[i] + 4.0 * g4[i] + 5.0 * g5[i]);
-    g2[i] += 3.0 * g3[i] + 6.0 * g4[i] + 10.0 * g5[i];
-    g3[i] += 4.0 * g4[i] + 10.0 * g5[i];
-    g4[i] += 5.0 * g5[i];
-    const V3 dphi = dt_ * s.w[i] + h2[i] + h3[i] + h4[i] + h5[i];
-    s.q[i] = normalized(mul(quat_from_rotation_vector(dphi), s.q[i]));
-    s.w[i] += inv_dt * (2.0 * h2[i] + 3.0 * h3[i] + 4.0 * h4[i] + 5.0 * h5[i]);
-    h2[i] += 3.0 * h3[i] + 6.0 * h4[i] + 10.0 * h5[i];
-    h3[i] += 4.0 * h4[i] + 10.0 * h5[i];
-    h4[i] += 5.0 * h5[i];
+    const int t = omp_get_thread_num();
+    partial_[t * kPad + 0] = sum.x, partial_[t * kPad + 1] = sum.y, partial_[t * kPad + 2] = sum.z;
+    partial_[t * kPad + 3] = moved;
   }
-  list_surely_valid_ = track && list_valid_for_box(lx, ly, lz, hx, hy, hz);
+  if (track) finish_list_check(V3{}, false);
   update_neighbour_list();  // before healing: it decides which candidates heal checks
   heal();
   compute_forces();

@@ -1,10 +1,13 @@
 // Hertz contacts: sphere-wall contact time and restitution; pair contact symmetry.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <set>
+#include <utility>
 
 #include "engine_fixtures.hpp"
 #include "fragkit/sim/contact.hpp"
 #include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/engine_state.hpp"
 
 using namespace fragkit::sim;
 using fragkit::sim::test::unbreakable_scene;
@@ -127,13 +130,15 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "Contact: through an impact the engine rebuilds its list exactly when needs_rebuild says so",
+    "Contact: through an impact every touching pair is listed at every step, with about as few "
+    "rebuilds as the exact rule",
     "[sim][contact]") {
-  // a shadow list with the engine's skin (integration.neighbour_skin x mean radius) built
-  // whenever the engine built: the engine's skipping of the exact check (drift displacement
-  // box) must not change a single decision
+  // the engine checks the list inside the predictor pass, from the predicted mean
+  // displacement (Engine::list_centre); brute force over all pairs at every step, and a
+  // shadow list rebuilt by the exact rule (needs_rebuild: the true mean) for the count
   Scene sc;
   sc.integration.threads = GENERATE(1, 2);
+  sc.integration.integrator = GENERATE(Integrator::velocity_verlet, Integrator::gear5);
   Packing p =
       fragkit::sim::test::lattice_ball(8 * 2.2e-4, 2.2e-4, 1.1e-4, 0.03, 5, 4.05 * 2.2e-4 + 1.1e-4);
   Engine e(sc, p);
@@ -144,20 +149,26 @@ TEST_CASE(
   NeighbourList shadow(sc.integration.neighbour_skin * rsum /
                        static_cast<double>(e.state().size()));
   shadow.build(e.state());
-  std::int64_t builds = e.neighbour_builds(), rebuilds = 0;
-  int wrong = 0;
+  const std::int64_t builds0 = e.neighbour_builds();
+  std::int64_t shadow_rebuilds = 0, missing = 0;
+  const std::int32_t n = static_cast<std::int32_t>(e.state().size());
   for (int k = 0; k < 1500; ++k) {
     e.step();
-    const bool needed = shadow.needs_rebuild(e.state());
-    const bool built = e.neighbour_builds() != builds;
-    wrong += needed != built;
-    if (built) {
-      shadow.build(e.state());
-      ++rebuilds;
-    }
-    builds = e.neighbour_builds();
+    if (shadow.needs_rebuild(e.state())) shadow.build(e.state()), ++shadow_rebuilds;
+    const EngineState st = e.state_snapshot();
+    std::set<std::pair<std::int32_t, std::int32_t>> listed;
+    for (std::size_t q = 0; q < st.pair_first.size(); ++q)
+      listed.insert({st.pair_first[q], st.pair_second[q]});
+    const ParticleState& s = e.state();
+    for (std::int32_t i = 0; i < n; ++i)
+      for (std::int32_t j = i + 1; j < n; ++j) {
+        const double rr = s.radius[i] + s.radius[j];
+        if (norm2(s.x[j] - s.x[i]) < rr * rr && !listed.count({i, j})) ++missing;
+      }
   }
-  INFO("rebuilds " << rebuilds << ", broken " << e.broken());
-  CHECK(rebuilds >= 5);
-  CHECK(wrong == 0);
+  const std::int64_t rebuilds = e.neighbour_builds() - builds0;
+  INFO("rebuilds " << rebuilds << ", exact rule " << shadow_rebuilds << ", broken " << e.broken());
+  CHECK(missing == 0);
+  CHECK(shadow_rebuilds >= 5);
+  CHECK(rebuilds <= shadow_rebuilds + shadow_rebuilds / 10 + 1);
 }

@@ -137,6 +137,8 @@ void write_engine_state(H5Writer& w, const std::string& group, const EngineState
   w.write(g + "neighbours/second", st.pair_second);
   vec("neighbours/reference_positions", st.reference_positions);
   integer("neighbours/builds", st.neighbour_builds);
+  vec("neighbours/mean_displacement", {st.list_mean});  // the predictor's list check
+  vec("neighbours/mean_step", {st.list_step});
   w.write(g + "thread_ranges", st.thread_ranges);  // the force loop's ranges (Engine::rebalance)
 }
 
@@ -220,6 +222,10 @@ EngineState read_engine_state(const H5Reader& r, const std::string& group, const
                                 " has a particle outside [0, " + std::to_string(n) + ")");
   st.reference_positions = c.vectors("neighbours/reference_positions", n);
   st.neighbour_builds = c.integer("neighbours/builds");
+  if (r.has(c.path("neighbours/mean_displacement"))) {  // absent before 2026-12 (then 0)
+    st.list_mean = c.vectors("neighbours/mean_displacement", 1)[0];
+    st.list_step = c.vectors("neighbours/mean_step", 1)[0];
+  }
   // the saved ranges when the thread count is the same (older checkpoints: none, the equal
   // split until the next neighbour-list build rebalances)
   const std::size_t nr = static_cast<std::size_t>(st.threads) + 1;

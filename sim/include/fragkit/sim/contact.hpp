@@ -53,8 +53,9 @@ inline double hertz_max_overlap(double e_star, double r_eff, double m_eff, doubl
 /// coarsen it).
 /// Each particle gets a margin m_i >= skin/2 at the build with m_i + m_j <= the gap
 /// d_ij - r_i - r_j of every pair not listed. The list stays valid (every touching pair is
-/// listed) while each particle moved less than its margin relative to the mean displacement
-/// (a common translation changes no pair distance): |d_i - d_j| < m_i + m_j <= gap. A lone
+/// listed) while each particle moved less than its margin relative to a common translation c
+/// (any c: it changes no pair distance; needs_rebuild takes the mean displacement, the engine
+/// the predicted one in its drift pass): |d_i - d_j| <= |d_i - c| + |d_j - c| < gap. A lone
 /// splinter gets up to about r_max + skin (nearest particle found in the 5 x 5 x 5 cells),
 /// so it does not force a rebuild every skin/2 of its flight; a sphere flying at v0 none.
 class NeighbourList {
@@ -71,16 +72,11 @@ class NeighbourList {
   void build(const ParticleState& s, int threads = 1);
   /// True when some particle moved more than its margin relative to the mean displacement.
   bool needs_rebuild(const ParticleState& s) const;
-  /// The two passes of needs_rebuild over the particles [lo, hi), for a parallel check:
-  /// the sum of displacements since the last build [m], and whether some particle moved
-  /// more than its margin relative to the mean displacement `mean` [m]. Require a list built
-  /// for the current particle count (reference_positions().size() == s.size()).
-  V3 displacement_sum(const ParticleState& s, std::size_t lo, std::size_t hi) const;
-  bool moved_beyond(const ParticleState& s, V3 mean, std::size_t lo, std::size_t hi) const;
   /// Particle i's margin at the last build [m]: >= skin/2, and m_i + m_j <= d_ij - r_i - r_j
   /// for every pair not listed. Between builds no distance |x_i - x_j| changed by more than
   /// m_i + m_j.
   double margin(std::size_t i) const { return margin_[i]; }
+  const double* margins() const { return margin_.data(); }
 
   const std::vector<std::int32_t>& first() const { return pi_; }
   const std::vector<std::int32_t>& second() const { return pj_; }

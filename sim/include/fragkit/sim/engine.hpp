@@ -158,9 +158,13 @@ class Engine {
   /// After a neighbour-list build: marks the broken beams that cannot be pressed before
   /// the next build dormant, so heal skips them.
   void mark_dormant();
-  /// True when displacements since the neighbour-list build within the box [l, h] [m]
-  /// cannot have made the list stale (then compute_forces skips its exact check).
-  bool list_valid_for_box(double lx, double ly, double lz, double hx, double hy, double hz) const;
+  /// The predictor's list check: the common translation c [m] the particles' displacements
+  /// since the build are measured from (list_mean_ + list_step_: the mean displacement
+  /// predicted for this step; any c keeps the list exact, NeighbourList::margin), and
+  /// after the pass the new mean from the per-thread sums in partial_ [0, 3) and whether
+  /// some particle left its margin (partial_ [3]).
+  V3 list_centre() const { return list_mean_ + list_step_; }
+  void finish_list_check(V3 tail_sum, bool tail_moved);
   void remove_broken_loads();
   void discover_touching_pairs();
   void step_verlet();
@@ -214,7 +218,10 @@ class Engine {
   std::vector<std::int64_t> pair_lo_;                   // per range: first pair with i in it
   std::vector<std::vector<std::int32_t>> cross_pairs_;  // per range: pairs with only j in it
   bool list_updated_ = false;                           // update_neighbour_list ran this step
-  bool list_surely_valid_ = false;  // set by the drift, used once by compute_forces
+  // the predictor's list check (finish_list_check), used once by update_neighbour_list
+  bool list_checked_ = false, list_moved_ = false;
+  V3 list_mean_{};                  // mean displacement since the build at the last check [m]
+  V3 list_step_{};                  // its change over the last step [m]
   std::int64_t split_builds_ = -1;  // neighbour build the split is for
   std::vector<std::vector<BreakRecord>> breaks_tl_;  // per thread
   mutable std::vector<double> partial_;              // per thread sums, padded

@@ -52,6 +52,8 @@ struct EngineState {
   std::vector<std::int32_t> pair_first, pair_second;  ///< listed contact pairs (i, j)
   std::vector<V3> reference_positions;  ///< positions at the last build [m], n entries
   std::int64_t neighbour_builds = 0;    ///< builds so far
+  V3 list_mean{};  ///< mean displacement since the build at the last list check [m]
+  V3 list_step{};  ///< its change over the last step [m] (the next check's prediction)
 
   /// The force loop's particle ranges (Engine::thread_ranges), threads + 1 entries ascending
   /// from 0 to n; empty: the equal split until the next neighbour-list build rebalances.
