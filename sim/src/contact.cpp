@@ -343,7 +343,7 @@ bool NeighbourList::needs_rebuild(const ParticleState& s) const {
   for (std::size_t i = 0; i < n; ++i) sum += s.x[i] - x_ref_[i];
   const V3 mean = (1.0 / static_cast<double>(n)) * sum;
   for (std::size_t i = 0; i < n; ++i)
-    if (norm2(s.x[i] - x_ref_[i] - mean) > margin_[i] * margin_[i]) return true;
+    if (beyond_margin(s.x[i] - x_ref_[i] - mean, margin_[i])) return true;
   return false;
 }
 

@@ -90,7 +90,7 @@ void Engine::step_verlet() {
         const W3 d = x - load4(&xr[i]);
         sum = sum + d;
         const W3 e3 = d - W3{zero + c.x, zero + c.y, zero + c.z};
-        const vd m = load4(&margin[i]);
+        const vd m = load4(&margin[i]);  // beyond_margin, four lanes
         moved += dot(e3, e3) > m * m ? vd{1.0, 1.0, 1.0, 1.0} : zero;
       }
     }
@@ -110,7 +110,7 @@ void Engine::step_verlet() {
     if (track) {
       const V3 d = s.x[i] - xr[i];
       tail_sum += d;
-      tail_moved = tail_moved || norm2(d - c) > margin[i] * margin[i];
+      tail_moved = tail_moved || beyond_margin(d - c, margin[i]);
     }
   }
   if (track) finish_list_check(tail_sum, tail_moved);
@@ -181,10 +181,10 @@ void Engine::step_gear() {
   const bool track = nl_.reference_positions().size() == s.size() && n >= 2;
   const V3 c = list_centre();
   for (int t = 0; t < threads_; ++t) std::fill_n(&partial_[t * kPad], 4, 0.0);  // idle threads
-    // predictor: Taylor (Pascal triangle) on the scaled derivatives; rotation as the
-    // increment of the rotation vector, composed onto q
 #pragma omp parallel num_threads(threads_)
   {
+    // predictor: Taylor (Pascal triangle) on the scaled derivatives; rotation as the
+    // increment of the rotation vector, composed onto q
     V3 sum{};
     double moved = 0.0;
 #pragma omp for schedule(static) nowait
@@ -193,7 +193,7 @@ void Engine::step_gear() {
       if (track) {
         const V3 d = s.x[i] - xr[i];
         sum += d;
-        moved += norm2(d - c) > margin[i] * margin[i] ? 1.0 : 0.0;
+        moved += beyond_margin(d - c, margin[i]) ? 1.0 : 0.0;
       }
       s.v[i] += inv_dt * (2.0 * g2[i] + 3.0 * g3[i] + 4.0 * g4[i] + 5.0 * g5[i]);
       g2[i] += 3.0 * g3[i] + 6.0 * g4[i] + 10.0 * g5[i];

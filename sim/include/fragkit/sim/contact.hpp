@@ -48,6 +48,11 @@ inline double hertz_max_overlap(double e_star, double r_eff, double m_eff, doubl
   return std::pow(15.0 * m_eff * v * v / (16.0 * std::sqrt(r_eff) * e_star), 0.4);
 }
 
+/// The neighbour list's validity rule for one particle: its displacement since the build
+/// less the common translation, e [m], is beyond its margin m [m] (NeighbourList::margin),
+/// so the list must be rebuilt.
+inline bool beyond_margin(V3 e, double m) { return norm2(e) > m * m; }
+
 /// Verlet list of particle pairs closer than r_i + r_j + skin, built with a cell grid of
 /// edge 2 r_max + skin whose occupied cells only are stored (fragments flying apart do not
 /// coarsen it).
@@ -113,9 +118,10 @@ class NeighbourList {
       range_pairs_;                       // parallel build: pairs of each range (contact.cpp)
   std::vector<std::size_t> range_count_;  // parallel build: first pair of each range
   std::int64_t builds_ = 0;
-  std::vector<double> margin_;        // per particle [m] (margin())
-  double grid_h_ = 0.0, rmax_ = 0.0;  // the last build's grid: cell edge [m], cells per axis
-  std::int64_t grid_n_[3] = {1, 1, 1};
+  std::vector<double> margin_;          // per particle [m] (margin())
+  double grid_h_ = 0.0;                 // the last build's grid: cell edge [m]
+  double rmax_ = 0.0;                   // ... largest radius [m]
+  std::int64_t grid_n_[3] = {1, 1, 1};  // ... cells per axis
   // the grid of a build at x_ref_: sorted_, cell_of_, cell_key_, cell_start_ and rows_
   void build_cells(const double* radius);
   // pairs and margins at x_ref_ for particles of these radii
