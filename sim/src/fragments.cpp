@@ -14,10 +14,18 @@ std::int32_t cluster_root(std::vector<std::int32_t>& parent, std::int32_t a) {
 }
 
 void link_fragments(std::size_t n, const BeamSet& beams, std::vector<std::int32_t>& parent) {
+  link_fragments(n, beams, 0, 0, parent);
+}
+
+void link_fragments(std::size_t n, const BeamSet& beams, std::int64_t step, std::int64_t persist,
+                    std::vector<std::int32_t>& parent) {
   parent.resize(n);
   std::iota(parent.begin(), parent.end(), 0);
+  const bool recent = persist > 0 && beams.broken_step.size() == beams.size();
   for (std::size_t k = 0; k < beams.size(); ++k) {
-    if (!beams.intact[k]) continue;
+    if (!beams.intact[k] &&
+        !(recent && beams.broken_step[k] >= 0 && step - beams.broken_step[k] < persist))
+      continue;
     std::int32_t a = cluster_root(parent, beams.i[k]), b = cluster_root(parent, beams.j[k]);
     if (a == b) continue;
     if (a > b) std::swap(a, b);

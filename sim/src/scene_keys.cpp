@@ -43,7 +43,7 @@ std::vector<std::string> choice_names<BondingRule>() {
 }
 template <>
 std::vector<std::string> choice_names<QuietCounts>() {
-  return {"openings", "breaks", "breaks_and_heals"};
+  return {"openings", "breaks", "breaks_and_heals", "fragments"};
 }
 
 template <class E>
@@ -262,7 +262,12 @@ void add_run_keys(std::vector<SceneKey>& k) {
   k.push_back(key("integration", "quiet_counts", &S::integration, &IntegrationParams::quiet_counts,
                   any_bool, "",
                   "events that restart the stop window: openings (breaks not healed again within "
-                  "t_h + 2 steps), breaks, or breaks_and_heals"));
+                  "t_h + 2 steps), breaks, breaks_and_heals, or fragments (changes of the "
+                  "fragment partition: a split once it lasted split_time, a join at once)"));
+  k.push_back(key("integration", "split_time", &S::integration, &IntegrationParams::split_time,
+                  positive, "s",
+                  "quiet_counts = fragments with healing: a split counts once the beams that held "
+                  "the fragment stayed broken this long (and at least t_h + 2 steps)"));
   k.push_back(key("integration", "threads", &S::integration, &IntegrationParams::threads,
                   Range{0, 4096, false, false}, "", "OpenMP threads; 0 = all cores"));
   k.push_back(key("integration", "neighbour_skin", &S::integration,

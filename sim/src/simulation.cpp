@@ -145,6 +145,8 @@ const char* to_string(QuietCounts c) {
       return "breaks";
     case QuietCounts::breaks_and_heals:
       return "breaks_and_heals";
+    case QuietCounts::fragments:
+      return "fragments";
   }
   return "unknown";
 }

@@ -36,6 +36,13 @@ std::int64_t opening_lag_steps(const Scene& scene, double dt) {
   return static_cast<std::int64_t>(std::ceil(*scene.healing.healing_time / dt)) + 2;
 }
 
+std::int64_t split_persist_steps(const Scene& scene, double dt) {
+  if (!scene.healing.healing_time) return 0;
+  const double by_time = std::ceil(scene.integration.split_time / dt * (1.0 - 1e-9));
+  const double heal = std::ceil(*scene.healing.healing_time / dt) + 2;  // as opening_lag_steps
+  return static_cast<std::int64_t>(std::max(by_time, heal));
+}
+
 QuietWindow::QuietWindow(QuietCounts counts, std::int64_t window, std::int64_t lag,
                          std::int64_t first_step)
     : counts_(counts),
@@ -70,6 +77,13 @@ bool QuietWindow::book(std::int64_t step, bool counting, std::span<const std::in
   }
   compact(pending_, pending_head_);
   fold(pending_head_ < pending_.size() ? pending_[pending_head_].step - 1 : step);
+  return full_;
+}
+
+bool QuietWindow::book(std::int64_t step, bool counting, bool event) {
+  counting_.push_back(counting ? 1 : 0);
+  if (event) openings_.push_back(step);
+  fold(step);
   return full_;
 }
 
@@ -127,6 +141,20 @@ void LargestFragment::refresh(const ParticleState& s, const BeamSet& beams) {
       members_.push_back(static_cast<std::int32_t>(i));
 }
 
+bool FragmentPartition::update(std::size_t n, const BeamSet& beams, std::int64_t step,
+                               std::int64_t persist) {
+  link_fragments(n, beams, step, persist, parent_);
+  const bool first = root_.size() != n;
+  if (first) root_.assign(n, 0);
+  bool changed = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t r = cluster_root(parent_, static_cast<std::int32_t>(i));
+    changed = changed || r != root_[i];
+    root_[i] = r;
+  }
+  return changed && !first;
+}
+
 bool LargestFragment::on_wall(const ParticleState& s) const {
   for (const std::int32_t i : members_)
     if (s.radius[i] - s.x[i].z > 0.0) return true;  // overlap with the wall z = 0, as the engine
@@ -137,8 +165,26 @@ StopRule::StopRule(const Engine& e)
     : window_(e.scene().integration.quiet_counts,
               quiet_window_steps(e.scene().integration, e.time_step()),
               opening_lag_steps(e.scene(), e.time_step()), e.step_count() + 1),
-      contact_(e.touching_wall()) {
+      contact_(e.touching_wall()),
+      fragments_(e.scene().integration.quiet_counts == QuietCounts::fragments),
+      persist_(split_persist_steps(e.scene(), e.time_step())) {
   broken_.reserve(4096);
+  if (fragments_) {
+    partition_.update(e.state().size(), e.beams(), e.step_count(), persist_);
+    partition_step_ = e.step_count();
+  }
+}
+
+bool StopRule::partition_changed(const Engine& e, bool counting) {
+  const std::int64_t step = e.step_count();
+  if (!e.last_breaks().empty() || !e.last_heals().empty()) last_event_step_ = step;
+  // unchanged since the last check unless an event came after it or a break's D steps ended
+  // after it (a break at b ends at b + D)
+  if (last_event_step_ < 0 || last_event_step_ <= partition_step_ - persist_) return false;
+  const bool may_fill = counting && window_.quiet() + 1 >= window_.window();
+  if (step - partition_step_ < kMembershipRefreshSteps && !may_fill) return false;
+  partition_step_ = step;
+  return partition_.update(e.state().size(), e.beams(), step, persist_);
 }
 
 bool StopRule::after_step(const Engine& e) {
@@ -156,6 +202,7 @@ bool StopRule::after_step(const Engine& e) {
     }
     counting = !largest_.on_wall(e.state());
   }
+  if (fragments_) return window_.book(e.step_count(), counting, partition_changed(e, counting));
   broken_.clear();
   for (const BreakRecord& r : e.last_breaks()) broken_.push_back(r.beam);
   return window_.book(e.step_count(), counting, broken_, e.last_heals(), e.beams().heal_count);
@@ -168,6 +215,9 @@ StopRule::State StopRule::state() const {
   s.members = largest_.members();
   s.refreshed_step = refreshed_step_;
   s.refreshed_events = refreshed_events_;
+  s.partition = partition_.roots();
+  s.partition_step = partition_step_;
+  s.last_event_step = last_event_step_;
   return s;
 }
 
@@ -177,6 +227,11 @@ void StopRule::restore(const State& s) {
   largest_.set_members(s.members);
   refreshed_step_ = s.refreshed_step;
   refreshed_events_ = s.refreshed_events;
+  if (fragments_) {  // a state without a partition keeps the one of the constructor
+    if (!s.partition.empty()) partition_.set_roots(s.partition);
+    partition_step_ = s.partition_step;
+    last_event_step_ = s.last_event_step;
+  }
 }
 
 }  // namespace fragkit::sim

@@ -285,6 +285,7 @@ TEST_CASE("Checkpoint: a run resumed inside the stop window stops exactly where 
   sc.integration.max_time = 2e-5;
   sc.integration.quiet_steps = 100;
   sc.integration.quiet_time = 2e-7;
+  sc.integration.quiet_counts = QuietCounts::openings;  // undecided breaks in the state
   const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
   const RunResult whole = run_impact(sc, packing);
   REQUIRE(whole.summary.stop_reason == StopReason::quiet);
@@ -316,5 +317,42 @@ TEST_CASE("Checkpoint: a run resumed inside the stop window stops exactly where 
     check_same_run(whole, resumed.result);
     CHECK(resumed.result.summary.stop_reason == StopReason::quiet);
     CHECK(resumed.result.summary.quiet_window_steps == whole.summary.quiet_window_steps);
+  }
+}
+
+TEST_CASE("Checkpoint: under quiet_counts = fragments a resumed run stops where the whole run does",
+          "[sim][checkpoint][stop]") {
+  Scene sc = run_scene(Integrator::velocity_verlet);
+  sc.integration.max_time = 2e-5;
+  sc.integration.quiet_steps = 100;
+  sc.integration.quiet_time = 2e-7;
+  sc.integration.quiet_counts = QuietCounts::fragments;
+  sc.integration.split_time = 5e-8;
+  const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
+  const RunResult whole = run_impact(sc, packing);
+  REQUIRE(whole.summary.stop_reason == StopReason::quiet);
+  REQUIRE(whole.summary.quiet_counts == "fragments");
+  const double t_stop = whole.summary.simulated_time, window = whole.summary.quiet_window_time;
+  const double dt = whole.summary.time_step;
+  double t_event = -1.0;  // the last break or heal
+  for (std::size_t k = 0; k < whole.bond_log.size(); ++k) t_event = whole.bond_log.time[k];
+  REQUIRE(t_event > 0.5 * t_stop);
+  // one checkpoint while the last event's split may still be pending, one in the last window
+  const double at[2] = {t_event + 0.5 * sc.integration.split_time - 0.5 * dt,
+                        t_stop - 0.5 * window};
+  for (int k = 0; k < 2; ++k) {
+    RunControl control;
+    control.checkpoint_path = tmp("run-checkpoint-fragments-" + std::to_string(k) + ".h5");
+    control.checkpoint_every = at[k];
+    REQUIRE(2 * at[k] > t_stop);
+    fs::remove(control.checkpoint_path);
+    const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);
+    check_same_run(whole, checkpointed);
+    const Restart rs = read_restart(control.checkpoint_path);
+    REQUIRE(rs.progress->stop.has_value());
+    CHECK(rs.progress->stop->partition.size() == packing.size());
+    const ResumedRun resumed = resume_run(control.checkpoint_path);
+    check_same_run(whole, resumed.result);
+    CHECK(resumed.result.summary.stop_reason == StopReason::quiet);
   }
 }

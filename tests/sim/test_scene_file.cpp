@@ -35,7 +35,8 @@ TEST_CASE("Scene: the embedded default is the 4 mm PP sphere of the letter and v
   // the stop rule: 1000 steps and at least 10 us, restarted by openings
   CHECK(s.integration.quiet_steps == 1000);
   CHECK(s.integration.quiet_time == 10e-6);
-  CHECK(s.integration.quiet_counts == QuietCounts::openings);
+  CHECK(s.integration.quiet_counts == QuietCounts::fragments);
+  CHECK(s.integration.split_time == 1e-6);
 }
 
 TEST_CASE("Scene: the data-samples scenes parse to the letter's limiting cases", "[sim][scene]") {

@@ -8,6 +8,7 @@
 
 #include "engine_fixtures.hpp"
 #include "fragkit/sim/engine.hpp"
+#include "fragkit/sim/fragments.hpp"
 #include "fragkit/sim/simulation.hpp"
 #include "fragkit/sim/stop_rule.hpp"
 
@@ -65,13 +66,18 @@ TEST_CASE("Stop rule: the window is max(quiet_steps, quiet_time / dt) steps, fix
   CHECK(quiet_window_steps(ip, 1.5e-8) == 1000);  // quiet_steps is the floor
   CHECK(quiet_window_steps(ip, 3e-9) == 3334);    // rounded up: at least quiet_time
   Scene sc;
-  CHECK(opening_lag_steps(sc, 1e-9) == 0);  // brittle: every break is an opening
+  sc.integration.quiet_counts = QuietCounts::openings;
+  CHECK(opening_lag_steps(sc, 1e-9) == 0);    // brittle: every break is an opening
+  CHECK(split_persist_steps(sc, 1e-9) == 0);  // brittle: a split is final at once
   sc.healing.healing_time = 0.0;
   CHECK(opening_lag_steps(sc, 1e-9) == 2);
+  CHECK(split_persist_steps(sc, 1e-9) == 1000);  // split_time 1 us
   sc.healing.healing_time = 2.5e-8;
   CHECK(opening_lag_steps(sc, 1e-9) == 27);
   sc.integration.quiet_counts = QuietCounts::breaks;
   CHECK(opening_lag_steps(sc, 1e-9) == 0);
+  sc.healing.healing_time = 2.5e-6;  // D is at least t_h + 2 steps
+  CHECK(split_persist_steps(sc, 1e-9) == 2502);
 }
 
 TEST_CASE("Stop rule: counted steps fill the window, steps that do not count leave it as is",
@@ -121,6 +127,49 @@ TEST_CASE("Stop rule: a flickering beam stops a run under openings, not under br
   CHECK(flicker(QuietCounts::breaks, 500, 2, 20001, 1, 20000) == 1 + 500);
   CHECK(flicker(QuietCounts::breaks_and_heals, 500, 2, 20001, 1, 20000) == 2 + 500);
   CHECK(flicker(QuietCounts::openings, 500, 2, 20001, 3, 20000) == 1 + 500);
+}
+
+TEST_CASE("Stop rule: the fragment partition shows a split once it lasted, a join at once",
+          "[sim][stop]") {
+  // the chain 0 - 1 - 2 - 3 (beams 0, 1, 2); a broken beam still links for D = 5 steps
+  BeamSet b;
+  b.i = {0, 1, 2};
+  b.j = {1, 2, 3};
+  b.intact = {1, 1, 1};
+  b.broken_step = {-1, -1, -1};
+  const std::int64_t D = 5;
+  FragmentPartition part;
+  CHECK_FALSE(part.update(4, b, 0, D));  // the first call records
+  CHECK(part.roots() == std::vector<std::int32_t>{0, 0, 0, 0});
+  b.intact[1] = 0, b.broken_step[1] = 10;  // beam 1 breaks at step 10
+  CHECK_FALSE(part.update(4, b, 12, D));
+  CHECK_FALSE(part.update(4, b, 14, D));  // 4 steps: still flicker
+  CHECK(part.update(4, b, 15, D));        // 5 steps: split
+  CHECK(part.roots() == std::vector<std::int32_t>{0, 0, 2, 2});
+  CHECK_FALSE(part.update(4, b, 16, D));
+  b.intact[1] = 1;  // heals at step 20: a join shows at once
+  CHECK(part.update(4, b, 20, D));
+  CHECK(part.roots() == std::vector<std::int32_t>{0, 0, 0, 0});
+  b.intact[2] = 0, b.broken_step[2] = 30;  // breaks at 30, heals at 32: never split
+  CHECK_FALSE(part.update(4, b, 31, D));
+  b.intact[2] = 1;
+  CHECK_FALSE(part.update(4, b, 33, D));
+  CHECK_FALSE(part.update(4, b, 40, D));
+  // without healing there are no break steps: a split is final at once
+  BeamSet brittle = b;
+  brittle.broken_step.clear();
+  FragmentPartition p2;
+  CHECK_FALSE(p2.update(4, brittle, 0, D));
+  brittle.intact[0] = 0;
+  CHECK(p2.update(4, brittle, 1, D));
+  CHECK(p2.roots() == std::vector<std::int32_t>{0, 1, 1, 1});
+  // link_fragments with persist 0 is the partition over the intact beams
+  std::vector<std::int32_t> parent;
+  b.intact[0] = 0, b.broken_step[0] = 50;
+  link_fragments(4, b, 51, 0, parent);
+  CHECK(cluster_root(parent, 1) == 1);
+  link_fragments(4, b, 51, D, parent);
+  CHECK(cluster_root(parent, 1) == 0);
 }
 
 TEST_CASE("Stop rule: the window's state restores to the same decisions", "[sim][stop]") {
@@ -206,7 +255,8 @@ TEST_CASE("Stop rule: an unbreakable ball at 1 m/s stops one window after it lea
   CHECK(r.fragments.velocity[0][2] > 0.5);  // moving away
 }
 
-TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings only", "[sim][stop]") {
+TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings and fragments only",
+          "[sim][stop]") {
   // A bonded, slightly overlapping pair bounces off the wall. Every 300 steps the script spins
   // both particles about the wall normal, so the beam bends until it breaks (Theta_th = 1
   // degree) and, still pressed, heals at the next step (t_h = 0); then the script stops the
@@ -258,6 +308,73 @@ TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings only"
   CHECK(run(QuietCounts::breaks, &broken) == -1);
   CHECK(broken > 50);
   CHECK(run(QuietCounts::breaks_and_heals, &broken) == -1);
+  CHECK(run(QuietCounts::fragments, &broken) == window - 1);  // the partition never changes
+}
+
+TEST_CASE("Stop rule: under fragments a split restarts the window once it lasted D steps",
+          "[sim][stop]") {
+  // A bonded pair bounces off the wall; 100 steps after the contact the script spins both
+  // particles until the beam breaks (Theta_th = 1 degree), then pulls them apart so that it
+  // never heals. Under openings the window restarts at the break; under fragments at the
+  // first partition check at least D steps after it (within kMembershipRefreshSteps).
+  struct Out {
+    std::int64_t stop = -1, broke = -1, window = 0, persist = 0;
+    double dt = 0;
+  };
+  auto run = [](QuietCounts counts) {
+    Scene sc;
+    sc.integration.threads = 1;
+    sc.integration.safety = 0.05;
+    sc.integration.quiet_steps = 100;
+    sc.integration.quiet_time = 1e-6;
+    sc.integration.split_time = 0.5e-6;
+    sc.integration.quiet_counts = counts;
+    sc.healing.healing_time = 0.0;
+    Packing p;
+    p.position = {{0, 0, kR}, {2 * kR - 1e-3 * kR, 0, kR}};
+    p.radius = {kR, kR};
+    p.bonds = {{0, 1}};
+    Engine e(sc, place_on_wall(p));
+    for (V3& v : e.mutable_state().v) v = {0, 0, -10.0};
+    e.refresh();
+    StopRule stop(e);
+    Out o;
+    o.window = stop.window().window();
+    o.persist = split_persist_steps(sc, e.time_step());
+    o.dt = e.time_step();
+    std::int64_t contact_end = -1;
+    for (std::int64_t s = 1; s <= 20000; ++s) {
+      ParticleState& st = e.mutable_state();
+      if (contact_end > 0 && s == contact_end + 100) st.w[0] = st.w[1] = {0, 0, 1e6};
+      const bool on_wall = e.touching_wall();
+      e.step();
+      if (on_wall && !e.touching_wall()) contact_end = s;
+      const bool broke = !e.last_breaks().empty();
+      if (broke) o.broke = s;
+      if (stop.after_step(e)) {
+        o.stop = s;
+        break;
+      }
+      if (broke) {  // apart by a tenth of a radius, moving apart, no spin
+        st.x[1].x += 0.1 * kR;
+        st.v[0].x -= 1.0, st.v[1].x += 1.0;
+        st.w[0] = st.w[1] = {0, 0, 0};
+        e.refresh();
+      }
+    }
+    CHECK(e.broken() == 1);
+    CHECK(e.healed() == 0);
+    return o;
+  };
+  const Out op = run(QuietCounts::openings);
+  REQUIRE(op.broke > 0);
+  CHECK(op.stop == op.broke + op.window);
+  const Out fr = run(QuietCounts::fragments);
+  REQUIRE(fr.broke == op.broke);
+  CHECK(fr.persist == static_cast<std::int64_t>(std::ceil(0.5e-6 / fr.dt * (1 - 1e-9))));
+  CHECK(fr.persist > kMembershipRefreshSteps);
+  CHECK(fr.stop >= fr.broke + fr.persist + fr.window);
+  CHECK(fr.stop < fr.broke + fr.persist + kMembershipRefreshSteps + fr.window);
 }
 
 TEST_CASE("Stop rule: debris lying on the wall does not hold the run", "[sim][stop]") {

@@ -299,6 +299,11 @@ void write_progress(H5Writer& w, const std::string& group, const RunProgress& p)
     w.write(g + "stop_rule/largest_fragment", st.members);
     integer("stop_rule/refreshed_step", st.refreshed_step);
     integer("stop_rule/refreshed_events", st.refreshed_events);
+    if (!st.partition.empty()) {  // quiet_counts = fragments
+      w.write(g + "stop_rule/partition", st.partition);
+      integer("stop_rule/partition_step", st.partition_step);
+      integer("stop_rule/last_event_step", st.last_event_step);
+    }
   }
 }
 
@@ -351,6 +356,11 @@ RunProgress read_progress(const H5Reader& r, const std::string& group) {
         c.ints<std::int32_t>("stop_rule/largest_fragment", c.length("stop_rule/largest_fragment"));
     st.refreshed_step = c.integer("stop_rule/refreshed_step");
     st.refreshed_events = c.integer("stop_rule/refreshed_events");
+    if (r.has(c.path("stop_rule/partition"))) {
+      st.partition = c.ints<std::int32_t>("stop_rule/partition", c.length("stop_rule/partition"));
+      st.partition_step = c.integer("stop_rule/partition_step");
+      st.last_event_step = c.integer("stop_rule/last_event_step");
+    }
     p.stop = std::move(st);
   }
   return p;
@@ -436,6 +446,12 @@ ResumedRun resume_run(Restart rs, const std::filesystem::path& path, const RunOb
     for (const std::int32_t i : st->members)
       if (i < 0 || static_cast<std::size_t>(i) >= n)
         bad("largest_fragment", "has a particle outside [0, " + std::to_string(n) + ")");
+    if (!st->partition.empty() && st->partition.size() != n)
+      bad("partition", "has " + std::to_string(st->partition.size()) +
+                           " values, expected one per particle (" + std::to_string(n) + ")");
+    for (const std::int32_t i : st->partition)
+      if (i < 0 || static_cast<std::size_t>(i) >= n)
+        bad("partition", "has a particle outside [0, " + std::to_string(n) + ")");
     for (const QuietWindow::Pending& e : st->window.pending)
       if (e.beam < 0 || static_cast<std::size_t>(e.beam) >= nb)
         bad("pending_beam", "has a beam outside [0, " + std::to_string(nb) + ")");

@@ -328,7 +328,9 @@ std::string run_file_report(const std::filesystem::path& path) {
         "stop rule     {}: window {} steps = {:.4g} us without {} (largest fragment off the "
         "wall), {} counted at the end\n",
         s.stop_reason == StopReason::quiet ? "quiet window full" : "max_time reached first",
-        s.quiet_window_steps, 1e6 * s.quiet_window_time, s.quiet_counts, s.quiet_steps_at_end);
+        s.quiet_window_steps, 1e6 * s.quiet_window_time,
+        s.quiet_counts == "fragments" ? "a change of the fragments" : s.quiet_counts,
+        s.quiet_steps_at_end);
   out += fmt::format("run time      {:.3f} s on {} threads, {:.3g} particle-steps/s, {}\n",
                      s.wall_time, s.threads, s.particle_steps_per_second, s.integrator);
   return out;

@@ -14,6 +14,10 @@ namespace fragkit::sim {
 /// Union-find over the intact beams of `n` particles into `parent` (resized; reused as a
 /// workspace): afterwards cluster_root(parent, i) is the lowest particle index of i's fragment.
 void link_fragments(std::size_t n, const BeamSet& beams, std::vector<std::int32_t>& parent);
+/// As above, but a broken beam still links its ends while step - broken_step < persist [steps]
+/// (BeamSet::broken_step, kept with healing; persist 0: the intact beams only).
+void link_fragments(std::size_t n, const BeamSet& beams, std::int64_t step, std::int64_t persist,
+                    std::vector<std::int32_t>& parent);
 /// The root of particle i in a forest made by link_fragments (path halving).
 std::int32_t cluster_root(std::vector<std::int32_t>& parent, std::int32_t i);
 

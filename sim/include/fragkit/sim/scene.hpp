@@ -104,9 +104,10 @@ enum class Integrator { velocity_verlet, gear5 };
 
 /// Which events restart the stop rule's quiet window (docs/model.md §6).
 enum class QuietCounts {
-  openings,         ///< breaks whose beam is not healed again within t_h + 2 steps
-  breaks,           ///< every break
-  breaks_and_heals  ///< every break and every heal
+  openings,          ///< breaks whose beam is not healed again within t_h + 2 steps
+  breaks,            ///< every break
+  breaks_and_heals,  ///< every break and every heal
+  fragments          ///< changes of the fragments: splits that last split_time, joins
 };
 
 /// Time stepping and stopping.
@@ -121,8 +122,11 @@ struct IntegrationParams {
   /// counted while no particle of the largest fragment touches the wall, after first contact
   std::int64_t quiet_steps = 1000;
   double quiet_time = 10e-6;  ///< ... and at least this much simulated time [s]
-  QuietCounts quiet_counts = QuietCounts::openings;  ///< the events that restart the window
-  std::int32_t threads = 0;                          ///< OpenMP threads; 0 = all cores
+  QuietCounts quiet_counts = QuietCounts::fragments;  ///< the events that restart the window
+  /// quiet_counts = fragments with healing: a fragment counts as split once the beams that held
+  /// it stayed broken this long [s] (and at least t_h + 2 steps); shorter is flicker
+  double split_time = 1e-6;
+  std::int32_t threads = 0;  ///< OpenMP threads; 0 = all cores
   /// Verlet-list skin as a fraction of the mean particle radius [1]: pairs closer than
   /// r_i + r_j + skin are listed, and the list is rebuilt once a particle moved its margin
   /// (at least skin/2; NeighbourList in contact.hpp)

@@ -9,13 +9,19 @@
 //                     (a pair flickering broken/healed is no crack); without healing every break
 //   breaks            every break
 //   breaks_and_heals  every break and every heal
+//   fragments         every change of the fragment partition (FragmentPartition): a fragment
+//                     that splits, once the beams that held it stayed broken D steps, or two
+//                     that join; breaks and heals inside a fragment are not events
 // An opening is known only L steps after its break, so the window is resolved up to a
 // frontier: every step before the oldest break still undecided (at most L steps back). The run
 // stops at the first step at which the resolved window is full; without undecided breaks that
 // is the step the window fills. The largest fragment's membership is refreshed by union-find
 // only when beams broke or healed since the last refresh, and then at most every
 // kMembershipRefreshSteps steps, and only in steps in which some particle touches the wall
-// (otherwise none of it does); bench_sim_step measures its cost (BM_StopRule*).
+// (otherwise none of it does); bench_sim_step measures its cost (BM_StopRule*). Under
+// fragments the partition is compared on the same cadence, when an event or the end of a
+// break's D steps may have changed it, and in every counted step that could fill the window,
+// so a change is booked at most kMembershipRefreshSteps - 1 steps late and never missed.
 #pragma once
 
 #include <cstdint>
@@ -55,6 +61,9 @@ class QuietWindow {
   /// heal_count; may be empty without healing). Returns true once the window is full.
   bool book(std::int64_t step, bool counting, std::span<const std::int32_t> broken,
             std::span<const std::int32_t> healed, std::span<const std::int32_t> heal_count);
+  /// Books step `step` whose events the caller decided: event = it restarts the window (the
+  /// fragments mode; with lag 0 only).
+  bool book(std::int64_t step, bool counting, bool event);
 
   bool full() const { return full_; }
   std::int64_t window() const { return window_; }  ///< W [steps]
@@ -109,6 +118,22 @@ class LargestFragment {
   std::vector<double> mass_;           // per root
 };
 
+/// The fragment partition the fragments mode watches: union-find over the intact beams and
+/// the beams broken less than `persist` steps ago (link_fragments), so that a split shows
+/// only once it lasted that long, a join at once.
+class FragmentPartition {
+ public:
+  /// Recomputes the partition at `step`; true if it differs from the last one (the first call
+  /// only records it). O(N + beams); allocates only on the first call.
+  bool update(std::size_t n, const BeamSet& beams, std::int64_t step, std::int64_t persist);
+  /// Per particle the lowest particle index of its fragment; empty before the first update.
+  const std::vector<std::int32_t>& roots() const { return root_; }
+  void set_roots(std::vector<std::int32_t> r) { root_ = std::move(r); }
+
+ private:
+  std::vector<std::int32_t> root_, parent_;
+};
+
 /// Membership refresh cadence of the stop rule [steps] (see the file comment).
 inline constexpr std::int64_t kMembershipRefreshSteps = 16;
 
@@ -128,23 +153,36 @@ class StopRule {
     QuietWindow::State window;
     bool contact = false;
     std::vector<std::int32_t> members;
-    std::int64_t refreshed_step = -1;    ///< step of the last refresh; < 0: never
-    std::int64_t refreshed_events = -1;  ///< broken + healed at the last refresh
+    std::int64_t refreshed_step = -1;     ///< step of the last refresh; < 0: never
+    std::int64_t refreshed_events = -1;   ///< broken + healed at the last refresh
+    std::vector<std::int32_t> partition;  ///< fragments mode: FragmentPartition::roots
+    std::int64_t partition_step = -1;     ///< step of the last partition check
+    std::int64_t last_event_step = -1;    ///< last step with a break or heal; < 0: none
   };
   State state() const;
   void restore(const State& s);
 
  private:
+  // fragments mode: whether the partition changed in this step (checked as the file comment)
+  bool partition_changed(const Engine& e, bool counting);
+
   QuietWindow window_;
   LargestFragment largest_;
   bool contact_ = false;
   std::int64_t refreshed_step_ = -1, refreshed_events_ = -1;
   std::vector<std::int32_t> broken_;  // beams broken in the step (reused)
+  bool fragments_ = false;            // quiet_counts = fragments
+  std::int64_t persist_ = 0;          // D [steps] (split_persist_steps)
+  FragmentPartition partition_;
+  std::int64_t partition_step_ = -1, last_event_step_ = -1;
 };
 
 /// W = max(quiet_steps, ceil(quiet_time / dt)) [steps].
 std::int64_t quiet_window_steps(const IntegrationParams& ip, double dt);
 /// L = ceil(t_h / dt) + 2 [steps] with healing and quiet_counts = openings, else 0.
 std::int64_t opening_lag_steps(const Scene& scene, double dt);
+/// D = max(ceil(split_time / dt), ceil(t_h / dt) + 2) [steps] with healing, else 0 (without
+/// healing a split is final at once).
+std::int64_t split_persist_steps(const Scene& scene, double dt);
 
 }  // namespace fragkit::sim
