@@ -181,6 +181,9 @@ bool StopRule::partition_changed(const Engine& e, bool counting) {
   // unchanged since the last check unless an event came after it or a break's D steps ended
   // after it (a break at b ends at b + D)
   if (last_event_step_ < 0 || last_event_step_ <= partition_step_ - persist_) return false;
+  // an empty window that does not count cannot be restarted: the next check that matters
+  // compares with the partition of the last one (a change in between is booked then)
+  if (!counting && window_.quiet() == 0) return false;
   const bool may_fill = counting && window_.quiet() + 1 >= window_.window();
   if (step - partition_step_ < kMembershipRefreshSteps && !may_fill) return false;
   partition_step_ = step;

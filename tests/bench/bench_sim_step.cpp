@@ -1,6 +1,7 @@
 // Engine step throughput: particle-steps/s and beam updates/s for N = 1e3 ... 1e5 on 1
 // and 2 threads, and the engine's memory per particle; the stop rule's per-step costs
-// (BM_StopRule*) beside it. The sample is an FCC lattice ball
+// (BM_StopRule*: the largest fragment's refresh, the partition comparison of quiet_counts =
+// fragments, the wall test) beside it. The sample is an FCC lattice ball
 // with 3 % jitter (12 neighbours, ~6 beams per particle, like a Delaunay-bonded dense
 // packing), at rest with small random velocities so contacts and the neighbour list do
 // real work. On a shared machine compare CPU time as well as real time.
@@ -121,6 +122,22 @@ void BM_StopRuleRefresh(benchmark::State& st) {
   st.counters["members"] = static_cast<double>(lf.members().size());
 }
 
+// quiet_counts = fragments: one comparison of the partition (healing on, so broken beams
+// still link for D steps; here every beam is intact)
+void BM_StopRulePartition(benchmark::State& st) {
+  const Packing& p = cached_ball(st.range(0));
+  Scene sc;
+  sc.integration.threads = 1;
+  sc.healing.healing_time = 0.0;
+  Engine e(sc, p);
+  FragmentPartition part;
+  std::int64_t step = 0;
+  for (auto _ : st) {
+    const bool changed = part.update(e.state().size(), e.beams(), ++step, 224);
+    benchmark::DoNotOptimize(changed);
+  }
+}
+
 void BM_StopRuleOnWall(benchmark::State& st) {
   const Packing& p = cached_ball(st.range(0));
   Scene sc;
@@ -163,6 +180,12 @@ BENCHMARK(BM_NeighbourBuild)
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_StopRuleRefresh)
+    ->ArgNames({"N"})
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(24000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StopRulePartition)
     ->ArgNames({"N"})
     ->Arg(1000)
     ->Arg(10000)

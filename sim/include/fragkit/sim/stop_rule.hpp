@@ -21,7 +21,9 @@
 // (otherwise none of it does); bench_sim_step measures its cost (BM_StopRule*). Under
 // fragments the partition is compared on the same cadence, when an event or the end of a
 // break's D steps may have changed it, and in every counted step that could fill the window,
-// so a change is booked at most kMembershipRefreshSteps - 1 steps late and never missed.
+// so a change is booked at most kMembershipRefreshSteps - 1 steps late and never missed; not
+// while the window is empty and the step does not count (a change then is booked at the
+// next check, within kMembershipRefreshSteps of the first step that counts).
 #pragma once
 
 #include <cstdint>
