@@ -197,6 +197,16 @@ Scene run_scene(Integrator integ) {
   return sc;
 }
 
+// run_scene stopping by its quiet rule within max_time: a 0.2 us window
+Scene stop_scene(QuietCounts counts) {
+  Scene sc = run_scene(Integrator::velocity_verlet);
+  sc.integration.max_time = 2e-5;
+  sc.integration.quiet_steps = 100;
+  sc.integration.quiet_time = 2e-7;
+  sc.integration.quiet_counts = counts;
+  return sc;
+}
+
 void check_same_run(const RunResult& a, const RunResult& b) {
   CHECK(a.summary.steps == b.summary.steps);
   CHECK(a.summary.simulated_time == b.summary.simulated_time);
@@ -281,11 +291,7 @@ TEST_CASE("Checkpoint: an engine-only checkpoint cannot be resumed as a run", "[
 
 TEST_CASE("Checkpoint: a run resumed inside the stop window stops exactly where the whole run does",
           "[sim][checkpoint][stop]") {
-  Scene sc = run_scene(Integrator::velocity_verlet);
-  sc.integration.max_time = 2e-5;
-  sc.integration.quiet_steps = 100;
-  sc.integration.quiet_time = 2e-7;
-  sc.integration.quiet_counts = QuietCounts::openings;  // undecided breaks in the state
+  const Scene sc = stop_scene(QuietCounts::openings);  // undecided breaks in the state
   const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
   const RunResult whole = run_impact(sc, packing);
   REQUIRE(whole.summary.stop_reason == StopReason::quiet);
@@ -322,11 +328,7 @@ TEST_CASE("Checkpoint: a run resumed inside the stop window stops exactly where 
 
 TEST_CASE("Checkpoint: under quiet_counts = fragments a resumed run stops where the whole run does",
           "[sim][checkpoint][stop]") {
-  Scene sc = run_scene(Integrator::velocity_verlet);
-  sc.integration.max_time = 2e-5;
-  sc.integration.quiet_steps = 100;
-  sc.integration.quiet_time = 2e-7;
-  sc.integration.quiet_counts = QuietCounts::fragments;
+  Scene sc = stop_scene(QuietCounts::fragments);
   sc.integration.split_time = 5e-8;
   const Packing packing = test::lattice_ball(7 * kA, kA, 0.5 * kA, 0.03, 5);
   const RunResult whole = run_impact(sc, packing);

@@ -54,6 +54,29 @@ Scene bounce_scene(double dt, double quiet_time) {
   sc.output.final_state = false;
   return sc;
 }
+// A bonded, slightly overlapping pair on the wall (healing with t_h = 0, one thread), and
+// its drop at 10 m/s.
+Scene pair_scene(QuietCounts counts, double quiet_time) {
+  Scene sc;
+  sc.integration.threads = 1;
+  sc.integration.safety = 0.05;
+  sc.integration.quiet_steps = 100;
+  sc.integration.quiet_time = quiet_time;
+  sc.integration.quiet_counts = counts;
+  sc.healing.healing_time = 0.0;
+  return sc;
+}
+Packing bonded_pair() {
+  Packing p;
+  p.position = {{0, 0, kR}, {2 * kR - 1e-3 * kR, 0, kR}};
+  p.radius = {kR, kR};
+  p.bonds = {{0, 1}};
+  return place_on_wall(p);
+}
+void drop(Engine& e) {
+  for (V3& v : e.mutable_state().v) v = {0, 0, -10.0};
+  e.refresh();
+}
 }  // namespace
 
 TEST_CASE("Stop rule: the window is max(quiet_steps, quiet_time / dt) steps, fixed in time",
@@ -263,20 +286,9 @@ TEST_CASE("Stop rule: a pair flickering broken/healed stops under openings and f
   // spin and the relative motion, ready for the next kick. Window 2 us (552 steps at 3.6 ns).
   std::int64_t window = 0;
   auto run = [&window](QuietCounts counts, std::int64_t* broken) {
-    Scene sc;
-    sc.integration.threads = 1;
-    sc.integration.safety = 0.05;
-    sc.integration.quiet_steps = 100;
-    sc.integration.quiet_time = 2e-6;
-    sc.integration.quiet_counts = counts;
-    sc.healing.healing_time = 0.0;
-    Packing p;
-    p.position = {{0, 0, kR}, {2 * kR - 1e-3 * kR, 0, kR}};
-    p.radius = {kR, kR};
-    p.bonds = {{0, 1}};
-    Engine e(sc, place_on_wall(p));
-    for (V3& v : e.mutable_state().v) v = {0, 0, -10.0};
-    e.refresh();
+    const Scene sc = pair_scene(counts, 2e-6);
+    Engine e(sc, bonded_pair());
+    drop(e);
     StopRule stop(e);
     window = stop.window().window();
     std::int64_t contact_end = -1;
@@ -322,21 +334,10 @@ TEST_CASE("Stop rule: under fragments a split restarts the window once it lasted
     double dt = 0;
   };
   auto run = [](QuietCounts counts) {
-    Scene sc;
-    sc.integration.threads = 1;
-    sc.integration.safety = 0.05;
-    sc.integration.quiet_steps = 100;
-    sc.integration.quiet_time = 1e-6;
+    Scene sc = pair_scene(counts, 1e-6);
     sc.integration.split_time = 0.5e-6;
-    sc.integration.quiet_counts = counts;
-    sc.healing.healing_time = 0.0;
-    Packing p;
-    p.position = {{0, 0, kR}, {2 * kR - 1e-3 * kR, 0, kR}};
-    p.radius = {kR, kR};
-    p.bonds = {{0, 1}};
-    Engine e(sc, place_on_wall(p));
-    for (V3& v : e.mutable_state().v) v = {0, 0, -10.0};
-    e.refresh();
+    Engine e(sc, bonded_pair());
+    drop(e);
     StopRule stop(e);
     Out o;
     o.window = stop.window().window();
