@@ -303,7 +303,7 @@ void Engine::discover_touching_pairs() {
     const std::size_t k = b_.size() - 1;
     b_.intact[k] = 0;  // a candidate: it carries load only once it heals
     if (pressed_below_rest_) b_.rest_length[k] = rr;  // never bonded: pressed = overlapping
-    b_.broken_step[k] = step_;
+    b_.broken_step[k] = -1;  // never broke: no split for the stop rule (link_fragments)
     if (disorder_) {
       b_.threshold_strain.push_back(eps_th_);
       b_.threshold_bending.push_back(theta_th_);

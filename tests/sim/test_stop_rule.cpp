@@ -407,3 +407,22 @@ TEST_CASE("Stop rule: debris lying on the wall does not hold the run", "[sim][st
   for (std::size_t i = 0; i < debris; ++i) CHECK(f.z[i] > f.radius[i]);  // the ball is off it
   CHECK(r.fragments.velocity[0][2] > 0.5);
 }
+
+TEST_CASE("Stop rule: a touching pair that was never bonded is no join under fragments",
+          "[sim][stop]") {
+  // any_touching_pair: the pair gets a candidate beam, broken, that never held it together
+  Scene sc = pair_scene(QuietCounts::fragments, 1e-6);
+  sc.healing.healing_time = 1.0;  // never heals here
+  sc.healing.any_touching_pair = true;
+  Packing p;
+  p.position = {{0, 0, 10 * kR}, {2 * kR - 1e-3 * kR, 0, 10 * kR}};
+  p.radius = {kR, kR};
+  Engine e(sc, p);
+  for (int s = 0; s < 5; ++s) e.step();
+  REQUIRE(e.beams().size() == 1);
+  CHECK(e.beams().intact[0] == 0);
+  CHECK(e.beams().broken_step[0] == -1);
+  FragmentPartition part;
+  part.update(2, e.beams(), e.step_count(), split_persist_steps(sc, e.time_step()));
+  CHECK(part.roots() == std::vector<std::int32_t>{0, 1});
+}
