@@ -264,6 +264,7 @@ void NeighbourList::build_lists(const double* radius, int threads) {
     pj_.reserve(8 * n);
   }
   margin_.assign(n, 0.5 * skin_);  // n < 2; else build_cells and the search set them
+  touching_.assign(n, 0);
   if (n < 2) return;
   build_cells(radius);
   // pairs of the particles [first, last) in ascending order of i, handed to emit(i, j), and
@@ -274,18 +275,22 @@ void NeighbourList::build_lists(const double* radius, int threads) {
       const V3 xi = x[i];
       const double ri = radius[i];
       double unlisted = std::numeric_limits<double>::infinity();
+      std::int32_t touch = 0;
       for (int r = 0; r < 9; ++r)
         for (std::int32_t k = row[2 * r]; k < row[2 * r + 1]; ++k) {
           const std::int32_t j = sorted_[k];
           if (j == static_cast<std::int32_t>(i)) continue;
           const double cut = ri + radius[j] + skin_;  // symmetric in i, j
           const double d2 = norm2(x[j] - xi);
-          if (d2 >= cut * cut)
+          if (d2 >= cut * cut) {
             unlisted = std::min(unlisted, d2);
-          else if (j > static_cast<std::int32_t>(i))
+          } else if (j > static_cast<std::int32_t>(i)) {
             emit(static_cast<std::int32_t>(i), j);
+            touch += d2 < (ri + radius[j]) * (ri + radius[j]);
+          }
         }
       margin_[i] = margin_for(i, unlisted, ri);
+      touching_[i] = touch;
     }
   };
   auto to_list = [this](std::int32_t i, std::int32_t j) {

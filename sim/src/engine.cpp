@@ -226,11 +226,17 @@ void Engine::heal() {
   // candidates that heal now, per range in beam order; pass 2: heal them in beam order.
   const std::int64_t nb = static_cast<std::int64_t>(b_.size());
   const int nt = nb > 4096 ? threads_ : 1;
+  const bool shares = nt > 1 && heal_lo_.size() == static_cast<std::size_t>(nt) + 1;
+  auto lo = [&](int t) {
+    if (t == 0) return std::int64_t{0};
+    if (t == nt) return nb;
+    return shares ? std::min(heal_lo_[t], nb) : nb * t / nt;
+  };
 #pragma omp parallel num_threads(nt)
   for (int t = omp_get_thread_num(); t < nt; t += omp_get_num_threads()) {
     auto& out = heals_tl_[t];
     out.clear();
-    for (std::int64_t k = nb * t / nt; k < nb * (t + 1) / nt; ++k) {
+    for (std::int64_t k = lo(t); k < lo(t + 1); ++k) {
       if (b_.intact[k] || dormant_[k]) continue;
       if (b_.broken_step[k] >= step_) continue;  // never heal in the step a beam broke
       if (beam_span(k) < pressed_distance(k)) {
@@ -267,6 +273,17 @@ void Engine::mark_dormant() {
       dormant_[k] = 1;
       b_.pressed_time[k] = 0.0;
     }
+  }
+  // heal's ranges: the candidates (broken, not dormant) crowd where the sphere is crushed
+  heal_lo_.assign(static_cast<std::size_t>(threads_) + 1, nb);
+  heal_lo_[0] = 0;
+  std::int64_t total = 0;
+  for (std::int64_t k = 0; k < nb; ++k) total += !b_.intact[k] && !dormant_[k];
+  std::int64_t acc = 0;
+  int t = 1;
+  for (std::int64_t k = 0; k < nb && t < threads_; ++k) {
+    acc += !b_.intact[k] && !dormant_[k];
+    while (t < threads_ && acc * threads_ >= total * t) heal_lo_[t++] = k + 1;
   }
 }
 
@@ -344,11 +361,15 @@ void Engine::rebalance() {
   const std::int64_t n = static_cast<std::int64_t>(s_.size());
   if (threads_ < 2 || n < 64 * threads_) return;
   // work of the force loop per particle, for the range owning it: its intact beams and its
-  // listed pairs (as first end); a beam costs about four listed pairs. Breaking and
-  // healing move work between ranges during an impact (the crushed side loses beams).
+  // listed pairs (as first end), those touching at the build once more for the full contact
+  // kernel. Weights from a profile of the first 30 us of the default impact at N = 24 000 in
+  // units of a listed pair's pre-filter: a beam 7, a touching pair 4 more. Breaking and
+  // healing move work between ranges during an impact (the crushed side loses beams and
+  // gains contacts).
   cost_.assign(s_.size(), 0);
-  for (std::size_t k = 0; k < b_.size(); ++k) cost_[b_.i[k]] += b_.intact[k] ? 4 : 0;
+  for (std::size_t k = 0; k < b_.size(); ++k) cost_[b_.i[k]] += b_.intact[k] ? 7 : 0;
   for (const std::int32_t i : nl_.first()) cost_[i] += 1;
+  for (std::size_t i = 0; i < s_.size(); ++i) cost_[i] += 4 * nl_.touching(i);
   std::int64_t total = 0;
   for (const std::int32_t c : cost_) total += c;
   std::int64_t acc = 0;

@@ -137,17 +137,19 @@ TEST_CASE("Engine: the thread ranges follow the work (beams and pairs), not the 
   Engine e(sc, p);
   const auto& r = e.thread_ranges();
   REQUIRE(r.size() == 3);
-  // the work of each range, counted as rebalance does (a beam = 4 listed pairs)
+  // the work of each range, counted as rebalance does (a listed pair 1, a beam 7, a pair
+  // touching at the build 4 more)
   NeighbourList nl = [&] {
     double rsum = 0.0;
     for (double x : e.state().radius) rsum += x;
-    NeighbourList l(0.2 * rsum / static_cast<double>(e.state().size()));
+    NeighbourList l(sc.integration.neighbour_skin * rsum / static_cast<double>(e.state().size()));
     l.build(e.state());
     return l;
   }();
   std::vector<long> cost(e.state().size(), 0);
-  for (std::size_t k = 0; k < e.beams().size(); ++k) cost[e.beams().i[k]] += 4;
+  for (std::size_t k = 0; k < e.beams().size(); ++k) cost[e.beams().i[k]] += 7;
   for (const std::int32_t i : nl.first()) cost[i] += 1;
+  for (std::size_t i = 0; i < cost.size(); ++i) cost[i] += 4 * nl.touching(i);
   long w0 = 0, w1 = 0, most = 0;
   for (std::size_t i = 0; i < cost.size(); ++i) {
     (static_cast<std::int32_t>(i) < r[1] ? w0 : w1) += cost[i];

@@ -44,18 +44,29 @@ TEST_CASE("Neighbour list: 2, 3 and 5 threads build the 1-thread list, pair for 
   CHECK(many.second() == one.second());
 }
 
-TEST_CASE("Neighbour list: exactly the pairs closer than r_i + r_j + skin, ascending i",
-          "[sim][contact]") {
+TEST_CASE(
+    "Neighbour list: exactly the pairs closer than r_i + r_j + skin, ascending i, with touching "
+    "counts",
+    "[sim][contact]") {
   const ParticleState s = cloud(1500, 8);
   const double skin = 2e-5;
   NeighbourList nl(skin);
   nl.build(s, 2);
   std::set<std::pair<std::int32_t, std::int32_t>> brute;
+  std::vector<std::int32_t> touching(s.size(), 0);  // pairs (i, j > i) with d < r_i + r_j
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(s.size()); ++i)
     for (std::int32_t j = i + 1; j < static_cast<std::int32_t>(s.size()); ++j) {
-      const double cut = s.radius[i] + s.radius[j] + skin;
+      const double cut = s.radius[i] + s.radius[j] + skin, rr = s.radius[i] + s.radius[j];
       if (norm2(s.x[j] - s.x[i]) < cut * cut) brute.insert({i, j});
+      if (norm2(s.x[j] - s.x[i]) < rr * rr) ++touching[i];
     }
+  std::int64_t touching_pairs = 0, touching_wrong = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    touching_pairs += touching[i];
+    touching_wrong += nl.touching(i) != touching[i];
+  }
+  CHECK(touching_pairs > 100);
+  CHECK(touching_wrong == 0);
   std::set<std::pair<std::int32_t, std::int32_t>> listed;
   bool ascending = true;
   for (std::size_t p = 0; p < nl.size(); ++p) {

@@ -82,6 +82,8 @@ class NeighbourList {
   /// m_i + m_j.
   double margin(std::size_t i) const { return margin_[i]; }
   const double* margins() const { return margin_.data(); }
+  /// Listed pairs (i, j > i) of particle i that touched at the last build (d < r_i + r_j).
+  std::int32_t touching(std::size_t i) const { return touching_[i]; }
 
   const std::vector<std::int32_t>& first() const { return pi_; }
   const std::vector<std::int32_t>& second() const { return pj_; }
@@ -102,7 +104,8 @@ class NeighbourList {
          sorted_.capacity() + sorted_tmp_.capacity() + rows_.capacity()) *
             sizeof(std::int32_t) +
         (key_.capacity() + key_tmp_.capacity() + cell_key_.capacity()) * sizeof(std::int64_t) +
-        x_ref_.capacity() * sizeof(V3) + margin_.capacity() * sizeof(double);
+        x_ref_.capacity() * sizeof(V3) + margin_.capacity() * sizeof(double) +
+        touching_.capacity() * sizeof(std::int32_t);
     for (const auto& v : range_pairs_) m += v.capacity() * sizeof(std::int32_t);
     return m;
   }
@@ -119,6 +122,7 @@ class NeighbourList {
   std::vector<std::size_t> range_count_;  // parallel build: first pair of each range
   std::int64_t builds_ = 0;
   std::vector<double> margin_;          // per particle [m] (margin())
+  std::vector<std::int32_t> touching_;  // per particle (touching())
   double grid_h_ = 0.0;                 // the last build's grid: cell edge [m]
   double rmax_ = 0.0;                   // ... largest radius [m]
   std::int64_t grid_n_[3] = {1, 1, 1};  // ... cells per axis

@@ -92,7 +92,8 @@ class Engine {
   double time() const { return time_; }  ///< simulated time [s]
   int threads() const { return threads_; }
   /// The force loop's particle ranges: thread t owns [r[t], r[t+1]); rebalanced at every
-  /// neighbour-list build to equal work (intact beams and listed pairs of first end i).
+  /// neighbour-list build to equal work (intact beams and listed pairs of first end i, those
+  /// touching at the build counted more).
   const std::vector<std::int32_t>& thread_ranges() const { return part_; }
 
   double dissipated() const { return dissipated_; }  ///< cumulative damping + friction work [J]
@@ -176,7 +177,8 @@ class Engine {
   StableStep for_integrator(StableStep verlet) const;
   void build_partition();  // equal particle ranges and per-range beam lists (set-up, restore)
   void assign_ranges();    // per-range beam lists for the ranges part_
-  /// After a neighbour-list build: ranges of equal force-loop work (beams and pairs).
+  /// After a neighbour-list build: ranges of equal force-loop work (beams, listed and
+  /// touching pairs).
   void rebalance();
   void add_to_partition(std::int32_t k);
   void split_pairs();  // per-range pair bounds and cross lists (after each list build)
@@ -230,6 +232,9 @@ class Engine {
   std::vector<std::uint8_t>
       dormant_;  // per beam: broken, not pressed before the next build (healing)
   std::vector<std::vector<std::int32_t>> heals_tl_;  // per thread: beams healing this step (heal)
+  // heal's beam ranges [heal_lo_[t], heal_lo_[t + 1]), the last one to the end: equal shares
+  // of the candidates at the last build (mark_dormant); they do not change results
+  std::vector<std::int64_t> heal_lo_;
   std::unordered_map<std::uint64_t, std::int32_t> pair_beam_;  // any_touching_pair only
   // Gear scaled derivatives k = 2..5 in [k - 1] (translation, rotation); [0] stays empty:
   // the first, dt v and dt w, is carried by v and w (48 bytes a particle less)
