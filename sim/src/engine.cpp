@@ -30,6 +30,22 @@ std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
          static_cast<std::uint32_t>(b);
 }
 
+// Cuts [0, n) into `parts` ranges of equal total weight: for t = 1 .. parts - 1, cut(t, c)
+// with c the first index after which the prefix weight reaches t / parts of the total (n if
+// never). weight(k) >= 0.
+template <class Weight, class Cut>
+void equal_share_cuts(std::int64_t n, int parts, Weight weight, Cut cut) {
+  std::int64_t total = 0;
+  for (std::int64_t k = 0; k < n; ++k) total += weight(k);
+  std::int64_t acc = 0;
+  int t = 1;
+  for (std::int64_t k = 0; k < n && t < parts; ++k) {
+    acc += weight(k);
+    while (t < parts && acc * parts >= total * t) cut(t++, k + 1);
+  }
+  while (t < parts) cut(t++, n);
+}
+
 }  // namespace
 
 Engine::Engine(const Scene& scene, const Packing& packing, bool check_time_step) : scene_(scene) {
@@ -277,14 +293,9 @@ void Engine::mark_dormant() {
   // heal's ranges: the candidates (broken, not dormant) crowd where the sphere is crushed
   heal_lo_.assign(static_cast<std::size_t>(threads_) + 1, nb);
   heal_lo_[0] = 0;
-  std::int64_t total = 0;
-  for (std::int64_t k = 0; k < nb; ++k) total += !b_.intact[k] && !dormant_[k];
-  std::int64_t acc = 0;
-  int t = 1;
-  for (std::int64_t k = 0; k < nb && t < threads_; ++k) {
-    acc += !b_.intact[k] && !dormant_[k];
-    while (t < threads_ && acc * threads_ >= total * t) heal_lo_[t++] = k + 1;
-  }
+  equal_share_cuts(
+      nb, threads_, [&](std::int64_t k) { return std::int64_t{!b_.intact[k] && !dormant_[k]}; },
+      [&](int t, std::int64_t c) { heal_lo_[t] = c; });
 }
 
 void Engine::update_neighbour_list() {
@@ -370,21 +381,14 @@ void Engine::rebalance() {
   for (std::size_t k = 0; k < b_.size(); ++k) cost_[b_.i[k]] += b_.intact[k] ? 7 : 0;
   for (const std::int32_t i : nl_.first()) cost_[i] += 1;
   for (std::size_t i = 0; i < s_.size(); ++i) cost_[i] += 4 * nl_.touching(i);
-  std::int64_t total = 0;
-  for (const std::int32_t c : cost_) total += c;
-  std::int64_t acc = 0;
-  int t = 1;
   bool changed = false;
-  for (std::int64_t i = 0; i < n && t < threads_; ++i) {
-    acc += cost_[i];
-    while (t < threads_ && acc * threads_ >= total * t) {
-      const auto split = static_cast<std::int32_t>(i + 1);
-      changed = changed || part_[t] != split;
-      part_[t++] = split;
-    }
-  }
-  while (t < threads_)
-    changed = changed || part_[t] != n, part_[t++] = static_cast<std::int32_t>(n);
+  equal_share_cuts(
+      n, threads_, [&](std::int64_t i) { return std::int64_t{cost_[i]}; },
+      [&](int t, std::int64_t c) {
+        const auto split = static_cast<std::int32_t>(c);
+        changed = changed || part_[t] != split;
+        part_[t] = split;
+      });
   if (changed) assign_ranges();
 }
 

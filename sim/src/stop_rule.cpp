@@ -20,27 +20,34 @@ void compact(std::vector<T>& v, std::size_t& head) {
   head = 0;
 }
 
+// Steps that cover the time t at dt; 1e-9: a t that is a whole number of steps is not rounded
+// up by round-off.
+double steps_covering(double t, double dt) { return std::ceil(t / dt * (1.0 - 1e-9)); }
+
+// Steps a broken pressed pair needs to heal again: heal() accumulates dt per pressed step until
+// pressed_time >= t_h: ceil(t_h / dt) steps, one more for round-off in the sum, one for the
+// step after the break.
+std::int64_t heal_lag_steps(double healing_time, double dt) {
+  return static_cast<std::int64_t>(std::ceil(healing_time / dt)) + 2;
+}
+
 }  // namespace
 
 std::int64_t quiet_window_steps(const IntegrationParams& ip, double dt) {
-  // 1e-9: a quiet_time that is a whole number of steps is not rounded up by round-off
-  const double by_time = std::ceil(ip.quiet_time / dt * (1.0 - 1e-9));
+  const double by_time = steps_covering(ip.quiet_time, dt);
   return std::max<std::int64_t>(ip.quiet_steps, static_cast<std::int64_t>(by_time));
 }
 
 std::int64_t opening_lag_steps(const Scene& scene, double dt) {
   if (scene.integration.quiet_counts != QuietCounts::openings || !scene.healing.healing_time)
     return 0;
-  // heal() accumulates dt per pressed step until pressed_time >= t_h: ceil(t_h / dt) steps,
-  // one more for round-off in the sum, one for the step after the break
-  return static_cast<std::int64_t>(std::ceil(*scene.healing.healing_time / dt)) + 2;
+  return heal_lag_steps(*scene.healing.healing_time, dt);
 }
 
 std::int64_t split_persist_steps(const Scene& scene, double dt) {
   if (!scene.healing.healing_time) return 0;
-  const double by_time = std::ceil(scene.integration.split_time / dt * (1.0 - 1e-9));
-  const double heal = std::ceil(*scene.healing.healing_time / dt) + 2;  // as opening_lag_steps
-  return static_cast<std::int64_t>(std::max(by_time, heal));
+  const auto by_time = static_cast<std::int64_t>(steps_covering(scene.integration.split_time, dt));
+  return std::max(by_time, heal_lag_steps(*scene.healing.healing_time, dt));
 }
 
 QuietWindow::QuietWindow(QuietCounts counts, std::int64_t window, std::int64_t lag,
