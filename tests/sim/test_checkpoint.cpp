@@ -244,6 +244,28 @@ void check_same_run(const RunResult& a, const RunResult& b) {
   CHECK(f.beam_heal_count == g.beam_heal_count);
   CHECK(a.fragments.mass == b.fragments.mass);
 }
+
+// Runs sc with its only checkpoint at `at` [s] (before the whole run's stop, after half of it),
+// checks the run against `whole` and returns the checkpoint's path.
+fs::path run_with_checkpoint(const Scene& sc, const Packing& packing, const RunResult& whole,
+                             double at, const std::string& name) {
+  RunControl control;
+  control.checkpoint_path = tmp(name);
+  control.checkpoint_every = at;  // the next multiple is after the stop
+  REQUIRE(2 * at > whole.summary.simulated_time);
+  fs::remove(control.checkpoint_path);
+  const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);
+  check_same_run(whole, checkpointed);
+  return control.checkpoint_path;
+}
+
+// Resumes the checkpoint at `path`: the same run as `whole`, stopped by the same quiet window.
+void check_resumed_stop(const fs::path& path, const RunResult& whole) {
+  const ResumedRun resumed = resume_run(path);
+  check_same_run(whole, resumed.result);
+  CHECK(resumed.result.summary.stop_reason == StopReason::quiet);
+  CHECK(resumed.result.summary.quiet_window_steps == whole.summary.quiet_window_steps);
+}
 }  // namespace
 
 TEST_CASE(
@@ -307,22 +329,14 @@ TEST_CASE("Checkpoint: a run resumed inside the stop window stops exactly where 
   REQUIRE(t_break > 0.5 * t_stop);
   const double at[2] = {t_break - 0.5 * dt, t_stop - 0.5 * window};
   for (int k = 0; k < 2; ++k) {
-    RunControl control;
-    control.checkpoint_path = tmp("run-checkpoint-stop-" + std::to_string(k) + ".h5");
-    control.checkpoint_every = at[k];  // the next multiple is after the stop
-    REQUIRE(2 * at[k] > t_stop);
-    fs::remove(control.checkpoint_path);
-    const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);
-    check_same_run(whole, checkpointed);
-    const Restart rs = read_restart(control.checkpoint_path);
+    const fs::path path = run_with_checkpoint(sc, packing, whole, at[k],
+                                              "run-checkpoint-stop-" + std::to_string(k) + ".h5");
+    const Restart rs = read_restart(path);
     REQUIRE(rs.progress->stop.has_value());
     const QuietWindow::State& w = rs.progress->stop->window;
     if (k == 0) CHECK(!w.pending.empty());
     if (k == 1) CHECK(w.quiet > 0);
-    const ResumedRun resumed = resume_run(control.checkpoint_path);
-    check_same_run(whole, resumed.result);
-    CHECK(resumed.result.summary.stop_reason == StopReason::quiet);
-    CHECK(resumed.result.summary.quiet_window_steps == whole.summary.quiet_window_steps);
+    check_resumed_stop(path, whole);
   }
 }
 
@@ -343,18 +357,11 @@ TEST_CASE("Checkpoint: under quiet_counts = fragments a resumed run stops where 
   const double at[2] = {t_event + 0.5 * sc.integration.split_time - 0.5 * dt,
                         t_stop - 0.5 * window};
   for (int k = 0; k < 2; ++k) {
-    RunControl control;
-    control.checkpoint_path = tmp("run-checkpoint-fragments-" + std::to_string(k) + ".h5");
-    control.checkpoint_every = at[k];
-    REQUIRE(2 * at[k] > t_stop);
-    fs::remove(control.checkpoint_path);
-    const RunResult checkpointed = run_impact(sc, packing, nullptr, &control);
-    check_same_run(whole, checkpointed);
-    const Restart rs = read_restart(control.checkpoint_path);
+    const fs::path path = run_with_checkpoint(
+        sc, packing, whole, at[k], "run-checkpoint-fragments-" + std::to_string(k) + ".h5");
+    const Restart rs = read_restart(path);
     REQUIRE(rs.progress->stop.has_value());
     CHECK(rs.progress->stop->partition.size() == packing.size());
-    const ResumedRun resumed = resume_run(control.checkpoint_path);
-    check_same_run(whole, resumed.result);
-    CHECK(resumed.result.summary.stop_reason == StopReason::quiet);
+    check_resumed_stop(path, whole);
   }
 }
